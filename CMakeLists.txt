@@ -1,0 +1,48 @@
+cmake_minimum_required(VERSION 3.25)
+project(thermomap VERSION 0.1.0 LANGUAGES CXX)
+
+# Layered build: one library per wing, linked in the order of docs/DESIGN (core -> gpu | estimator |
+# drivers -> host). Each library exposes only its own include/ folder, so an include that climbs
+# the wrong way does not find its header and fails to build.
+
+option(THERMOMAP_WERROR "Treat compiler warnings as errors (CI sets this)" OFF)
+option(THERMOMAP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(THERMOMAP_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(THERMOMAP_BUILD_BENCHMARKS "Build the Google Benchmark suites" ON)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(ThermomapTargets)
+include(ThermomapShaders)
+
+find_package(Vulkan REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(glm REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(Threads REQUIRED)
+
+find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
+
+add_subdirectory(core)
+add_subdirectory(shaders)
+add_subdirectory(gpu)
+add_subdirectory(estimator)
+add_subdirectory(drivers)
+add_subdirectory(host)
+add_subdirectory(examples)
+
+if(THERMOMAP_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(THERMOMAP_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()

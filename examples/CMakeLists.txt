@@ -1,0 +1,3 @@
+add_executable(example_project_points project_points.cpp)
+target_link_libraries(example_project_points PRIVATE thermomap_gpu)
+thermomap_target_defaults(example_project_points)

@@ -1,0 +1,44 @@
+#pragma once
+// A compute pipeline built from an embedded shader (shaders/<name>.comp). Binding i is storage
+// buffer i of set 0; the work-group size is specialization constant 0 (layout(local_size_x_id
+// = 0)). Pipelines are cached in the Context: constructing the same kernel twice is cheap.
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace thermomap::gpu {
+
+class Context;
+
+// How a kernel uses each binding; the Stream places barriers from this.
+enum class Access { Read, Write, ReadWrite };
+
+struct KernelDesc {
+  std::string shader;
+  std::vector<Access> bindings;
+  std::uint32_t pushConstantBytes = 0;
+  std::uint32_t localSize = 256;
+  std::vector<std::uint32_t> specialization;  // constant_id 1, 2, ...
+};
+
+class Kernel {
+ public:
+  // Throws GpuError when the shader is unknown, the push constants exceed the device's
+  // maxPushConstantsSize, or the work-group size exceeds the device limits.
+  Kernel(Context& context, KernelDesc desc);
+
+  const KernelDesc& desc() const { return desc_; }
+  // Work groups for `items` threads, clamped to the device limit (shaders loop grid-stride).
+  std::uint32_t groupsFor(std::uint64_t items) const;
+
+  struct Pipeline;
+  const Pipeline& pipeline() const { return *pipeline_; }
+
+ private:
+  KernelDesc desc_;
+  std::uint32_t maxGroups_ = 0;
+  std::shared_ptr<const Pipeline> pipeline_;
+};
+
+}  // namespace thermomap::gpu

@@ -1,0 +1,31 @@
+#pragma once
+// RawBuffer internals shared by the gpu/ sources.
+#include <vulkan/vulkan.h>
+
+#include <memory>
+#include <string>
+
+#include "context_impl.hpp"
+#include "gpu/buffer.hpp"
+
+namespace thermomap::gpu {
+
+struct RawBuffer::Impl {
+  Context::Impl* context = nullptr;
+  std::string label;
+  VkBuffer buffer = VK_NULL_HANDLE;
+  VkDeviceMemory memory = VK_NULL_HANDLE;
+  void* mapped = nullptr;
+
+  ~Impl() {
+    if (!context) return;
+    if (buffer) vkDestroyBuffer(context->device, buffer, nullptr);
+    if (memory) vkFreeMemory(context->device, memory, nullptr);
+  }
+
+  // A temporary host-visible buffer for staging copies.
+  static std::unique_ptr<Impl> staging(Context::Impl& ctx, std::size_t bytes, const std::string& label);
+  void allocate(Context::Impl& ctx, std::size_t bytes, VkBufferUsageFlags usage, bool preferMapped);
+};
+
+}  // namespace thermomap::gpu

@@ -1,0 +1,306 @@
+#include "gpu/stream.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "buffer_impl.hpp"
+#include "context_impl.hpp"
+#include "gpu/buffer.hpp"
+#include "gpu/kernel.hpp"
+#include "vk_check.hpp"
+
+namespace thermomap::gpu {
+
+namespace {
+
+constexpr std::uint32_t kSetsPerPool = 64;
+constexpr std::uint32_t kDescriptorsPerPool = 64 * 8;
+
+constexpr VkPipelineStageFlags kWorkStages = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT;
+constexpr VkAccessFlags kWrites = VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT;
+constexpr VkAccessFlags kAll = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_READ_BIT |
+                               VK_ACCESS_TRANSFER_WRITE_BIT;
+
+bool contains(const std::vector<VkBuffer>& set, VkBuffer b) { return std::find(set.begin(), set.end(), b) != set.end(); }
+
+}  // namespace
+
+struct Stream::Impl {
+  Context::Impl* ctx = nullptr;
+  std::uint32_t maxStages = 0;
+  VkCommandPool pool = VK_NULL_HANDLE;
+  VkCommandBuffer cb = VK_NULL_HANDLE;
+  VkFence fence = VK_NULL_HANDLE;
+  VkQueryPool queries = VK_NULL_HANDLE;
+  std::vector<VkDescriptorPool> descriptorPools;
+  std::size_t currentPool = 0;
+
+  bool recording = false;
+  bool inFlight = false;
+  std::vector<std::string> stageNames;  // of the recording
+  std::vector<std::string> submittedStages;
+  std::vector<StageTime> times;
+  bool stageOpen = false;
+  std::size_t barriers = 0;
+
+  // Buffers read and written since the last barrier.
+  std::vector<VkBuffer> reads, writes;
+
+  ~Impl() {
+    if (!ctx) return;
+    VkDevice d = ctx->device;
+    if (inFlight) vkWaitForFences(d, 1, &fence, VK_TRUE, UINT64_MAX);
+    for (VkDescriptorPool p : descriptorPools) vkDestroyDescriptorPool(d, p, nullptr);
+    if (queries) vkDestroyQueryPool(d, queries, nullptr);
+    if (fence) vkDestroyFence(d, fence, nullptr);
+    if (pool) vkDestroyCommandPool(d, pool, nullptr);
+  }
+
+  void requireRecording(const char* what) const {
+    if (!recording) throw GpuError(std::string("Stream::") + what + " outside begin()/submit()");
+  }
+
+  void barrier() {
+    VkMemoryBarrier b{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+    b.srcAccessMask = kWrites;
+    b.dstAccessMask = kAll;
+    vkCmdPipelineBarrier(cb, kWorkStages, kWorkStages, 0, 1, &b, 0, nullptr, 0, nullptr);
+    reads.clear();
+    writes.clear();
+    ++barriers;
+  }
+
+  // Places a barrier if this command's accesses conflict with those since the last barrier.
+  void access(std::initializer_list<VkBuffer> readSet, std::initializer_list<VkBuffer> writeSet) {
+    bool hazard = false;
+    for (VkBuffer r : readSet) hazard = hazard || contains(writes, r);
+    for (VkBuffer w : writeSet) hazard = hazard || contains(writes, w) || contains(reads, w);
+    if (hazard) barrier();
+    reads.insert(reads.end(), readSet.begin(), readSet.end());
+    writes.insert(writes.end(), writeSet.begin(), writeSet.end());
+  }
+
+  VkDescriptorSet allocateSet(VkDescriptorSetLayout layout) {
+    while (true) {
+      if (currentPool == descriptorPools.size()) {
+        VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, kDescriptorsPerPool};
+        VkDescriptorPoolCreateInfo info{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+        info.maxSets = kSetsPerPool;
+        info.poolSizeCount = 1;
+        info.pPoolSizes = &size;
+        VkDescriptorPool p = VK_NULL_HANDLE;
+        TM_VK(vkCreateDescriptorPool(ctx->device, &info, nullptr, &p));
+        descriptorPools.push_back(p);
+      }
+      VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+      alloc.descriptorPool = descriptorPools[currentPool];
+      alloc.descriptorSetCount = 1;
+      alloc.pSetLayouts = &layout;
+      VkDescriptorSet set = VK_NULL_HANDLE;
+      const VkResult r = vkAllocateDescriptorSets(ctx->device, &alloc, &set);
+      if (r == VK_SUCCESS) return set;
+      if (r != VK_ERROR_OUT_OF_POOL_MEMORY && r != VK_ERROR_FRAGMENTED_POOL) check(r, "vkAllocateDescriptorSets");
+      ++currentPool;  // this pool is full: the next one (created on first use, reused afterwards)
+    }
+  }
+
+  void closeStage() {
+    if (!stageOpen) return;
+    if (queries)
+      vkCmdWriteTimestamp(cb, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries,
+                          static_cast<std::uint32_t>(2 * (stageNames.size() - 1) + 1));
+    stageOpen = false;
+  }
+};
+
+Stream::Stream(Context& context, std::uint32_t maxStages) : impl_(std::make_unique<Impl>()) {
+  Impl& s = *impl_;
+  s.ctx = &context.impl();
+  s.maxStages = maxStages;
+  VkDevice d = s.ctx->device;
+  VkCommandPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
+  poolInfo.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
+  poolInfo.queueFamilyIndex = s.ctx->queueFamily;
+  TM_VK(vkCreateCommandPool(d, &poolInfo, nullptr, &s.pool));
+  VkCommandBufferAllocateInfo alloc{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+  alloc.commandPool = s.pool;
+  alloc.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+  alloc.commandBufferCount = 1;
+  TM_VK(vkAllocateCommandBuffers(d, &alloc, &s.cb));
+  VkFenceCreateInfo fenceInfo{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+  TM_VK(vkCreateFence(d, &fenceInfo, nullptr, &s.fence));
+  if (s.ctx->info.features.timestamps && maxStages > 0) {
+    VkQueryPoolCreateInfo q{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
+    q.queryType = VK_QUERY_TYPE_TIMESTAMP;
+    q.queryCount = 2 * maxStages;
+    TM_VK(vkCreateQueryPool(d, &q, nullptr, &s.queries));
+  }
+}
+
+Stream::~Stream() = default;
+
+void Stream::begin() {
+  Impl& s = *impl_;
+  if (s.inFlight) wait();
+  if (s.recording) throw GpuError("Stream::begin: already recording");
+  TM_VK(vkResetCommandBuffer(s.cb, 0));
+  for (VkDescriptorPool p : s.descriptorPools) TM_VK(vkResetDescriptorPool(s.ctx->device, p, 0));
+  s.currentPool = 0;
+  VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+  begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+  TM_VK(vkBeginCommandBuffer(s.cb, &begin));
+  if (s.queries) vkCmdResetQueryPool(s.cb, s.queries, 0, 2 * s.maxStages);
+  s.recording = true;
+  s.stageNames.clear();
+  s.stageOpen = false;
+  s.barriers = 0;
+  // Work of earlier submissions (other streams, staging copies) is ordered before this one.
+  s.barrier();
+}
+
+void Stream::stage(std::string_view name) {
+  Impl& s = *impl_;
+  s.requireRecording("stage");
+  s.closeStage();
+  if (s.stageNames.size() == s.maxStages)
+    throw GpuError("Stream: more than " + std::to_string(s.maxStages) + " stages (raise maxStages)");
+  s.stageNames.emplace_back(name);
+  if (s.queries)
+    vkCmdWriteTimestamp(s.cb, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, s.queries,
+                        static_cast<std::uint32_t>(2 * (s.stageNames.size() - 1)));
+  s.stageOpen = true;
+}
+
+void Stream::fill(RawBuffer& buffer, std::uint32_t word) {
+  Impl& s = *impl_;
+  s.requireRecording("fill");
+  if (buffer.bytes() == 0) return;
+  VkBuffer b = buffer.impl().buffer;
+  s.access({}, {b});
+  vkCmdFillBuffer(s.cb, b, 0, VK_WHOLE_SIZE, word);
+}
+
+void Stream::update(RawBuffer& buffer, const void* data, std::size_t bytes, std::size_t offset) {
+  Impl& s = *impl_;
+  s.requireRecording("update");
+  if (bytes % 4 || offset % 4 || bytes > 65536 || offset + bytes > buffer.bytes())
+    throw GpuError("Stream::update of '" + buffer.label() + "': " + std::to_string(bytes) + " bytes at " +
+                   std::to_string(offset) + " (needs multiples of 4, at most 65536 bytes, inside the buffer)");
+  if (bytes == 0) return;
+  VkBuffer b = buffer.impl().buffer;
+  s.access({}, {b});
+  vkCmdUpdateBuffer(s.cb, b, offset, bytes, data);
+}
+
+void Stream::copy(const RawBuffer& src, RawBuffer& dst, std::size_t bytes, std::size_t srcOffset, std::size_t dstOffset) {
+  Impl& s = *impl_;
+  s.requireRecording("copy");
+  if (srcOffset + bytes > src.bytes() || dstOffset + bytes > dst.bytes())
+    throw GpuError("Stream::copy '" + src.label() + "' -> '" + dst.label() + "': range outside the buffers");
+  if (bytes == 0) return;
+  VkBuffer a = src.impl().buffer, b = dst.impl().buffer;
+  s.access({a}, {b});
+  VkBufferCopy region{srcOffset, dstOffset, bytes};
+  vkCmdCopyBuffer(s.cb, a, b, 1, &region);
+}
+
+void Stream::dispatch(const Kernel& kernel, std::uint32_t groups, std::initializer_list<const RawBuffer*> buffers,
+                      const void* push, std::size_t pushBytes) {
+  Impl& s = *impl_;
+  s.requireRecording("dispatch");
+  const KernelDesc& d = kernel.desc();
+  const std::string what = "dispatch of '" + d.shader + "'";
+  if (buffers.size() != d.bindings.size())
+    throw GpuError(what + ": " + std::to_string(buffers.size()) + " buffers for " + std::to_string(d.bindings.size()) +
+                   " bindings");
+  if (pushBytes != d.pushConstantBytes)
+    throw GpuError(what + ": " + std::to_string(pushBytes) + " bytes of push constants, kernel declares " +
+                   std::to_string(d.pushConstantBytes));
+  if (groups > s.ctx->info.limits.maxComputeWorkGroupCount[0])
+    throw GpuError(what + ": " + std::to_string(groups) + " work groups exceed the device limit (use groupsFor)");
+  if (groups == 0) return;
+
+  const Kernel::Pipeline& p = kernel.pipeline();
+  VkDescriptorSet set = s.allocateSet(p.setLayout);
+  std::vector<VkDescriptorBufferInfo> infos(buffers.size());
+  std::vector<VkWriteDescriptorSet> writes(buffers.size());
+  bool hazard = false;
+  std::size_t i = 0;
+  for (const RawBuffer* b : buffers) {
+    if (!b) throw GpuError(what + ": binding " + std::to_string(i) + " is null");
+    VkBuffer vb = b->impl().buffer;
+    infos[i] = {vb, 0, VK_WHOLE_SIZE};
+    writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+    writes[i].dstSet = set;
+    writes[i].dstBinding = static_cast<std::uint32_t>(i);
+    writes[i].descriptorCount = 1;
+    writes[i].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+    writes[i].pBufferInfo = &infos[i];
+    const Access a = d.bindings[i];
+    if (a != Access::Write) hazard = hazard || contains(s.writes, vb);
+    if (a != Access::Read) hazard = hazard || contains(s.writes, vb) || contains(s.reads, vb);
+    ++i;
+  }
+  if (hazard) s.barrier();
+  i = 0;
+  for (const RawBuffer* b : buffers) {
+    VkBuffer vb = b->impl().buffer;
+    if (d.bindings[i] != Access::Write) s.reads.push_back(vb);
+    if (d.bindings[i] != Access::Read) s.writes.push_back(vb);
+    ++i;
+  }
+  vkUpdateDescriptorSets(s.ctx->device, static_cast<std::uint32_t>(writes.size()), writes.data(), 0, nullptr);
+  vkCmdBindPipeline(s.cb, VK_PIPELINE_BIND_POINT_COMPUTE, p.pipeline);
+  vkCmdBindDescriptorSets(s.cb, VK_PIPELINE_BIND_POINT_COMPUTE, p.layout, 0, 1, &set, 0, nullptr);
+  if (pushBytes) vkCmdPushConstants(s.cb, p.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, static_cast<std::uint32_t>(pushBytes), push);
+  vkCmdDispatch(s.cb, groups, 1, 1);
+}
+
+void Stream::submit() {
+  Impl& s = *impl_;
+  s.requireRecording("submit");
+  s.closeStage();
+  VkMemoryBarrier toHost{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+  toHost.srcAccessMask = kWrites;
+  toHost.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
+  vkCmdPipelineBarrier(s.cb, kWorkStages, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &toHost, 0, nullptr, 0, nullptr);
+  TM_VK(vkEndCommandBuffer(s.cb));
+  s.recording = false;
+  TM_VK(vkResetFences(s.ctx->device, 1, &s.fence));
+  VkSubmitInfo info{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+  info.commandBufferCount = 1;
+  info.pCommandBuffers = &s.cb;
+  s.ctx->submit(info, s.fence);
+  s.inFlight = true;
+  s.submittedStages = s.stageNames;
+}
+
+void Stream::wait() {
+  Impl& s = *impl_;
+  if (!s.inFlight) return;
+  s.inFlight = false;
+  TM_VK(vkWaitForFences(s.ctx->device, 1, &s.fence, VK_TRUE, UINT64_MAX));
+  s.times.clear();
+  const std::size_t n = s.submittedStages.size();
+  std::vector<std::uint64_t> ticks(2 * n);
+  if (s.queries && n)
+    TM_VK(vkGetQueryPoolResults(s.ctx->device, s.queries, 0, static_cast<std::uint32_t>(2 * n),
+                                ticks.size() * sizeof(std::uint64_t), ticks.data(), sizeof(std::uint64_t),
+                                VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
+  const std::uint32_t bits = s.ctx->timestampValidBits;
+  const std::uint64_t mask = bits >= 64 ? ~0ull : ((1ull << bits) - 1);
+  for (std::size_t i = 0; i < n; ++i) {
+    double ms = std::numeric_limits<double>::quiet_NaN();
+    if (s.queries) {
+      const std::uint64_t elapsed = ((ticks[2 * i + 1] & mask) - (ticks[2 * i] & mask)) & mask;
+      ms = static_cast<double>(elapsed) * static_cast<double>(s.ctx->info.limits.timestampPeriodNs) * 1e-6;
+    }
+    s.times.push_back({s.submittedStages[i], ms});
+  }
+}
+
+std::vector<StageTime> Stream::stageTimes() const { return impl_->times; }
+std::size_t Stream::barrierCount() const { return impl_->barriers; }
+
+}  // namespace thermomap::gpu

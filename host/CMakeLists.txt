@@ -1,0 +1,7 @@
+thermomap_add_library(thermomap_host
+  SOURCES src/device_report.cpp
+  PUBLIC_DEPS thermomap_gpu thermomap_estimator thermomap_drivers thermomap_core)
+
+add_executable(thermomap src/main.cpp)
+target_link_libraries(thermomap PRIVATE thermomap_host CLI11::CLI11)
+thermomap_target_defaults(thermomap)

@@ -1,0 +1,16 @@
+#version 460
+// 32-bit fallback, pass 2 of 2: among the points at a pixel's nearest depth, the lowest index.
+#extension GL_GOOGLE_include_directive : require
+#include "project_depth.glsl"
+
+layout(std430, binding = 2) buffer Depth { uint words[]; };  // [2p] index, [2p+1] depth bits
+
+void main() {
+  for (uint i = gl_GlobalInvocationID.x; i < pc.count; i += gridStride()) {
+    float depth;
+    uint pixel;
+    if (projectIndex(i, depth, pixel) == kProjected &&
+        words[2u * pixel + 1u] == floatBitsToUint(depth))
+      atomicMin(words[2u * pixel], i);
+  }
+}
