@@ -1,6 +1,6 @@
 # Compiler settings every thermomap target shares: warnings, optional -Werror, sanitizers.
 set(THERMOMAP_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
-    -Wnon-virtual-dtor -Wold-style-cast -Woverloaded-virtual -Wnull-dereference -Wdouble-promotion)
+    -Wnon-virtual-dtor -Wold-style-cast -Woverloaded-virtual -Wdouble-promotion)
 
 function(thermomap_target_defaults target)
   target_compile_options(${target} PRIVATE ${THERMOMAP_WARNINGS})

@@ -1,1 +1,43 @@
+find_package(GTest REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc calib3d)
+include(GoogleTest)
 
+add_subdirectory(reference)
+
+# Tests run on Mesa's lavapipe (a CPU Vulkan driver), so they pass on machines without a GPU,
+# with the validation layer on.
+file(GLOB THERMOMAP_LAVAPIPE_ICD /usr/share/vulkan/icd.d/lvp_icd.*.json)
+if(NOT THERMOMAP_LAVAPIPE_ICD)
+  message(FATAL_ERROR "lavapipe ICD not found under /usr/share/vulkan/icd.d (install mesa-vulkan-drivers)")
+endif()
+list(GET THERMOMAP_LAVAPIPE_ICD 0 THERMOMAP_LAVAPIPE_ICD)
+add_library(thermomap_test_main STATIC support/test_main.cpp)
+target_link_libraries(thermomap_test_main PUBLIC GTest::gtest)
+target_compile_definitions(thermomap_test_main PRIVATE THERMOMAP_LAVAPIPE_ICD="${THERMOMAP_LAVAPIPE_ICD}")
+thermomap_target_defaults(thermomap_test_main)
+
+function(thermomap_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} thermomap_test_main GTest::gtest)
+  thermomap_target_defaults(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+thermomap_add_test(test_core SOURCES core/test_camera_model.cpp LIBS thermomap_core thermomap_reference)
+thermomap_add_test(test_gpu_runtime
+  SOURCES gpu/test_context.cpp gpu/test_buffer.cpp gpu/test_stream.cpp
+  LIBS thermomap_gpu thermomap_shaders Vulkan::Vulkan)
+# One test reaches into the runtime's internals to provoke a validation error on purpose.
+target_include_directories(test_gpu_runtime PRIVATE ${PROJECT_SOURCE_DIR}/gpu/src)
+thermomap_add_test(test_gpu_kernels
+  SOURCES gpu/test_depth_projector.cpp gpu/test_image_stats.cpp
+  LIBS thermomap_gpu thermomap_reference)
+thermomap_add_test(test_cli SOURCES host/test_cli.cpp LIBS thermomap_core)
+target_compile_definitions(test_cli PRIVATE THERMOMAP_EXE="$<TARGET_FILE:thermomap>")
+add_dependencies(test_cli thermomap)
+
+# The layer rules of docs/DESIGN: each wing includes only its own headers and those below it.
+add_test(NAME layering COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}
+                               -P ${PROJECT_SOURCE_DIR}/cmake/check_layering.cmake)

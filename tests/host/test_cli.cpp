@@ -1,0 +1,63 @@
+// The command-line program as a user runs it: output and exit codes.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <string>
+
+namespace {
+
+struct CliResult {
+  int code;
+  std::string output;
+};
+
+CliResult run(const std::string& args, const std::string& environment = {}) {
+  const std::string command = environment + " " + std::string(THERMOMAP_EXE) + " " + args + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return {-1, "popen failed"};
+  std::string out;
+  std::array<char, 4096> buf{};
+  while (std::size_t n = fread(buf.data(), 1, buf.size(), pipe)) out.append(buf.data(), n);
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+TEST(Cli, DevicesListsTheSelectedDeviceWithFeaturesAndLimits) {
+  const CliResult r = run("devices");
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("llvmpipe"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("[selected]"), std::string::npos) << r.output;
+  for (const char* key : {"maxStorageBufferRange", "maxPushConstantsSize", "subgroup size", "shaderBufferInt64Atomics",
+                          "16-bit storage", "work groups"})
+    EXPECT_NE(r.output.find(key), std::string::npos) << key << " missing in:\n" << r.output;
+}
+
+TEST(Cli, DeviceFlagSelectsByIndexAndRejectsUnknownNames) {
+  EXPECT_EQ(run("--device 0 devices").code, 0);
+  const CliResult bad = run("--device no-such-gpu devices");
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_NE(bad.output.find("no Vulkan device matches 'no-such-gpu'"), std::string::npos) << bad.output;
+  EXPECT_NE(bad.output.find("llvmpipe"), std::string::npos) << "the error should list the devices: " << bad.output;
+}
+
+TEST(Cli, UsageErrorsExitWithTwoAndHelpWithZero) {
+  EXPECT_EQ(run("").code, 2);
+  EXPECT_EQ(run("--no-such-flag devices").code, 2);
+  EXPECT_EQ(run("frobnicate").code, 2);
+  const CliResult help = run("--help");
+  EXPECT_EQ(help.code, 0);
+  EXPECT_NE(help.output.find("devices"), std::string::npos) << help.output;
+  const CliResult devicesHelp = run("devices --help");
+  EXPECT_EQ(devicesHelp.code, 0);
+  EXPECT_NE(devicesHelp.output.find("List the Vulkan devices"), std::string::npos) << devicesHelp.output;
+}
+
+TEST(Cli, UnknownFeatureInThermomapDisableIsAUsageError) {
+  const CliResult bad = run("devices", "THERMOMAP_DISABLE=warp-drive");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.output.find("THERMOMAP_DISABLE: unknown feature 'warp-drive'"), std::string::npos) << bad.output;
+}
+
+}  // namespace
