@@ -39,6 +39,12 @@ add_subdirectory(drivers)
 add_subdirectory(host)
 add_subdirectory(examples)
 
+# CPU reference implementations: the tests compare against them, the benchmarks race them.
+if(THERMOMAP_BUILD_TESTS OR THERMOMAP_BUILD_BENCHMARKS)
+  find_package(OpenCV REQUIRED COMPONENTS core imgproc calib3d)
+  add_subdirectory(tests/reference)
+endif()
+
 if(THERMOMAP_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -1,1 +1,5 @@
+find_package(benchmark REQUIRED)
 
+add_executable(bench_projection bench_projection.cpp)
+target_link_libraries(bench_projection PRIVATE thermomap_gpu thermomap_reference benchmark::benchmark)
+thermomap_target_defaults(bench_projection)

@@ -1,8 +1,5 @@
 find_package(GTest REQUIRED)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc calib3d)
 include(GoogleTest)
-
-add_subdirectory(reference)
 
 # Tests run on Mesa's lavapipe (a CPU Vulkan driver), so they pass on machines without a GPU,
 # with the validation layer on.
