@@ -1,6 +1,8 @@
 #include "gpu/stream.hpp"
 
 #include <algorithm>
+#include <array>
+#include <span>
 #include <cmath>
 #include <limits>
 
@@ -16,6 +18,7 @@ namespace {
 
 constexpr std::uint32_t kSetsPerPool = 64;
 constexpr std::uint32_t kDescriptorsPerPool = 64 * 8;
+constexpr std::size_t kMaxBindings = 16;
 
 constexpr VkPipelineStageFlags kWorkStages = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT;
 constexpr VkAccessFlags kWrites = VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT;
@@ -71,8 +74,9 @@ struct Stream::Impl {
     ++barriers;
   }
 
-  // Places a barrier if this command's accesses conflict with those since the last barrier.
-  void access(std::initializer_list<VkBuffer> readSet, std::initializer_list<VkBuffer> writeSet) {
+  // Places a barrier if this command's accesses conflict with those since the last barrier
+  // (read after write, write after write, write after read).
+  void access(std::span<const VkBuffer> readSet, std::span<const VkBuffer> writeSet) {
     bool hazard = false;
     for (VkBuffer r : readSet) hazard = hazard || contains(writes, r);
     for (VkBuffer w : writeSet) hazard = hazard || contains(writes, w) || contains(reads, w);
@@ -176,8 +180,8 @@ void Stream::fill(RawBuffer& buffer, std::uint32_t word) {
   Impl& s = *impl_;
   s.requireRecording("fill");
   if (buffer.bytes() == 0) return;
-  VkBuffer b = buffer.impl().buffer;
-  s.access({}, {b});
+  const VkBuffer b = buffer.impl().buffer;
+  s.access({}, {&b, 1});
   vkCmdFillBuffer(s.cb, b, 0, VK_WHOLE_SIZE, word);
 }
 
@@ -188,8 +192,8 @@ void Stream::update(RawBuffer& buffer, const void* data, std::size_t bytes, std:
     throw GpuError("Stream::update of '" + buffer.label() + "': " + std::to_string(bytes) + " bytes at " +
                    std::to_string(offset) + " (needs multiples of 4, at most 65536 bytes, inside the buffer)");
   if (bytes == 0) return;
-  VkBuffer b = buffer.impl().buffer;
-  s.access({}, {b});
+  const VkBuffer b = buffer.impl().buffer;
+  s.access({}, {&b, 1});
   vkCmdUpdateBuffer(s.cb, b, offset, bytes, data);
 }
 
@@ -199,8 +203,8 @@ void Stream::copy(const RawBuffer& src, RawBuffer& dst, std::size_t bytes, std::
   if (srcOffset + bytes > src.bytes() || dstOffset + bytes > dst.bytes())
     throw GpuError("Stream::copy '" + src.label() + "' -> '" + dst.label() + "': range outside the buffers");
   if (bytes == 0) return;
-  VkBuffer a = src.impl().buffer, b = dst.impl().buffer;
-  s.access({a}, {b});
+  const VkBuffer a = src.impl().buffer, b = dst.impl().buffer;
+  s.access({&a, 1}, {&b, 1});
   VkBufferCopy region{srcOffset, dstOffset, bytes};
   vkCmdCopyBuffer(s.cb, a, b, 1, &region);
 }
@@ -221,15 +225,19 @@ void Stream::dispatch(const Kernel& kernel, std::uint32_t groups, std::initializ
     throw GpuError(what + ": " + std::to_string(groups) + " work groups exceed the device limit (use groupsFor)");
   if (groups == 0) return;
 
+  if (buffers.size() > kMaxBindings)
+    throw GpuError(what + ": more than " + std::to_string(kMaxBindings) + " bindings");
+
   const Kernel::Pipeline& p = kernel.pipeline();
   VkDescriptorSet set = s.allocateSet(p.setLayout);
-  std::vector<VkDescriptorBufferInfo> infos(buffers.size());
-  std::vector<VkWriteDescriptorSet> writes(buffers.size());
-  bool hazard = false;
-  std::size_t i = 0;
+  // Fixed-size arrays: recording a dispatch allocates nothing once the stream is warm.
+  std::array<VkDescriptorBufferInfo, kMaxBindings> infos{};
+  std::array<VkWriteDescriptorSet, kMaxBindings> writes{};
+  std::array<VkBuffer, kMaxBindings> readSet{}, writeSet{};
+  std::size_t i = 0, nRead = 0, nWrite = 0;
   for (const RawBuffer* b : buffers) {
     if (!b) throw GpuError(what + ": binding " + std::to_string(i) + " is null");
-    VkBuffer vb = b->impl().buffer;
+    const VkBuffer vb = b->impl().buffer;
     infos[i] = {vb, 0, VK_WHOLE_SIZE};
     writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
     writes[i].dstSet = set;
@@ -237,20 +245,12 @@ void Stream::dispatch(const Kernel& kernel, std::uint32_t groups, std::initializ
     writes[i].descriptorCount = 1;
     writes[i].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
     writes[i].pBufferInfo = &infos[i];
-    const Access a = d.bindings[i];
-    if (a != Access::Write) hazard = hazard || contains(s.writes, vb);
-    if (a != Access::Read) hazard = hazard || contains(s.writes, vb) || contains(s.reads, vb);
+    if (d.bindings[i] != Access::Write) readSet[nRead++] = vb;
+    if (d.bindings[i] != Access::Read) writeSet[nWrite++] = vb;
     ++i;
   }
-  if (hazard) s.barrier();
-  i = 0;
-  for (const RawBuffer* b : buffers) {
-    VkBuffer vb = b->impl().buffer;
-    if (d.bindings[i] != Access::Write) s.reads.push_back(vb);
-    if (d.bindings[i] != Access::Read) s.writes.push_back(vb);
-    ++i;
-  }
-  vkUpdateDescriptorSets(s.ctx->device, static_cast<std::uint32_t>(writes.size()), writes.data(), 0, nullptr);
+  s.access({readSet.data(), nRead}, {writeSet.data(), nWrite});
+  vkUpdateDescriptorSets(s.ctx->device, static_cast<std::uint32_t>(buffers.size()), writes.data(), 0, nullptr);
   vkCmdBindPipeline(s.cb, VK_PIPELINE_BIND_POINT_COMPUTE, p.pipeline);
   vkCmdBindDescriptorSets(s.cb, VK_PIPELINE_BIND_POINT_COMPUTE, p.layout, 0, 1, &set, 0, nullptr);
   if (pushBytes) vkCmdPushConstants(s.cb, p.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, static_cast<std::uint32_t>(pushBytes), push);

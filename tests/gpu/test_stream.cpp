@@ -122,6 +122,25 @@ TEST_F(StreamTest, IsReusedFrameAfterFrame) {
   EXPECT_EQ(a.span()[1], 200.0f);
 }
 
+TEST_F(StreamTest, TwoStreamsDoubleBufferFrames) {
+  const std::uint32_t n = 1 << 16;
+  Buffer<float> a(context(), n, "frame A"), b(context(), n, "frame B");
+  Kernel fill(context(), fillDesc());
+  Stream first(context()), second(context());
+  for (int frame = 0; frame < 6; frame += 2) {
+    first.begin();
+    first.dispatch(fill, fill.groupsFor(n), {&a}, FillPush{n, 1.0f, float(frame)});
+    first.submit();  // in flight while the next frame is recorded
+    second.begin();
+    second.dispatch(fill, fill.groupsFor(n), {&b}, FillPush{n, 1.0f, float(frame + 1)});
+    second.submit();
+    first.wait();
+    EXPECT_EQ(a.span()[n - 1], float(n - 1 + frame));
+    second.wait();
+    EXPECT_EQ(b.span()[n - 1], float(n + frame));
+  }
+}
+
 TEST_F(StreamTest, GroupCountsAreClampedForGridStrideKernels) {
   Kernel fill(context(), fillDesc(32));
   const std::uint32_t limit = context().device().limits.maxComputeWorkGroupCount[0];
