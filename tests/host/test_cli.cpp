@@ -54,6 +54,12 @@ TEST(Cli, UsageErrorsExitWithTwoAndHelpWithZero) {
   EXPECT_NE(devicesHelp.output.find("List the Vulkan devices"), std::string::npos) << devicesHelp.output;
 }
 
+TEST(Cli, NoVulkanDriverIsOneClearLine) {
+  const CliResult r = run("devices", "VK_DRIVER_FILES=/nonexistent.json VK_ICD_FILENAMES=/nonexistent.json");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("vkCreateInstance failed: VK_ERROR_INCOMPATIBLE_DRIVER"), std::string::npos) << r.output;
+}
+
 TEST(Cli, UnknownFeatureInThermomapDisableIsAUsageError) {
   const CliResult bad = run("devices", "THERMOMAP_DISABLE=warp-drive");
   EXPECT_EQ(bad.code, 2);
