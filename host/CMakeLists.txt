@@ -1,6 +1,8 @@
 thermomap_add_library(thermomap_host
-  SOURCES src/device_report.cpp
-  PUBLIC_DEPS thermomap_gpu thermomap_estimator thermomap_drivers thermomap_core)
+  SOURCES
+    src/device_report.cpp
+    src/commands/devices.cpp
+  PUBLIC_DEPS thermomap_gpu thermomap_estimator thermomap_drivers thermomap_core CLI11::CLI11)
 
 add_executable(thermomap src/main.cpp)
 target_link_libraries(thermomap PRIVATE thermomap_host CLI11::CLI11)

@@ -22,7 +22,7 @@ function(thermomap_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
-thermomap_add_test(test_core SOURCES core/test_camera_model.cpp LIBS thermomap_core thermomap_reference)
+thermomap_add_test(test_core SOURCES core/test_camera_model.cpp core/test_image.cpp LIBS thermomap_core thermomap_reference)
 thermomap_add_test(test_gpu_runtime
   SOURCES gpu/test_context.cpp gpu/test_buffer.cpp gpu/test_stream.cpp
   LIBS thermomap_gpu thermomap_shaders Vulkan::Vulkan)

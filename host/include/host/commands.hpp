@@ -1,0 +1,24 @@
+#pragma once
+// The subcommands of the `thermomap` program. Each lives in host/src/commands/<name>.cpp and
+// adds itself to the CLI11 app, returning the function that runs it once parsed. main.cpp lists
+// them; errors propagate as exceptions (InputError -> exit 1, UsageError -> exit 2).
+#include <CLI/CLI.hpp>
+#include <functional>
+
+#include "gpu/context.hpp"
+
+namespace thermomap::host {
+
+// Options shared by every command (set by flags before the subcommand, or the environment).
+struct GlobalOptions {
+  gpu::ContextOptions gpu;
+};
+
+struct Command {
+  CLI::App* app = nullptr;
+  std::function<int()> run;
+};
+
+Command addDevicesCommand(CLI::App& app, const GlobalOptions& options);
+
+}  // namespace thermomap::host
