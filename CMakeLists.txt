@@ -28,6 +28,7 @@ find_package(glm REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
 
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 
@@ -41,7 +42,6 @@ add_subdirectory(examples)
 
 # CPU reference implementations: the tests compare against them, the benchmarks race them.
 if(THERMOMAP_BUILD_TESTS OR THERMOMAP_BUILD_BENCHMARKS)
-  find_package(OpenCV REQUIRED COMPONENTS core imgproc calib3d)
   add_subdirectory(tests/reference)
 endif()
 

@@ -9,6 +9,10 @@ thermomap_add_library(thermomap_gpu
     src/gpu_types.cpp
     src/depth_projector.cpp
     src/image_stats.cpp
+    src/thermal_fusion.cpp
+    src/voxel_map.cpp
+    src/colouriser.cpp
+    src/renderer.cpp
   PUBLIC_DEPS thermomap_core glm::glm
   PRIVATE_DEPS thermomap_shaders Vulkan::Vulkan)
 # Vulkan's C structs are initialised as `VkFoo info{VK_STRUCTURE_TYPE_FOO}`: the remaining

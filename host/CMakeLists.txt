@@ -2,7 +2,10 @@ thermomap_add_library(thermomap_host
   SOURCES
     src/device_report.cpp
     src/commands/devices.cpp
-  PUBLIC_DEPS thermomap_gpu thermomap_estimator thermomap_drivers thermomap_core CLI11::CLI11)
+    src/colormap.cpp
+  PUBLIC_DEPS thermomap_gpu thermomap_estimator thermomap_drivers thermomap_core CLI11::CLI11
+  PRIVATE_DEPS ${OpenCV_LIBS})
+target_include_directories(thermomap_host SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 add_executable(thermomap src/main.cpp)
 target_link_libraries(thermomap PRIVATE thermomap_host CLI11::CLI11)

@@ -11,6 +11,8 @@ packages=(
   libeigen3-dev libglm-dev libopencv-dev
   libcli11-dev libspdlog-dev nlohmann-json3-dev libyaml-cpp-dev libtbb-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libvtk9-dev libpcl-dev
+  librosbag-storage-dev libsensor-msgs-dev python3-rosbag
 )
 
 missing=()

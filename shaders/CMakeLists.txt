@@ -7,5 +7,25 @@ thermomap_add_shader_library(thermomap_shaders
     image_stats_partial_subgroup.comp
     image_stats_partial_shared.comp
     image_stats_merge.comp
+    voxel_accumulate_int64.comp
+    voxel_accumulate_32.comp
+    voxel_merge_int64.comp
+    voxel_merge_32.comp
+    voxel_finalize32.comp
+    splat_int64.comp
+    splat_depth32.comp
+    splat_colour32.comp
+    splat_resolve.comp
+    fusion_decode_visible.comp
+    fusion_radiometric.comp
+    fusion_register.comp
+    fusion_histogram.comp
+    fusion_threshold.comp
+    fusion_mask.comp
+    fusion_cc_merge.comp
+    fusion_cc_compress.comp
+    fusion_region_stats.comp
+    fusion_region_finalize.comp
+    fusion_blend.comp
     test_fill_index.comp
     test_scale.comp)

@@ -31,6 +31,8 @@ target_include_directories(test_gpu_runtime PRIVATE ${PROJECT_SOURCE_DIR}/gpu/sr
 thermomap_add_test(test_gpu_kernels
   SOURCES gpu/test_depth_projector.cpp gpu/test_image_stats.cpp
   LIBS thermomap_gpu thermomap_reference)
+thermomap_add_test(test_fusion SOURCES gpu/test_thermal_fusion.cpp LIBS thermomap_host thermomap_reference)
+target_compile_definitions(test_fusion PRIVATE THERMOMAP_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
 thermomap_add_test(test_cli SOURCES host/test_cli.cpp LIBS thermomap_core)
 target_compile_definitions(test_cli PRIVATE THERMOMAP_EXE="$<TARGET_FILE:thermomap>")
 add_dependencies(test_cli thermomap)
@@ -38,3 +40,5 @@ add_dependencies(test_cli thermomap)
 # The layer rules of docs/DESIGN: each wing includes only its own headers and those below it.
 add_test(NAME layering COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}
                                -P ${PROJECT_SOURCE_DIR}/cmake/check_layering.cmake)
+
+thermomap_add_test(test_voxel_map SOURCES gpu/test_voxel_map.cpp LIBS thermomap_gpu thermomap_reference)

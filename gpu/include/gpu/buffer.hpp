@@ -49,6 +49,9 @@ class Buffer : public RawBuffer {
   Buffer(Context& context, std::size_t count, std::string label)
       : RawBuffer(context, count * sizeof(T), std::move(label)), count_(count) {}
 
+  using RawBuffer::download;  // byte-level transfers stay available
+  using RawBuffer::upload;
+
   std::size_t size() const { return count_; }
   // Direct view of mapped memory; empty where the buffer is not host-visible.
   std::span<T> span() const {

@@ -1,0 +1,77 @@
+#pragma once
+// The sensor rig as plain data: what each sensor is, where it sits (T_A_B maps frame B to A),
+// its clock offset, noise and topics. drivers/ reads and writes it as rig YAML; the simulator
+// renders with it and the mapper calibrates with it. Defaults are the simulated handheld rig.
+#include <Eigen/Geometry>
+#include <string>
+
+#include "core/camera_model.hpp"
+#include "core/image.hpp"
+#include "core/time.hpp"
+
+namespace thermomap {
+
+enum class LidarModel { Avia, Spinning32 };
+const char* lidarModelName(LidarModel model);  // "avia", "spinning32"
+
+struct RigImu {
+  std::string topic = "/imu/data";
+  std::string frameId = "imu";
+  double rateHz = 200.0;
+  // Continuous-time densities (Kalibr convention).
+  double gyroNoise = 1.7e-4;      // rad/s/sqrt(Hz)
+  double accelNoise = 2.0e-3;     // m/s^2/sqrt(Hz)
+  double gyroBiasWalk = 2.0e-5;   // rad/s^2/sqrt(Hz)
+  double accelBiasWalk = 3.0e-3;  // m/s^3/sqrt(Hz)
+};
+
+struct RigLidar {
+  LidarModel model = LidarModel::Avia;
+  std::string topic = "/livox/lidar";
+  std::string frameId = "lidar";
+  double rateHz = 10.0;
+  double pointsPerSecond = 240000.0;  // Avia; the spinning model fires 32 beams per column
+  double rangeNoise = 0.02;           // m, 1 sigma
+  double maxRange = 200.0;            // m
+  Nanoseconds timeOffset = 0;         // recorded stamp = true time + timeOffset
+  Eigen::Isometry3d T_I_L = Eigen::Isometry3d::Identity();
+};
+
+struct RigCamera {
+  CameraModel model;
+  std::string imageTopic;
+  std::string infoTopic;
+  std::string frameId;
+  PixelFormat encoding = PixelFormat::Rgb8;
+  double rateHz = 10.0;
+  Nanoseconds timeOffset = 0;  // recorded stamp = true time + timeOffset
+  double noise = 0.0;          // RGB: read noise in 8-bit levels; thermal: NETD in K
+  double blurSigmaPx = 0.0;    // Gaussian optical blur
+  Eigen::Isometry3d T_cam_L = Eigen::Isometry3d::Identity();  // LiDAR -> this camera
+};
+
+// Radiometric thermal counts: degrees C = gain * count + offset (apparent temperature, i.e.
+// before emissivity correction).
+struct ThermalRadiometry {
+  double gain = 0.01;
+  double offset = -273.15;
+  double toCelsius(double count) const { return gain * count + offset; }
+  double toCount(double celsius) const { return (celsius - offset) / gain; }
+};
+
+struct Rig {
+  RigImu imu;
+  RigLidar lidar;
+  RigCamera rgb;      // T_cam_L is T_C_L
+  RigCamera thermal;  // T_cam_L is T_T_L
+  ThermalRadiometry radiometry;
+
+  // Throws InputError naming the field ("rgb.image_width", "imu.rate_hz") when a setting is
+  // impossible: zero size, non-positive rate, negative noise, non-rigid extrinsic.
+  void validate() const;
+};
+
+// The simulated handheld rig (Avia or 32-beam LiDAR, 1280x1024 Bayer RGB, 640x512 thermal).
+Rig defaultRig(LidarModel lidar = LidarModel::Avia);
+
+}  // namespace thermomap

@@ -1,0 +1,27 @@
+#pragma once
+// Hand-held walking in closed form, so the IMU reads exact derivatives: an ellipse at a
+// constant angular rate with step bob and sway, the rig yawing toward a look-at point with a
+// scanning sway, small pitch/roll from the gait. Poses are T_S_I (IMU in the scene frame).
+#include <Eigen/Geometry>
+
+#include "drivers/sim/scenes.hpp"
+
+namespace thermomap::drivers::sim {
+
+struct TrajectoryState {
+  Eigen::Isometry3d T_S_I = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();      // scene frame, m/s
+  Eigen::Vector3d acceleration = Eigen::Vector3d::Zero();  // scene frame, m/s^2
+  Eigen::Vector3d omega = Eigen::Vector3d::Zero();         // body rate in the IMU frame, rad/s
+};
+
+class WalkTrajectory {
+ public:
+  explicit WalkTrajectory(const WalkPlan& plan) : plan_(plan) {}
+  TrajectoryState at(double t) const;  // t in seconds from the sequence start
+
+ private:
+  WalkPlan plan_;
+};
+
+}  // namespace thermomap::drivers::sim

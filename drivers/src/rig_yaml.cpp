@@ -1,0 +1,298 @@
+#include "drivers/rig_yaml.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <vector>
+
+#include "core/error.hpp"
+#include "drivers/atomic_file.hpp"
+
+namespace thermomap::drivers {
+namespace {
+
+// One YAML mapping with its dotted path; every read marks the key as known, and finish()
+// rejects whatever is left, so a misspelt key never silently falls back to a default.
+class Section {
+ public:
+  Section(const YAML::Node& node, std::string path, const std::string& source)
+      : node_(node), path_(std::move(path)), source_(source) {
+    if (!node_.IsMap()) fail(path_, "must be a mapping");
+  }
+
+  [[noreturn]] void fail(const std::string& field, const std::string& why) const {
+    throw InputError(source_ + ": " + field + ": " + why);
+  }
+  std::string field(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+
+  template <class T>
+  void read(const std::string& key, T& value) {
+    known_.insert(key);
+    const YAML::Node n = node_[key];
+    if (!n) return;
+    try {
+      value = n.as<T>();
+    } catch (const YAML::Exception&) {
+      fail(field(key), "has a bad value '" + scalarText(n) + "' (line " + std::to_string(n.Mark().line + 1) + ")");
+    }
+  }
+
+  // OpenCV FileStorage matrix: {rows: R, cols: C, data: [...]}; also accepts a plain list.
+  std::vector<double> readMatrix(const std::string& key, int rows, int cols, std::vector<double> fallback) {
+    known_.insert(key);
+    const YAML::Node n = node_[key];
+    if (!n) return fallback;
+    YAML::Node data = n;
+    if (n.IsMap()) {
+      Section m(n, field(key), source_);
+      int r = rows, c = cols;
+      m.read("rows", r);
+      m.read("cols", c);
+      m.known_.insert("data");
+      m.known_.insert("dt");
+      m.finish();
+      if (r * c != rows * cols) fail(field(key), "must be " + std::to_string(rows) + "x" + std::to_string(cols));
+      data = n["data"];
+    }
+    if (!data || !data.IsSequence() || data.size() != static_cast<std::size_t>(rows * cols))
+      fail(field(key), "needs " + std::to_string(rows * cols) + " numbers in data");
+    std::vector<double> out;
+    for (const YAML::Node& v : data) {
+      try {
+        out.push_back(v.as<double>());
+      } catch (const YAML::Exception&) {
+        fail(field(key), "has a non-numeric entry '" + scalarText(v) + "'");
+      }
+    }
+    return out;
+  }
+
+  Eigen::Isometry3d readTransform(const std::string& key, const Eigen::Isometry3d& fallback) {
+    Eigen::Matrix4d rowMajor = fallback.matrix().transpose();
+    const std::vector<double> d =
+        readMatrix(key, 4, 4, std::vector<double>(rowMajor.data(), rowMajor.data() + 16));
+    Eigen::Matrix4d m;
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 4; ++c) m(r, c) = d[static_cast<std::size_t>(r * 4 + c)];
+    if ((m.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).norm() > 1e-9) fail(field(key), "last row must be 0 0 0 1");
+    const Eigen::Matrix3d R = m.topLeftCorner<3, 3>();
+    if ((R * R.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-6 || R.determinant() <= 0)
+      fail(field(key), "rotation part is not orthonormal with det +1");
+    Eigen::Isometry3d T;
+    T.matrix() = m;
+    return T;
+  }
+
+  Section child(const std::string& key) {
+    known_.insert(key);
+    return Section(node_[key], field(key), source_);
+  }
+  bool has(const std::string& key) const { return static_cast<bool>(node_[key]); }
+
+  void finish() const {
+    for (const auto& kv : node_) {
+      const std::string key = kv.first.as<std::string>();
+      if (!known_.count(key)) fail(field(key), "unknown key");
+    }
+  }
+
+ private:
+  static std::string scalarText(const YAML::Node& n) { return n.IsScalar() ? n.Scalar() : "<not a scalar>"; }
+
+  YAML::Node node_;
+  std::string path_;
+  const std::string& source_;
+  std::set<std::string> known_;
+};
+
+void readCamera(Section s, RigCamera& cam, const std::string& extrinsicKey, const std::string& source) {
+  s.read("image_topic", cam.imageTopic);
+  s.read("info_topic", cam.infoTopic);
+  s.read("frame_id", cam.frameId);
+  std::string encoding = encodingName(cam.encoding);
+  s.read("encoding", encoding);
+  try {
+    cam.encoding = pixelFormatFromEncoding(encoding);
+  } catch (const InputError&) {
+    s.fail(s.field("encoding"), "unknown encoding '" + encoding + "'");
+  }
+  s.read("rate_hz", cam.rateHz);
+  s.read("time_offset_ns", cam.timeOffset);
+  s.read("noise", cam.noise);
+  s.read("blur_sigma_px", cam.blurSigmaPx);
+  s.read("image_width", cam.model.width);
+  s.read("image_height", cam.model.height);
+  CameraModel& m = cam.model;
+  const std::vector<double> K = s.readMatrix("camera_matrix", 3, 3, {m.fx, 0, m.cx, 0, m.fy, m.cy, 0, 0, 1});
+  m.fx = K[0];
+  m.cx = K[2];
+  m.fy = K[4];
+  m.cy = K[5];
+  if (K[1] != 0 || K[3] != 0 || K[6] != 0 || K[7] != 0 || K[8] != 1)
+    s.fail(s.field("camera_matrix"), "must be [fx 0 cx; 0 fy cy; 0 0 1] (no skew)");
+  const std::vector<double> D = s.readMatrix("distortion_coefficients", 1, 5, {m.k1, m.k2, m.p1, m.p2, m.k3});
+  m.k1 = D[0];
+  m.k2 = D[1];
+  m.p1 = D[2];
+  m.p2 = D[3];
+  m.k3 = D[4];
+  cam.T_cam_L = s.readTransform(extrinsicKey, cam.T_cam_L);
+  (void)source;
+}
+
+}  // namespace
+
+Rig parseRigYaml(const std::string& text, const std::string& source) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw InputError(source + ": malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+  if (!root || root.IsNull()) throw InputError(source + ": empty rig file");
+  Section top(root, "", source);
+  std::string lidarModel = "avia";
+  if (top.has("lidar") && root["lidar"].IsMap() && root["lidar"]["model"]) {
+    lidarModel = root["lidar"]["model"].Scalar();
+  }
+  if (lidarModel != "avia" && lidarModel != "spinning32")
+    top.fail("lidar.model", "unknown model '" + lidarModel + "' (expected avia or spinning32)");
+  Rig rig = defaultRig(lidarModel == "avia" ? LidarModel::Avia : LidarModel::Spinning32);
+
+  if (top.has("imu")) {
+    Section s = top.child("imu");
+    s.read("topic", rig.imu.topic);
+    s.read("frame_id", rig.imu.frameId);
+    s.read("rate_hz", rig.imu.rateHz);
+    s.read("gyroscope_noise_density", rig.imu.gyroNoise);
+    s.read("accelerometer_noise_density", rig.imu.accelNoise);
+    s.read("gyroscope_random_walk", rig.imu.gyroBiasWalk);
+    s.read("accelerometer_random_walk", rig.imu.accelBiasWalk);
+    s.finish();
+  }
+  if (top.has("lidar")) {
+    Section s = top.child("lidar");
+    std::string model;
+    s.read("model", model);
+    s.read("topic", rig.lidar.topic);
+    s.read("frame_id", rig.lidar.frameId);
+    s.read("rate_hz", rig.lidar.rateHz);
+    s.read("points_per_second", rig.lidar.pointsPerSecond);
+    s.read("range_noise", rig.lidar.rangeNoise);
+    s.read("max_range", rig.lidar.maxRange);
+    s.read("time_offset_ns", rig.lidar.timeOffset);
+    rig.lidar.T_I_L = s.readTransform("T_I_L", rig.lidar.T_I_L);
+    s.finish();
+  }
+  if (top.has("rgb")) {
+    Section s = top.child("rgb");
+    readCamera(s, rig.rgb, "T_C_L", source);
+    s.finish();
+  }
+  if (top.has("thermal")) {
+    Section s = top.child("thermal");
+    readCamera(s, rig.thermal, "T_T_L", source);
+    if (s.has("radiometry")) {
+      Section r = s.child("radiometry");
+      r.read("gain", rig.radiometry.gain);
+      r.read("offset", rig.radiometry.offset);
+      r.finish();
+    }
+    s.finish();
+  }
+  top.finish();
+  try {
+    rig.validate();
+  } catch (const InputError& e) {
+    throw InputError(source + ": " + e.what());
+  }
+  return rig;
+}
+
+Rig readRigYaml(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot open rig file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parseRigYaml(ss.str(), path);
+}
+
+namespace {
+
+void emitMatrix(YAML::Emitter& out, const std::string& key, int rows, int cols, const std::vector<double>& d) {
+  out << YAML::Key << key << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "rows" << YAML::Value << rows << YAML::Key << "cols" << YAML::Value << cols;
+  out << YAML::Key << "data" << YAML::Value << YAML::Flow << d << YAML::EndMap;
+}
+
+void emitTransform(YAML::Emitter& out, const std::string& key, const Eigen::Isometry3d& T) {
+  std::vector<double> d;
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) d.push_back(T.matrix()(r, c));
+  emitMatrix(out, key, 4, 4, d);
+}
+
+void emitCamera(YAML::Emitter& out, const RigCamera& c, const std::string& extrinsicKey) {
+  out << YAML::Key << "image_topic" << YAML::Value << c.imageTopic;
+  out << YAML::Key << "info_topic" << YAML::Value << c.infoTopic;
+  out << YAML::Key << "frame_id" << YAML::Value << c.frameId;
+  out << YAML::Key << "encoding" << YAML::Value << encodingName(c.encoding);
+  out << YAML::Key << "rate_hz" << YAML::Value << c.rateHz;
+  out << YAML::Key << "time_offset_ns" << YAML::Value << c.timeOffset;
+  out << YAML::Key << "noise" << YAML::Value << c.noise;
+  out << YAML::Key << "blur_sigma_px" << YAML::Value << c.blurSigmaPx;
+  out << YAML::Key << "image_width" << YAML::Value << c.model.width;
+  out << YAML::Key << "image_height" << YAML::Value << c.model.height;
+  const CameraModel& m = c.model;
+  emitMatrix(out, "camera_matrix", 3, 3, {m.fx, 0, m.cx, 0, m.fy, m.cy, 0, 0, 1});
+  emitMatrix(out, "distortion_coefficients", 1, 5, {m.k1, m.k2, m.p1, m.p2, m.k3});
+  emitTransform(out, extrinsicKey, c.T_cam_L);
+}
+
+}  // namespace
+
+std::string rigToYaml(const Rig& rig) {
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);
+  out << YAML::BeginMap;
+  out << YAML::Key << "imu" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "topic" << YAML::Value << rig.imu.topic;
+  out << YAML::Key << "frame_id" << YAML::Value << rig.imu.frameId;
+  out << YAML::Key << "rate_hz" << YAML::Value << rig.imu.rateHz;
+  out << YAML::Key << "gyroscope_noise_density" << YAML::Value << rig.imu.gyroNoise;
+  out << YAML::Key << "accelerometer_noise_density" << YAML::Value << rig.imu.accelNoise;
+  out << YAML::Key << "gyroscope_random_walk" << YAML::Value << rig.imu.gyroBiasWalk;
+  out << YAML::Key << "accelerometer_random_walk" << YAML::Value << rig.imu.accelBiasWalk;
+  out << YAML::EndMap;
+  out << YAML::Key << "lidar" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "model" << YAML::Value << lidarModelName(rig.lidar.model);
+  out << YAML::Key << "topic" << YAML::Value << rig.lidar.topic;
+  out << YAML::Key << "frame_id" << YAML::Value << rig.lidar.frameId;
+  out << YAML::Key << "rate_hz" << YAML::Value << rig.lidar.rateHz;
+  out << YAML::Key << "points_per_second" << YAML::Value << rig.lidar.pointsPerSecond;
+  out << YAML::Key << "range_noise" << YAML::Value << rig.lidar.rangeNoise;
+  out << YAML::Key << "max_range" << YAML::Value << rig.lidar.maxRange;
+  out << YAML::Key << "time_offset_ns" << YAML::Value << rig.lidar.timeOffset;
+  emitTransform(out, "T_I_L", rig.lidar.T_I_L);
+  out << YAML::EndMap;
+  out << YAML::Key << "rgb" << YAML::Value << YAML::BeginMap;
+  emitCamera(out, rig.rgb, "T_C_L");
+  out << YAML::EndMap;
+  out << YAML::Key << "thermal" << YAML::Value << YAML::BeginMap;
+  emitCamera(out, rig.thermal, "T_T_L");
+  out << YAML::Key << "radiometry" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "gain" << YAML::Value << rig.radiometry.gain;
+  out << YAML::Key << "offset" << YAML::Value << rig.radiometry.offset;
+  out << YAML::EndMap << YAML::EndMap;
+  out << YAML::EndMap;
+  return std::string("# thermomap rig: T_A_B maps frame B to A; degC = gain * count + offset\n") + out.c_str() + "\n";
+}
+
+void writeRigYaml(const std::string& path, const Rig& rig) {
+  const std::string text = rigToYaml(rig);
+  writeFileAtomically(path, [&](std::ostream& out) { out << text; });
+}
+
+}  // namespace thermomap::drivers

@@ -1,0 +1,58 @@
+#pragma once
+// Projective colourisation: points in the world frame seen by a camera at pose T_W_C colour the
+// voxels they fall into. A depth pass (DepthProjector: z-buffer by atomicMin) comes first; a
+// point is visible when its depth is within (1 + depthTolerance) of the nearest depth in a
+// (2 * neighbourhood + 1)^2 pixel window, its range within [minRange, maxRange] and its pixel at
+// least borderMargin pixels inside the image. Visible points sample RGB (bilinear) and, where
+// given, temperature and hot label (nearest pixel; NaN temperature = no sample). Every finite
+// point also adds its geometry to the map. Everything is recorded into the caller's stream.
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <glm/vec4.hpp>
+#include <memory>
+
+#include "core/camera_model.hpp"
+#include "core/time.hpp"
+#include "gpu/buffer.hpp"
+#include "gpu/depth_projector.hpp"
+
+namespace thermomap::gpu {
+
+class GpuVoxelMap;
+class Stream;
+
+struct ColouriseSettings {
+  float minRange = 0.3f, maxRange = 100.0f;  // metres, from the camera centre
+  float depthTolerance = 0.05f;              // relative to the nearest depth of the window
+  int neighbourhood = 2;                     // window radius, pixels
+  int borderMargin = 2;                      // pixels
+  float rangeWeightScale = 10.0f;            // colour weight 1 / (1 + (range/scale)^2) * cos(angle)
+};
+
+// Images in the camera's pixel grid (width * height, row-major); each may be absent.
+struct ColouriseImages {
+  const Buffer<std::uint32_t>* rgb = nullptr;          // RGBA8, R in the low byte
+  const Buffer<float>* temperature = nullptr;          // degrees C, NaN = invalid
+  const Buffer<std::uint32_t>* hotLabel = nullptr;     // 0 = not hot, else region id
+};
+
+class Colouriser {
+ public:
+  Colouriser(Context& context, const CameraModel& camera, std::size_t maxPoints,
+             DepthProjector::AtomicPath path = DepthProjector::AtomicPath::Auto);
+  ~Colouriser();
+
+  // Stages "project" (depth pass) and "colourise" (visibility, sampling, accumulation).
+  void record(Stream& stream, GpuVoxelMap& map, const Buffer<glm::vec4>& points, std::size_t count,
+              const Eigen::Isometry3d& T_W_C, const ColouriseImages& images, Nanoseconds stamp,
+              const ColouriseSettings& settings = {});
+
+  const CameraModel& camera() const;
+  const DepthProjector& depthPass() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace thermomap::gpu

@@ -1,0 +1,105 @@
+#pragma once
+// A sparse voxel map that lives on the GPU: an open-addressing hash table (linear probing, power
+// of two capacity) keyed by 64-bit packed voxel coordinates, inserted by 64-bit atomicCompSwap or,
+// without 64-bit atomics, by a 32-bit owner word per slot (shaders/voxel_table.glsl explains it).
+// Every per-voxel field is an integer sum, min or max updated with atomics, so the map's content
+// does not depend on thread order: tests compare it bit for bit with tests/reference/voxel_map.
+// The map grows (a GPU rehash into twice the capacity) before the load factor could pass
+// maxLoad, and streams voxels outside a sphere to a host store and back (updateActiveRegion).
+#include <Eigen/Core>
+#include <cstdint>
+#include <glm/glm.hpp>
+#include <memory>
+#include <vector>
+
+#include "core/time.hpp"
+#include "gpu/buffer.hpp"
+
+namespace thermomap::gpu {
+
+class Context;
+class Stream;
+
+inline constexpr std::uint64_t kEmptyVoxelKey = ~0ull;
+std::uint64_t packVoxelKey(glm::ivec3 coord);  // 21 bits per axis, coordinates in [-2^20, 2^20)
+glm::ivec3 unpackVoxelKey(std::uint64_t key);
+
+// One voxel as stored (80 bytes on the GPU, in six structure-of-arrays buffers).
+struct VoxelRecord {
+  std::uint64_t key = kEmptyVoxelKey;
+  glm::uvec4 geo{};     // points, sums of the offsets in the voxel (x, y, z; 1/1024 of the edge)
+  glm::uvec4 colour{};  // sum w*r, w*g, w*b, sum w (w in 1..63 from range and viewing angle)
+  glm::uvec4 temp{};    // samples, sum (1/100 C, two's complement), sum of squares (lo, hi words)
+  glm::uvec4 extra{};   // ~min, max (1/100 C, sign bit flipped), hot samples, camera observations
+  glm::uvec2 time{};    // ~first, last observation (ms since the map's epoch)
+
+  glm::dvec3 centroid(double voxelSize) const;
+  bool coloured() const { return colour.w != 0; }
+  glm::u8vec3 rgb() const;  // weighted mean, rounded; 0 when not coloured
+  bool hasTemperature() const { return temp.x != 0; }
+  double temperatureMean() const;  // C; NaN without samples
+  double temperatureStd() const;   // population standard deviation, C
+  double temperatureMin() const, temperatureMax() const;
+  double hotProbability() const;   // hot samples / temperature samples; 0 without samples
+  std::uint32_t firstMs() const { return ~time.x; }
+  std::uint32_t lastMs() const { return time.y; }
+};
+void mergeVoxel(VoxelRecord& into, const VoxelRecord& from);  // as the GPU merge kernel
+
+struct VoxelMapConfig {
+  float voxelSize = 0.05f;             // metres
+  std::size_t initialCapacity = 1 << 16;  // slots, rounded up to a power of two
+  double maxLoad = 0.75;               // grow before (voxels + possible new ones) / capacity passes this
+  bool forceTwoPass32 = false;         // use the 32-bit insertion path even with 64-bit atomics
+  Nanoseconds epoch = 0;               // observation times are stored in ms since this time
+};
+
+struct VoxelMapCounters {
+  std::uint64_t points = 0;    // points given to the map
+  std::uint64_t inserted = 0;  // points that created a voxel
+  std::uint64_t updated = 0;   // points added to an existing voxel
+  std::uint64_t dropped = 0;   // points not stored: non-finite or outside the key range, or table full
+  std::uint64_t evicted = 0;   // voxels streamed out to the host store
+  std::uint64_t restored = 0;  // voxels streamed back in from the host store
+  std::uint64_t grows = 0;     // rehashes into a larger table
+  // Camera work (Colouriser): projected into the image, visible, occluded (depth test), out of
+  // view (range or border margin), and samples taken.
+  std::uint64_t projected = 0, visible = 0, occluded = 0, outOfView = 0;
+  std::uint64_t rgbSamples = 0, temperatureSamples = 0, hotSamples = 0;
+};
+
+class GpuVoxelMap {
+ public:
+  GpuVoxelMap(Context& context, VoxelMapConfig config = {});
+  ~GpuVoxelMap();
+
+  const VoxelMapConfig& config() const;
+  bool int64Path() const;
+  std::size_t capacity() const;
+  std::size_t maxCapacity() const;  // the largest table the device can bind
+  std::size_t size() const;         // voxels on the GPU, as of the last sync()
+  double loadFactor() const { return double(size()) / double(capacity()); }
+  std::uint32_t timeMs(Nanoseconds stamp) const;  // stamp -> stored time
+
+  // Records the accumulation of points[0, count) (geometry and time only).
+  void recordInsert(Stream& stream, const Buffer<glm::vec4>& points, std::size_t count, Nanoseconds stamp);
+  // After the stream has completed: reads and resets the GPU counters, updates size().
+  void sync();
+  VoxelMapCounters counters() const;  // totals up to the last sync()
+
+  // Synchronous: voxels whose centre is farther than radius from centre go to the host store;
+  // stored voxels within the radius come back to the GPU.
+  void updateActiveRegion(const Eigen::Vector3d& centre, double radius);
+  std::size_t hostStoreSize() const;
+
+  // GPU voxels and the host store, merged by key, sorted by key. Synchronous.
+  std::vector<VoxelRecord> download() const;
+
+  struct Impl;
+  Impl& impl() { return *impl_; }
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace thermomap::gpu

@@ -1,0 +1,1 @@
+#include "gpu/voxel_map.hpp"

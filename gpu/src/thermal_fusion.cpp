@@ -1,0 +1,339 @@
+#include "gpu/thermal_fusion.hpp"
+
+#include <bit>
+#include <cmath>
+#include <string>
+
+#include "core/error.hpp"
+#include "fusion_types.hpp"
+#include "gpu/context.hpp"
+#include "gpu/image_stats.hpp"
+#include "gpu/kernel.hpp"
+#include "gpu/stream.hpp"
+
+namespace thermomap::gpu {
+
+namespace {
+
+constexpr std::uint32_t kGroup = 256;
+
+struct DecodePush {
+  std::uint32_t width, height, stride, format;
+};
+struct RadiometricPush {
+  std::uint32_t width, height, stride, bytesPerPixel;
+};
+struct FlagPush {
+  std::uint32_t flag;
+};
+
+KernelDesc desc(const char* shader, std::vector<Access> bindings, std::uint32_t push, std::uint32_t local = kGroup) {
+  return {shader, std::move(bindings), push, local, {}};
+}
+
+std::uint32_t visibleFormatCode(PixelFormat f) {
+  switch (f) {
+    case PixelFormat::Gray8: return 0;
+    case PixelFormat::Rgb8: return 1;
+    case PixelFormat::Bgr8: return 2;
+    case PixelFormat::BayerRggb8: return 3;
+    default: break;
+  }
+  throw InputError(std::string("fusion: visible image encoding ") + encodingName(f) +
+                   " is not supported (mono8, rgb8, bgr8, bayer_rggb8)");
+}
+
+std::size_t words(std::size_t bytes) { return (bytes + 3) / 4; }
+
+void requireSize(const Image& img, int w, int h, const char* what) {
+  if (img.width != w || img.height != h)
+    throw InputError(std::string("fusion: ") + what + " image is " + std::to_string(img.width) + "x" +
+                     std::to_string(img.height) + ", expected " + std::to_string(w) + "x" + std::to_string(h));
+  if (img.stride < static_cast<std::size_t>(w) * bytesPerPixel(img.format) || img.data.size() < img.stride * static_cast<std::size_t>(h))
+    throw InputError(std::string("fusion: ") + what + " image data is shorter than its size and stride");
+}
+
+float planckSignal(const Radiometry& r, double celsius) {
+  return static_cast<float>(r.R1 / (r.R2 * (std::exp(r.B / (celsius + 273.15)) - r.F)) - r.O);
+}
+
+}  // namespace
+
+void FusionConfig::validate() const {
+  auto require = [](bool ok, const char* field, const std::string& why) {
+    if (!ok) throw InputError(std::string("fusion config: ") + field + " " + why);
+  };
+  require(std::isfinite(k), "k", "must be finite");
+  require(alpha > 0.0f && alpha <= 1.0f, "alpha", "must be in (0, 1]");
+  require(pLow >= 0.0f && pHigh <= 1.0f && pLow < pHigh, "percentiles", "need 0 <= low < high <= 1");
+  require(std::isfinite(fixedMin) && std::isfinite(fixedMax), "fixed range", "must be finite");
+  for (float w : {wHot, wBase, wGlobal}) require(w >= 0.0f && w <= 1.0f, "blend weight", "must be in [0, 1]");
+  require(maxRegions > 0 && maxRegions <= 65536, "max regions", "must be in 1..65536");
+  require(std::isfinite(sceneDepth) && sceneDepth > 0.0f, "scene depth", "must be positive");
+  require(resetGapNs > 0, "reset gap", "must be positive");
+  if (radiometry.model == RadiometricModel::Linear)
+    require(std::isfinite(radiometry.gain) && radiometry.gain != 0.0 && std::isfinite(radiometry.offset),
+            "radiometric gain/offset", "must be finite with a non-zero gain");
+  if (radiometry.model == RadiometricModel::Planck)
+    require(radiometry.R1 > 0 && radiometry.R2 > 0 && radiometry.B > 0 && radiometry.emissivity > 0 &&
+                radiometry.emissivity <= 1,
+            "Planck R1/R2/B/emissivity", "must be positive (emissivity at most 1)");
+}
+
+struct ThermalFusion::Impl {
+  Context& ctx;
+  int vw, vh, tw, th;
+  FusionConfig config;
+  bool geometric;
+  GpuFusionParams params{};
+  bool first = true, resetRequested = false, lastReset = false;
+  std::int64_t lastStamp = 0;
+
+  Kernel decode, radiometric, registerK, histogram, thresholdK, mask, merge, compress, regionStats, finalize, blend;
+  ImageStatsReducer stats;
+
+  Buffer<GpuFusionParams> paramsBuf;
+  Buffer<std::uint32_t> visibleRaw, thermalRaw;
+  Buffer<float> depth;
+  Buffer<std::uint32_t> visibleRgba, visibleUndist;
+  Buffer<float> thermalT, temperature, smoothed;
+  Buffer<std::uint32_t> histogramBuf;
+  Buffer<GpuThreshold> state;
+  Buffer<std::uint32_t> labels, regionOf;
+  Buffer<GpuRegion> regionsBuf;
+  Buffer<std::uint32_t> lut, fused, hotLabel;
+
+  Impl(Context& c, int vw_, int vh_, int tw_, int th_, const FusionConfig& cfg, bool geo)
+      : ctx(c), vw(vw_), vh(vh_), tw(tw_), th(th_), config(cfg), geometric(geo),
+        decode(c, desc("fusion_decode_visible", {Access::Read, Access::Write}, sizeof(DecodePush))),
+        radiometric(c, desc("fusion_radiometric", {Access::Read, Access::Read, Access::Write}, sizeof(RadiometricPush))),
+        registerK(c, desc("fusion_register",
+                          {Access::Read, Access::Read, Access::Read, Access::Read, Access::Write, Access::Write},
+                          sizeof(FlagPush))),
+        histogram(c, desc("fusion_histogram", {Access::Read, Access::Read, Access::Read, Access::ReadWrite}, 0)),
+        thresholdK(c, desc("fusion_threshold", {Access::Read, Access::Read, Access::Read, Access::ReadWrite},
+                           sizeof(FlagPush), 1)),
+        mask(c, desc("fusion_mask", {Access::Read, Access::Read, Access::Read, Access::ReadWrite, Access::Write},
+                     sizeof(FlagPush))),
+        merge(c, desc("fusion_cc_merge", {Access::Read, Access::ReadWrite}, 0)),
+        compress(c, desc("fusion_cc_compress",
+                         {Access::Read, Access::ReadWrite, Access::Write, Access::Write, Access::ReadWrite}, 0)),
+        regionStats(c, desc("fusion_region_stats",
+                            {Access::Read, Access::Read, Access::Read, Access::ReadWrite, Access::Read}, 0)),
+        finalize(c, desc("fusion_region_finalize", {Access::Read, Access::ReadWrite, Access::ReadWrite}, 0)),
+        blend(c, desc("fusion_blend",
+                      {Access::Read, Access::Read, Access::Read, Access::Read, Access::Read, Access::Read, Access::Read,
+                       Access::Read, Access::Write, Access::Write},
+                      0)),
+        stats(c),
+        paramsBuf(c, 1, "fusion params"),
+        visibleRaw(c, words(std::size_t(vw) * vh * 3), "visible raw"),
+        thermalRaw(c, words(std::size_t(tw) * th * 2), "thermal raw"),
+        depth(c, std::size_t(vw) * vh, "depth"),
+        visibleRgba(c, std::size_t(vw) * vh, "visible rgba"),
+        visibleUndist(c, std::size_t(vw) * vh, "visible undistorted"),
+        thermalT(c, std::size_t(tw) * th, "thermal temperature"),
+        temperature(c, std::size_t(vw) * vh, "registered temperature"),
+        smoothed(c, std::size_t(vw) * vh, "smoothed normalised temperature"),
+        histogramBuf(c, kHistogramBins, "temperature histogram"),
+        state(c, 1, "threshold state"),
+        labels(c, std::size_t(vw) * vh, "labels"),
+        regionOf(c, std::size_t(vw) * vh, "region of root"),
+        regionsBuf(c, cfg.maxRegions, "regions"),
+        lut(c, 256, "colour map"),
+        fused(c, std::size_t(vw) * vh, "fused"),
+        hotLabel(c, std::size_t(vw) * vh, "hot labels") {}
+};
+
+ThermalFusion::ThermalFusion(Context& context, int visibleWidth, int visibleHeight, int thermalWidth,
+                             int thermalHeight, const FusionConfig& config, std::optional<FusionGeometry> geometry) {
+  if (visibleWidth <= 0 || visibleHeight <= 0 || thermalWidth <= 0 || thermalHeight <= 0)
+    throw InputError("fusion: image sizes must be positive (visible " + std::to_string(visibleWidth) + "x" +
+                     std::to_string(visibleHeight) + ", thermal " + std::to_string(thermalWidth) + "x" +
+                     std::to_string(thermalHeight) + ")");
+  config.validate();
+  if (!geometry && (visibleWidth != thermalWidth || visibleHeight != thermalHeight))
+    throw InputError("fusion: without camera files the images must be registered and of one size (visible " +
+                     std::to_string(visibleWidth) + "x" + std::to_string(visibleHeight) + ", thermal " +
+                     std::to_string(thermalWidth) + "x" + std::to_string(thermalHeight) + ")");
+  if (geometry) {
+    geometry->visible.validate();
+    geometry->thermal.validate();
+    if (geometry->visible.width != visibleWidth || geometry->visible.height != visibleHeight ||
+        geometry->thermal.width != thermalWidth || geometry->thermal.height != thermalHeight)
+      throw InputError("fusion: camera files describe other image sizes than the frames");
+  }
+  impl_ = std::make_unique<Impl>(context, visibleWidth, visibleHeight, thermalWidth, thermalHeight, config,
+                                 geometry.has_value());
+  GpuFusionParams& p = impl_->params;
+  if (geometry) {
+    p.visible = toGpuCamera(geometry->visible, Eigen::Isometry3d::Identity(), 1e-6f, 1e30f);
+    p.thermal = toGpuCamera(geometry->thermal, geometry->T_T_V, 1e-6f, 1e30f);
+  } else {
+    CameraModel same{visibleWidth, visibleHeight, 1, 1, 0, 0, 0, 0, 0, 0, 0};
+    p.visible = p.thermal = toGpuCamera(same, Eigen::Isometry3d::Identity());
+  }
+  p.T_T_V = p.thermal.T_C_W;
+  const Radiometry& r = config.radiometry;
+  if (r.model == RadiometricModel::Linear) p.radiometric = {float(r.gain), float(r.offset), 0, 0};
+  if (r.model == RadiometricModel::Planck) {
+    p.radiometric = {float(r.R1), float(r.R2), float(r.B), float(r.F)};
+    p.radiometric2 = {float(r.O), float(r.emissivity), planckSignal(r, r.reflectedC), 0};
+  }
+  p.threshold = {config.k, config.alpha, config.fixedMin, config.fixedMax};
+  p.percentiles = {config.pLow, config.pHigh, 0, 0};
+  p.blend = {config.wHot, config.wBase, config.wGlobal, config.sceneDepth};
+  p.mode = {static_cast<std::uint32_t>(r.model), config.percentileRange ? 1u : 0u, config.perPixelWeight ? 1u : 0u,
+            geometry ? 1u : 0u};
+  p.sizes = {config.minRegionArea, config.maxRegions, kHistogramBins, 0};
+  impl_->lut.upload(std::span<const std::uint32_t>(config.colormap));
+  const std::vector<GpuThreshold> zero(1, GpuThreshold{});
+  impl_->state.upload(zero);
+}
+
+ThermalFusion::~ThermalFusion() = default;
+
+void ThermalFusion::requestReset() { impl_->resetRequested = true; }
+
+void ThermalFusion::record(Stream& s, const Image& visible, const Image& thermal, const Image* depthImage) {
+  Impl& f = *impl_;
+  requireSize(visible, f.vw, f.vh, "visible");
+  requireSize(thermal, f.tw, f.th, "thermal");
+  const std::uint32_t vformat = visibleFormatCode(visible.format);
+  if (thermal.format != PixelFormat::Gray16 && thermal.format != PixelFormat::Gray8)
+    throw InputError(std::string("fusion: thermal image encoding ") + encodingName(thermal.format) +
+                     " is not supported (mono16 counts, mono8 display values)");
+  if (depthImage) {
+    requireSize(*depthImage, f.vw, f.vh, "depth");
+    if (depthImage->format != PixelFormat::Float32) throw InputError("fusion: the depth image must be 32FC1 (metres)");
+    if (!f.geometric) throw InputError("fusion: a depth image needs the camera geometry");
+  }
+  const std::size_t vbytes = visible.stride * std::size_t(f.vh), tbytes = thermal.stride * std::size_t(f.th);
+  if (vbytes > f.visibleRaw.bytes() || tbytes > f.thermalRaw.bytes())
+    throw InputError("fusion: image rows are padded beyond what this fusion was sized for");
+
+  const bool reset = f.first || f.resetRequested || visible.stamp < f.lastStamp ||
+                     visible.stamp - f.lastStamp > f.config.resetGapNs;
+  f.first = f.resetRequested = false;
+  f.lastStamp = visible.stamp;
+  f.lastReset = reset;
+  f.params.sizes.w = vformat;
+
+  f.visibleRaw.upload(visible.data.data(), vbytes);
+  f.thermalRaw.upload(thermal.data.data(), tbytes);
+  if (depthImage) {
+    for (int y = 0; y < f.vh; ++y)
+      f.depth.upload(std::span<const float>(depthImage->row<float>(y), std::size_t(f.vw)), std::size_t(y) * f.vw);
+  }
+
+  const auto vpix = static_cast<std::uint32_t>(f.vw * f.vh);
+  const auto tpix = static_cast<std::uint32_t>(f.tw * f.th);
+  const std::uint32_t resetFlag = reset ? 1u : 0u;
+  s.stage("fusion_decode");
+  s.update(f.paramsBuf, &f.params, sizeof(f.params));
+  s.dispatch(f.decode, f.decode.groupsFor(vpix), {&f.visibleRaw, &f.visibleRgba},
+             DecodePush{std::uint32_t(f.vw), std::uint32_t(f.vh), std::uint32_t(visible.stride), vformat});
+  s.stage("fusion_radiometric");
+  s.dispatch(f.radiometric, f.radiometric.groupsFor(tpix), {&f.paramsBuf, &f.thermalRaw, &f.thermalT},
+             RadiometricPush{std::uint32_t(f.tw), std::uint32_t(f.th), std::uint32_t(thermal.stride),
+                             std::uint32_t(bytesPerPixel(thermal.format))});
+  s.stage("fusion_register");
+  s.dispatch(f.registerK, f.registerK.groupsFor(vpix),
+             {&f.paramsBuf, &f.visibleRgba, &f.thermalT, &f.depth, &f.visibleUndist, &f.temperature},
+             FlagPush{depthImage ? 1u : 0u});
+  f.stats.record(s, f.temperature, std::uint32_t(f.vw), std::uint32_t(f.vh), std::uint32_t(f.vw));
+  s.stage("fusion_threshold");
+  if (f.config.percentileRange) {
+    s.fill(f.histogramBuf, 0);
+    s.dispatch(f.histogram, f.histogram.groupsFor(vpix / 16 + 1),
+               {&f.paramsBuf, &f.temperature, &f.stats.resultGpu(), &f.histogramBuf}, nullptr, 0);
+  }
+  s.dispatch(f.thresholdK, 1, {&f.paramsBuf, &f.stats.resultGpu(), &f.histogramBuf, &f.state}, FlagPush{resetFlag});
+  s.stage("fusion_mask");
+  s.dispatch(f.mask, f.mask.groupsFor(vpix), {&f.paramsBuf, &f.temperature, &f.state, &f.smoothed, &f.labels},
+             FlagPush{resetFlag});
+  s.stage("fusion_regions");
+  s.dispatch(f.merge, f.merge.groupsFor(vpix), {&f.paramsBuf, &f.labels}, nullptr, 0);
+  s.dispatch(f.compress, f.compress.groupsFor(vpix), {&f.paramsBuf, &f.labels, &f.regionOf, &f.regionsBuf, &f.state},
+             nullptr, 0);
+  s.dispatch(f.regionStats, f.regionStats.groupsFor(vpix),
+             {&f.paramsBuf, &f.labels, &f.regionOf, &f.regionsBuf, &f.temperature}, nullptr, 0);
+  s.dispatch(f.finalize, 1, {&f.paramsBuf, &f.regionsBuf, &f.state}, nullptr, 0);
+  s.stage("fusion_blend");
+  s.dispatch(f.blend, f.blend.groupsFor(vpix),
+             {&f.paramsBuf, &f.visibleUndist, &f.smoothed, &f.temperature, &f.labels, &f.regionOf, &f.regionsBuf,
+              &f.lut, &f.fused, &f.hotLabel},
+             nullptr, 0);
+}
+
+FusionThreshold ThermalFusion::threshold() const {
+  const GpuThreshold g = impl_->state.download().at(0);
+  return {g.mu, g.sigma, g.tMin, g.tMax, g.tAdaptive, g.tAdaptiveSmoothed, g.validPixels, g.regionCount,
+          g.rawRegions, g.regionOverflow, impl_->lastReset};
+}
+
+std::vector<HotRegion> ThermalFusion::regions() const {
+  const Impl& f = *impl_;
+  const GpuThreshold t = f.state.download().at(0);
+  const std::uint32_t n = std::min(t.rawRegions, f.config.maxRegions);
+  std::vector<GpuRegion> raw(n);
+  f.regionsBuf.download(std::span<GpuRegion>(raw));
+  std::vector<HotRegion> out(t.regionCount);
+  for (const GpuRegion& g : raw) {
+    if (g.id == 0 || g.id > out.size()) continue;
+    HotRegion& r = out[g.id - 1];
+    const double area = g.area;
+    const auto u64 = [](std::uint32_t lo, std::uint32_t hi) { return (std::uint64_t(hi) << 32) | lo; };
+    r.id = g.id;
+    r.areaPx = g.area;
+    r.x = int(g.minX);
+    r.y = int(g.minY);
+    r.w = int(g.maxX - g.minX + 1);
+    r.h = int(g.maxY - g.minY + 1);
+    r.cx = double(u64(g.sumXLo, g.sumXHi)) / area;
+    r.cy = double(u64(g.sumYLo, g.sumYHi)) / area;
+    r.meanC = float(double(u64(g.sumTLo, g.sumTHi)) / area / 1000.0 - 273.15);
+    const std::uint32_t key = g.maxTKey;
+    r.maxC = std::bit_cast<float>((key & 0x80000000u) ? (key & 0x7fffffffu) : ~key);
+  }
+  return out;
+}
+
+namespace {
+
+Image floatImage(const Buffer<float>& b, int w, int h) {
+  Image img(w, h, PixelFormat::Float32);
+  b.download(std::span<float>(reinterpret_cast<float*>(img.data.data()), std::size_t(w) * h));
+  return img;
+}
+
+Image rgbImage(const Buffer<std::uint32_t>& b, int w, int h) {
+  const auto packed = b.download();
+  Image img(w, h, PixelFormat::Rgb8);
+  for (std::size_t i = 0; i < packed.size(); ++i)
+    for (int c = 0; c < 3; ++c) img.data[3 * i + std::size_t(c)] = std::uint8_t(packed[i] >> (8 * c));
+  return img;
+}
+
+}  // namespace
+
+Image ThermalFusion::temperature() const { return floatImage(impl_->temperature, impl_->vw, impl_->vh); }
+Image ThermalFusion::normalised() const { return floatImage(impl_->smoothed, impl_->vw, impl_->vh); }
+Image ThermalFusion::fused() const { return rgbImage(impl_->fused, impl_->vw, impl_->vh); }
+Image ThermalFusion::visibleUndistorted() const { return rgbImage(impl_->visibleUndist, impl_->vw, impl_->vh); }
+
+Image ThermalFusion::hotMask() const {
+  const auto labels = impl_->labels.download();
+  Image img(impl_->vw, impl_->vh, PixelFormat::Gray8);
+  for (std::size_t i = 0; i < labels.size(); ++i) img.data[i] = labels[i] == kNoLabel ? 0 : 255;
+  return img;
+}
+
+std::vector<std::uint32_t> ThermalFusion::hotLabels() const { return impl_->hotLabel.download(); }
+
+const Buffer<float>& ThermalFusion::temperatureGpu() const { return impl_->temperature; }
+const Buffer<std::uint32_t>& ThermalFusion::hotLabelGpu() const { return impl_->hotLabel; }
+const Buffer<std::uint32_t>& ThermalFusion::fusedGpu() const { return impl_->fused; }
+const Buffer<std::uint32_t>& ThermalFusion::visibleGpu() const { return impl_->visibleUndist; }
+
+}  // namespace thermomap::gpu

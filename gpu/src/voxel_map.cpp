@@ -1,0 +1,355 @@
+#include "gpu/voxel_map.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <limits>
+
+#include "gpu/context.hpp"
+#include "gpu/error.hpp"
+#include "gpu/stream.hpp"
+#include "voxel_map_impl.hpp"
+
+namespace thermomap::gpu {
+
+namespace {
+
+constexpr int kKeyBias = 1 << 20;
+
+KernelDesc accumulateDesc(bool int64) {
+  std::vector<Access> b = {Access::Read, Access::Read, Access::Read, Access::Read, Access::Read, Access::Read,
+                           Access::ReadWrite, Access::ReadWrite, Access::ReadWrite, Access::ReadWrite,
+                           Access::ReadWrite, Access::ReadWrite, Access::ReadWrite, Access::ReadWrite};
+  return {int64 ? "voxel_accumulate_int64" : "voxel_accumulate_32", b, 0, 128, {}};
+}
+
+KernelDesc mergeDesc(bool int64) {
+  std::vector<Access> b = {Access::Read, Access::ReadWrite, Access::Read, Access::Read, Access::Read, Access::Read,
+                           Access::ReadWrite, Access::ReadWrite, Access::ReadWrite, Access::ReadWrite,
+                           Access::ReadWrite, Access::ReadWrite, Access::ReadWrite, Access::ReadWrite,
+                           Access::Read};
+  return {int64 ? "voxel_merge_int64" : "voxel_merge_32", b, 0, 128, {}};
+}
+
+std::size_t powerOfTwoAtLeast(std::size_t n) { return std::bit_ceil(std::max<std::size_t>(n, 64)); }
+
+}  // namespace
+
+std::uint64_t packVoxelKey(glm::ivec3 c) {
+  const auto b = [](int v) { return static_cast<std::uint64_t>(static_cast<std::uint32_t>(v + kKeyBias)); };
+  return b(c.x) | (b(c.y) << 21) | (b(c.z) << 42);
+}
+
+glm::ivec3 unpackVoxelKey(std::uint64_t key) {
+  return {static_cast<int>(key & 0x1fffff) - kKeyBias, static_cast<int>((key >> 21) & 0x1fffff) - kKeyBias,
+          static_cast<int>((key >> 42) & 0x1fffff) - kKeyBias};
+}
+
+glm::dvec3 VoxelRecord::centroid(double voxelSize) const {
+  const glm::dvec3 c(unpackVoxelKey(key));
+  if (geo.x == 0) return (c + 0.5) * voxelSize;
+  const double n = geo.x;
+  const glm::dvec3 offset((geo.y / n + 0.5) / 1024.0, (geo.z / n + 0.5) / 1024.0, (geo.w / n + 0.5) / 1024.0);
+  return (c + offset) * voxelSize;
+}
+
+glm::u8vec3 VoxelRecord::rgb() const {
+  if (colour.w == 0) return {0, 0, 0};
+  const auto mean = [&](std::uint32_t s) {
+    return static_cast<std::uint8_t>(std::min<std::uint64_t>(255, (2ull * s + colour.w) / (2ull * colour.w)));
+  };
+  return {mean(colour.x), mean(colour.y), mean(colour.z)};
+}
+
+double VoxelRecord::temperatureMean() const {
+  if (temp.x == 0) return std::numeric_limits<double>::quiet_NaN();
+  return static_cast<double>(static_cast<std::int32_t>(temp.y)) / temp.x / 100.0;
+}
+
+double VoxelRecord::temperatureStd() const {
+  if (temp.x == 0) return std::numeric_limits<double>::quiet_NaN();
+  const double n = temp.x;
+  const double mean = static_cast<double>(static_cast<std::int32_t>(temp.y)) / n;
+  const double sq = static_cast<double>((std::uint64_t(temp.w) << 32) | temp.z) / n;
+  return std::sqrt(std::max(0.0, sq - mean * mean)) / 100.0;
+}
+
+double VoxelRecord::temperatureMin() const {
+  if (temp.x == 0) return std::numeric_limits<double>::quiet_NaN();
+  return static_cast<std::int32_t>(~extra.x ^ 0x80000000u) / 100.0;
+}
+
+double VoxelRecord::temperatureMax() const {
+  if (temp.x == 0) return std::numeric_limits<double>::quiet_NaN();
+  return static_cast<std::int32_t>(extra.y ^ 0x80000000u) / 100.0;
+}
+
+double VoxelRecord::hotProbability() const { return temp.x == 0 ? 0.0 : double(extra.z) / double(temp.x); }
+
+void mergeVoxel(VoxelRecord& a, const VoxelRecord& b) {
+  a.geo += b.geo;
+  a.colour += b.colour;
+  const std::uint64_t sq = ((std::uint64_t(a.temp.w) << 32) | a.temp.z) + ((std::uint64_t(b.temp.w) << 32) | b.temp.z);
+  a.temp.x += b.temp.x;
+  a.temp.y += b.temp.y;
+  a.temp.z = static_cast<std::uint32_t>(sq);
+  a.temp.w = static_cast<std::uint32_t>(sq >> 32);
+  a.extra.x = std::max(a.extra.x, b.extra.x);
+  a.extra.y = std::max(a.extra.y, b.extra.y);
+  a.extra.z += b.extra.z;
+  a.extra.w += b.extra.w;
+  a.time = glm::max(a.time, b.time);
+}
+
+VoxelTable::VoxelTable(Context& context, std::size_t cap, bool withOwner)
+    : capacity(cap),
+      keys(context, cap, "voxel keys"),
+      owner(context, withOwner ? cap : 1, "voxel owners"),
+      geo(context, cap, "voxel geometry"),
+      colour(context, cap, "voxel colour"),
+      temp(context, cap, "voxel temperature"),
+      extra(context, cap, "voxel extra"),
+      time(context, cap, "voxel times") {}
+
+void VoxelTable::recordClear(Stream& stream) {
+  stream.fill(keys, 0xffffffffu);
+  stream.fill(owner, 0);
+  stream.fill(geo, 0);
+  stream.fill(colour, 0);
+  stream.fill(temp, 0);
+  stream.fill(extra, 0);
+  stream.fill(time, 0);
+}
+
+GpuVoxelMap::Impl::Impl(Context& context, VoxelMapConfig cfg)
+    : ctx(&context),
+      config(cfg),
+      int64(context.device().features.bufferInt64Atomics && !cfg.forceTwoPass32),
+      counters(context, kVoxelCounters, "voxel counters"),
+      params(context, 1, "accumulate params"),
+      mergeParams(context, 1, "merge params"),
+      dummyU32(context, 1, "no image"),
+      dummyF32(context, 1, "no temperature"),
+      accumulate(context, accumulateDesc(int64)),
+      merge(context, mergeDesc(int64)) {
+  if (!(cfg.voxelSize > 0.0f) || !std::isfinite(cfg.voxelSize))
+    throw GpuError("GpuVoxelMap: voxelSize must be positive and finite");
+  if (!(cfg.maxLoad > 0.05 && cfg.maxLoad < 0.95)) throw GpuError("GpuVoxelMap: maxLoad must be in (0.05, 0.95)");
+  if (!int64) finalize.emplace(context, KernelDesc{"voxel_finalize32", {Access::ReadWrite}, 4, 256, {}});
+  maxCapacity = std::bit_floor(std::min({maxBindableElements(context, sizeof(glm::uvec4)), std::size_t(1) << 31}));
+  table = std::make_unique<VoxelTable>(context, std::min(maxCapacity, powerOfTwoAtLeast(cfg.initialCapacity)), !int64);
+  Stream s(context);
+  s.begin();
+  table->recordClear(s);
+  s.fill(counters, 0);
+  s.run();
+}
+
+AccumulateParams GpuVoxelMap::Impl::baseParams(std::size_t count, Nanoseconds stamp) const {
+  AccumulateParams p{};
+  p.window = {0u, 0u, 0u, static_cast<std::uint32_t>(count)};
+  const Nanoseconds ms = std::max<Nanoseconds>(0, (stamp - config.epoch) / 1'000'000);
+  p.window.z = static_cast<std::uint32_t>(std::min<Nanoseconds>(ms, 0xffffffffll));
+  p.voxel = {config.voxelSize, 1.0f / config.voxelSize, 0.0f, 0.0f};
+  p.table = {static_cast<std::uint32_t>(table->capacity), 0u, 0u, 0u};
+  return p;
+}
+
+void GpuVoxelMap::Impl::recordFinalize(Stream& stream) {
+  if (!finalize) return;
+  const auto cap = static_cast<std::uint32_t>(table->capacity);
+  stream.dispatch(*finalize, finalize->groupsFor(cap), {&table->owner}, cap);
+}
+
+void GpuVoxelMap::Impl::recordMerge(Stream& stream, VoxelTable& src, std::size_t srcCount, bool keepAll,
+                                    const Eigen::Vector3d& centre, double radius, std::uint32_t counterSlot) {
+  MergeParams m{};
+  m.info = {static_cast<std::uint32_t>(srcCount), keepAll ? 1u : 0u, counterSlot,
+            static_cast<std::uint32_t>(table->capacity)};
+  m.centreRadius2 = {static_cast<float>(centre.x()), static_cast<float>(centre.y()), static_cast<float>(centre.z()),
+                     static_cast<float>(radius * radius)};
+  m.voxel = {config.voxelSize, 1.0f / config.voxelSize, 0.0f, 0.0f};
+  stream.update(mergeParams, &m, sizeof(m));
+  VoxelTable& t = *table;
+  stream.dispatch(merge, merge.groupsFor(srcCount),
+                  {&src.keys, &src.geo, &src.colour, &src.temp, &src.extra, &src.time, &t.keys, &t.owner, &t.geo,
+                   &t.colour, &t.temp, &t.extra, &t.time, &counters, &mergeParams},
+                  nullptr, 0);
+  recordFinalize(stream);
+}
+
+void GpuVoxelMap::Impl::reserve(Stream& stream, std::size_t incoming) {
+  pending += incoming;
+  std::size_t cap = table->capacity;
+  while (cap < maxCapacity && double(size + pending) > config.maxLoad * double(cap)) cap *= 2;
+  if (cap == table->capacity) return;
+  stream.stage("voxel grow");
+  auto old = std::move(table);
+  table = std::make_unique<VoxelTable>(*ctx, cap, !int64);
+  table->recordClear(stream);
+  recordMerge(stream, *old, old->capacity, true, Eigen::Vector3d::Zero(), 0.0, cRehashNew);
+  retired.push_back(std::move(old));
+  ++totals.grows;
+}
+
+void GpuVoxelMap::Impl::recordAccumulate(Stream& stream, const Buffer<glm::vec4>& points, std::size_t count,
+                                         const AccumulateParams& p, const RawBuffer& depth,
+                                         const ColouriseImages* images) {
+  if (count > points.size())
+    throw GpuError("GpuVoxelMap: " + std::to_string(count) + " points in a buffer of " + std::to_string(points.size()));
+  if (count == 0) return;
+  AccumulateParams q = p;
+  q.table.x = static_cast<std::uint32_t>(table->capacity);
+  stream.update(params, &q, sizeof(q));
+  const RawBuffer* rgb = images && images->rgb ? images->rgb : &dummyU32;
+  const RawBuffer* temperature = images && images->temperature ? static_cast<const RawBuffer*>(images->temperature)
+                                                               : &dummyF32;
+  const RawBuffer* label = images && images->hotLabel ? images->hotLabel : &dummyU32;
+  VoxelTable& t = *table;
+  stream.dispatch(accumulate, accumulate.groupsFor(count),
+                  {&points, &params, &depth, rgb, temperature, label, &t.keys, &t.owner, &t.geo, &t.colour, &t.temp,
+                   &t.extra, &t.time, &counters},
+                  nullptr, 0);
+  recordFinalize(stream);
+}
+
+GpuVoxelMap::GpuVoxelMap(Context& context, VoxelMapConfig config)
+    : impl_(std::make_unique<Impl>(context, config)) {}
+GpuVoxelMap::~GpuVoxelMap() = default;
+
+const VoxelMapConfig& GpuVoxelMap::config() const { return impl_->config; }
+bool GpuVoxelMap::int64Path() const { return impl_->int64; }
+std::size_t GpuVoxelMap::capacity() const { return impl_->table->capacity; }
+std::size_t GpuVoxelMap::maxCapacity() const { return impl_->maxCapacity; }
+std::size_t GpuVoxelMap::size() const { return impl_->size; }
+std::size_t GpuVoxelMap::hostStoreSize() const { return impl_->hostStore.size(); }
+VoxelMapCounters GpuVoxelMap::counters() const { return impl_->totals; }
+
+std::uint32_t GpuVoxelMap::timeMs(Nanoseconds stamp) const { return impl_->baseParams(0, stamp).window.z; }
+
+void GpuVoxelMap::recordInsert(Stream& stream, const Buffer<glm::vec4>& points, std::size_t count, Nanoseconds stamp) {
+  impl_->reserve(stream, count);
+  stream.stage("voxel insert");
+  impl_->recordAccumulate(stream, points, count, impl_->baseParams(count, stamp), impl_->dummyU32, nullptr);
+}
+
+void GpuVoxelMap::sync() {
+  Impl& m = *impl_;
+  const auto c = m.counters.download();
+  VoxelMapCounters& t = m.totals;
+  t.points += c[cPoints];
+  t.inserted += c[cNewVoxels];
+  t.updated += c[cUpdated];
+  t.dropped += c[cDropped] + c[cProbeFail];
+  t.projected += c[cProjected];
+  t.visible += c[cVisible];
+  t.occluded += c[cOccluded];
+  t.outOfView += c[cOutOfView];
+  t.rgbSamples += c[cRgb];
+  t.temperatureSamples += c[cTemperature];
+  t.hotSamples += c[cHot];
+  m.size += c[cNewVoxels];
+  m.pending = 0;
+  m.retired.clear();
+  const std::vector<std::uint32_t> zeros(kVoxelCounters, 0u);
+  m.counters.upload(zeros);
+}
+
+namespace {
+
+std::vector<VoxelRecord> readTable(const VoxelTable& t, std::size_t count) {
+  const auto keys = t.keys.download();
+  const auto geo = t.geo.download(), colour = t.colour.download(), temp = t.temp.download(),
+             extra = t.extra.download();
+  const auto time = t.time.download();
+  std::vector<VoxelRecord> out;
+  for (std::size_t i = 0; i < std::min(count, t.capacity); ++i) {
+    if (keys[i] == kEmptyVoxelKey || geo[i].x == 0) continue;
+    out.push_back({keys[i], geo[i], colour[i], temp[i], extra[i], time[i]});
+  }
+  return out;
+}
+
+}  // namespace
+
+void GpuVoxelMap::updateActiveRegion(const Eigen::Vector3d& centre, double radius) {
+  Impl& m = *impl_;
+  sync();
+  // Out: rehash the table into a fresh one of the same capacity, keeping what is within the sphere.
+  Stream s(*m.ctx);
+  s.begin();
+  auto old = std::move(m.table);
+  m.table = std::make_unique<VoxelTable>(*m.ctx, old->capacity, !m.int64);
+  m.table->recordClear(s);
+  m.recordMerge(s, *old, old->capacity, false, centre, radius, cRehashNew);
+  s.run();
+  const auto c = m.counters.download();
+  for (const VoxelRecord& r : readTable(*old, old->capacity)) {  // what kept a count was evicted
+    auto [it, fresh] = m.hostStore.try_emplace(r.key, r);
+    if (!fresh) mergeVoxel(it->second, r);
+  }
+  m.size = c[cRehashNew];
+  m.totals.evicted += c[cEvicted];
+  old.reset();
+  // In: stored voxels within the sphere.
+  std::vector<VoxelRecord> back;
+  const double vs = m.config.voxelSize;
+  for (auto it = m.hostStore.begin(); it != m.hostStore.end();) {
+    const glm::dvec3 ctr = (glm::dvec3(unpackVoxelKey(it->first)) + 0.5) * vs;
+    if ((Eigen::Vector3d(ctr.x, ctr.y, ctr.z) - centre).norm() < radius) {
+      back.push_back(it->second);
+      it = m.hostStore.erase(it);
+    } else {
+      ++it;
+    }
+  }
+  std::vector<std::uint32_t> zeros(kVoxelCounters, 0u);
+  m.counters.upload(zeros);
+  if (back.empty()) return;
+  const std::size_t n = back.size();
+  VoxelTable src(*m.ctx, n, false);
+  std::vector<std::uint64_t> keys(n);
+  std::vector<glm::uvec4> geo(n), colour(n), temp(n), extra(n);
+  std::vector<glm::uvec2> time(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    keys[i] = back[i].key;
+    geo[i] = back[i].geo;
+    colour[i] = back[i].colour;
+    temp[i] = back[i].temp;
+    extra[i] = back[i].extra;
+    time[i] = back[i].time;
+  }
+  src.keys.upload(keys);
+  src.geo.upload(geo);
+  src.colour.upload(colour);
+  src.temp.upload(temp);
+  src.extra.upload(extra);
+  src.time.upload(time);
+  Stream in(*m.ctx);
+  in.begin();
+  m.reserve(in, n);
+  m.recordMerge(in, src, n, true, centre, radius, cMergeNew);
+  in.run();
+  const auto c2 = m.counters.download();
+  m.size += c2[cMergeNew];
+  m.pending = 0;
+  m.retired.clear();
+  m.totals.restored += n;
+  m.counters.upload(zeros);
+}
+
+std::vector<VoxelRecord> GpuVoxelMap::download() const {
+  const Impl& m = *impl_;
+  std::unordered_map<std::uint64_t, VoxelRecord> all = m.hostStore;
+  for (const VoxelRecord& r : readTable(*m.table, m.table->capacity)) {
+    auto [it, fresh] = all.try_emplace(r.key, r);
+    if (!fresh) mergeVoxel(it->second, r);
+  }
+  std::vector<VoxelRecord> out;
+  out.reserve(all.size());
+  for (auto& [k, r] : all) out.push_back(r);
+  std::sort(out.begin(), out.end(), [](const VoxelRecord& a, const VoxelRecord& b) { return a.key < b.key; });
+  return out;
+}
+
+}  // namespace thermomap::gpu

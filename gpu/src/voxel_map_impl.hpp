@@ -1,0 +1,84 @@
+#pragma once
+// Internals of GpuVoxelMap shared with the Colouriser (not a public header).
+#include <optional>
+#include <unordered_map>
+
+#include "gpu/colouriser.hpp"
+#include "gpu/gpu_types.hpp"
+#include "gpu/kernel.hpp"
+#include "gpu/voxel_map.hpp"
+
+namespace thermomap::gpu {
+
+// shaders/voxel_accumulate.glsl: AccumulateParams
+struct AccumulateParams {
+  GpuCamera cam;
+  glm::vec4 range;    // minRange maxRange depthTolerance rangeWeightScale
+  glm::uvec4 flags;   // hasCamera hasRgb hasTemperature hasLabel
+  glm::uvec4 window;  // neighbourhood, border margin, time (ms), point count
+  glm::vec4 voxel;    // size, 1/size
+  glm::uvec4 table;   // capacity
+};
+static_assert(sizeof(AccumulateParams) == 208);
+static_assert(offsetof(AccumulateParams, range) == 128);
+static_assert(offsetof(AccumulateParams, flags) == 144);
+static_assert(offsetof(AccumulateParams, window) == 160);
+static_assert(offsetof(AccumulateParams, voxel) == 176);
+static_assert(offsetof(AccumulateParams, table) == 192);
+
+// shaders/voxel_merge.glsl: MergeParams
+struct MergeParams {
+  glm::uvec4 info;  // count, keepAll, counter slot, capacity
+  glm::vec4 centreRadius2;
+  glm::vec4 voxel;
+};
+static_assert(sizeof(MergeParams) == 48);
+static_assert(offsetof(MergeParams, centreRadius2) == 16);
+
+// shaders/voxel_table.glsl counter slots.
+enum VoxelCounter : std::uint32_t {
+  cPoints, cNewVoxels, cUpdated, cDropped, cProbeFail, cProjected, cVisible, cOccluded, cRgb, cTemperature,
+  cHot, cOutOfView, cMergeNew, cMergeExisting, cEvicted, cRehashNew, kVoxelCounters
+};
+
+struct VoxelTable {
+  VoxelTable(Context& context, std::size_t capacity, bool withOwner);
+  std::size_t capacity;
+  Buffer<std::uint64_t> keys;
+  Buffer<std::uint32_t> owner;  // 32-bit path only (one element otherwise)
+  Buffer<glm::uvec4> geo, colour, temp, extra;
+  Buffer<glm::uvec2> time;
+  void recordClear(Stream& stream);
+};
+
+struct GpuVoxelMap::Impl {
+  Context* ctx = nullptr;
+  VoxelMapConfig config;
+  bool int64 = false;
+  std::size_t maxCapacity = 0;
+  std::unique_ptr<VoxelTable> table;
+  std::vector<std::unique_ptr<VoxelTable>> retired;  // old tables kept until the stream completes
+  Buffer<std::uint32_t> counters;
+  Buffer<AccumulateParams> params;
+  Buffer<MergeParams> mergeParams;
+  Buffer<std::uint32_t> dummyU32;
+  Buffer<float> dummyF32;
+  Kernel accumulate, merge;
+  std::optional<Kernel> finalize;
+  std::size_t size = 0, pending = 0;  // voxels at the last sync; points recorded since
+  VoxelMapCounters totals;
+  std::unordered_map<std::uint64_t, VoxelRecord> hostStore;
+
+  Impl(Context& context, VoxelMapConfig cfg);
+  // Grows (records a GPU rehash into `stream`) when `incoming` new voxels could pass maxLoad.
+  void reserve(Stream& stream, std::size_t incoming);
+  // Records one accumulation dispatch; params.window.w must hold the count.
+  void recordAccumulate(Stream& stream, const Buffer<glm::vec4>& points, std::size_t count,
+                        const AccumulateParams& p, const RawBuffer& depth, const ColouriseImages* images);
+  void recordMerge(Stream& stream, VoxelTable& src, std::size_t srcCount, bool keepAll,
+                   const Eigen::Vector3d& centre, double radius, std::uint32_t counterSlot);
+  void recordFinalize(Stream& stream);
+  AccumulateParams baseParams(std::size_t count, Nanoseconds stamp) const;
+};
+
+}  // namespace thermomap::gpu

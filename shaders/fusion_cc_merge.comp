@@ -1,0 +1,25 @@
+#version 460
+// Fusion stage 5a: unite every hot pixel with its hot neighbours to the left, upper left, above
+// and upper right (together with the symmetric pairs this covers 8-connectivity).
+#extension GL_GOOGLE_include_directive : require
+#include "fusion.glsl"
+
+layout(local_size_x_id = 0) in;
+layout(std430, binding = 0) readonly buffer Params { FusionParams params; };
+layout(std430, binding = 1) coherent buffer Labels { uint labels[]; };
+#include "fusion_cc.glsl"
+
+void main() {
+  uint w = params.visible.size.x, h = params.visible.size.y;
+  for (uint p = gl_GlobalInvocationID.x; p < w * h; p += gridStride()) {
+    if (labels[p] == kNoLabel) continue;
+    uint y = p / w, x = p - y * w;
+    if (x > 0u && labels[p - 1u] != kNoLabel) unite(p, p - 1u);
+    if (y > 0u) {
+      uint up = p - w;
+      if (x > 0u && labels[up - 1u] != kNoLabel) unite(p, up - 1u);
+      if (labels[up] != kNoLabel) unite(p, up);
+      if (x + 1u < w && labels[up + 1u] != kNoLabel) unite(p, up + 1u);
+    }
+  }
+}

@@ -1,0 +1,14 @@
+#version 460
+// 32-bit insertion path: after a dispatch, every slot claimed by an item of that dispatch (owner
+// 1 + item) becomes settled, so the next dispatch reads its key from keys[] (voxel_table.glsl).
+#extension GL_GOOGLE_include_directive : require
+#include "common.glsl"
+
+layout(local_size_x_id = 0) in;
+layout(std430, binding = 0) buffer Owner { uint owner[]; };
+layout(push_constant) uniform Push { uint capacity; } pc;
+
+void main() {
+  for (uint s = gl_GlobalInvocationID.x; s < pc.capacity; s += gridStride())
+    if (owner[s] != 0u) owner[s] = 0xffffffffu;
+}

@@ -1,0 +1,478 @@
+// gpu::ThermalFusion against the CPU reference (tests/reference/fusion.*), stage by stage and as a
+// chain over 20 frames, on synthetic frames with known hot spots and on the real pairs in
+// ../shared/data/thermal_visible_pairs.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <filesystem>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <random>
+
+#include "core/error.hpp"
+#include "gpu/stream.hpp"
+#include "gpu/thermal_fusion.hpp"
+#include "host/colormap.hpp"
+#include "reference/fusion.hpp"
+#include "reference/image_stats.hpp"
+#include "support/gpu_test.hpp"
+
+namespace thermomap::gpu {
+namespace {
+
+Image toImage(const cv::Mat& m, PixelFormat f, std::int64_t stamp = 0) {
+  Image img(m.cols, m.rows, f, stamp);
+  for (int y = 0; y < m.rows; ++y) std::memcpy(img.row<std::uint8_t>(y), m.ptr(y), img.stride);
+  return img;
+}
+
+cv::Mat asMat(const Image& img) {
+  const int type = img.format == PixelFormat::Float32 ? CV_32F : img.format == PixelFormat::Rgb8 ? CV_8UC3 : CV_8U;
+  return cv::Mat(img.height, img.width, type, const_cast<std::uint8_t*>(img.data.data()), img.stride).clone();
+}
+
+FusionGeometry testGeometry(int vw, int vh, int tw, int th) {
+  FusionGeometry g;
+  g.visible = {vw, vh, 0.9 * vw, 0.9 * vw, vw / 2.0 - 0.3, vh / 2.0 + 0.4, -0.12, 0.03, 0.0004, -0.0003, 0.0};
+  g.thermal = {tw, th, 1.0 * tw, 1.0 * tw, tw / 2.0 + 0.2, th / 2.0 - 0.3, -0.2, 0.05, 0.0, 0.0, 0.0};
+  g.T_T_V.linear() = (Eigen::AngleAxisd(0.01, Eigen::Vector3d::UnitY()) * Eigen::AngleAxisd(-0.008, Eigen::Vector3d::UnitX()))
+                         .toRotationMatrix();
+  g.T_T_V.translation() = Eigen::Vector3d(0.05, -0.01, 0.0);
+  return g;
+}
+
+FusionConfig testConfig() {
+  FusionConfig c;
+  c.radiometry.model = RadiometricModel::Linear;
+  c.radiometry.gain = 0.01;    // 10 mK per count
+  c.radiometry.offset = -20.0;  // count 4000 = 20 C
+  c.minRegionArea = 12;
+  c.colormap = host::colormapLut(host::Colormap::Ironbow);
+  return c;
+}
+
+// A textured visible frame and a thermal frame of 16-bit counts: 18-24 C background with a
+// gradient and noise, plus hot spots that move a little from frame to frame.
+struct Frames {
+  Image visible, thermal;
+};
+Frames syntheticFrames(int vw, int vh, int tw, int th, int frame, PixelFormat visibleFormat = PixelFormat::Rgb8) {
+  std::mt19937 rng(std::uint32_t(1000 + frame));
+  std::normal_distribution<float> noise(0.0f, 0.05f);
+  cv::Mat rgb(vh, vw, CV_8UC3);
+  for (int y = 0; y < vh; ++y)
+    for (int x = 0; x < vw; ++x)
+      rgb.at<cv::Vec3b>(y, x) = cv::Vec3b(std::uint8_t((x * 7 + y * 3) % 256), std::uint8_t(((x / 8 + y / 8) % 2) * 180 + 30),
+                                          std::uint8_t((x * y) % 251));
+  cv::Mat counts(th, tw, CV_16U);
+  const struct {
+    float x, y, r, dT;
+  } spots[] = {{0.3f, 0.4f, 0.06f, 18.0f}, {0.7f, 0.6f, 0.04f, 12.0f}, {0.55f, 0.2f, 0.02f, 25.0f}};
+  for (int y = 0; y < th; ++y)
+    for (int x = 0; x < tw; ++x) {
+      float t = 18.0f + 6.0f * float(x) / float(tw) + noise(rng);
+      for (const auto& s : spots) {
+        const float dx = float(x) / float(tw) - s.x - 0.004f * float(frame), dy = float(y) / float(th) - s.y;
+        if (dx * dx + dy * dy < s.r * s.r) t += s.dT;
+      }
+      counts.at<std::uint16_t>(y, x) = std::uint16_t(std::lround((t + 20.0f) / 0.01f));
+    }
+  Frames f;
+  const std::int64_t stamp = std::int64_t(frame) * 100'000'000;
+  if (visibleFormat == PixelFormat::Rgb8) {
+    f.visible = toImage(rgb, PixelFormat::Rgb8, stamp);
+  } else if (visibleFormat == PixelFormat::Bgr8) {
+    cv::Mat bgr;
+    cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+    f.visible = toImage(bgr, PixelFormat::Bgr8, stamp);
+  } else if (visibleFormat == PixelFormat::Gray8) {
+    cv::Mat grey;
+    cv::cvtColor(rgb, grey, cv::COLOR_RGB2GRAY);
+    f.visible = toImage(grey, PixelFormat::Gray8, stamp);
+  } else {  // RGGB mosaic
+    cv::Mat raw(vh, vw, CV_8U);
+    for (int y = 0; y < vh; ++y)
+      for (int x = 0; x < vw; ++x) raw.at<std::uint8_t>(y, x) = rgb.at<cv::Vec3b>(y, x)[(y % 2) + (x % 2)];
+    f.visible = toImage(raw, PixelFormat::BayerRggb8, stamp);
+  }
+  f.thermal = toImage(counts, PixelFormat::Gray16, stamp);
+  return f;
+}
+
+double maxAbsDiff(const cv::Mat& a, const cv::Mat& b, const cv::Mat& mask = cv::Mat()) {
+  cv::Mat da, db;
+  a.convertTo(da, CV_64F);
+  b.convertTo(db, CV_64F);
+  return cv::norm(da, db, cv::NORM_INF, mask);
+}
+
+// NaN pattern identical and finite values within tol.
+void expectTemperatureClose(const cv::Mat& gpu, const cv::Mat& ref, double tol) {
+  ASSERT_EQ(gpu.size(), ref.size());
+  std::size_t nanMismatch = 0, valid = 0;
+  double worst = 0;
+  for (int i = 0; i < int(gpu.total()); ++i) {
+    const float g = gpu.at<float>(i), r = ref.at<float>(i);
+    if (std::isnan(g) != std::isnan(r)) {
+      ++nanMismatch;
+      continue;
+    }
+    if (std::isnan(g)) continue;
+    ++valid;
+    worst = std::max(worst, std::abs(double(g) - double(r)));
+  }
+  EXPECT_EQ(nanMismatch, 0u);
+  EXPECT_LE(worst, tol);
+  EXPECT_GT(valid, gpu.total() / 2);
+}
+
+class ThermalFusionTest : public test::GpuTest {
+ protected:
+  static constexpr int vw = 320, vh = 256, tw = 160, th = 128;
+  void run(ThermalFusion& fusion, const Frames& f, const Image* depth = nullptr) {
+    Stream s(context());
+    s.begin();
+    fusion.record(s, f.visible, f.thermal, depth);
+    s.run();
+  }
+};
+
+TEST_F(ThermalFusionTest, VisibleDecodingMatchesCvtColor) {
+  for (PixelFormat fmt : {PixelFormat::Rgb8, PixelFormat::Bgr8, PixelFormat::Gray8, PixelFormat::BayerRggb8}) {
+    SCOPED_TRACE(encodingName(fmt));
+    const Frames f = syntheticFrames(vw, vh, vw, vh, 0, fmt);
+    Frames registered = f;
+    registered.thermal = syntheticFrames(vw, vh, vw, vh, 0).thermal;
+    ThermalFusion fusion(context(), vw, vh, vw, vh, testConfig());  // identity warp: decode only
+    run(fusion, registered);
+    const cv::Mat gpu = asMat(fusion.visibleUndistorted()), ref = reference::decodeVisible(f.visible);
+    // OpenCV fills the outermost pixels of a demosaic differently; compare the interior there.
+    const cv::Rect inner = fmt == PixelFormat::BayerRggb8 ? cv::Rect(1, 1, vw - 2, vh - 2) : cv::Rect(0, 0, vw, vh);
+    EXPECT_LE(maxAbsDiff(gpu(inner), ref(inner)), 0.0);
+  }
+}
+
+TEST_F(ThermalFusionTest, RadiometricModelsMatchTheReference) {
+  const Frames f = syntheticFrames(vw, vh, vw, vh, 0);
+  FusionConfig c = testConfig();
+  Radiometry planck;
+  planck.model = RadiometricModel::Planck;
+  planck.R1 = 16556.0;  // a typical LWIR camera's factory constants
+  planck.R2 = 0.0126;
+  planck.B = 1428.0;
+  planck.F = 1.0;
+  planck.O = -1000.0;  // keeps the synthetic counts (3800..6500) invertible
+  planck.emissivity = 0.95;
+  planck.reflectedC = 15.0;
+  Radiometry identity;
+  for (const Radiometry& r : {c.radiometry, planck, identity}) {
+    c.radiometry = r;
+    ThermalFusion fusion(context(), vw, vh, vw, vh, c);
+    run(fusion, f);
+    const cv::Mat expected = reference::radiometric(f.thermal, r);
+    expectTemperatureClose(asMat(fusion.temperature()), expected, 1e-3);
+  }
+  // The linear model gives the synthetic temperatures back: 18..24 C plus the spots.
+  c.radiometry = testConfig().radiometry;
+  ThermalFusion fusion(context(), vw, vh, vw, vh, c);
+  run(fusion, f);
+  const ImageStats s = reference::imageStats(asMat(fusion.temperature()));
+  EXPECT_NEAR(s.min, 18.0, 0.3);
+  EXPECT_GT(s.max, 40.0);
+}
+
+TEST_F(ThermalFusionTest, RegistrationMatchesRemapAndUndistort) {
+  const FusionGeometry g = testGeometry(vw, vh, tw, th);
+  const FusionConfig c = testConfig();
+  ThermalFusion fusion(context(), vw, vh, tw, th, c, g);
+  const Frames f = syntheticFrames(vw, vh, tw, th, 0);
+  run(fusion, f);
+  const reference::Registered ref = reference::registerPair(reference::decodeVisible(f.visible),
+                                                            reference::radiometric(f.thermal, c.radiometry), g,
+                                                            c.sceneDepth);
+  const cv::Mat rgb = asMat(fusion.visibleUndistorted());
+  EXPECT_LE(maxAbsDiff(rgb, ref.rgb), 1.0);
+  expectTemperatureClose(asMat(fusion.temperature()), ref.temperature, 1e-3);
+
+  // cv::undistort itself (maps computed in double): the same image up to rare 1/32-pixel
+  // rounding differences at strong edges.
+  const cv::Matx33d K(g.visible.fx, 0, g.visible.cx, 0, g.visible.fy, g.visible.cy, 0, 0, 1);
+  const cv::Vec<double, 5> D(g.visible.k1, g.visible.k2, g.visible.p1, g.visible.p2, g.visible.k3);
+  cv::Mat undistorted, diff;
+  cv::undistort(reference::decodeVisible(f.visible), undistorted, K, D);
+  cv::absdiff(rgb, undistorted, diff);
+  diff = diff.reshape(1);
+  EXPECT_GE(double(cv::countNonZero(diff <= 1)) / double(diff.total()), 0.995);
+
+  // A per-pixel depth image takes the place of the scene depth.
+  cv::Mat depth(vh, vw, CV_32F);
+  for (int y = 0; y < vh; ++y)
+    for (int x = 0; x < vw; ++x) depth.at<float>(y, x) = 2.0f + 0.02f * float(x);
+  depth.at<float>(5, 5) = NAN;  // no depth: no thermal value
+  const Image depthImage = toImage(depth, PixelFormat::Float32);
+  run(fusion, f, &depthImage);
+  const reference::Registered withDepth = reference::registerPair(
+      reference::decodeVisible(f.visible), reference::radiometric(f.thermal, c.radiometry), g, c.sceneDepth, &depth);
+  const cv::Mat t = asMat(fusion.temperature());
+  expectTemperatureClose(t, withDepth.temperature, 1e-3);
+  EXPECT_TRUE(std::isnan(t.at<float>(5, 5)));
+}
+
+TEST_F(ThermalFusionTest, ThresholdStatisticsAndPercentiles) {
+  const FusionConfig c = testConfig();
+  ThermalFusion fusion(context(), vw, vh, tw, th, c, testGeometry(vw, vh, tw, th));
+  run(fusion, syntheticFrames(vw, vh, tw, th, 0));
+  const FusionThreshold t = fusion.threshold();
+  const cv::Mat temperature = asMat(fusion.temperature());
+  const ImageStats s = reference::imageStats(temperature);
+  EXPECT_EQ(t.validPixels, s.count);
+  EXPECT_NEAR(double(t.mu), s.mean, 1e-5 * std::abs(s.mean));
+  EXPECT_NEAR(double(t.sigma), s.stddev, 1e-5 * s.stddev + 1e-6);
+  EXPECT_EQ(t.tMin, reference::histogramQuantile(temperature, c.pLow));
+  EXPECT_EQ(t.tMax, reference::histogramQuantile(temperature, c.pHigh));
+  // Within one histogram bin of the exact percentiles.
+  std::vector<float> values;
+  for (int i = 0; i < int(temperature.total()); ++i)
+    if (!std::isnan(temperature.at<float>(i))) values.push_back(temperature.at<float>(i));
+  std::sort(values.begin(), values.end());
+  const double bin = (double(s.max) - double(s.min)) / 1024.0;
+  EXPECT_NEAR(double(t.tMin), double(values[std::size_t(std::ceil(double(c.pLow) * double(values.size()))) - 1]), bin);
+  EXPECT_NEAR(double(t.tMax), double(values[std::size_t(std::ceil(double(c.pHigh) * double(values.size()))) - 1]), bin);
+  const float expected = reference::adaptiveThreshold({t.mu, t.sigma, t.tMin, t.tMax}, c.k);
+  EXPECT_FLOAT_EQ(t.tAdaptive, expected);
+  EXPECT_TRUE(t.reset);
+  EXPECT_FLOAT_EQ(t.tAdaptiveSmoothed, t.tAdaptive);  // the first frame starts the smoothing
+  EXPECT_GT(t.tAdaptive, 0.0f);
+  EXPECT_LT(t.tAdaptive, 1.0f);
+}
+
+TEST_F(ThermalFusionTest, SmoothingMaskRegionsAndBlendStageByStage) {
+  const FusionConfig c = testConfig();
+  const FusionGeometry g = testGeometry(vw, vh, tw, th);
+  ThermalFusion fusion(context(), vw, vh, tw, th, c, g);
+  cv::Mat smoothed;
+  float thresholdSmoothed = 0;
+  for (int frame = 0; frame < 5; ++frame) {
+    SCOPED_TRACE("frame " + std::to_string(frame));
+    run(fusion, syntheticFrames(vw, vh, tw, th, frame));
+    const FusionThreshold t = fusion.threshold();
+    const cv::Mat temperature = asMat(fusion.temperature());
+    // Stage 4: the GPU's threshold values drive the reference, so each stage is judged alone.
+    const bool reset = frame == 0;
+    EXPECT_EQ(t.reset, reset);
+    const float expectedSmooth = reset ? t.tAdaptive : c.alpha * t.tAdaptive + (1 - c.alpha) * thresholdSmoothed;
+    EXPECT_NEAR(t.tAdaptiveSmoothed, expectedSmooth, 1e-6);
+    thresholdSmoothed = t.tAdaptiveSmoothed;
+    reference::smooth(reference::normalise(temperature, t.tMin, t.tMax), temperature, smoothed, c.alpha, reset);
+    const cv::Mat gpuSmoothed = asMat(fusion.normalised());
+    EXPECT_LE(maxAbsDiff(gpuSmoothed, smoothed), 1e-6);
+    smoothed = gpuSmoothed;  // continue from the GPU state
+    const cv::Mat mask = asMat(fusion.hotMask());
+    const cv::Mat refMask = reference::hotMask(gpuSmoothed, temperature, t.tAdaptiveSmoothed);
+    EXPECT_EQ(cv::countNonZero(mask != refMask), 0);
+    EXPECT_GT(cv::countNonZero(mask), 100);
+
+    // Stage 5: regions as cv::connectedComponentsWithStats numbers them (raster order).
+    const reference::Regions ref = reference::hotRegions(mask, temperature, int(c.minRegionArea));
+    const auto regions = fusion.regions();
+    ASSERT_EQ(regions.size(), ref.regions.size());
+    EXPECT_EQ(t.regions, regions.size());
+    EXPECT_GE(regions.size(), 3u);  // the three planted spots
+    for (std::size_t i = 0; i < regions.size(); ++i) {
+      const HotRegion &a = regions[i], &b = ref.regions[i];
+      EXPECT_EQ(a.id, b.id);
+      EXPECT_EQ(a.areaPx, b.areaPx);
+      EXPECT_EQ(std::tie(a.x, a.y, a.w, a.h), std::tie(b.x, b.y, b.w, b.h));
+      EXPECT_NEAR(a.cx, b.cx, 1e-9);
+      EXPECT_NEAR(a.cy, b.cy, 1e-9);
+      EXPECT_EQ(a.maxC, b.maxC);
+      EXPECT_NEAR(a.meanC, b.meanC, 1e-3);
+    }
+    const auto labels = fusion.hotLabels();
+    std::size_t labelMismatch = 0;
+    for (std::size_t i = 0; i < labels.size(); ++i) labelMismatch += int(labels[i]) != ref.labels.at<int>(int(i));
+    EXPECT_EQ(labelMismatch, 0u);
+
+    // Stage 6: colour map and blend.
+    const cv::Mat fused = reference::blend(asMat(fusion.visibleUndistorted()), gpuSmoothed, temperature, ref.labels, c);
+    EXPECT_LE(maxAbsDiff(asMat(fusion.fused()), fused), 1.0);
+  }
+}
+
+TEST_F(ThermalFusionTest, WholeChainOverTwentyFramesAtThePapersSizes) {
+  const int W = 1280, H = 1024, TW = 640, TH = 512;
+  const FusionConfig c = testConfig();
+  const FusionGeometry g = testGeometry(W, H, TW, TH);
+  ThermalFusion fusion(context(), W, H, TW, TH, c, g);
+  reference::FusionChain chain(c, g);
+  Stream s(context());
+  for (int frame = 0; frame < 20; ++frame) {
+    SCOPED_TRACE("frame " + std::to_string(frame));
+    const Frames f = syntheticFrames(W, H, TW, TH, frame);
+    s.begin();
+    fusion.record(s, f.visible, f.thermal);
+    s.run();
+    const auto ref = chain.step(f.visible, f.thermal, frame == 0);
+    const FusionThreshold t = fusion.threshold();
+    expectTemperatureClose(asMat(fusion.temperature()), ref.registered.temperature, 1e-3);
+    EXPECT_NEAR(t.mu, ref.inputs.mu, 1e-5 * std::abs(ref.inputs.mu));
+    EXPECT_NEAR(t.tAdaptiveSmoothed, ref.tAdaptiveSmoothed, 1e-5);
+    // Thresholds from float (GPU) and double (OpenCV) statistics differ in the last bits, which
+    // may flip pixels lying exactly at the threshold: allow one in ten thousand.
+    const cv::Mat mask = asMat(fusion.hotMask());
+    EXPECT_LE(cv::countNonZero(mask != ref.mask), int(mask.total() / 10000));
+    EXPECT_EQ(fusion.regions().size(), ref.regions.regions.size());
+    cv::Mat diff;
+    cv::absdiff(asMat(fusion.fused()), ref.fused, diff);
+    EXPECT_GE(double(cv::countNonZero(diff.reshape(1) <= 1)) / double(diff.total() * 3), 0.9999);
+  }
+  const auto times = s.stageTimes();
+  EXPECT_EQ(times.size(), 8u);  // one timed stage per step of the chain
+}
+
+TEST_F(ThermalFusionTest, RealPairsAgreeWithTheReference) {
+  const std::filesystem::path dir = std::filesystem::path(THERMOMAP_SHARED_DATA) / "thermal_visible_pairs";
+  ASSERT_TRUE(std::filesystem::exists(dir / "ir")) << dir;
+  FusionConfig c = testConfig();
+  c.radiometry = Radiometry{};  // display values: identity
+  c.minRegionArea = 50;
+  int pairs = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir / "ir")) {
+    const std::string name = entry.path().filename().string();
+    SCOPED_TRACE(name);
+    const cv::Mat ir = cv::imread((dir / "ir" / name).string(), cv::IMREAD_GRAYSCALE);
+    cv::Mat vi = cv::imread((dir / "vi" / name).string(), cv::IMREAD_COLOR);
+    ASSERT_FALSE(ir.empty());
+    ASSERT_FALSE(vi.empty());
+    cv::cvtColor(vi, vi, cv::COLOR_BGR2RGB);
+    const Image visible = toImage(vi, PixelFormat::Rgb8), thermal = toImage(ir, PixelFormat::Gray8);
+    ThermalFusion fusion(context(), vi.cols, vi.rows, ir.cols, ir.rows, c);
+    run(fusion, {visible, thermal});
+    reference::FusionChain chain(c, std::nullopt);
+    const auto ref = chain.step(visible, thermal, true);
+    EXPECT_LE(maxAbsDiff(asMat(fusion.temperature()), ref.registered.temperature), 0.0);
+    const cv::Mat mask = asMat(fusion.hotMask());
+    EXPECT_LE(cv::countNonZero(mask != ref.mask), int(mask.total() / 10000));
+    const auto regions = fusion.regions();
+    EXPECT_EQ(regions.size(), ref.regions.regions.size());
+    const FusionThreshold t = fusion.threshold();
+    std::printf("%s: mu %.2f sigma %.2f T_min %.2f T_max %.2f T_adaptive %.3f, %zu hot regions:", name.c_str(),
+                double(t.mu), double(t.sigma), double(t.tMin), double(t.tMax), double(t.tAdaptive), regions.size());
+    for (const HotRegion& r : regions)
+      std::printf(" [#%u %u px at (%.0f, %.0f) max %.0f]", r.id, r.areaPx, r.cx, r.cy, double(r.maxC));
+    std::printf("\n");
+    ++pairs;
+  }
+  EXPECT_EQ(pairs, 5);
+}
+
+TEST_F(ThermalFusionTest, SmoothingRestartsAfterAGapAndOnRequest) {
+  FusionConfig c = testConfig();
+  c.resetGapNs = 500'000'000;
+  ThermalFusion fusion(context(), vw, vh, vw, vh, c);
+  Frames f = syntheticFrames(vw, vh, vw, vh, 0);
+  run(fusion, f);
+  EXPECT_TRUE(fusion.threshold().reset);
+  f.visible.stamp = f.thermal.stamp = 100'000'000;
+  run(fusion, f);
+  EXPECT_FALSE(fusion.threshold().reset);
+  f.visible.stamp = f.thermal.stamp = 900'000'000;  // 0.8 s later
+  run(fusion, f);
+  EXPECT_TRUE(fusion.threshold().reset);
+  f.visible.stamp = f.thermal.stamp = 1'000'000'000;
+  fusion.requestReset();
+  run(fusion, f);
+  EXPECT_TRUE(fusion.threshold().reset);
+  f.visible.stamp = f.thermal.stamp = 500'000'000;  // backwards
+  run(fusion, f);
+  EXPECT_TRUE(fusion.threshold().reset);
+}
+
+bool hasNaN(const cv::Mat& m) {
+  cv::Mat d;
+  m.convertTo(d, CV_64F);
+  return !cv::checkRange(d, true, nullptr, -1e300, 1e300);
+}
+
+TEST_F(ThermalFusionTest, DegenerateFramesGiveDefinedOutputs) {
+  FusionConfig c = testConfig();
+  // A thermal frame of one value: sigma = 0, T_max = T_min: no hot pixels, no NaN.
+  Frames f = syntheticFrames(vw, vh, vw, vh, 0);
+  std::fill(f.thermal.data.begin(), f.thermal.data.end(), std::uint8_t(0x10));
+  {
+    ThermalFusion fusion(context(), vw, vh, vw, vh, c);
+    run(fusion, f);
+    const FusionThreshold t = fusion.threshold();
+    EXPECT_EQ(t.sigma, 0.0f);
+    EXPECT_EQ(t.tMin, t.tMax);
+    EXPECT_EQ(t.tAdaptive, 0.0f);
+    EXPECT_EQ(cv::countNonZero(asMat(fusion.hotMask())), 0);
+    EXPECT_TRUE(fusion.regions().empty());
+    EXPECT_FALSE(hasNaN(asMat(fusion.normalised())));
+    EXPECT_FALSE(hasNaN(asMat(fusion.fused())));
+  }
+  // Fixed T_min = T_max: defined (empty mask).
+  c.percentileRange = false;
+  c.fixedMin = c.fixedMax = 25.0f;
+  {
+    ThermalFusion fusion(context(), vw, vh, vw, vh, c);
+    run(fusion, syntheticFrames(vw, vh, vw, vh, 0));
+    EXPECT_EQ(fusion.threshold().tAdaptive, 0.0f);
+    EXPECT_EQ(cv::countNonZero(asMat(fusion.hotMask())), 0);
+  }
+  // Counts the Planck model cannot invert become NaN temperatures: they are invalid pixels and
+  // no NaN reaches the statistics, the mask, the normalised image or the fused image.
+  c = testConfig();
+  c.radiometry.model = RadiometricModel::Planck;
+  c.radiometry.R1 = 16556.0;
+  c.radiometry.R2 = 0.0126;
+  c.radiometry.B = 1428.0;
+  c.radiometry.F = 1.0;
+  c.radiometry.O = -1000.0;
+  Frames bad = syntheticFrames(vw, vh, vw, vh, 0);
+  for (int y = 0; y < 40; ++y)
+    for (int x = 0; x < vw; ++x) bad.thermal.row<std::uint16_t>(y)[x] = 0;  // S + O < 0
+  ThermalFusion fusion(context(), vw, vh, vw, vh, c);
+  run(fusion, bad);
+  const cv::Mat t = asMat(fusion.temperature());
+  EXPECT_TRUE(std::isnan(t.at<float>(0, 0)));
+  const FusionThreshold thr = fusion.threshold();
+  EXPECT_EQ(thr.validPixels, std::uint32_t(vw * (vh - 40)));
+  EXPECT_TRUE(std::isfinite(thr.mu) && std::isfinite(thr.sigma) && std::isfinite(thr.tAdaptive));
+  EXPECT_FALSE(hasNaN(asMat(fusion.normalised())));
+  EXPECT_FALSE(hasNaN(asMat(fusion.fused())));
+  EXPECT_EQ(asMat(fusion.hotMask()).at<std::uint8_t>(0, 0), 0);
+}
+
+TEST_F(ThermalFusionTest, BadInputIsAClearError) {
+  const FusionConfig c = testConfig();
+  EXPECT_THROW(ThermalFusion(context(), 0, 10, 10, 10, c), InputError);
+  EXPECT_THROW(ThermalFusion(context(), 64, 48, 32, 24, c), InputError);  // no geometry, other sizes
+  FusionConfig badAlpha = c;
+  badAlpha.alpha = 0.0f;
+  try {
+    ThermalFusion f(context(), 64, 48, 64, 48, badAlpha);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("alpha"), std::string::npos) << e.what();
+  }
+  ThermalFusion fusion(context(), 64, 48, 64, 48, c);
+  Stream s(context());
+  s.begin();
+  const Frames f = syntheticFrames(64, 48, 64, 48, 0);
+  const Frames other = syntheticFrames(80, 48, 80, 48, 0);
+  EXPECT_THROW(fusion.record(s, other.visible, f.thermal), InputError);
+  Image rgbThermal = f.visible;  // an RGB image is not a thermal frame
+  EXPECT_THROW(fusion.record(s, f.visible, rgbThermal), InputError);
+  Image floatVisible(64, 48, PixelFormat::Float32);
+  EXPECT_THROW(fusion.record(s, floatVisible, f.thermal), InputError);
+  Image depth(64, 48, PixelFormat::Float32);
+  EXPECT_THROW(fusion.record(s, f.visible, f.thermal, &depth), InputError);  // depth without geometry
+  s.run();
+}
+
+}  // namespace
+}  // namespace thermomap::gpu

@@ -1,0 +1,321 @@
+// GpuVoxelMap and Colouriser against the CPU reference (tests/reference/voxel_map): the same
+// voxels, counts and fixed-point sums, bit for bit, on both insertion paths.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "gpu/colouriser.hpp"
+#include "gpu/context.hpp"
+#include "gpu/error.hpp"
+#include "gpu/stream.hpp"
+#include "gpu/voxel_map.hpp"
+#include "reference/voxel_map.hpp"
+#include "support/gpu_test.hpp"
+
+namespace thermomap::gpu {
+namespace {
+
+std::vector<glm::vec4> cloud(std::size_t n, std::uint32_t seed, float extent, bool withBad = true) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(-extent, extent), unit(0, 1);
+  std::vector<glm::vec4> p(n);
+  for (auto& v : p) {
+    v = {u(rng), u(rng), u(rng) * 0.2f, 1.0f};
+    const float r = unit(rng);
+    if (withBad && r < 0.002f) v.x = std::numeric_limits<float>::quiet_NaN();
+    else if (withBad && r < 0.004f) v.z = std::numeric_limits<float>::infinity();
+    else if (withBad && r < 0.005f) v.y = 1e9f;  // outside the key range
+  }
+  return p;
+}
+
+std::size_t compareMaps(const std::vector<VoxelRecord>& gpu, const reference::VoxelMapReference& ref, bool colourExact) {
+  const auto& expected = ref.voxels();
+  EXPECT_EQ(gpu.size(), expected.size());
+  std::size_t mismatches = 0, i = 0;
+  for (const auto& [key, e] : expected) {
+    if (i >= gpu.size()) break;
+    const VoxelRecord& g = gpu[i++];
+    bool same = g.key == key && g.geo == e.geo && g.temp == e.temp && g.extra == e.extra && g.time == e.time &&
+                g.colour.w == e.colour.w;
+    if (colourExact) same = same && g.colour == e.colour;
+    else
+      for (int c = 0; c < 3; ++c) same = same && std::abs(int(g.rgb()[c]) - int(e.rgb()[c])) <= 1;
+    if (!same && mismatches++ < 5) ADD_FAILURE() << "voxel " << key << " differs from the reference";
+  }
+  EXPECT_EQ(mismatches, 0u);
+  return expected.size();
+}
+
+void expectSameCounters(const VoxelMapCounters& g, const VoxelMapCounters& e) {
+  EXPECT_EQ(g.points, e.points);
+  EXPECT_EQ(g.inserted, e.inserted);
+  EXPECT_EQ(g.updated, e.updated);
+  EXPECT_EQ(g.dropped, e.dropped);
+  EXPECT_EQ(g.projected, e.projected);
+  EXPECT_EQ(g.visible, e.visible);
+  EXPECT_EQ(g.occluded, e.occluded);
+  EXPECT_EQ(g.outOfView, e.outOfView);
+  EXPECT_EQ(g.rgbSamples, e.rgbSamples);
+  EXPECT_EQ(g.temperatureSamples, e.temperatureSamples);
+  EXPECT_EQ(g.hotSamples, e.hotSamples);
+}
+
+// Batches into a map that starts at 1024 slots: 10x that many voxels and more, so it must grow.
+void insertMatchesReference(Context& ctx, bool force32) {
+  VoxelMapConfig cfg;
+  cfg.voxelSize = 0.05f;
+  cfg.initialCapacity = 1024;
+  cfg.forceTwoPass32 = force32;
+  GpuVoxelMap map(ctx, cfg);
+  EXPECT_EQ(map.int64Path(), !force32 && ctx.device().features.bufferInt64Atomics);
+  reference::VoxelMapReference ref(cfg.voxelSize);
+  Stream stream(ctx);
+  Buffer<glm::vec4> points(ctx, 60000, "points");
+  for (std::uint32_t batch = 0; batch < 3; ++batch) {
+    const auto p = cloud(60000, 7 + batch, 4.0f);
+    points.upload(p);
+    stream.begin();
+    map.recordInsert(stream, points, p.size(), Nanoseconds(batch) * 100'000'000 + 5'000'000);
+    stream.run();
+    map.sync();
+    ref.insert(p, map.timeMs(Nanoseconds(batch) * 100'000'000 + 5'000'000));
+  }
+  const std::size_t voxels = compareMaps(map.download(), ref, true);
+  EXPECT_GT(voxels, 10u * 1024u) << "10x the initial capacity";
+  EXPECT_EQ(map.size(), voxels);
+  EXPECT_GT(map.counters().grows, 0u);
+  EXPECT_LE(map.loadFactor(), cfg.maxLoad);
+  expectSameCounters(map.counters(), ref.counters());
+  EXPECT_GT(map.counters().dropped, 500u);  // NaN, Inf and out-of-range points are counted
+  EXPECT_EQ(map.counters().inserted + map.counters().updated + map.counters().dropped, 180000u);
+}
+
+class VoxelMapTest : public test::GpuTest {};
+
+TEST_F(VoxelMapTest, Int64InsertAndGrowthMatchTheReferenceExactly) { insertMatchesReference(context(), false); }
+TEST_F(VoxelMapTest, Fallback32InsertAndGrowthMatchTheReferenceExactly) { insertMatchesReference(context(), true); }
+
+TEST(VoxelMapFallback, WithoutInt64AtomicsTheMapUsesThe32BitPath) {
+  ContextOptions o = test::validatedOptions();
+  o.disableInt64Atomics = true;
+  Context ctx(o);
+  {
+    GpuVoxelMap map(ctx);
+    EXPECT_FALSE(map.int64Path());
+    const std::vector<glm::vec4> p = {{0.01f, 0.01f, 0.01f, 1}, {0.02f, 0.03f, 0.04f, 1}, {1, 1, 1, 1}};
+    Buffer<glm::vec4> b(ctx, p.size(), "points");
+    b.upload(p);
+    Stream s(ctx);
+    s.begin();
+    map.recordInsert(s, b, p.size(), 0);
+    s.run();
+    map.sync();
+    const auto v = map.download();
+    ASSERT_EQ(v.size(), 2u);
+    EXPECT_EQ(v[0].geo.x + v[1].geo.x, 3u);
+  }
+  test::expectNoValidationMessages(ctx);
+}
+
+TEST_F(VoxelMapTest, StreamingOutAndBackInKeepsEveryVoxel) {
+  VoxelMapConfig cfg;
+  cfg.initialCapacity = 1 << 15;
+  GpuVoxelMap map(context(), cfg);
+  reference::VoxelMapReference ref(cfg.voxelSize);
+  const auto p = cloud(40000, 99, 3.0f, false);
+  Buffer<glm::vec4> b(context(), p.size(), "points");
+  b.upload(p);
+  Stream s(context());
+  s.begin();
+  map.recordInsert(s, b, p.size(), 0);
+  s.run();
+  map.sync();
+  ref.insert(p, 0);
+  const std::size_t total = map.size();
+  map.updateActiveRegion(Eigen::Vector3d(2, 0, 0), 1.5);
+  EXPECT_GT(map.counters().evicted, total / 2);
+  EXPECT_EQ(map.hostStoreSize(), map.counters().evicted);
+  EXPECT_EQ(map.size() + map.hostStoreSize(), total);
+  compareMaps(map.download(), ref, true);  // host store included
+  // Revisit: new points land in both resident and streamed-out voxels, then everything comes back.
+  s.begin();
+  map.recordInsert(s, b, p.size(), 2'000'000'000);
+  s.run();
+  map.sync();
+  ref.insert(p, map.timeMs(2'000'000'000));
+  compareMaps(map.download(), ref, true);  // duplicates of stored voxels are merged
+  map.updateActiveRegion(Eigen::Vector3d(0, 0, 0), 100.0);
+  EXPECT_EQ(map.hostStoreSize(), 0u);
+  EXPECT_GT(map.counters().restored, 0u);
+  EXPECT_EQ(map.size(), total);
+  compareMaps(map.download(), ref, true);
+}
+
+// ---- colouriser -------------------------------------------------------------------------
+
+CameraModel smallCamera() { return {160, 120, 150, 150, 79.5, 59.5, -0.05, 0.01, 0.001, -0.001, 0.0}; }
+
+Eigen::Isometry3d cameraPose() {  // T_W_C: camera 1 m up, looking along world +x
+  Eigen::Matrix3d R;
+  R << 0, 0, 1, -1, 0, 0, 0, -1, 0;  // camera z -> world x, camera x -> -world y, camera y -> -world z
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = R;
+  T.translation() = Eigen::Vector3d(0, 0, 1);
+  return T;
+}
+
+struct Scene {
+  std::vector<glm::vec4> points;
+  std::vector<std::uint32_t> rgb, label;
+  std::vector<float> temperature;
+};
+
+// Boxes at several depths in front of the camera (occlusion happens), random images.
+Scene scene(const CameraModel& cam, std::uint32_t seed) {
+  Scene s;
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> unit(0, 1);
+  for (int i = 0; i < 80000; ++i) {
+    const float depth = 2.0f + 1.5f * float(i % 4) + unit(rng) * 0.3f;
+    s.points.push_back({depth, (unit(rng) - 0.5f) * depth * (1.2f - 0.2f * float(i % 4)), 1.0f + (unit(rng) - 0.5f) * depth, 1});
+  }
+  s.points.push_back({0, 0, 1, 1});  // at the camera centre: z = 0, behind
+  const std::size_t px = std::size_t(cam.width) * cam.height;
+  for (std::size_t i = 0; i < px; ++i) {
+    s.rgb.push_back(static_cast<std::uint32_t>(rng()));
+    const float r = unit(rng);
+    s.temperature.push_back(r < 0.1f ? std::numeric_limits<float>::quiet_NaN() : 15.0f + 40.0f * unit(rng));
+    s.label.push_back(r > 0.8f ? 1u + static_cast<std::uint32_t>(rng() % 3) : 0u);
+  }
+  return s;
+}
+
+void colouriseMatchesReference(Context& ctx, bool force32) {
+  const CameraModel cam = smallCamera();
+  const Scene sc = scene(cam, 5);
+  const std::size_t n = sc.points.size(), px = sc.rgb.size();
+  Buffer<glm::vec4> points(ctx, n, "points");
+  points.upload(sc.points);
+  Buffer<std::uint32_t> rgb(ctx, px, "rgb"), label(ctx, px, "label");
+  Buffer<float> temperature(ctx, px, "temperature");
+  rgb.upload(sc.rgb);
+  label.upload(sc.label);
+  temperature.upload(sc.temperature);
+  VoxelMapConfig cfg;
+  cfg.forceTwoPass32 = force32;
+  GpuVoxelMap map(ctx, cfg);
+  const auto path = force32 ? DepthProjector::AtomicPath::TwoPass32 : DepthProjector::AtomicPath::Auto;
+  Colouriser colouriser(ctx, cam, n, path);
+  ColouriseSettings st;
+  st.maxRange = 8.0f;
+  reference::VoxelMapReference ref(cfg.voxelSize);
+  Stream stream(ctx);
+  Eigen::Isometry3d T = cameraPose();
+  for (int frame = 0; frame < 2; ++frame) {
+    stream.begin();
+    colouriser.record(stream, map, points, n, T, {&rgb, &temperature, &label}, Nanoseconds(frame) * 50'000'000, st);
+    stream.run();
+    map.sync();
+    ref.colourise(sc.points, toGpuCamera(cam, T.inverse(), 0.01f, 16.0f), {&sc.rgb, &sc.temperature, &sc.label},
+                  map.timeMs(Nanoseconds(frame) * 50'000'000), st);
+    T.translation() += Eigen::Vector3d(0.1, 0.05, 0);
+  }
+  compareMaps(map.download(), ref, true);
+  expectSameCounters(map.counters(), ref.counters());
+  const VoxelMapCounters c = map.counters();
+  EXPECT_GT(c.visible, 5000u) << c.visible;
+  EXPECT_GT(c.occluded, 20000u) << "the boxes hide each other: " << c.occluded;
+  EXPECT_GT(c.outOfView, 1000u) << "beyond maxRange or in the border margin";
+  EXPECT_GT(c.hotSamples, 1000u);
+  EXPECT_LT(c.temperatureSamples, c.visible) << "NaN pixels give no sample";
+}
+
+class ColouriserTest : public test::GpuTest {};
+
+TEST_F(ColouriserTest, Int64PathMatchesTheCpuReferenceExactly) { colouriseMatchesReference(context(), false); }
+TEST_F(ColouriserTest, Fallback32PathMatchesTheCpuReferenceExactly) { colouriseMatchesReference(context(), true); }
+
+// A wall at 2 m in front of a wall at 4 m. A narrow camera sees only the front wall: no back-wall
+// voxel gets colour. A wide camera sees the back wall around the front one: it colours both,
+// but still nothing of the back wall behind the front one.
+TEST_F(ColouriserTest, AWallBehindAWallGetsNoColour) {
+  std::vector<glm::vec4> p;
+  for (int i = 0; i < 400; ++i)
+    for (int j = 0; j < 400; ++j) p.push_back({-2.0f + 0.01f * float(i), -2.0f + 0.01f * float(j), 2.0f, 1});
+  const std::size_t front = p.size();
+  for (int i = 0; i < 300; ++i)
+    for (int j = 0; j < 300; ++j) p.push_back({-6.0f + 0.04f * float(i), -6.0f + 0.04f * float(j), 4.0f, 1});
+  Buffer<glm::vec4> points(context(), p.size(), "walls");
+  points.upload(p);
+  const auto colouredBack = [&](const CameraModel& cam, std::size_t& colouredFront, std::size_t& hiddenColoured) {
+    Buffer<std::uint32_t> rgb(context(), std::size_t(cam.width) * cam.height, "grey");
+    rgb.upload(std::vector<std::uint32_t>(rgb.size(), 0xff808080u));
+    GpuVoxelMap map(context());
+    Colouriser colouriser(context(), cam, p.size());
+    Stream s(context());
+    s.begin();
+    ColouriseSettings st;
+    colouriser.record(s, map, points, p.size(), Eigen::Isometry3d::Identity(), {&rgb, nullptr, nullptr}, 0, st);
+    s.run();
+    map.sync();
+    std::size_t back = 0;
+    colouredFront = hiddenColoured = 0;
+    for (const VoxelRecord& v : map.download()) {
+      const glm::dvec3 c = v.centroid(0.05);
+      if (!v.coloured()) continue;
+      EXPECT_EQ(v.rgb(), glm::u8vec3(128, 128, 128));
+      if (c.z < 3) ++colouredFront;
+      else {
+        ++back;
+        hiddenColoured += std::abs(c.x) < 3.6 && std::abs(c.y) < 3.6;  // behind the front wall
+      }
+    }
+    (void)front;
+    return back;
+  };
+  std::size_t front1, hidden1, front2, hidden2;
+  EXPECT_EQ(colouredBack({64, 64, 64, 64, 31.5, 31.5, 0, 0, 0, 0, 0}, front1, hidden1), 0u);
+  EXPECT_GT(front1, 500u);
+  EXPECT_GT(colouredBack({64, 64, 16, 16, 31.5, 31.5, 0, 0, 0, 0, 0}, front2, hidden2), 100u);
+  EXPECT_GT(front2, 500u);
+  EXPECT_EQ(hidden2, 0u);
+}
+
+TEST_F(ColouriserTest, BadInputIsAClearErrorOrCounted) {
+  const CameraModel cam = smallCamera();
+  GpuVoxelMap map(context());
+  Colouriser colouriser(context(), cam, 16);
+  Buffer<glm::vec4> points(context(), 16, "points");
+  const float inf = std::numeric_limits<float>::infinity(), nan = std::numeric_limits<float>::quiet_NaN();
+  std::vector<glm::vec4> p(16, glm::vec4(5, 0, 1, 1));
+  p[0] = {nan, 0, 0, 1};
+  p[1] = {inf, 0, 0, 1};
+  p[2] = {0, 0, 1, 1};  // the camera centre
+  points.upload(p);
+  Buffer<std::uint32_t> tiny(context(), 10, "tiny");
+  Stream s(context());
+  s.begin();
+  EXPECT_THROW(colouriser.record(s, map, points, 16, cameraPose(), {&tiny, nullptr, nullptr}, 0), GpuError);
+  EXPECT_THROW(colouriser.record(s, map, points, 17, cameraPose(), {}, 0), GpuError);
+  ColouriseSettings bad;
+  bad.maxRange = -1;
+  EXPECT_THROW(colouriser.record(s, map, points, 16, cameraPose(), {}, 0, bad), GpuError);
+  colouriser.record(s, map, points, 0, cameraPose(), {}, 0);  // empty cloud: nothing happens
+  colouriser.record(s, map, points, 16, cameraPose(), {}, 0);
+  s.run();
+  map.sync();
+  EXPECT_EQ(map.counters().dropped, 2u);
+  EXPECT_EQ(map.counters().points, 16u);
+  EXPECT_EQ(map.size(), 2u);  // the camera centre's voxel and the 13 points at (5, 0, 1)
+  EXPECT_EQ(map.counters().visible, 13u);
+  EXPECT_THROW(Colouriser(context(), CameraModel{}, 4), std::exception);
+  VoxelMapConfig badCfg;
+  badCfg.voxelSize = 0;
+  EXPECT_THROW(GpuVoxelMap(context(), badCfg), GpuError);
+}
+
+}  // namespace
+}  // namespace thermomap::gpu
