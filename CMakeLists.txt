@@ -28,6 +28,8 @@ find_package(glm REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel IOXML IOPLY)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
 
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)

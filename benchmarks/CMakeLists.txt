@@ -3,3 +3,8 @@ find_package(benchmark REQUIRED)
 add_executable(bench_projection bench_projection.cpp)
 target_link_libraries(bench_projection PRIVATE thermomap_gpu thermomap_reference benchmark::benchmark)
 thermomap_target_defaults(bench_projection)
+
+add_executable(bench_fusion bench_fusion.cpp)
+target_link_libraries(bench_fusion PRIVATE thermomap_gpu thermomap_host benchmark::benchmark ${OpenCV_LIBS})
+target_include_directories(bench_fusion SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+thermomap_target_defaults(bench_fusion)

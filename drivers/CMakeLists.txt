@@ -1,4 +1,31 @@
-# Sources: ROS1 bags, simulator, Aravis cameras, LiDAR packets (issues 3 and 8). No sources yet:
-# the target exists so that host/ links the wings in the layer order from the start.
-add_library(thermomap_drivers INTERFACE)
-target_link_libraries(thermomap_drivers INTERFACE thermomap_core)
+# Sources: ROS1 bag writer, rig YAML, the simulated rig (issue 3); Aravis cameras and LiDAR
+# packets come with issue 8.
+# Debian's ROS packages are catkin CMake packages that run Debian's Python while configuring.
+set(Python3_EXECUTABLE /usr/bin/python3)
+find_package(rosbag_storage REQUIRED)
+find_package(sensor_msgs REQUIRED)
+find_package(yaml-cpp REQUIRED)
+
+thermomap_add_library(thermomap_drivers
+  SOURCES
+    src/atomic_file.cpp
+    src/bag_writer.cpp
+    src/rig_yaml.cpp
+    src/sim/camera_renderer.cpp
+    src/sim/environment.cpp
+    src/sim/lidar_pattern.cpp
+    src/sim/recorder.cpp
+    src/sim/scene.cpp
+    src/sim/scenes.cpp
+    src/sim/simulator.cpp
+    src/sim/texture.cpp
+    src/sim/thermal_model.cpp
+    src/sim/trajectory.cpp
+  PUBLIC_DEPS thermomap_core
+  PRIVATE_DEPS yaml-cpp nlohmann_json::nlohmann_json Threads::Threads ${rosbag_storage_LIBRARIES} ${sensor_msgs_LIBRARIES})
+target_include_directories(thermomap_drivers PRIVATE src)
+# rosbag's headers are not warning-clean; as SYSTEM headers they do not trip -Werror.
+target_include_directories(thermomap_drivers SYSTEM PRIVATE ${rosbag_storage_INCLUDE_DIRS} ${sensor_msgs_INCLUDE_DIRS})
+# ROS1's generated message headers use std::allocator<void>::rebind, removed in C++20: the one
+# file that includes them is compiled as C++17 (it includes only C++17-clean core headers).
+set_source_files_properties(src/bag_writer.cpp PROPERTIES COMPILE_OPTIONS "-std=c++17")

@@ -18,12 +18,12 @@ thermomap_add_shader_library(thermomap_shaders
     splat_resolve.comp
     fusion_decode_visible.comp
     fusion_radiometric.comp
+    fusion_maps.comp
     fusion_register.comp
     fusion_histogram.comp
     fusion_threshold.comp
     fusion_mask.comp
     fusion_cc_merge.comp
-    fusion_cc_compress.comp
     fusion_region_stats.comp
     fusion_region_finalize.comp
     fusion_blend.comp

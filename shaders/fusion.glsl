@@ -27,6 +27,7 @@ const uint kFormatBgr8 = 2u;
 const uint kFormatBayerRggb8 = 3u;
 
 const uint kNoLabel = 0xffffffffu;
+const uint kOverflow = 0xfffffffeu;  // region_of of a root whose component found no free slot
 
 // Threshold state, one per fusion instance (persists across frames).
 struct Threshold {
@@ -39,15 +40,17 @@ struct Threshold {
   uint valid_pixels;
   uint region_count;          // regions kept after the area filter
   uint region_overflow;       // components beyond max_regions (not labelled)
-  uint raw_regions;           // components before the area filter
-  uint pad0;
+  uint raw_regions;           // slots taken while labelling; components before the area filter after finalize
+  uint slots;  // region slots in use (some may have lost a race and stay empty)
   uint pad1;
 };
 
+// Zero-initialised by a buffer fill each frame, so the minima are kept inverted (~min_x as a
+// maximum).
 struct Region {
   uint area;
-  uint min_x;
-  uint min_y;
+  uint inv_min_x;
+  uint inv_min_y;
   uint max_x;
   uint max_y;
   uint sum_x_lo;
@@ -86,9 +89,12 @@ uint orderedKey(float f) {
   }
 
 // OpenCV's remap INTER_LINEAR: the source position is rounded to 1/32 pixel (INTER_TAB_SIZE),
-// then the four taps are weighted by products of the 1-D weights.
-void bilinearTaps(vec2 pos, out ivec2 base, out vec4 w) {
-  ivec2 q = ivec2(roundEven(pos * 32.0));
+// then the four taps are weighted by products of the 1-D weights. The registration maps hold
+// these quantised positions; kNoPosition marks "no source".
+const int kNoPosition = -2147483647 - 1;
+ivec2 quantisePosition(vec2 pos) { return ivec2(roundEven(pos * 32.0)); }
+
+void bilinearTaps(ivec2 q, out ivec2 base, out vec4 w) {
   base = q >> 5;
   vec2 f = vec2(q & 31) / 32.0;
   precise float ax = 1.0 - f.x, ay = 1.0 - f.y;

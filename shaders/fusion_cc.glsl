@@ -1,7 +1,9 @@
 // Union-find over the label image for 8-connected components (Playne and Hawick's GPU label
 // equivalence): every label points at a pixel of the same component with a smaller or equal
 // index; roots point at themselves; unions link the larger root to the smaller by atomicMin, so
-// each component ends with its smallest pixel index as root whatever the thread order.
+// each component ends with its smallest pixel index as root whatever the thread order. Labels
+// only ever decrease and stay inside their component, so a stale read is still a valid
+// ancestor: plain loads are safe and the walk terminates.
 #ifndef THERMOMAP_FUSION_CC_GLSL
 #define THERMOMAP_FUSION_CC_GLSL
 

@@ -6,7 +6,7 @@
 
 layout(local_size_x_id = 0) in;
 layout(std430, binding = 0) readonly buffer Params { FusionParams params; };
-layout(std430, binding = 1) coherent buffer Labels { uint labels[]; };
+layout(std430, binding = 1) buffer Labels { uint labels[]; };
 #include "fusion_cc.glsl"
 
 void main() {

@@ -1,35 +1,81 @@
 #version 460
-// Fusion stage 5c: per region area, bounding box, centroid sums and temperature sum and maximum,
-// all in integers (exact, independent of thread order).
+// Fusion stage 5b: every hot pixel finds its root (and points straight at it, for the blend);
+// the first pixel of a component to arrive takes a region slot for it; per region the area,
+// bounding box, centroid sums, temperature sum and maximum, all in integers (exact, independent
+// of thread order). Each invocation walks a run of consecutive pixels and flushes its partial
+// sums only when the region changes, so big regions cost few atomics.
 #extension GL_GOOGLE_include_directive : require
 #include "fusion.glsl"
 
 layout(local_size_x_id = 0) in;
 layout(std430, binding = 0) readonly buffer Params { FusionParams params; };
-layout(std430, binding = 1) readonly buffer Labels { uint labels[]; };
-layout(std430, binding = 2) readonly buffer RegionOf { uint region_of[]; };
-layout(std430, binding = 3) buffer Regions { Region regions[]; };
+layout(std430, binding = 1) buffer Labels { uint labels[]; };
+layout(std430, binding = 2) buffer RegionOf { uint region_of[]; };  // filled with kNoLabel
+layout(std430, binding = 3) buffer Regions { Region regions[]; };   // filled with zeros
 layout(std430, binding = 4) readonly buffer T { float t[]; };
+layout(std430, binding = 5) buffer State { Threshold state; };
+#include "fusion_cc.glsl"
+
+const uint kRun = 16u;
+
+uint slotOf(uint root) {
+  uint slot = region_of[root];
+  if (slot != kNoLabel) return slot;
+  uint mine = atomicAdd(state.raw_regions, 1u);  // slots lost in a race stay empty (area 0)
+  uint claim = mine < params.sizes.y ? mine : kOverflow;
+  uint previous = atomicCompSwap(region_of[root], kNoLabel, claim);
+  if (previous != kNoLabel) return previous;
+  if (claim == kOverflow) atomicAdd(state.region_overflow, 1u);
+  else regions[claim].root = root;
+  return claim;
+}
+
+struct Partial {
+  uint slot, area, minX, minY, maxX, maxY, sumX, sumY, sumT, maxKey;
+};
+
+void flush(Partial a) {
+  if (a.area == 0u || a.slot >= params.sizes.y) return;
+  uint r = a.slot;
+  atomicAdd(regions[r].area, a.area);
+  atomicMax(regions[r].inv_min_x, ~a.minX);
+  atomicMax(regions[r].inv_min_y, ~a.minY);
+  atomicMax(regions[r].max_x, a.maxX);
+  atomicMax(regions[r].max_y, a.maxY);
+  ATOMIC_ADD64(regions[r].sum_x_lo, regions[r].sum_x_hi, a.sumX);
+  ATOMIC_ADD64(regions[r].sum_y_lo, regions[r].sum_y_hi, a.sumY);
+  ATOMIC_ADD64(regions[r].sum_t_lo, regions[r].sum_t_hi, a.sumT);
+  atomicMax(regions[r].max_t_key, a.maxKey);
+}
 
 void main() {
   uint w = params.visible.size.x;
   uint total = w * params.visible.size.y;
-  for (uint p = gl_GlobalInvocationID.x; p < total; p += gridStride()) {
-    uint root = labels[p];
-    if (root == kNoLabel) continue;
-    uint r = region_of[root];
-    if (r == kNoLabel) continue;
-    uint y = p / w, x = p - y * w;
-    float v = t[p];  // hot pixels are valid
-    uint mk = uint(max(roundEven((v + 273.15) * 1000.0), 0.0));
-    atomicAdd(regions[r].area, 1u);
-    atomicMin(regions[r].min_x, x);
-    atomicMin(regions[r].min_y, y);
-    atomicMax(regions[r].max_x, x);
-    atomicMax(regions[r].max_y, y);
-    ATOMIC_ADD64(regions[r].sum_x_lo, regions[r].sum_x_hi, x);
-    ATOMIC_ADD64(regions[r].sum_y_lo, regions[r].sum_y_hi, y);
-    ATOMIC_ADD64(regions[r].sum_t_lo, regions[r].sum_t_hi, mk);
-    atomicMax(regions[r].max_t_key, orderedKey(v));
+  uint runs = (total + kRun - 1u) / kRun;
+  for (uint run = gl_GlobalInvocationID.x; run < runs; run += gridStride()) {
+    Partial a = Partial(kNoLabel, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u);
+    uint end = min(total, (run + 1u) * kRun);
+    for (uint p = run * kRun; p < end; ++p) {
+      if (labels[p] == kNoLabel) continue;
+      uint root = findRoot(p);
+      labels[p] = root;
+      uint slot = slotOf(root);
+      if (slot != a.slot) {
+        flush(a);
+        a = Partial(slot, 0u, 0xffffffffu, 0xffffffffu, 0u, 0u, 0u, 0u, 0u, 0u);
+      }
+      uint y = p / w, x = p - y * w;
+      float v = t[p];  // hot pixels are valid
+      a.area += 1u;
+      a.minX = min(a.minX, x);
+      a.minY = min(a.minY, y);
+      a.maxX = max(a.maxX, x);
+      a.maxY = max(a.maxY, y);
+      a.sumX += x;
+      a.sumY += y;
+      a.sumT += uint(max(roundEven((v + 273.15) * 1000.0), 0.0));  // millikelvin
+      a.maxKey = max(a.maxKey, orderedKey(v));
+    }
+    flush(a);
   }
 }

@@ -1,3 +1,13 @@
 #version 460
-layout(local_size_x_id = 0) in;
-void main() {}
+// 32-bit fallback, pass 2 of 2: the lowest colour word among the splats at the nearest depth.
+#extension GL_GOOGLE_include_directive : require
+#include "splat.glsl"
+
+layout(std430, binding = 2) buffer Frame { uint words[]; };
+
+void main() {
+  for (uint i = gl_GlobalInvocationID.x; i < S.info.z; i += gridStride())
+    FOR_EACH_COVERED_PIXEL(i, {
+      if (words[2u * pixel + 1u] == floatBitsToUint(depth)) atomicMin(words[2u * pixel], colour);
+    })
+}

@@ -3,7 +3,7 @@
 // reference is tests/reference/voxel_map.cpp (same arithmetic, same order: keep them in step).
 //
 // Per point: voxel key -> slot; count and centroid offsets (1/1024 of the voxel edge); first/last
-// time. With a camera (flags.x): project (camera.glsl), keep it when its range is within
+// time (geometry can be switched off: then only visible points touch the map). With a camera (flags.x): project (camera.glsl), keep it when its range is within
 // [minRange, maxRange], its pixel at least `margin` pixels inside the border, and its depth within
 // (1 + tolerance) of the nearest depth of the depth pass in a (2r+1)^2 neighbourhood. A visible
 // point adds an observation, a bilinear RGB sample weighted by w in 1..63 (range and angle to the
@@ -20,7 +20,7 @@ struct AccumulateParams {
   uvec4 flags;  // hasCamera hasRgb hasTemperature hasLabel
   uvec4 window; // neighbourhood radius, border margin, time (ms), point count
   vec4 voxel;   // size, 1/size, -, -
-  uvec4 table;  // capacity, -, -, -
+  uvec4 table;  // capacity, insert geometry, -, -
 };
 
 layout(std430, binding = 0) readonly buffer Points { vec4 points[]; };
@@ -101,6 +101,7 @@ void main() {
         }
       }
     }
+    if (P.table.y == 0u && !visible) continue;  // camera samples only
     bool isNew;
     uint s = insertKey(packKey(c), i + 1u, P.table.x, isNew);
     if (s == kNoSlot) {
@@ -108,10 +109,12 @@ void main() {
       continue;
     }
     atomicAdd(s_tally[isNew ? cNewVoxels : cUpdated], 1u);
-    atomicAdd(geo[s].x, 1u);
-    atomicAdd(geo[s].y, q.x);
-    atomicAdd(geo[s].z, q.y);
-    atomicAdd(geo[s].w, q.z);
+    if (P.table.y != 0u) {
+      atomicAdd(geo[s].x, 1u);
+      atomicAdd(geo[s].y, q.x);
+      atomicAdd(geo[s].z, q.y);
+      atomicAdd(geo[s].w, q.z);
+    }
     atomicMax(times[s].x, ~P.window.z);
     atomicMax(times[s].y, P.window.z);
     if (!visible) continue;

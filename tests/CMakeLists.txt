@@ -42,3 +42,30 @@ add_test(NAME layering COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}
                                -P ${PROJECT_SOURCE_DIR}/cmake/check_layering.cmake)
 
 thermomap_add_test(test_voxel_map SOURCES gpu/test_voxel_map.cpp LIBS thermomap_gpu thermomap_reference)
+thermomap_add_test(test_renderer SOURCES gpu/test_renderer.cpp LIBS thermomap_gpu thermomap_reference)
+
+# The simulated rig (issue 3): rig YAML, noise-free geometry and camera truth, the recorded bag
+# read back by Debian's python3-rosbag.
+find_package(nlohmann_json 3 REQUIRED)
+thermomap_add_test(test_drivers
+  SOURCES drivers/test_rig_yaml.cpp drivers/test_sim_geometry.cpp drivers/test_sim_cameras.cpp
+          drivers/test_sim_recording.cpp
+  LIBS thermomap_drivers thermomap_core nlohmann_json::nlohmann_json)
+target_compile_definitions(test_drivers PRIVATE THERMOMAP_BAG_SUMMARY="${CMAKE_CURRENT_SOURCE_DIR}/drivers/bag_summary.py")
+# PCL's own CMake config re-finds all of VTK (rendering, X11, GLEW) and breaks the configure, so
+# its PCD reader is found by hand: headers and libpcl_io / libpcl_common only.
+find_path(THERMOMAP_PCL_INCLUDE pcl/io/pcd_io.h PATH_SUFFIXES pcl-1.14 pcl-1.13 pcl-1.12 pcl-1.11)
+find_library(THERMOMAP_PCL_IO pcl_io)
+find_library(THERMOMAP_PCL_COMMON pcl_common)
+if(THERMOMAP_PCL_INCLUDE AND THERMOMAP_PCL_IO AND THERMOMAP_PCL_COMMON)
+  thermomap_add_test(test_export SOURCES host/test_export.cpp
+                     LIBS thermomap_host ${THERMOMAP_PCL_IO} ${THERMOMAP_PCL_COMMON} ${VTK_LIBRARIES})
+  target_include_directories(test_export SYSTEM PRIVATE ${THERMOMAP_PCL_INCLUDE})
+  target_compile_definitions(test_export PRIVATE THERMOMAP_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
+else()
+  message(WARNING "PCL not found (libpcl-dev): test_export is not built")
+endif()
+thermomap_add_test(test_colourise SOURCES host/test_colourise.cpp LIBS thermomap_host thermomap_reference)
+target_compile_definitions(test_colourise PRIVATE THERMOMAP_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
+                                                  THERMOMAP_EXE="$<TARGET_FILE:thermomap>")
+add_dependencies(test_colourise thermomap)

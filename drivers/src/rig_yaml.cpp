@@ -107,7 +107,7 @@ class Section {
   std::set<std::string> known_;
 };
 
-void readCamera(Section s, RigCamera& cam, const std::string& extrinsicKey, const std::string& source) {
+void readCamera(Section& s, RigCamera& cam, const std::string& extrinsicKey) {
   s.read("image_topic", cam.imageTopic);
   s.read("info_topic", cam.infoTopic);
   s.read("frame_id", cam.frameId);
@@ -139,7 +139,6 @@ void readCamera(Section s, RigCamera& cam, const std::string& extrinsicKey, cons
   m.p2 = D[3];
   m.k3 = D[4];
   cam.T_cam_L = s.readTransform(extrinsicKey, cam.T_cam_L);
-  (void)source;
 }
 
 }  // namespace
@@ -188,12 +187,12 @@ Rig parseRigYaml(const std::string& text, const std::string& source) {
   }
   if (top.has("rgb")) {
     Section s = top.child("rgb");
-    readCamera(s, rig.rgb, "T_C_L", source);
+    readCamera(s, rig.rgb, "T_C_L");
     s.finish();
   }
   if (top.has("thermal")) {
     Section s = top.child("thermal");
-    readCamera(s, rig.thermal, "T_T_L", source);
+    readCamera(s, rig.thermal, "T_T_L");
     if (s.has("radiometry")) {
       Section r = s.child("radiometry");
       r.read("gain", rig.radiometry.gain);

@@ -60,6 +60,7 @@ void Colouriser::record(Stream& stream, GpuVoxelMap& map, const Buffer<glm::vec4
   p.flags = {1u, images.rgb ? 1u : 0u, images.temperature ? 1u : 0u, images.hotLabel ? 1u : 0u};
   p.window.x = static_cast<std::uint32_t>(settings.neighbourhood);
   p.window.y = static_cast<std::uint32_t>(settings.borderMargin);
+  p.table.y = settings.insertGeometry ? 1u : 0u;
   m.recordAccumulate(stream, points, count, p, c.depth.depthBufferGpu(), &images);
 }
 

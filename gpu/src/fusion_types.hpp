@@ -26,12 +26,12 @@ static_assert(offsetof(GpuFusionParams, mode) == 400);
 
 struct GpuThreshold {
   float mu, sigma, tMin, tMax, tAdaptive, tAdaptiveSmoothed;
-  std::uint32_t validPixels, regionCount, regionOverflow, rawRegions, pad0, pad1;
+  std::uint32_t validPixels, regionCount, regionOverflow, rawRegions, slots, pad1;
 };
 static_assert(sizeof(GpuThreshold) == 48);
 
 struct GpuRegion {
-  std::uint32_t area, minX, minY, maxX, maxY;
+  std::uint32_t area, invMinX, invMinY, maxX, maxY;
   std::uint32_t sumXLo, sumXHi, sumYLo, sumYHi, sumTLo, sumTHi;
   std::uint32_t maxTKey, id, root, pad1, pad2;
 };

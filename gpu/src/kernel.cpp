@@ -1,5 +1,6 @@
 #include "gpu/kernel.hpp"
 
+#include <cstdlib>
 #include <sstream>
 
 #include "context_impl.hpp"
@@ -90,6 +91,8 @@ Kernel::Kernel(Context& context, KernelDesc desc) : desc_(std::move(desc)) {
     throw GpuError(what + ": work-group size " + std::to_string(desc_.localSize) + " outside this device's limits (" +
                    std::to_string(std::min(limits.maxComputeWorkGroupSize[0], limits.maxComputeWorkGroupInvocations)) + ")");
   maxGroups_ = limits.maxComputeWorkGroupCount[0];
+  if (const char* cap = std::getenv("TM_GROUP_CAP")) maxGroups_ = std::min<std::uint32_t>(maxGroups_, std::uint32_t(std::atoi(cap)));
+  else if (ctx.info.type == DeviceType::Cpu) maxGroups_ = std::min<std::uint32_t>(maxGroups_, 128);
 
   const std::string key = cacheKey(desc_);
   std::lock_guard lock(ctx.pipelinesMutex);

@@ -1,6 +1,7 @@
 #include "gpu/thermal_fusion.hpp"
 
 #include <bit>
+#include <cstdlib>
 #include <cmath>
 #include <string>
 
@@ -87,15 +88,17 @@ struct ThermalFusion::Impl {
   bool geometric;
   GpuFusionParams params{};
   bool first = true, resetRequested = false, lastReset = false;
+  bool mapsFromSceneDepth = false;  // the maps hold the scene-depth warp (reused until a depth image)
   std::int64_t lastStamp = 0;
 
-  Kernel decode, radiometric, registerK, histogram, thresholdK, mask, merge, compress, regionStats, finalize, blend;
+  Kernel decode, radiometric, maps, registerK, histogram, thresholdK, mask, merge, regionStats, finalize, blend;
   ImageStatsReducer stats;
 
   Buffer<GpuFusionParams> paramsBuf;
   Buffer<std::uint32_t> visibleRaw, thermalRaw;
   Buffer<float> depth;
   Buffer<std::uint32_t> visibleRgba, visibleUndist;
+  Buffer<glm::ivec2> rgbMap, thermalMap;
   Buffer<float> thermalT, temperature, smoothed;
   Buffer<std::uint32_t> histogramBuf;
   Buffer<GpuThreshold> state;
@@ -107,19 +110,21 @@ struct ThermalFusion::Impl {
       : ctx(c), vw(vw_), vh(vh_), tw(tw_), th(th_), config(cfg), geometric(geo),
         decode(c, desc("fusion_decode_visible", {Access::Read, Access::Write}, sizeof(DecodePush))),
         radiometric(c, desc("fusion_radiometric", {Access::Read, Access::Read, Access::Write}, sizeof(RadiometricPush))),
+        maps(c, desc("fusion_maps", {Access::Read, Access::Read, Access::Write, Access::Write}, sizeof(FlagPush))),
         registerK(c, desc("fusion_register",
-                          {Access::Read, Access::Read, Access::Read, Access::Read, Access::Write, Access::Write},
-                          sizeof(FlagPush))),
+                          {Access::Read, Access::Read, Access::Read, Access::Read, Access::Read, Access::Write,
+                           Access::Write},
+                          0)),
         histogram(c, desc("fusion_histogram", {Access::Read, Access::Read, Access::Read, Access::ReadWrite}, 0)),
         thresholdK(c, desc("fusion_threshold", {Access::Read, Access::Read, Access::Read, Access::ReadWrite},
                            sizeof(FlagPush), 1)),
         mask(c, desc("fusion_mask", {Access::Read, Access::Read, Access::Read, Access::ReadWrite, Access::Write},
                      sizeof(FlagPush))),
         merge(c, desc("fusion_cc_merge", {Access::Read, Access::ReadWrite}, 0)),
-        compress(c, desc("fusion_cc_compress",
-                         {Access::Read, Access::ReadWrite, Access::Write, Access::Write, Access::ReadWrite}, 0)),
         regionStats(c, desc("fusion_region_stats",
-                            {Access::Read, Access::Read, Access::Read, Access::ReadWrite, Access::Read}, 0)),
+                            {Access::Read, Access::ReadWrite, Access::ReadWrite, Access::ReadWrite, Access::Read,
+                             Access::ReadWrite},
+                            0)),
         finalize(c, desc("fusion_region_finalize", {Access::Read, Access::ReadWrite, Access::ReadWrite}, 0)),
         blend(c, desc("fusion_blend",
                       {Access::Read, Access::Read, Access::Read, Access::Read, Access::Read, Access::Read, Access::Read,
@@ -132,6 +137,8 @@ struct ThermalFusion::Impl {
         depth(c, std::size_t(vw) * vh, "depth"),
         visibleRgba(c, std::size_t(vw) * vh, "visible rgba"),
         visibleUndist(c, std::size_t(vw) * vh, "visible undistorted"),
+        rgbMap(c, geo ? std::size_t(vw) * vh : 0, "visible undistortion map"),
+        thermalMap(c, geo ? std::size_t(vw) * vh : 0, "thermal registration map"),
         thermalT(c, std::size_t(tw) * th, "thermal temperature"),
         temperature(c, std::size_t(vw) * vh, "registered temperature"),
         smoothed(c, std::size_t(vw) * vh, "smoothed normalised temperature"),
@@ -238,9 +245,14 @@ void ThermalFusion::record(Stream& s, const Image& visible, const Image& thermal
              RadiometricPush{std::uint32_t(f.tw), std::uint32_t(f.th), std::uint32_t(thermal.stride),
                              std::uint32_t(bytesPerPixel(thermal.format))});
   s.stage("fusion_register");
+  if (f.geometric && (depthImage || !f.mapsFromSceneDepth)) {
+    s.dispatch(f.maps, f.maps.groupsFor(vpix), {&f.paramsBuf, &f.depth, &f.rgbMap, &f.thermalMap},
+               FlagPush{depthImage ? 1u : 0u});
+    f.mapsFromSceneDepth = depthImage == nullptr;
+  }
   s.dispatch(f.registerK, f.registerK.groupsFor(vpix),
-             {&f.paramsBuf, &f.visibleRgba, &f.thermalT, &f.depth, &f.visibleUndist, &f.temperature},
-             FlagPush{depthImage ? 1u : 0u});
+             {&f.paramsBuf, &f.visibleRgba, &f.thermalT, &f.rgbMap, &f.thermalMap, &f.visibleUndist, &f.temperature},
+             nullptr, 0);
   f.stats.record(s, f.temperature, std::uint32_t(f.vw), std::uint32_t(f.vh), std::uint32_t(f.vw));
   s.stage("fusion_threshold");
   if (f.config.percentileRange) {
@@ -248,16 +260,19 @@ void ThermalFusion::record(Stream& s, const Image& visible, const Image& thermal
     s.dispatch(f.histogram, f.histogram.groupsFor(vpix / 16 + 1),
                {&f.paramsBuf, &f.temperature, &f.stats.resultGpu(), &f.histogramBuf}, nullptr, 0);
   }
+  if (std::getenv("TM_PROFILE")) s.stage("fusion_thresholdk");
   s.dispatch(f.thresholdK, 1, {&f.paramsBuf, &f.stats.resultGpu(), &f.histogramBuf, &f.state}, FlagPush{resetFlag});
   s.stage("fusion_mask");
   s.dispatch(f.mask, f.mask.groupsFor(vpix), {&f.paramsBuf, &f.temperature, &f.state, &f.smoothed, &f.labels},
              FlagPush{resetFlag});
   s.stage("fusion_regions");
   s.dispatch(f.merge, f.merge.groupsFor(vpix), {&f.paramsBuf, &f.labels}, nullptr, 0);
-  s.dispatch(f.compress, f.compress.groupsFor(vpix), {&f.paramsBuf, &f.labels, &f.regionOf, &f.regionsBuf, &f.state},
-             nullptr, 0);
-  s.dispatch(f.regionStats, f.regionStats.groupsFor(vpix),
-             {&f.paramsBuf, &f.labels, &f.regionOf, &f.regionsBuf, &f.temperature}, nullptr, 0);
+  if (std::getenv("TM_PROFILE")) s.stage("fusion_regionstats");
+  s.fill(f.regionOf, kNoLabel);
+  s.fill(f.regionsBuf, 0);
+  s.dispatch(f.regionStats, f.regionStats.groupsFor(vpix / 16 + 1),
+             {&f.paramsBuf, &f.labels, &f.regionOf, &f.regionsBuf, &f.temperature, &f.state}, nullptr, 0);
+  if (std::getenv("TM_PROFILE")) s.stage("fusion_finalize");
   s.dispatch(f.finalize, 1, {&f.paramsBuf, &f.regionsBuf, &f.state}, nullptr, 0);
   s.stage("fusion_blend");
   s.dispatch(f.blend, f.blend.groupsFor(vpix),
@@ -275,7 +290,7 @@ FusionThreshold ThermalFusion::threshold() const {
 std::vector<HotRegion> ThermalFusion::regions() const {
   const Impl& f = *impl_;
   const GpuThreshold t = f.state.download().at(0);
-  const std::uint32_t n = std::min(t.rawRegions, f.config.maxRegions);
+  const std::uint32_t n = std::min(t.slots, f.config.maxRegions);
   std::vector<GpuRegion> raw(n);
   f.regionsBuf.download(std::span<GpuRegion>(raw));
   std::vector<HotRegion> out(t.regionCount);
@@ -286,10 +301,11 @@ std::vector<HotRegion> ThermalFusion::regions() const {
     const auto u64 = [](std::uint32_t lo, std::uint32_t hi) { return (std::uint64_t(hi) << 32) | lo; };
     r.id = g.id;
     r.areaPx = g.area;
-    r.x = int(g.minX);
-    r.y = int(g.minY);
-    r.w = int(g.maxX - g.minX + 1);
-    r.h = int(g.maxY - g.minY + 1);
+    const std::uint32_t minX = ~g.invMinX, minY = ~g.invMinY;
+    r.x = int(minX);
+    r.y = int(minY);
+    r.w = int(g.maxX - minX + 1);
+    r.h = int(g.maxY - minY + 1);
     r.cx = double(u64(g.sumXLo, g.sumXHi)) / area;
     r.cy = double(u64(g.sumYLo, g.sumYHi)) / area;
     r.meanC = float(double(u64(g.sumTLo, g.sumTHi)) / area / 1000.0 - 273.15);

@@ -151,7 +151,7 @@ AccumulateParams GpuVoxelMap::Impl::baseParams(std::size_t count, Nanoseconds st
   const Nanoseconds ms = std::max<Nanoseconds>(0, (stamp - config.epoch) / 1'000'000);
   p.window.z = static_cast<std::uint32_t>(std::min<Nanoseconds>(ms, 0xffffffffll));
   p.voxel = {config.voxelSize, 1.0f / config.voxelSize, 0.0f, 0.0f};
-  p.table = {static_cast<std::uint32_t>(table->capacity), 0u, 0u, 0u};
+  p.table = {static_cast<std::uint32_t>(table->capacity), 1u, 0u, 0u};
   return p;
 }
 

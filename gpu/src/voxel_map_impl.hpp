@@ -17,7 +17,7 @@ struct AccumulateParams {
   glm::uvec4 flags;   // hasCamera hasRgb hasTemperature hasLabel
   glm::uvec4 window;  // neighbourhood, border margin, time (ms), point count
   glm::vec4 voxel;    // size, 1/size
-  glm::uvec4 table;   // capacity
+  glm::uvec4 table;   // capacity, insert geometry
 };
 static_assert(sizeof(AccumulateParams) == 208);
 static_assert(offsetof(AccumulateParams, range) == 128);

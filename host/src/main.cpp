@@ -27,6 +27,10 @@ int main(int argc, char** argv) {
 
   const std::vector<host::Command> commands = {
       host::addDevicesCommand(app, options),
+      host::addColouriseCommand(app, options),
+      host::addRenderCommand(app, options),
+      host::addSimulateCommand(app, options),
+      host::addFuseCommand(app, options),
   };
 
   try {

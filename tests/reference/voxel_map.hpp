@@ -20,6 +20,21 @@ struct ColouriseImagesCpu {
   const std::vector<std::uint32_t>* hotLabel = nullptr;
 };
 
+// What one point contributes (shared by the single-threaded map and the threaded table).
+struct PointSample {
+  bool dropped = false, projected = false, visible = false, occluded = false, outOfView = false;
+  std::uint64_t key = 0;
+  glm::uvec3 q{0};
+  std::uint32_t w = 0;
+  bool hasRgb = false, hasTemperature = false, hot = false;
+  glm::uvec3 rgb{0};
+  int tq = 0;
+};
+PointSample samplePoint(const glm::vec4& p, float invVoxel, const gpu::GpuCamera* camera, const std::uint64_t* depth,
+                        const ColouriseImagesCpu& images, const gpu::ColouriseSettings& settings);
+void addSample(gpu::VoxelRecord& voxel, const PointSample& s, std::uint32_t timeMs, bool insertGeometry);
+void count(gpu::VoxelMapCounters& counters, const PointSample& s, bool touched, bool fresh);
+
 class VoxelMapReference {
  public:
   explicit VoxelMapReference(float voxelSize) : voxelSize_(voxelSize), inv_(1.0f / voxelSize) {}

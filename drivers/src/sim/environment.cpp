@@ -34,7 +34,8 @@ Environment environmentAt(double hour) {
 
 double apparentTemperature(double surfaceC, double emissivity, double reflectedC) {
   const double ts = surfaceC + kKelvin, tr = reflectedC + kKelvin;
-  return std::pow(emissivity * std::pow(ts, 4) + (1 - emissivity) * std::pow(tr, 4), 0.25) - kKelvin;
+  const double ts2 = ts * ts, tr2 = tr * tr;
+  return std::sqrt(std::sqrt(emissivity * ts2 * ts2 + (1 - emissivity) * tr2 * tr2)) - kKelvin;
 }
 
 double surfaceTemperature(double apparentC, double emissivity, double reflectedC) {

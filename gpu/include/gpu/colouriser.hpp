@@ -27,6 +27,10 @@ struct ColouriseSettings {
   int neighbourhood = 2;                     // window radius, pixels
   int borderMargin = 2;                      // pixels
   float rangeWeightScale = 10.0f;            // colour weight 1 / (1 + (range/scale)^2) * cos(angle)
+  // Off: only camera samples of visible points are added (a second camera colouring a scan
+  // whose geometry is already in the map). A voxel created that way has no points and is not
+  // exported.
+  bool insertGeometry = true;
 };
 
 // Images in the camera's pixel grid (width * height, row-major); each may be absent.

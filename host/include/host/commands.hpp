@@ -20,5 +20,9 @@ struct Command {
 };
 
 Command addDevicesCommand(CLI::App& app, const GlobalOptions& options);
+Command addColouriseCommand(CLI::App& app, const GlobalOptions& options);
+Command addRenderCommand(CLI::App& app, const GlobalOptions& options);
+Command addSimulateCommand(CLI::App& app, const GlobalOptions& options);
+Command addFuseCommand(CLI::App& app, const GlobalOptions& options);
 
 }  // namespace thermomap::host

@@ -69,12 +69,16 @@ class Simulator {
   PointCloud lidarScan(int k) const;
   Image rgbFrame(int k) const;
   Image thermalFrame(int k) const;  // 16-bit counts: degC = rig.radiometry.toCelsius(count)
+  // Noise-free 8-bit RGB levels (before rounding) of what a pixel whose ray meets `hit` shows;
+  // sky for an invalid hit. The renderer uses it; tests use it to check projections.
+  Eigen::Vector3d rgbLevels(const Hit& hit) const;
   // False when an outage or a random frame drop removes frame k of this sensor.
   bool delivered(Sensor sensor, int k) const;
   // Stamp as recorded: startStamp + true time + the sensor's offset.
   Nanoseconds recordedStamp(Sensor sensor, double t) const;
 
  private:
+  double exposureGain() const;
   struct Cameras;
   SimOptions options_;
   SceneSetup setup_;

@@ -1,0 +1,26 @@
+#pragma once
+// Writes a simulated sequence as a real rig would record it, with the truth beside it:
+//   sequence.bag           IMU, PointCloud2, RGB and thermal Image + CameraInfo (ROS1 bag)
+//   rig.yaml               the true calibration (drivers/rig_yaml.hpp)
+//   groundtruth.tum        T_W_I at the IMU rate: "stamp tx ty tz qx qy qz qw" (stamp in s)
+//   scene.ply              the scene mesh in W: x y z temperature red green blue, vertex_indices
+//   anomalies_truth.json   planted anomalies in W (id, kind, centre, extent, temperature)
+// Every file is written to <name>.tmp and renamed when complete.
+#include <functional>
+#include <string>
+
+#include "drivers/sim/simulator.hpp"
+
+namespace thermomap::drivers::sim {
+
+// Called with the fraction done (0..1) and a short note, for progress output.
+using Progress = std::function<void(double fraction, const std::string& note)>;
+
+void writeSequence(const Simulator& sim, const std::string& directory, const Progress& progress = {});
+
+void writeBag(const Simulator& sim, const std::string& path, const Progress& progress = {});
+void writeGroundTruthTum(const Simulator& sim, const std::string& path);
+void writeScenePly(const Simulator& sim, const std::string& path);
+void writeAnomaliesJson(const Simulator& sim, const std::string& path);
+
+}  // namespace thermomap::drivers::sim

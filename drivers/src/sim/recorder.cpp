@@ -1,0 +1,201 @@
+#include "drivers/sim/recorder.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <iomanip>
+#include <nlohmann/json.hpp>
+#include <ostream>
+#include <sstream>
+#include <vector>
+
+#include "core/error.hpp"
+#include "drivers/atomic_file.hpp"
+#include "drivers/bag_writer.hpp"
+#include "drivers/rig_yaml.hpp"
+
+namespace thermomap::drivers::sim {
+namespace {
+
+struct Event {
+  Nanoseconds stamp;
+  Sensor sensor;
+  int index;
+};
+
+std::string hhmm(double hour) {
+  const int minutes = static_cast<int>(std::lround(hour * 60));
+  char buf[8];
+  std::snprintf(buf, sizeof buf, "%02d:%02d", (minutes / 60) % 24, minutes % 60);
+  return buf;
+}
+
+template <class T>
+void put(std::vector<char>& out, T value) {
+  const std::size_t n = out.size();
+  out.resize(n + sizeof(T));
+  std::memcpy(out.data() + n, &value, sizeof(T));
+}
+
+nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+}  // namespace
+
+void writeBag(const Simulator& sim, const std::string& path, const Progress& progress) {
+  const Rig& rig = sim.rig();
+  std::vector<Event> events;
+  for (Sensor s : {Sensor::Imu, Sensor::Lidar, Sensor::Rgb, Sensor::Thermal})
+    for (int k = 0; k < sim.frameCount(s); ++k)
+      if (sim.delivered(s, k)) events.push_back({sim.recordedStamp(s, sim.frameTime(s, k)), s, k});
+  std::stable_sort(events.begin(), events.end(), [](const Event& a, const Event& b) { return a.stamp < b.stamp; });
+
+  const std::string tmp = path + ".tmp";
+  {
+    BagWriter bag(tmp);
+    std::size_t done = 0, nextReport = 0;
+    for (const Event& e : events) {
+      switch (e.sensor) {
+        case Sensor::Imu:
+          bag.writeImu(rig.imu.topic, rig.imu.frameId, sim.imu()[static_cast<std::size_t>(e.index)]);
+          break;
+        case Sensor::Lidar:
+          bag.writePointCloud(rig.lidar.topic, rig.lidar.frameId, sim.lidarScan(e.index));
+          break;
+        case Sensor::Rgb:
+          bag.writeImage(rig.rgb.imageTopic, rig.rgb.frameId, sim.rgbFrame(e.index));
+          bag.writeCameraInfo(rig.rgb.infoTopic, rig.rgb.frameId, e.stamp, rig.rgb.model);
+          break;
+        case Sensor::Thermal:
+          bag.writeImage(rig.thermal.imageTopic, rig.thermal.frameId, sim.thermalFrame(e.index));
+          bag.writeCameraInfo(rig.thermal.infoTopic, rig.thermal.frameId, e.stamp, rig.thermal.model);
+          break;
+      }
+      ++done;
+      if (progress && done >= nextReport) {
+        progress(static_cast<double>(done) / static_cast<double>(events.size()), "sequence.bag");
+        nextReport = done + events.size() / 20 + 1;
+      }
+    }
+    bag.close();
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw InputError(path + ": cannot rename from " + tmp + ": " + ec.message());
+  if (progress) progress(1.0, "sequence.bag");
+}
+
+void writeGroundTruthTum(const Simulator& sim, const std::string& path) {
+  writeFileAtomically(path, [&](std::ostream& out) {
+    out << "# timestamp tx ty tz qx qy qz qw (T_W_I, IMU frame in the world frame)\n" << std::setprecision(9) << std::fixed;
+    for (int k = 0; k < sim.frameCount(Sensor::Imu); ++k) {
+      const double t = sim.frameTime(Sensor::Imu, k);
+      const Eigen::Isometry3d T = sim.T_W_I(t);
+      const Eigen::Quaterniond q(T.linear());
+      const Nanoseconds stamp = sim.recordedStamp(Sensor::Imu, t);
+      out << stamp / kNanosecondsPerSecond << "." << std::setw(9) << std::setfill('0') << stamp % kNanosecondsPerSecond
+          << std::setfill(' ') << " " << T.translation().x() << " " << T.translation().y() << " " << T.translation().z()
+          << " " << q.x() << " " << q.y() << " " << q.z() << " " << q.w() << "\n";
+    }
+  });
+}
+
+void writeScenePly(const Simulator& sim, const std::string& path) {
+  const Scene& scene = sim.setup().scene;
+  const Eigen::Isometry3d& T_W_S = sim.T_W_S();
+  std::size_t vertices = 0, faces = 0;
+  for (const FaceGrid& f : scene.faces()) {
+    vertices += f.temperature.size();
+    faces += static_cast<std::size_t>(2 * f.nu * f.nv);
+  }
+  std::vector<char> body;
+  body.reserve(vertices * 19 + faces * 13);
+  for (const FaceGrid& f : scene.faces()) {
+    Hit hit;
+    hit.box = f.box;
+    hit.face = static_cast<int>(&f - scene.faces().data());
+    for (int j = 0; j <= f.nv; ++j)
+      for (int i = 0; i <= f.nu; ++i) {
+        Eigen::Vector3d p = f.origin;
+        p[f.uAxis] += i * f.du;
+        p[f.vAxis] += j * f.dv;
+        hit.point = p;
+        const Eigen::Vector3d w = T_W_S * p;
+        for (int c = 0; c < 3; ++c) put(body, static_cast<float>(w[c]));
+        put(body, f.temperature[static_cast<std::size_t>(i + j * (f.nu + 1))]);
+        const Eigen::Vector3d albedo = scene.albedoAt(hit);
+        for (int c = 0; c < 3; ++c)
+          put(body, static_cast<std::uint8_t>(std::lround(255.0 * std::pow(std::clamp(albedo[c], 0.0, 1.0), 1.0 / 2.2))));
+      }
+  }
+  std::int32_t base = 0;
+  for (const FaceGrid& f : scene.faces()) {
+    const std::int32_t row = f.nu + 1;
+    for (std::int32_t j = 0; j < f.nv; ++j)
+      for (std::int32_t i = 0; i < f.nu; ++i) {
+        const std::int32_t v00 = base + i + j * row, v10 = v00 + 1, v01 = v00 + row, v11 = v01 + 1;
+        // The same diagonal split Scene::interpolate uses.
+        for (const std::int32_t* tri : {std::array<std::int32_t, 3>{v00, v10, v01}.data(),
+                                        std::array<std::int32_t, 3>{v10, v11, v01}.data()}) {
+          put(body, static_cast<std::uint8_t>(3));
+          for (int c = 0; c < 3; ++c) put(body, tri[c]);
+        }
+      }
+    base += static_cast<std::int32_t>(f.temperature.size());
+  }
+  writeFileAtomically(path, [&](std::ostream& out) {
+    out << "ply\nformat binary_little_endian 1.0\n"
+        << "comment thermomap simulated scene '" << sim.setup().name << "' at " << hhmm(sim.options().hour)
+        << ", world frame W, temperature in degrees C\n"
+        << "element vertex " << vertices << "\nproperty float x\nproperty float y\nproperty float z\n"
+        << "property float temperature\nproperty uchar red\nproperty uchar green\nproperty uchar blue\n"
+        << "element face " << faces << "\nproperty list uchar int vertex_indices\nend_header\n";
+    out.write(body.data(), static_cast<std::streamsize>(body.size()));
+  });
+}
+
+void writeAnomaliesJson(const Simulator& sim, const std::string& path) {
+  const Eigen::Isometry3d& T_W_S = sim.T_W_S();
+  nlohmann::json list = nlohmann::json::array();
+  for (const Anomaly& a : sim.setup().anomalies) {
+    nlohmann::json j;
+    j["id"] = a.id;
+    j["kind"] = anomalyKindName(a.kind);
+    j["label"] = a.label;
+    j["centre"] = vec(T_W_S * a.centre);
+    j["extent"] = vec(a.extent);  // sizes along "axes"
+    const Eigen::Matrix3d R = T_W_S.linear();
+    j["axes"] = {vec(R.col(0)), vec(R.col(1)), vec(R.col(2))};
+    if (a.kind != AnomalyKind::HotSpot) j["normal"] = vec(R * a.normal);
+    if (a.kind == AnomalyKind::Crack) {
+      j["a"] = vec(T_W_S * a.a);
+      j["b"] = vec(T_W_S * a.b);
+    }
+    j["delta_K"] = a.delta;
+    j["temperature_C"] = a.temperature;
+    list.push_back(j);
+  }
+  nlohmann::json doc;
+  doc["scene"] = sim.setup().name;
+  doc["time_of_day"] = hhmm(sim.options().hour);
+  doc["frame"] = "W (origin and heading of the first IMU pose, z up)";
+  doc["anomalies"] = list;
+  const std::string text = doc.dump(2) + "\n";
+  writeFileAtomically(path, [&](std::ostream& out) { out << text; });
+}
+
+void writeSequence(const Simulator& sim, const std::string& directory, const Progress& progress) {
+  std::error_code ec;
+  std::filesystem::create_directories(directory, ec);
+  if (ec) throw InputError(directory + ": cannot create output directory: " + ec.message());
+  const std::filesystem::path dir(directory);
+  writeRigYaml((dir / "rig.yaml").string(), sim.rig());
+  writeGroundTruthTum(sim, (dir / "groundtruth.tum").string());
+  writeScenePly(sim, (dir / "scene.ply").string());
+  writeAnomaliesJson(sim, (dir / "anomalies_truth.json").string());
+  if (progress) progress(0.0, "truth written");
+  writeBag(sim, (dir / "sequence.bag").string(), progress);
+}
+
+}  // namespace thermomap::drivers::sim

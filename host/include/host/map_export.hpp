@@ -1,0 +1,43 @@
+#pragma once
+// The voxel map as a point cloud file: one point per voxel at its centroid. Formats by extension:
+//   .ply  binary little-endian; vertex properties float x y z, uchar red green blue, float
+//         temperature temperature_std temperature_min temperature_max hot_probability,
+//         uint observations points (CloudCompare and Open3D read these names as scalar fields)
+//   .pcd  PCD v0.7 DATA binary; FIELDS x y z rgb temperature temperature_std hot_probability
+//         observations (rgb packed 0x00RRGGBB as PCL's PointXYZRGB reads it)
+//   .vtp  VTK XML PolyData (vtkXMLPolyDataWriter), one vertex cell per point; point data "RGB"
+//         (uchar x3), temperature, temperature_std, hot_probability, observations
+// Temperatures are degrees C, NaN for voxels without a temperature sample. Files are written to
+// a temporary name in the same folder and renamed, so a reader never sees a partial file.
+#include <cstdint>
+#include <filesystem>
+#include <glm/glm.hpp>
+#include <vector>
+
+#include "gpu/voxel_map.hpp"
+
+namespace thermomap::host {
+
+struct MapPoint {
+  glm::vec3 position{};
+  glm::u8vec3 rgb{};
+  float temperature = 0, temperatureStd = 0, temperatureMin = 0, temperatureMax = 0;
+  float hotProbability = 0;
+  std::uint32_t observations = 0;  // camera observations (visible points)
+  std::uint32_t points = 0;        // LiDAR points in the voxel
+};
+
+// One point per voxel (host store included when given GpuVoxelMap::download()).
+std::vector<MapPoint> compactMap(const std::vector<gpu::VoxelRecord>& voxels, double voxelSize);
+
+void writePly(const std::filesystem::path& path, const std::vector<MapPoint>& points);
+void writePcd(const std::filesystem::path& path, const std::vector<MapPoint>& points);
+void writeVtp(const std::filesystem::path& path, const std::vector<MapPoint>& points);
+// By extension (.ply, .pcd, .vtp); InputError for any other.
+void writeMap(const std::filesystem::path& path, const std::vector<MapPoint>& points);
+
+// Reads a PLY written by writePly (or any PLY whose vertices have x y z; missing fields are 0,
+// missing temperatures NaN). InputError naming the file and what is wrong.
+std::vector<MapPoint> readMapPly(const std::filesystem::path& path);
+
+}  // namespace thermomap::host

@@ -1,0 +1,56 @@
+#pragma once
+// Off-screen snapshots of a map (gpu::SplatRenderer) written as PNG. Colour modes:
+//   rgb          the voxel's mean colour (uncoloured voxels grey)
+//   temperature  an inferno-like colour map over [range], a colour bar with degree ticks
+//   fused        RGB blended 50/50 with the temperature colour where a temperature exists
+//   semantic     grey geometry, hot voxels (hot probability >= 0.5) red
+// Views: front (looking +y), side (looking -x), top (looking down -z), iso, or eye/target.
+// front/side/top are orthographic unless perspective is asked for; iso and eye/target are
+// perspective unless orthographic is asked for.
+#include <Eigen/Core>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "host/map_export.hpp"
+
+namespace thermomap::gpu {
+class Context;
+}
+
+namespace thermomap::host {
+
+enum class RenderMode { Rgb, Temperature, Fused, Semantic };
+RenderMode parseRenderMode(const std::string& name);  // UsageError for unknown names
+
+struct SnapshotOptions {
+  RenderMode mode = RenderMode::Rgb;
+  std::string view = "iso";
+  std::optional<Eigen::Vector3d> eye, target, up;  // up: default world +z (+y for top)
+  std::optional<bool> orthographic;  // default by view (see above)
+  std::vector<Eigen::Vector4d> sections;
+  int width = 1920, height = 1080;
+  double fovDegrees = 50;
+  double splatSize = 0;  // metres; 0: 1.5 x the median spacing (voxel size)
+  float edl = 0.3f;
+  std::optional<std::pair<float, float>> range;  // temperature colour range; default 2nd..98th percentile
+  bool frameObserved = false;  // frame the view on voxels seen by a camera (when there are >= 100)
+};
+
+struct Snapshot {
+  int width = 0, height = 0;
+  std::vector<std::uint32_t> rgba;  // RGBA8 rows, R in the low byte
+  float rangeLo = 0, rangeHi = 0;   // temperature range used (temperature and fused modes)
+};
+
+Snapshot renderSnapshot(gpu::Context& context, const std::vector<MapPoint>& points, const SnapshotOptions& options,
+                        double voxelSize);
+void writePng(const std::filesystem::path& path, const Snapshot& snapshot);  // atomic (temp file + rename)
+
+// Parses "x,y,z" / "nx,ny,nz,d" / "WxH"; UsageError naming the option.
+Eigen::Vector3d parseVector3(const std::string& text, const std::string& option);
+Eigen::Vector4d parseVector4(const std::string& text, const std::string& option);
+std::pair<int, int> parseSize(const std::string& text, const std::string& option);
+
+}  // namespace thermomap::host

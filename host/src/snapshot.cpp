@@ -1,0 +1,215 @@
+#include "host/snapshot.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "gpu/renderer.hpp"
+
+namespace thermomap::host {
+
+namespace {
+
+std::uint32_t pack(int r, int g, int b) {
+  return std::uint32_t(std::clamp(r, 0, 255)) | (std::uint32_t(std::clamp(g, 0, 255)) << 8) |
+         (std::uint32_t(std::clamp(b, 0, 255)) << 16) | 0xff000000u;
+}
+
+// Inferno-like: black, purple, red, orange, pale yellow.
+std::array<int, 3> colourMap(double t) {
+  static const double stops[5][3] = {{0, 0, 4}, {87, 16, 110}, {188, 55, 84}, {249, 142, 9}, {252, 255, 164}};
+  t = std::clamp(t, 0.0, 1.0) * 4.0;
+  const int i = std::min(3, int(t));
+  const double f = t - i;
+  std::array<int, 3> c;
+  for (int k = 0; k < 3; ++k) c[std::size_t(k)] = int(std::lround(stops[i][k] * (1 - f) + stops[i + 1][k] * f));
+  return c;
+}
+
+std::vector<std::string> split(const std::string& s, char sep) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, sep)) out.push_back(item);
+  return out;
+}
+
+std::vector<double> numbersOf(const std::string& text, std::size_t n, const std::string& option) {
+  const auto parts = split(text, ',');
+  std::vector<double> out;
+  try {
+    for (const auto& p : parts) {
+      std::size_t used = 0;
+      out.push_back(std::stod(p, &used));
+      if (used != p.size() && p.find_first_not_of(' ', used) != std::string::npos) throw std::invalid_argument(p);
+    }
+  } catch (const std::exception&) {
+    throw UsageError(option + ": '" + text + "' is not a comma-separated list of numbers");
+  }
+  if (out.size() != n) throw UsageError(option + ": '" + text + "' needs " + std::to_string(n) + " numbers");
+  return out;
+}
+
+}  // namespace
+
+RenderMode parseRenderMode(const std::string& name) {
+  if (name == "rgb") return RenderMode::Rgb;
+  if (name == "temperature") return RenderMode::Temperature;
+  if (name == "fused") return RenderMode::Fused;
+  if (name == "semantic") return RenderMode::Semantic;
+  throw UsageError("--mode: unknown mode '" + name + "' (rgb, temperature, fused, semantic)");
+}
+
+Eigen::Vector3d parseVector3(const std::string& text, const std::string& option) {
+  const auto v = numbersOf(text, 3, option);
+  return {v[0], v[1], v[2]};
+}
+Eigen::Vector4d parseVector4(const std::string& text, const std::string& option) {
+  const auto v = numbersOf(text, 4, option);
+  return {v[0], v[1], v[2], v[3]};
+}
+std::pair<int, int> parseSize(const std::string& text, const std::string& option) {
+  const auto parts = split(text, 'x');
+  try {
+    if (parts.size() == 2) {
+      const int w = std::stoi(parts[0]), h = std::stoi(parts[1]);
+      if (w >= 16 && h >= 16 && w <= 16384 && h <= 16384) return {w, h};
+    }
+  } catch (const std::exception&) {
+  }
+  throw UsageError(option + ": '" + text + "' is not WIDTHxHEIGHT within 16..16384");
+}
+
+Snapshot renderSnapshot(gpu::Context& context, const std::vector<MapPoint>& points, const SnapshotOptions& o,
+                        double voxelSize) {
+  if (points.empty()) throw InputError("snapshot: the map has no points");
+  // Robust bounds: 1st..99th percentile per axis.
+  Eigen::Vector3d lo, hi;
+  std::size_t observed = 0;
+  for (const auto& p : points) observed += p.observations > 0;
+  const bool onlyObserved = o.frameObserved && observed >= 100;
+  for (int k = 0; k < 3; ++k) {
+    std::vector<float> v;
+    v.reserve(points.size());
+    for (const auto& p : points)
+      if (!onlyObserved || p.observations > 0) v.push_back(p.position[k]);
+    std::sort(v.begin(), v.end());
+    lo[k] = v[std::size_t(0.01 * double(v.size() - 1))];
+    hi[k] = v[std::size_t(0.99 * double(v.size() - 1))];
+  }
+  const Eigen::Vector3d centre = 0.5 * (lo + hi);
+  const double radius = std::max(0.5 * (hi - lo).norm(), 0.1);
+  Eigen::Vector3d dir(1, -1, 0.8), up(0, 0, 1);
+  bool ortho = false;
+  if (o.view == "front") dir = {0, -1, 0}, ortho = true;
+  else if (o.view == "side") dir = {1, 0, 0}, ortho = true;
+  else if (o.view == "top") dir = {0, 0, 1}, up = {0, 1, 0}, ortho = true;
+  else if (o.view != "iso") throw UsageError("--view: unknown view '" + o.view + "' (front, top, side, iso)");
+  if (o.orthographic) ortho = *o.orthographic;
+  if (o.up) up = *o.up;
+  const double distance = radius / std::tan(0.5 * o.fovDegrees * M_PI / 180.0) * 1.05;
+  const Eigen::Vector3d target = o.target.value_or(centre);
+  const Eigen::Vector3d eye = o.eye.value_or(target + dir.normalized() * (ortho ? distance + 2 * radius : distance));
+  gpu::RenderView view = gpu::RenderView::lookAt(eye, target, up, o.width, o.height, o.fovDegrees, ortho, 2.1 * radius);
+  view.sections = o.sections;
+  view.splatSize = o.splatSize > 0 ? o.splatSize : 1.5 * voxelSize;
+  view.edl = o.edl;
+  view.maxSplatRadius = 8;
+
+  Snapshot s;
+  s.width = o.width;
+  s.height = o.height;
+  const bool wantsTemperature = o.mode == RenderMode::Temperature || o.mode == RenderMode::Fused;
+  if (wantsTemperature) {
+    std::vector<float> t;
+    for (const auto& p : points)
+      if (std::isfinite(p.temperature)) t.push_back(p.temperature);
+    if (o.range) {
+      s.rangeLo = o.range->first;
+      s.rangeHi = o.range->second;
+    } else if (!t.empty()) {
+      std::sort(t.begin(), t.end());
+      s.rangeLo = t[std::size_t(0.02 * double(t.size() - 1))];
+      s.rangeHi = t[std::size_t(0.98 * double(t.size() - 1))];
+    }
+    if (!(s.rangeHi > s.rangeLo)) s.rangeHi = s.rangeLo + 1.0f;
+  }
+  std::vector<glm::vec4> splats;
+  splats.reserve(points.size());
+  for (const auto& p : points) {
+    std::uint32_t c = pack(p.rgb.x, p.rgb.y, p.rgb.z);
+    const bool hasT = std::isfinite(p.temperature);
+    const auto tc = hasT ? colourMap((p.temperature - s.rangeLo) / (s.rangeHi - s.rangeLo)) : std::array<int, 3>{};
+    switch (o.mode) {
+      case RenderMode::Rgb:
+        if (p.observations == 0) c = pack(110, 110, 110);
+        break;
+      case RenderMode::Temperature:
+        c = hasT ? pack(tc[0], tc[1], tc[2]) : pack(90, 90, 90);
+        break;
+      case RenderMode::Fused:
+        if (p.observations == 0 && !hasT) c = pack(110, 110, 110);
+        else if (hasT) c = pack((p.rgb.x + tc[0]) / 2, (p.rgb.y + tc[1]) / 2, (p.rgb.z + tc[2]) / 2);
+        break;
+      case RenderMode::Semantic:
+        c = p.hotProbability >= 0.5f ? pack(230, 30, 30) : pack(160, 160, 160);
+        break;
+    }
+    splats.push_back({p.position, gpu::packColour(c)});
+  }
+  gpu::SplatRenderer renderer(context, o.width, o.height);
+  s.rgba = renderer.render(splats, view);
+
+  if (o.mode == RenderMode::Temperature) {  // colour bar with degree ticks, on the right
+    cv::Mat img(o.height, o.width, CV_8UC4, s.rgba.data());
+    const int barW = std::max(12, o.width / 60), barH = o.height * 3 / 5;
+    const int x0 = o.width - barW - std::max(70, o.width / 12), y0 = (o.height - barH) / 2;
+    for (int y = 0; y < barH; ++y) {
+      const auto c = colourMap(1.0 - double(y) / double(barH - 1));
+      cv::rectangle(img, {x0, y0 + y}, {x0 + barW - 1, y0 + y}, cv::Scalar(c[0], c[1], c[2], 255), cv::FILLED);
+    }
+    cv::rectangle(img, {x0 - 1, y0 - 1}, {x0 + barW, y0 + barH}, cv::Scalar(255, 255, 255, 255), 1);
+    const double scale = std::max(0.35, o.height / 1800.0);
+    for (int k = 0; k <= 4; ++k) {
+      const int y = y0 + (barH - 1) * (4 - k) / 4;
+      const double t = double(s.rangeLo) + double(s.rangeHi - s.rangeLo) * k / 4.0;
+      cv::line(img, {x0 + barW, y}, {x0 + barW + 5, y}, cv::Scalar(255, 255, 255, 255), 1);
+      char label[32];
+      std::snprintf(label, sizeof label, "%.1f C", t);
+      cv::putText(img, label, {x0 + barW + 8, y + int(5 * scale)}, cv::FONT_HERSHEY_SIMPLEX, scale,
+                  cv::Scalar(255, 255, 255, 255), 1, cv::LINE_AA);
+    }
+  }
+  return s;
+}
+
+void writePng(const std::filesystem::path& path, const Snapshot& s) {
+  cv::Mat rgba(s.height, s.width, CV_8UC4, const_cast<std::uint32_t*>(s.rgba.data()));
+  cv::Mat bgr;
+  cv::cvtColor(rgba, bgr, cv::COLOR_RGBA2BGR);
+  std::vector<std::uint8_t> png;
+  if (!cv::imencode(".png", bgr, png)) throw InputError("cannot encode PNG for '" + path.string() + "'");
+  const auto tmp = path.parent_path() / (path.filename().string() + ".tmp" + std::to_string(::getpid()));
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw InputError("cannot write '" + path.string() + "'");
+    out.write(reinterpret_cast<const char*>(png.data()), std::streamsize(png.size()));
+    if (!out) throw InputError("cannot write '" + path.string() + "': write failed");
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    throw InputError("cannot write '" + path.string() + "': " + ec.message());
+  }
+}
+
+}  // namespace thermomap::host
