@@ -8,3 +8,7 @@ add_executable(bench_fusion bench_fusion.cpp)
 target_link_libraries(bench_fusion PRIVATE thermomap_gpu thermomap_host benchmark::benchmark ${OpenCV_LIBS})
 target_include_directories(bench_fusion SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 thermomap_target_defaults(bench_fusion)
+
+add_executable(bench_colourise bench_colourise.cpp)
+target_link_libraries(bench_colourise PRIVATE thermomap_gpu thermomap_reference benchmark::benchmark)
+thermomap_target_defaults(bench_colourise)

@@ -69,3 +69,4 @@ thermomap_add_test(test_colourise SOURCES host/test_colourise.cpp LIBS thermomap
 target_compile_definitions(test_colourise PRIVATE THERMOMAP_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
                                                   THERMOMAP_EXE="$<TARGET_FILE:thermomap>")
 add_dependencies(test_colourise thermomap)
+thermomap_add_test(test_snapshot SOURCES host/test_snapshot.cpp LIBS thermomap_host)

@@ -1,6 +1,5 @@
 #include "gpu/kernel.hpp"
 
-#include <cstdlib>
 #include <sstream>
 
 #include "context_impl.hpp"
@@ -17,6 +16,8 @@ Kernel::Pipeline::~Pipeline() {
 }
 
 namespace {
+
+constexpr std::uint32_t kCpuMaxGroups = 128;
 
 std::string cacheKey(const KernelDesc& d) {
   std::ostringstream key;
@@ -91,8 +92,10 @@ Kernel::Kernel(Context& context, KernelDesc desc) : desc_(std::move(desc)) {
     throw GpuError(what + ": work-group size " + std::to_string(desc_.localSize) + " outside this device's limits (" +
                    std::to_string(std::min(limits.maxComputeWorkGroupSize[0], limits.maxComputeWorkGroupInvocations)) + ")");
   maxGroups_ = limits.maxComputeWorkGroupCount[0];
-  if (const char* cap = std::getenv("TM_GROUP_CAP")) maxGroups_ = std::min<std::uint32_t>(maxGroups_, std::uint32_t(std::atoi(cap)));
-  else if (ctx.info.type == DeviceType::Cpu) maxGroups_ = std::min<std::uint32_t>(maxGroups_, 128);
+  // A CPU driver (lavapipe) pays per work group, and a few hundred groups keep its threads busy;
+  // grid-stride shaders then loop over more items per invocation (measured: fusion chain 245 ->
+  // 150 ms of CPU per frame pair on 2 cores).
+  if (ctx.info.type == DeviceType::Cpu) maxGroups_ = std::min<std::uint32_t>(maxGroups_, kCpuMaxGroups);
 
   const std::string key = cacheKey(desc_);
   std::lock_guard lock(ctx.pipelinesMutex);

@@ -1,7 +1,6 @@
 #include "gpu/thermal_fusion.hpp"
 
 #include <bit>
-#include <cstdlib>
 #include <cmath>
 #include <string>
 
@@ -260,19 +259,17 @@ void ThermalFusion::record(Stream& s, const Image& visible, const Image& thermal
     s.dispatch(f.histogram, f.histogram.groupsFor(vpix / 16 + 1),
                {&f.paramsBuf, &f.temperature, &f.stats.resultGpu(), &f.histogramBuf}, nullptr, 0);
   }
-  if (std::getenv("TM_PROFILE")) s.stage("fusion_thresholdk");
   s.dispatch(f.thresholdK, 1, {&f.paramsBuf, &f.stats.resultGpu(), &f.histogramBuf, &f.state}, FlagPush{resetFlag});
   s.stage("fusion_mask");
   s.dispatch(f.mask, f.mask.groupsFor(vpix), {&f.paramsBuf, &f.temperature, &f.state, &f.smoothed, &f.labels},
              FlagPush{resetFlag});
-  s.stage("fusion_regions");
+  s.stage("fusion_cc_merge");
   s.dispatch(f.merge, f.merge.groupsFor(vpix), {&f.paramsBuf, &f.labels}, nullptr, 0);
-  if (std::getenv("TM_PROFILE")) s.stage("fusion_regionstats");
+  s.stage("fusion_region_stats");
   s.fill(f.regionOf, kNoLabel);
   s.fill(f.regionsBuf, 0);
   s.dispatch(f.regionStats, f.regionStats.groupsFor(vpix / 16 + 1),
              {&f.paramsBuf, &f.labels, &f.regionOf, &f.regionsBuf, &f.temperature, &f.state}, nullptr, 0);
-  if (std::getenv("TM_PROFILE")) s.stage("fusion_finalize");
   s.dispatch(f.finalize, 1, {&f.paramsBuf, &f.regionsBuf, &f.state}, nullptr, 0);
   s.stage("fusion_blend");
   s.dispatch(f.blend, f.blend.groupsFor(vpix),

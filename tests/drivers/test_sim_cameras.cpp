@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <vector>
 
 #include "drivers/sim/simulator.hpp"
@@ -52,11 +53,6 @@ double bilinear(const Image& image, const Eigen::Vector2d& u, int channels, int 
   return (at(x, y) * (1 - a) + at(x + 1, y) * a) * (1 - b) + (at(x, y + 1) * (1 - a) + at(x + 1, y + 1) * a) * b;
 }
 
-double median(std::vector<double> v) {
-  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
-  return v[v.size() / 2];
-}
-
 }  // namespace
 
 TEST(SimCameras, RgbShowsTheSceneWhereTheTrueCalibrationProjectsIt) {
@@ -67,21 +63,23 @@ TEST(SimCameras, RgbShowsTheSceneWhereTheTrueCalibrationProjectsIt) {
     const Image image = sim.rgbFrame(k);
     const std::vector<Seen> seen = visiblePoints(sim, Sensor::Rgb, k);
     ASSERT_GT(seen.size(), 500u);
-    std::vector<double> error, shifted;
+    // Mean error at the projected position, and at positions one pixel off in each direction.
+    const std::vector<Eigen::Vector2d> offsets = {{0, 0}, {1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+    std::vector<double> meanError(offsets.size(), 0.0);
     double cornerReach = 0;  // the checks reach the distorted image periphery
     for (const Seen& s : seen) {
       const Eigen::Vector3d expected = sim.rgbLevels(s.hit);
-      double e = 0, es = 0;
-      for (int c = 0; c < 3; ++c) {
-        e += std::abs(bilinear<std::uint8_t>(image, s.pixel, 3, c) - expected[c]);
-        es += std::abs(bilinear<std::uint8_t>(image, s.pixel + Eigen::Vector2d(2, 2), 3, c) - expected[c]);
-      }
-      error.push_back(e / 3);
-      shifted.push_back(es / 3);
+      for (std::size_t j = 0; j < offsets.size(); ++j)
+        for (int c = 0; c < 3; ++c)
+          meanError[j] += std::abs(bilinear<std::uint8_t>(image, s.pixel + offsets[j], 3, c) - expected[c]) /
+                          (3.0 * static_cast<double>(seen.size()));
       cornerReach = std::max(cornerReach, (s.pixel - Eigen::Vector2d(639.5, 511.5)).norm());
     }
-    EXPECT_LT(median(error), 1.0) << "frame " << k;
-    EXPECT_GT(median(shifted), 2.0 * median(error)) << "a 2-pixel error would go unnoticed";
+    std::printf("frame %d: mean error %.3f, one pixel off %.3f %.3f %.3f %.3f\n", k, meanError[0], meanError[1],
+                meanError[2], meanError[3], meanError[4]);
+    EXPECT_LT(meanError[0], 1.0) << "frame " << k;
+    for (std::size_t j = 1; j < offsets.size(); ++j)
+      EXPECT_GT(meanError[j], 1.5 * meanError[0]) << "a one-pixel error would go unnoticed";
     EXPECT_GT(cornerReach, 500.0);
   }
 }

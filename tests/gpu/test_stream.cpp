@@ -145,7 +145,10 @@ TEST_F(StreamTest, GroupCountsAreClampedForGridStrideKernels) {
   Kernel fill(context(), fillDesc(32));
   const std::uint32_t limit = context().device().limits.maxComputeWorkGroupCount[0];
   EXPECT_EQ(fill.groupsFor(33), 2u);
-  EXPECT_EQ(fill.groupsFor(std::uint64_t(limit) * 32 * 4), limit);
+  const std::uint32_t clamped = fill.groupsFor(std::uint64_t(limit) * 32 * 4);
+  EXPECT_LE(clamped, limit);
+  if (context().device().type == DeviceType::Cpu) EXPECT_EQ(clamped, 128u);  // CPU drivers: few, long groups
+  else EXPECT_EQ(clamped, limit);
   // A clamped dispatch still covers every element.
   const std::uint32_t n = 10000;
   Buffer<float> a(context(), n, "a");

@@ -223,6 +223,15 @@ void colouriseMatchesReference(Context& ctx, bool force32) {
                   map.timeMs(Nanoseconds(frame) * 50'000'000), st);
     T.translation() += Eigen::Vector3d(0.1, 0.05, 0);
   }
+  // A second camera (here: the same one, moved) adds samples only: no geometry.
+  ColouriseSettings samplesOnly = st;
+  samplesOnly.insertGeometry = false;
+  stream.begin();
+  colouriser.record(stream, map, points, n, T, {nullptr, &temperature, nullptr}, 200'000'000, samplesOnly);
+  stream.run();
+  map.sync();
+  ref.colourise(sc.points, toGpuCamera(cam, T.inverse(), 0.01f, 16.0f), {nullptr, &sc.temperature, nullptr},
+                map.timeMs(200'000'000), samplesOnly);
   compareMaps(map.download(), ref, true);
   expectSameCounters(map.counters(), ref.counters());
   const VoxelMapCounters c = map.counters();

@@ -78,6 +78,8 @@ void Scene::finalize() {
         f.nv = hidden ? 1 : std::max(1, static_cast<int>(std::ceil(lv / box.cell - 1e-9)));
         f.du = lu / f.nu;
         f.dv = lv / f.nv;
+        f.invDu = 1.0 / f.du;
+        f.invDv = 1.0 / f.dv;
         const std::size_t n = static_cast<std::size_t>((f.nu + 1) * (f.nv + 1));
         f.temperature.assign(n, 0.0f);
         f.sunlight.assign(n, 0.0f);
@@ -234,9 +236,11 @@ double Scene::distanceToSurface(const Eigen::Vector3d& p) const {
 }
 
 double Scene::interpolate(const FaceGrid& f, const std::vector<float>& field, const Eigen::Vector3d& p) const {
-  const double fu = (p[f.uAxis] - f.origin[f.uAxis]) / f.du, fv = (p[f.vAxis] - f.origin[f.vAxis]) / f.dv;
-  const int i = std::clamp(static_cast<int>(std::floor(fu)), 0, f.nu - 1);
-  const int j = std::clamp(static_cast<int>(std::floor(fv)), 0, f.nv - 1);
+  // Points lie on the face, so fu, fv >= 0 up to rounding: truncation is floor here.
+  const double fu = std::max(0.0, (p[f.uAxis] - f.origin[f.uAxis]) * f.invDu);
+  const double fv = std::max(0.0, (p[f.vAxis] - f.origin[f.vAxis]) * f.invDv);
+  const int i = std::min(static_cast<int>(fu), f.nu - 1);
+  const int j = std::min(static_cast<int>(fv), f.nv - 1);
   const double a = std::clamp(fu - i, 0.0, 1.0), b = std::clamp(fv - j, 0.0, 1.0);
   const int row = f.nu + 1;
   auto at = [&](int di, int dj) { return static_cast<double>(field[static_cast<std::size_t>(i + di + (j + dj) * row)]); };

@@ -79,6 +79,7 @@ Simulator::Simulator(SimOptions options)
   setup_ = buildScene(options_.scene);
   trajectory_ = WalkTrajectory(setup_.walk);
   env_ = environmentAt(options_.hour);
+  exposureGain_ = 1.0 / std::max(env_.skyLight + 0.7 * env_.sunIrradiance, 60.0);
   computeSurfaceField(setup_, options_.hour);
 
   // W: origin at the first IMU position, x along its heading, z up.
@@ -215,7 +216,7 @@ Image Simulator::rgbFrame(int k) const {
     auto level = [&](int channel) {
       double v = levels[channel];
       if (sigma > 0) v += sigma * gaussApprox(noiseKey(options_.seed, stream, index * 3 + static_cast<std::uint64_t>(channel)));
-      return static_cast<std::uint8_t>(std::clamp(std::lround(v), 0L, 255L));
+      return static_cast<std::uint8_t>(std::clamp(v + 0.5, 0.0, 255.0));  // round half up
     };
     if (bayer) {
       image.row<std::uint8_t>(y)[x] = level((y % 2 == 0) ? (x % 2 == 0 ? 0 : 1) : (x % 2 == 0 ? 1 : 2));
@@ -229,7 +230,7 @@ Image Simulator::rgbFrame(int k) const {
 
 double Simulator::exposureGain() const {
   // Auto exposure saturates at night: the image goes dark and the gain makes it noisy.
-  return 1.0 / std::max(env_.skyLight + 0.7 * env_.sunIrradiance, 60.0);
+  return exposureGain_;
 }
 
 Eigen::Vector3d Simulator::rgbLevels(const Hit& hit) const {

@@ -5,7 +5,6 @@
 
 #include "drivers/sim/environment.hpp"
 #include "sim/parallel.hpp"
-#include "sim/texture.hpp"
 
 namespace thermomap::drivers::sim {
 namespace {
@@ -50,13 +49,14 @@ void computeSurfaceField(SceneSetup& setup, double hour) {
     double weights = 0, w[kHistory];
     for (int j = 0; j < kHistory; ++j) weights += (w[j] = std::exp(-j * kStepHours / mat.lagHours));
     const double base = environmentAt(hour - 0.5 * mat.lagHours).airTemperature;
+    // The material's mean albedo: joints a centimetre wide do not warm a 10 cm mesh cell.
+    const double absorb = 1.0 - mat.albedo.mean();
     for (int vj = 0; vj <= f.nv; ++vj)
       for (int vi = 0; vi <= f.nu; ++vi) {
         Eigen::Vector3d p = f.origin;
         p[f.uAxis] += vi * f.du;
         p[f.vAxis] += vj * f.dv;
         const Eigen::Vector3d from = p + 1e-4 * n;
-        const double absorb = 1.0 - textureAlbedo(mat, p, f.axis).mean();
         double solar = 0, sunNow = 0;
         for (int j = 0; j < kHistory; ++j) {
           const double cosine = n.dot(past[j].sunDir);

@@ -30,6 +30,7 @@ struct FaceGrid {
   int uAxis = 1, vAxis = 2;
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();
   double du = 1, dv = 1;
+  double invDu = 1, invDv = 1;
   int nu = 1, nv = 1;                // cells
   std::vector<float> temperature;   // degrees C, (nu+1)*(nv+1), index i + j*(nu+1)
   std::vector<float> sunlight;      // direct sun irradiance at the vertex now, W/m^2

@@ -83,6 +83,7 @@ class Simulator {
   SimOptions options_;
   SceneSetup setup_;
   Environment env_;
+  double exposureGain_ = 0;
   WalkTrajectory trajectory_;
   Eigen::Isometry3d T_W_S_;
   std::vector<ImuSample> imu_;

@@ -1,0 +1,132 @@
+// Points per second of projective colourisation with voxel accumulation: the GPU path
+// (gpu::Colouriser: depth pass + visibility + sampling + GpuVoxelMap atomics, one submission)
+// and a multi-threaded CPU implementation of the same algorithm (reference::ThreadedVoxelTable,
+// one thread per core), side by side, for 1M and 4M points into 1280x1024 and 3840x2160 images.
+// Points fill the camera frustum at 1-40 m, so nearly every point has its own 5 cm voxel: maps
+// of about 1M and 4M voxels.
+#include <benchmark/benchmark.h>
+
+#include <bit>
+#include <random>
+#include <thread>
+
+#include "gpu/colouriser.hpp"
+#include "gpu/context.hpp"
+#include "gpu/stream.hpp"
+#include "gpu/voxel_map.hpp"
+#include "reference/voxel_map_threaded.hpp"
+
+namespace {
+
+using namespace thermomap;
+
+CameraModel cameraFor(int width, int height) {
+  const double f = 0.8 * width;
+  return {width, height, f, f, (width - 1) / 2.0, (height - 1) / 2.0, -0.2, 0.05, 0.0005, -0.0005, 0.0};
+}
+
+std::vector<glm::vec4> makePoints(std::size_t n) {
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<float> xy(-0.75f, 0.75f), z(1.0f, 40.0f);
+  std::vector<glm::vec4> points(n);
+  for (auto& p : points) {
+    const float d = z(rng);
+    p = {xy(rng) * d, xy(rng) * d * 0.8f, d, 1.0f};
+  }
+  return points;
+}
+
+struct Images {
+  std::vector<std::uint32_t> rgb, label;
+  std::vector<float> temperature;
+};
+
+Images makeImages(int width, int height) {
+  std::mt19937 rng(2);
+  Images im;
+  const std::size_t n = std::size_t(width) * height;
+  im.rgb.resize(n);
+  im.temperature.resize(n);
+  im.label.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    im.rgb[i] = static_cast<std::uint32_t>(rng());
+    im.temperature[i] = 20.0f + float(rng() % 4000) * 0.01f;
+    im.label[i] = (rng() % 10) == 0;
+  }
+  return im;
+}
+
+gpu::Context& context() {
+  static gpu::Context ctx;
+  return ctx;
+}
+
+std::size_t capacityFor(std::size_t n) { return std::bit_ceil(std::size_t(double(2 * n) / 0.75)); }
+
+void gpuColourise(benchmark::State& state, std::size_t n, int width, int height) {
+  const CameraModel cam = cameraFor(width, height);
+  gpu::Context& ctx = context();
+  const auto points = makePoints(n);
+  const Images im = makeImages(width, height);
+  gpu::Buffer<glm::vec4> gpuPoints(ctx, n, "points");
+  gpuPoints.upload(points);
+  gpu::Buffer<std::uint32_t> rgb(ctx, im.rgb.size(), "rgb"), label(ctx, im.label.size(), "label");
+  gpu::Buffer<float> temperature(ctx, im.temperature.size(), "temperature");
+  rgb.upload(im.rgb);
+  label.upload(im.label);
+  temperature.upload(im.temperature);
+  gpu::VoxelMapConfig cfg;
+  cfg.initialCapacity = capacityFor(n);
+  gpu::GpuVoxelMap map(ctx, cfg);
+  gpu::Colouriser colouriser(ctx, cam, n);
+  gpu::Stream stream(ctx);
+  gpu::ColouriseSettings st;
+  double gpuMs = 0, projectMs = 0;
+  for (auto _ : state) {
+    stream.begin();
+    colouriser.record(stream, map, gpuPoints, n, Eigen::Isometry3d::Identity(), {&rgb, &temperature, &label}, 0, st);
+    stream.run();
+    map.sync();
+    for (const auto& s : stream.stageTimes()) {
+      gpuMs += s.gpuMs;
+      if (s.name == "project") projectMs += s.gpuMs;
+    }
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * n));
+  state.counters["gpu_ms"] = gpuMs / static_cast<double>(state.iterations());
+  state.counters["depth_pass_ms"] = projectMs / static_cast<double>(state.iterations());
+  state.counters["voxels"] = double(map.size());
+  state.counters["visible"] = double(map.counters().visible) / double(state.iterations());
+  state.counters["bytes_per_voxel"] = double(sizeof(gpu::VoxelRecord));
+  state.counters["slots"] = double(map.capacity());
+  state.SetLabel(ctx.device().name + (map.int64Path() ? ", int64 atomics" : ", 32-bit fallback"));
+}
+
+void cpuColourise(benchmark::State& state, std::size_t n, int width, int height) {
+  const CameraModel cam = cameraFor(width, height);
+  const auto points = makePoints(n);
+  const Images im = makeImages(width, height);
+  const unsigned threads = std::max(1u, std::thread::hardware_concurrency());
+  reference::ThreadedVoxelTable table(capacityFor(n), 0.05f);
+  const gpu::GpuCamera g = gpu::toGpuCamera(cam, Eigen::Isometry3d::Identity(), 0.01f, 200.0f);
+  gpu::ColouriseSettings st;
+  for (auto _ : state) {
+    table.colourise(points, g, {&im.rgb, &im.temperature, &im.label}, 0, st, threads);
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * n));
+  state.counters["voxels"] = double(table.size());
+  state.SetLabel(std::to_string(threads) + " CPU threads");
+}
+
+}  // namespace
+
+BENCHMARK_CAPTURE(gpuColourise, 1M_1280x1024, 1'000'000, 1280, 1024)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK_CAPTURE(cpuColourise, 1M_1280x1024, 1'000'000, 1280, 1024)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK_CAPTURE(gpuColourise, 1M_3840x2160, 1'000'000, 3840, 2160)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK_CAPTURE(cpuColourise, 1M_3840x2160, 1'000'000, 3840, 2160)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK_CAPTURE(gpuColourise, 4M_1280x1024, 4'000'000, 1280, 1024)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
+BENCHMARK_CAPTURE(cpuColourise, 4M_1280x1024, 4'000'000, 1280, 1024)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
+BENCHMARK_CAPTURE(gpuColourise, 4M_3840x2160, 4'000'000, 3840, 2160)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
+BENCHMARK_CAPTURE(cpuColourise, 4M_3840x2160, 4'000'000, 3840, 2160)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
+
+BENCHMARK_MAIN();

@@ -1,0 +1,82 @@
+// Snapshots: colour modes, the temperature colour bar and the section option, on a small map.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/error.hpp"
+#include "gpu/context.hpp"
+#include "host/snapshot.hpp"
+#include "support/gpu_test.hpp"
+
+namespace thermomap::host {
+namespace {
+
+// A 2 m x 2 m wall in the plane y = 0, 5 cm spacing: left half 20 C, right half 60 C and hot.
+std::vector<MapPoint> wall() {
+  std::vector<MapPoint> p;
+  for (int i = 0; i < 40; ++i)
+    for (int k = 0; k < 40; ++k) {
+      MapPoint m;
+      m.position = {-1.0f + 0.05f * float(i), 0.0f, -1.0f + 0.05f * float(k)};
+      m.rgb = {10, 200, 30};
+      m.observations = 1;
+      const bool right = i >= 20;
+      m.temperature = right ? 60.0f : 20.0f;
+      m.hotProbability = right ? 1.0f : 0.0f;
+      p.push_back(m);
+    }
+  return p;
+}
+
+std::uint32_t at(const Snapshot& s, int x, int y) { return s.rgba[std::size_t(y) * s.width + x] & 0xffffffu; }
+
+class SnapshotTest : public test::GpuTest {};
+
+TEST_F(SnapshotTest, ModesColourTheWallAsExpected) {
+  SnapshotOptions o;
+  o.view = "front";  // orthographic, looking along +y: x to the right, z up
+  o.width = 320;
+  o.height = 200;
+  o.edl = 0;
+  o.mode = RenderMode::Rgb;
+  const Snapshot rgb = renderSnapshot(context(), wall(), o, 0.05);
+  EXPECT_EQ(at(rgb, 160, 100), 0x1ec80au) << "RGB (10, 200, 30) packed R low";
+  o.mode = RenderMode::Semantic;
+  const Snapshot sem = renderSnapshot(context(), wall(), o, 0.05);
+  EXPECT_EQ(at(sem, 130, 100), 0xa0a0a0u) << "left half: grey geometry";
+  EXPECT_EQ(at(sem, 190, 100), 0x1e1ee6u) << "right half: hot, red";
+  o.mode = RenderMode::Temperature;
+  o.range = std::make_pair(0.0f, 100.0f);
+  const Snapshot t = renderSnapshot(context(), wall(), o, 0.05);
+  EXPECT_EQ(t.rangeLo, 0.0f);
+  EXPECT_NE(at(t, 130, 100), at(t, 190, 100)) << "20 C and 60 C get different colours";
+  // The colour bar: near the right edge, hottest colour at its top, coldest at its bottom.
+  const int barX = 320 - 70 - 12 + 6, top = (200 - 120) / 2 + 1, bottom = top + 117;
+  const std::uint32_t hot = at(t, barX, top);
+  EXPECT_GE(hot & 0xff, 248u) << "pale yellow, about (252, 255, 164)";
+  EXPECT_GE((hot >> 8) & 0xff, 245u);
+  EXPECT_NEAR(double(hot >> 16), 162.0, 8.0);
+  EXPECT_LT(at(t, barX, bottom) & 0xff, 10u) << "near black";
+}
+
+TEST_F(SnapshotTest, SectionsAndBadOptions) {
+  SnapshotOptions o;
+  o.view = "front";
+  o.width = 320;
+  o.height = 200;
+  o.edl = 0;
+  o.sections.push_back({1, 0, 0, 0});  // keep x >= 0: the left half disappears
+  const Snapshot s = renderSnapshot(context(), wall(), o, 0.05);
+  EXPECT_EQ(at(s, 190, 100), 0x1ec80au);
+  EXPECT_EQ(at(s, 100, 100), 0x202020u) << "background where the section removed the wall";
+  EXPECT_THROW(parseRenderMode("x"), UsageError);
+  EXPECT_THROW(parseVector4("1,2,3", "--section"), UsageError);
+  EXPECT_THROW(parseSize("10x10", "--size"), UsageError);
+  EXPECT_EQ(parseSize("1920x1080", "--size"), std::make_pair(1920, 1080));
+  o.view = "sideways";
+  EXPECT_THROW(renderSnapshot(context(), wall(), o, 0.05), UsageError);
+  EXPECT_THROW(renderSnapshot(context(), {}, SnapshotOptions{}, 0.05), InputError);
+}
+
+}  // namespace
+}  // namespace thermomap::host
