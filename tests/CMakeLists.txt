@@ -33,8 +33,11 @@ thermomap_add_test(test_gpu_kernels
   LIBS thermomap_gpu thermomap_reference)
 thermomap_add_test(test_fusion SOURCES gpu/test_thermal_fusion.cpp LIBS thermomap_host thermomap_reference)
 target_compile_definitions(test_fusion PRIVATE THERMOMAP_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
-thermomap_add_test(test_cli SOURCES host/test_cli.cpp LIBS thermomap_core)
-target_compile_definitions(test_cli PRIVATE THERMOMAP_EXE="$<TARGET_FILE:thermomap>")
+thermomap_add_test(test_cli SOURCES host/test_cli.cpp host/test_fuse_cli.cpp
+  LIBS thermomap_core ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
+target_include_directories(test_cli SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_compile_definitions(test_cli PRIVATE THERMOMAP_EXE="$<TARGET_FILE:thermomap>"
+                                            THERMOMAP_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
 add_dependencies(test_cli thermomap)
 
 # The layer rules of docs/DESIGN: each wing includes only its own headers and those below it.

@@ -78,7 +78,7 @@ ColouriseResult colourise(gpu::Context& context, const ColouriseInputs& in, floa
   rgb.upload(in.rgb);
   gpu::VoxelMapConfig cfg;
   cfg.voxelSize = voxelSize;
-  cfg.initialCapacity = std::size_t(double(n) / 0.75) + 1;
+  cfg.initialCapacity = std::size_t(double(n * (in.thermalCamera ? 2 : 1)) / 0.75) + 1;  // no growth
   gpu::GpuVoxelMap map(context, cfg);
   gpu::Colouriser rgbColouriser(context, in.camera, n);
   gpu::Stream stream(context);

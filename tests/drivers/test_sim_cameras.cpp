@@ -4,7 +4,6 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <cstdio>
 #include <vector>
 
 #include "drivers/sim/simulator.hpp"
@@ -63,23 +62,31 @@ TEST(SimCameras, RgbShowsTheSceneWhereTheTrueCalibrationProjectsIt) {
     const Image image = sim.rgbFrame(k);
     const std::vector<Seen> seen = visiblePoints(sim, Sensor::Rgb, k);
     ASSERT_GT(seen.size(), 500u);
-    // Mean error at the projected position, and at positions one pixel off in each direction.
-    const std::vector<Eigen::Vector2d> offsets = {{0, 0}, {1, 0}, {-1, 0}, {0, 1}, {0, -1}};
-    std::vector<double> meanError(offsets.size(), 0.0);
+    // Register the image against the projections: the sub-pixel offset with the lowest mean
+    // error over all points must be zero (a calibration or convention error shifts it).
     double cornerReach = 0;  // the checks reach the distorted image periphery
+    std::vector<Eigen::Vector3d> expected;
     for (const Seen& s : seen) {
-      const Eigen::Vector3d expected = sim.rgbLevels(s.hit);
-      for (std::size_t j = 0; j < offsets.size(); ++j)
-        for (int c = 0; c < 3; ++c)
-          meanError[j] += std::abs(bilinear<std::uint8_t>(image, s.pixel + offsets[j], 3, c) - expected[c]) /
-                          (3.0 * static_cast<double>(seen.size()));
+      expected.push_back(sim.rgbLevels(s.hit));
       cornerReach = std::max(cornerReach, (s.pixel - Eigen::Vector2d(639.5, 511.5)).norm());
     }
-    std::printf("frame %d: mean error %.3f, one pixel off %.3f %.3f %.3f %.3f\n", k, meanError[0], meanError[1],
-                meanError[2], meanError[3], meanError[4]);
-    EXPECT_LT(meanError[0], 1.0) << "frame " << k;
-    for (std::size_t j = 1; j < offsets.size(); ++j)
-      EXPECT_GT(meanError[j], 1.5 * meanError[0]) << "a one-pixel error would go unnoticed";
+    auto meanError = [&](const Eigen::Vector2d& offset) {
+      double sum = 0;
+      for (std::size_t i = 0; i < seen.size(); ++i)
+        for (int c = 0; c < 3; ++c)
+          sum += std::abs(bilinear<std::uint8_t>(image, seen[i].pixel + offset, 3, c) - expected[i][c]);
+      return sum / (3.0 * static_cast<double>(seen.size()));
+    };
+    Eigen::Vector2d best(0, 0);
+    double bestError = meanError(best);
+    for (double dx = -1.5; dx <= 1.5; dx += 0.25)
+      for (double dy = -1.5; dy <= 1.5; dy += 0.25)
+        if (const double e = meanError({dx, dy}); e < bestError) bestError = e, best = {dx, dy};
+    EXPECT_EQ(best, Eigen::Vector2d(0, 0)) << "frame " << k << ": the image is best aligned " << best.transpose()
+                                           << " px away from the projections";
+    EXPECT_LT(bestError, 3.0) << "frame " << k;  // bilinear sampling across sharp texture joints
+    for (const Eigen::Vector2d& off : {Eigen::Vector2d(1, 0), Eigen::Vector2d(-1, 0), Eigen::Vector2d(0, 1), Eigen::Vector2d(0, -1)})
+      EXPECT_GT(meanError(off), bestError + 0.3) << "a one-pixel error would go unnoticed";
     EXPECT_GT(cornerReach, 500.0);
   }
 }

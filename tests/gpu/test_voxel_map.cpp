@@ -120,15 +120,16 @@ TEST(VoxelMapFallback, WithoutInt64AtomicsTheMapUsesThe32BitPath) {
   test::expectNoValidationMessages(ctx);
 }
 
-TEST_F(VoxelMapTest, StreamingOutAndBackInKeepsEveryVoxel) {
+void streamingKeepsEveryVoxel(Context& ctx, bool force32) {
   VoxelMapConfig cfg;
   cfg.initialCapacity = 1 << 15;
-  GpuVoxelMap map(context(), cfg);
+  cfg.forceTwoPass32 = force32;
+  GpuVoxelMap map(ctx, cfg);
   reference::VoxelMapReference ref(cfg.voxelSize);
   const auto p = cloud(40000, 99, 3.0f, false);
-  Buffer<glm::vec4> b(context(), p.size(), "points");
+  Buffer<glm::vec4> b(ctx, p.size(), "points");
   b.upload(p);
-  Stream s(context());
+  Stream s(ctx);
   s.begin();
   map.recordInsert(s, b, p.size(), 0);
   s.run();
@@ -153,6 +154,9 @@ TEST_F(VoxelMapTest, StreamingOutAndBackInKeepsEveryVoxel) {
   EXPECT_EQ(map.size(), total);
   compareMaps(map.download(), ref, true);
 }
+
+TEST_F(VoxelMapTest, StreamingOutAndBackInKeepsEveryVoxel) { streamingKeepsEveryVoxel(context(), false); }
+TEST_F(VoxelMapTest, StreamingOnThe32BitPathKeepsEveryVoxel) { streamingKeepsEveryVoxel(context(), true); }
 
 // ---- colouriser -------------------------------------------------------------------------
 

@@ -1,27 +1,16 @@
 // The command-line program as a user runs it: output and exit codes.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <array>
-#include <cstdio>
 #include <string>
+
+#include "support/run_cli.hpp"
 
 namespace {
 
-struct CliResult {
-  int code;
-  std::string output;
-};
+using thermomap::test::CliResult;
 
 CliResult run(const std::string& args, const std::string& environment = {}) {
-  const std::string command = environment + " " + std::string(THERMOMAP_EXE) + " " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) return {-1, "popen failed"};
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (std::size_t n = fread(buf.data(), 1, buf.size(), pipe)) out.append(buf.data(), n);
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+  return thermomap::test::runThermomap(args, environment);
 }
 
 TEST(Cli, DevicesListsTheSelectedDeviceWithFeaturesAndLimits) {

@@ -4,7 +4,8 @@
 // point is visible when its depth is within (1 + depthTolerance) of the nearest depth in a
 // (2 * neighbourhood + 1)^2 pixel window, its range within [minRange, maxRange] and its pixel at
 // least borderMargin pixels inside the image. Visible points sample RGB (bilinear) and, where
-// given, temperature and hot label (nearest pixel; NaN temperature = no sample). Every finite
+// given, temperature and hot label (nearest pixel; NaN temperature = no sample; the label counts
+// only where the temperature is valid, so hot probability = hot / temperature samples). Every finite
 // point also adds its geometry to the map. Everything is recorded into the caller's stream.
 #include <Eigen/Geometry>
 #include <cstdint>
