@@ -42,7 +42,7 @@ struct Threshold {
   uint region_overflow;       // components beyond max_regions (not labelled)
   uint raw_regions;           // slots taken while labelling; components before the area filter after finalize
   uint slots;  // region slots in use (some may have lost a race and stay empty)
-  uint pad1;
+  uint hot_pixels;  // entries in the hot pixel list
 };
 
 // Zero-initialised by a buffer fill each frame, so the minima are kept inverted (~min_x as a

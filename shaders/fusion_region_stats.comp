@@ -2,8 +2,9 @@
 // Fusion stage 5b: every hot pixel finds its root (and points straight at it, for the blend);
 // the first pixel of a component to arrive takes a region slot for it; per region the area,
 // bounding box, centroid sums, temperature sum and maximum, all in integers (exact, independent
-// of thread order). Each invocation walks a run of consecutive pixels and flushes its partial
-// sums only when the region changes, so big regions cost few atomics.
+// of thread order). Visits the hot pixel list; each invocation walks a run of consecutive list
+// entries (neighbouring pixels, as groups append them in order) and flushes its partial sums
+// only when the region changes, so big regions cost few atomics.
 #extension GL_GOOGLE_include_directive : require
 #include "fusion.glsl"
 
@@ -14,6 +15,7 @@ layout(std430, binding = 2) buffer RegionOf { uint region_of[]; };  // filled wi
 layout(std430, binding = 3) buffer Regions { Region regions[]; };   // filled with zeros
 layout(std430, binding = 4) readonly buffer T { float t[]; };
 layout(std430, binding = 5) buffer State { Threshold state; };
+layout(std430, binding = 6) readonly buffer HotList { uint hot_list[]; };
 #include "fusion_cc.glsl"
 
 const uint kRun = 16u;
@@ -50,13 +52,13 @@ void flush(Partial a) {
 
 void main() {
   uint w = params.visible.size.x;
-  uint total = w * params.visible.size.y;
+  uint total = state.hot_pixels;
   uint runs = (total + kRun - 1u) / kRun;
   for (uint run = gl_GlobalInvocationID.x; run < runs; run += gridStride()) {
     Partial a = Partial(kNoLabel, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u);
     uint end = min(total, (run + 1u) * kRun);
-    for (uint p = run * kRun; p < end; ++p) {
-      if (labels[p] == kNoLabel) continue;
+    for (uint i = run * kRun; i < end; ++i) {
+      uint p = hot_list[i];
       uint root = findRoot(p);
       labels[p] = root;
       uint slot = slotOf(root);

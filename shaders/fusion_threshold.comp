@@ -60,4 +60,6 @@ void main() {
   state.region_count = 0u;
   state.region_overflow = 0u;
   state.raw_regions = 0u;
+  state.slots = 0u;
+  state.hot_pixels = 0u;
 }

@@ -57,13 +57,17 @@ void main() {
   if (gl_LocalInvocationIndex < 16u) s_tally[gl_LocalInvocationIndex] = 0u;
   barrier();
   uint W = P.cam.size.x, H = P.cam.size.y;
+  // Per-thread tallies, merged into shared memory once at the end (an atomic per point and
+  // outcome costs more than the point's own work on CPU drivers).
+  uint nPoints = 0u, nNew = 0u, nUpdated = 0u, nDropped = 0u, nProbeFail = 0u, nProjected = 0u, nVisible = 0u,
+       nOccluded = 0u, nRgb = 0u, nTemperature = 0u, nHot = 0u, nOutOfView = 0u;
   for (uint i = gl_GlobalInvocationID.x; i < P.window.w; i += gridStride()) {
     vec3 p = points[i].xyz;
-    atomicAdd(s_tally[cPoints], 1u);
+    ++nPoints;
     ivec3 c;
     uvec3 q;
     if (!isFiniteBits(p.x) || !isFiniteBits(p.y) || !isFiniteBits(p.z) || !voxelOf(p, c, q)) {
-      atomicAdd(s_tally[cDropped], 1u);
+      ++nDropped;
       continue;
     }
     bool visible = false;
@@ -73,7 +77,7 @@ void main() {
     if (P.flags.x != 0u) {
       float depth;
       if (projectPoint(P.cam, p, uv, depth, pixel) == kProjected) {
-        atomicAdd(s_tally[cProjected], 1u);
+        ++nProjected;
         mat4 M = P.cam.T_C_W;
         precise float xc = ((M[0][0] * p.x + M[1][0] * p.y) + M[2][0] * p.z) + M[3][0];
         precise float yc = ((M[0][1] * p.x + M[1][1] * p.y) + M[2][1] * p.z) + M[3][1];
@@ -90,14 +94,14 @@ void main() {
             }
           precise float limit = uintBitsToFloat(nearest) * (1.0 + P.range.z);
           visible = depth <= limit;
-          atomicAdd(s_tally[visible ? cVisible : cOccluded], 1u);
+          if (visible) ++nVisible; else ++nOccluded;
           if (visible) {
             precise float rs = r / P.range.w;
             precise float wf = (1.0 / (1.0 + rs * rs)) * (depth / r) * 63.0 + 0.5;
             w = clamp(uint(wf), 1u, 63u);
           }
         } else {
-          atomicAdd(s_tally[cOutOfView], 1u);
+          ++nOutOfView;
         }
       }
     }
@@ -105,10 +109,10 @@ void main() {
     bool isNew;
     uint s = insertKey(packKey(c), i + 1u, P.table.x, isNew);
     if (s == kNoSlot) {
-      atomicAdd(s_tally[cProbeFail], 1u);
+      ++nProbeFail;
       continue;
     }
-    atomicAdd(s_tally[isNew ? cNewVoxels : cUpdated], 1u);
+    if (isNew) ++nNew; else ++nUpdated;
     if (P.table.y != 0u) {
       atomicAdd(geo[s].x, 1u);
       atomicAdd(geo[s].y, q.x);
@@ -139,7 +143,7 @@ void main() {
       atomicAdd(colour[s].y, w * sampled.y);
       atomicAdd(colour[s].z, w * sampled.z);
       atomicAdd(colour[s].w, w);
-      atomicAdd(s_tally[cRgb], 1u);
+      ++nRgb;
     }
     if (P.flags.z != 0u) {
       float t = temperature[pixel];
@@ -155,14 +159,19 @@ void main() {
         uint ordered = uint(tq) ^ 0x80000000u;
         atomicMax(extra[s].x, ~ordered);
         atomicMax(extra[s].y, ordered);
-        atomicAdd(s_tally[cTemperature], 1u);
+        ++nTemperature;
         if (P.flags.w != 0u && label[pixel] != 0u) {
           atomicAdd(extra[s].z, 1u);
-          atomicAdd(s_tally[cHot], 1u);
+          ++nHot;
         }
       }
     }
   }
+#define TALLY(slot, n) \
+  if (n != 0u) atomicAdd(s_tally[slot], n);
+  TALLY(cPoints, nPoints) TALLY(cNewVoxels, nNew) TALLY(cUpdated, nUpdated) TALLY(cDropped, nDropped)
+  TALLY(cProbeFail, nProbeFail) TALLY(cProjected, nProjected) TALLY(cVisible, nVisible) TALLY(cOccluded, nOccluded)
+  TALLY(cRgb, nRgb) TALLY(cTemperature, nTemperature) TALLY(cHot, nHot) TALLY(cOutOfView, nOutOfView)
   barrier();
   if (gl_LocalInvocationIndex < 16u && s_tally[gl_LocalInvocationIndex] != 0u)
     atomicAdd(counters[gl_LocalInvocationIndex], s_tally[gl_LocalInvocationIndex]);

@@ -70,21 +70,29 @@ uint insertKey(uvec2 k, uint ownerId, uint capacity, out bool isNew) {
 #ifdef VOXEL_INT64
   uint64_t key = uint64_t(k.x) | (uint64_t(k.y) << 32);
   for (uint probe = 0u; probe < capacity; ++probe) {
-    uint64_t prev = atomicCompSwap(keys[s], ~uint64_t(0), key);
+    // A plain read first: a key never changes once set, so only an empty slot needs the atomic.
+    // (A stale or torn read cannot equal `key`: its high word is below 0x80000000.)
+    uint64_t prev = keys[s];
     if (prev == ~uint64_t(0)) {
-      isNew = true;
-      return s;
+      prev = atomicCompSwap(keys[s], ~uint64_t(0), key);
+      if (prev == ~uint64_t(0)) {
+        isNew = true;
+        return s;
+      }
     }
     if (prev == key) return s;
     s = (s + 1u) & mask;
   }
 #else
   for (uint probe = 0u; probe < capacity; ++probe) {
-    uint prev = atomicCompSwap(owner[s], 0u, ownerId);
+    uint prev = owner[s];  // owners only go 0 -> claimed (this dispatch); settled ones are final
     if (prev == 0u) {
-      keys[s] = k;
-      isNew = true;
-      return s;
+      prev = atomicCompSwap(owner[s], 0u, ownerId);
+      if (prev == 0u) {
+        keys[s] = k;
+        isNew = true;
+        return s;
+      }
     }
     uvec2 other = prev == kSettled ? keys[s] : ownerKey(prev);
     if (other == k) return s;

@@ -73,3 +73,7 @@ target_compile_definitions(test_colourise PRIVATE THERMOMAP_SHARED_DATA="${PROJE
                                                   THERMOMAP_EXE="$<TARGET_FILE:thermomap>")
 add_dependencies(test_colourise thermomap)
 thermomap_add_test(test_snapshot SOURCES host/test_snapshot.cpp LIBS thermomap_host)
+thermomap_add_test(test_simulate_cli SOURCES drivers/test_simulate_cli.cpp LIBS thermomap_core nlohmann_json::nlohmann_json)
+target_compile_definitions(test_simulate_cli PRIVATE THERMOMAP_EXE="$<TARGET_FILE:thermomap>"
+                          THERMOMAP_BAG_SUMMARY="${CMAKE_CURRENT_SOURCE_DIR}/drivers/bag_summary.py")
+add_dependencies(test_simulate_cli thermomap)

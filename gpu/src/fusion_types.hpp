@@ -26,7 +26,7 @@ static_assert(offsetof(GpuFusionParams, mode) == 400);
 
 struct GpuThreshold {
   float mu, sigma, tMin, tMax, tAdaptive, tAdaptiveSmoothed;
-  std::uint32_t validPixels, regionCount, regionOverflow, rawRegions, slots, pad1;
+  std::uint32_t validPixels, regionCount, regionOverflow, rawRegions, slots, hotPixels;
 };
 static_assert(sizeof(GpuThreshold) == 48);
 

@@ -101,7 +101,7 @@ struct ThermalFusion::Impl {
   Buffer<float> thermalT, temperature, smoothed;
   Buffer<std::uint32_t> histogramBuf;
   Buffer<GpuThreshold> state;
-  Buffer<std::uint32_t> labels, regionOf;
+  Buffer<std::uint32_t> labels, hotList, regionOf;
   Buffer<GpuRegion> regionsBuf;
   Buffer<std::uint32_t> lut, fused, hotLabel;
 
@@ -117,12 +117,13 @@ struct ThermalFusion::Impl {
         histogram(c, desc("fusion_histogram", {Access::Read, Access::Read, Access::Read, Access::ReadWrite}, 0)),
         thresholdK(c, desc("fusion_threshold", {Access::Read, Access::Read, Access::Read, Access::ReadWrite},
                            sizeof(FlagPush), 1)),
-        mask(c, desc("fusion_mask", {Access::Read, Access::Read, Access::Read, Access::ReadWrite, Access::Write},
+        mask(c, desc("fusion_mask",
+                     {Access::Read, Access::Read, Access::ReadWrite, Access::ReadWrite, Access::Write, Access::Write},
                      sizeof(FlagPush))),
-        merge(c, desc("fusion_cc_merge", {Access::Read, Access::ReadWrite}, 0)),
+        merge(c, desc("fusion_cc_merge", {Access::Read, Access::ReadWrite, Access::Read, Access::Read}, 0)),
         regionStats(c, desc("fusion_region_stats",
                             {Access::Read, Access::ReadWrite, Access::ReadWrite, Access::ReadWrite, Access::Read,
-                             Access::ReadWrite},
+                             Access::ReadWrite, Access::Read},
                             0)),
         finalize(c, desc("fusion_region_finalize", {Access::Read, Access::ReadWrite, Access::ReadWrite}, 0)),
         blend(c, desc("fusion_blend",
@@ -144,6 +145,7 @@ struct ThermalFusion::Impl {
         histogramBuf(c, kHistogramBins, "temperature histogram"),
         state(c, 1, "threshold state"),
         labels(c, std::size_t(vw) * vh, "labels"),
+        hotList(c, std::size_t(vw) * vh, "hot pixels"),
         regionOf(c, std::size_t(vw) * vh, "region of root"),
         regionsBuf(c, cfg.maxRegions, "regions"),
         lut(c, 256, "colour map"),
@@ -261,15 +263,15 @@ void ThermalFusion::record(Stream& s, const Image& visible, const Image& thermal
   }
   s.dispatch(f.thresholdK, 1, {&f.paramsBuf, &f.stats.resultGpu(), &f.histogramBuf, &f.state}, FlagPush{resetFlag});
   s.stage("fusion_mask");
-  s.dispatch(f.mask, f.mask.groupsFor(vpix), {&f.paramsBuf, &f.temperature, &f.state, &f.smoothed, &f.labels},
-             FlagPush{resetFlag});
+  s.dispatch(f.mask, f.mask.groupsFor(vpix),
+             {&f.paramsBuf, &f.temperature, &f.state, &f.smoothed, &f.labels, &f.hotList}, FlagPush{resetFlag});
   s.stage("fusion_cc_merge");
-  s.dispatch(f.merge, f.merge.groupsFor(vpix), {&f.paramsBuf, &f.labels}, nullptr, 0);
+  s.dispatch(f.merge, f.merge.groupsFor(vpix), {&f.paramsBuf, &f.labels, &f.hotList, &f.state}, nullptr, 0);
   s.stage("fusion_region_stats");
   s.fill(f.regionOf, kNoLabel);
   s.fill(f.regionsBuf, 0);
   s.dispatch(f.regionStats, f.regionStats.groupsFor(vpix / 16 + 1),
-             {&f.paramsBuf, &f.labels, &f.regionOf, &f.regionsBuf, &f.temperature, &f.state}, nullptr, 0);
+             {&f.paramsBuf, &f.labels, &f.regionOf, &f.regionsBuf, &f.temperature, &f.state, &f.hotList}, nullptr, 0);
   s.dispatch(f.finalize, 1, {&f.paramsBuf, &f.regionsBuf, &f.state}, nullptr, 0);
   s.stage("fusion_blend");
   s.dispatch(f.blend, f.blend.groupsFor(vpix),

@@ -164,3 +164,25 @@ TEST(SimImu, TrajectoryIsAHandheldWalk) {
   EXPECT_LT(sim.T_W_I(0).translation().norm(), 1e-12);
   EXPECT_NEAR(sim.T_W_I(0).linear().col(0).y(), 0.0, 1e-12);
 }
+
+TEST(SimLidar, GlassReturnsOnlyAtSteepIncidence) {
+  const Simulator sim(test::noiseFreeOptions("hall", LidarModel::Spinning32, 2.0));
+  const Scene& scene = sim.setup().scene;
+  int glass = 0, grazingGlass = 0;
+  for (int k : {0, 10, 19}) {
+    const PointCloud cloud = sim.lidarScan(k);
+    const Nanoseconds start = cloud.stamp - sim.options().startStamp - sim.rig().lidar.timeOffset;
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+      const Eigen::Isometry3d T_S_L = sim.T_S_sensor(Sensor::Lidar, toSeconds(start + cloud.timeOffset[i]));
+      const Eigen::Vector3d dir = T_S_L.linear() * cloud.points[i].cast<double>().normalized();
+      const Hit hit = scene.intersect(T_S_L.translation(), dir, 1e4);
+      ASSERT_TRUE(hit.valid());
+      if (!scene.materials()[static_cast<std::size_t>(scene.boxes()[static_cast<std::size_t>(hit.box)].material)].glass)
+        continue;
+      ++glass;
+      if (std::abs(hit.normal.dot(dir)) < 0.5) ++grazingGlass;
+    }
+  }
+  EXPECT_GT(glass, 100);
+  EXPECT_EQ(grazingGlass, 0);
+}

@@ -219,3 +219,21 @@ TEST(SimBadInput, OneClearErrorNamingTheField) {
   EXPECT_THROW(parseTimeOfDay("11h46"), InputError);
   EXPECT_NEAR(parseTimeOfDay("18:34"), 18 + 34 / 60.0, 1e-12);
 }
+
+TEST(SimDelivery, FrameDropsAndOutages) {
+  SimOptions o;
+  o.duration = 60;
+  o.frameDropRate = 0.2;
+  o.outages.push_back({Sensor::Lidar, 10.0, 15.0});
+  const Simulator sim(o);
+  auto delivered = [&](Sensor s) {
+    int n = 0;
+    for (int k = 0; k < sim.frameCount(s); ++k) n += sim.delivered(s, k) ? 1 : 0;
+    return n;
+  };
+  EXPECT_EQ(sim.frameCount(Sensor::Rgb), 600);
+  EXPECT_NEAR(delivered(Sensor::Rgb), 480, 40);  // binomial sigma ~10
+  EXPECT_NEAR(delivered(Sensor::Thermal), 480, 40);
+  EXPECT_EQ(delivered(Sensor::Imu), sim.frameCount(Sensor::Imu));
+  EXPECT_EQ(delivered(Sensor::Lidar), 600 - 50);
+}

@@ -53,9 +53,9 @@ void ThreadedVoxelTable::colourise(const std::vector<glm::vec4>& points, const g
       if (s.dropped || (!st.insertGeometry && !s.visible)) continue;
       std::size_t slot = hashKey(s.key) & mask;
       for (std::size_t probe = 0; probe < capacity_; ++probe, slot = (slot + 1) & mask) {
-        std::uint64_t expected = ~0ull;
-        if (std::atomic_ref<std::uint64_t>(keys_[slot]).compare_exchange_strong(expected, s.key,
-                                                                                 std::memory_order_relaxed)) {
+        std::atomic_ref<std::uint64_t> key(keys_[slot]);
+        std::uint64_t expected = key.load(std::memory_order_relaxed);  // as the GPU: CAS only on empty slots
+        if (expected == ~0ull && key.compare_exchange_strong(expected, s.key, std::memory_order_relaxed)) {
           ++created;
           break;
         }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <sstream>
 
 #include "core/error.hpp"
 #include "drivers/sim/lidar_pattern.hpp"
@@ -46,6 +47,12 @@ double gammaLevel(double x) {
   return table[i] * (1 - a) + table[i + 1] * a;
 }
 
+std::string number(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
 }  // namespace
 
 struct Simulator::Cameras {
@@ -54,11 +61,11 @@ struct Simulator::Cameras {
 
 void SimOptions::validate() const {
   if (!(std::isfinite(duration) && duration > 0 && duration <= 3600))
-    throw InputError("simulate: duration must be in (0, 3600] seconds, got " + std::to_string(duration));
+    throw InputError("simulate: duration must be in (0, 3600] seconds, got " + number(duration));
   if (!(std::isfinite(hour) && hour >= 0 && hour < 24))
-    throw InputError("simulate: time of day must be in [00:00, 24:00), got " + std::to_string(hour) + " h");
+    throw InputError("simulate: time of day must be in [00:00, 24:00), got " + number(hour) + " h");
   if (!(frameDropRate >= 0 && frameDropRate <= 1))
-    throw InputError("simulate: frame_drop_rate must be in [0, 1], got " + std::to_string(frameDropRate));
+    throw InputError("simulate: frame_drop_rate must be in [0, 1], got " + number(frameDropRate));
   for (const Outage& o : outages)
     if (!(o.end > o.start)) throw InputError("simulate: outage end must be after its start");
   rig.validate();
@@ -79,6 +86,7 @@ Simulator::Simulator(SimOptions options)
   setup_ = buildScene(options_.scene);
   trajectory_ = WalkTrajectory(setup_.walk);
   env_ = environmentAt(options_.hour);
+  // Auto exposure saturates at night: the image goes dark and the gain makes it noisy.
   exposureGain_ = 1.0 / std::max(env_.skyLight + 0.7 * env_.sunIrradiance, 60.0);
   computeSurfaceField(setup_, options_.hour);
 
@@ -207,14 +215,14 @@ Image Simulator::rgbFrame(int k) const {
   const double t = frameTime(Sensor::Rgb, k);
   const CameraModel& cam = cfg.model;
   Image image(cam.width, cam.height, cfg.encoding, recordedStamp(Sensor::Rgb, t));
-  const double sigma = options_.noiseFree ? 0.0 : cfg.noise * std::sqrt(std::max(1.0, 600.0 * exposureGain()));
+  const double sigma = options_.noiseFree ? 0.0 : cfg.noise * std::sqrt(std::max(1.0, 600.0 * exposureGain_));
   const bool bayer = cfg.encoding == PixelFormat::BayerRggb8;
   const std::uint64_t stream = 100 + static_cast<std::uint64_t>(k);
   cameras_->rgb.render(setup_.scene, T_S_sensor(Sensor::Rgb, t), 1e4, [&](int x, int y, const Hit& hit) {
-    const Eigen::Vector3d levels = rgbLevels(hit);
+    const Eigen::Vector3d radiance = rgbRadiance(hit);
     const std::uint64_t index = static_cast<std::uint64_t>(y) * static_cast<std::uint64_t>(cam.width) + static_cast<std::uint64_t>(x);
-    auto level = [&](int channel) {
-      double v = levels[channel];
+    auto level = [&](int channel) {  // only the channels a pixel records (one for Bayer)
+      double v = gammaLevel(exposureGain_ * radiance[channel]);
       if (sigma > 0) v += sigma * gaussApprox(noiseKey(options_.seed, stream, index * 3 + static_cast<std::uint64_t>(channel)));
       return static_cast<std::uint8_t>(std::clamp(v + 0.5, 0.0, 255.0));  // round half up
     };
@@ -228,21 +236,18 @@ Image Simulator::rgbFrame(int k) const {
   return image;
 }
 
-double Simulator::exposureGain() const {
-  // Auto exposure saturates at night: the image goes dark and the gain makes it noisy.
-  return exposureGain_;
+Eigen::Vector3d Simulator::rgbRadiance(const Hit& hit) const {
+  if (!hit.valid()) return Eigen::Vector3d(0.55, 0.7, 1.0) * (1.5 * env_.skyLight);  // sky
+  const Scene& scene = setup_.scene;
+  const FaceGrid& f = scene.faces()[static_cast<std::size_t>(hit.face)];
+  const double light = env_.skyLight * (0.6 + 0.4 * hit.normal.z()) + scene.interpolate(f, f.sunlight, hit.point);
+  return scene.albedoAt(hit) * light;
 }
 
 Eigen::Vector3d Simulator::rgbLevels(const Hit& hit) const {
-  Eigen::Vector3d radiance = Eigen::Vector3d(0.55, 0.7, 1.0) * (1.5 * env_.skyLight);  // sky
-  if (hit.valid()) {
-    const Scene& scene = setup_.scene;
-    const FaceGrid& f = scene.faces()[static_cast<std::size_t>(hit.face)];
-    const double light = env_.skyLight * (0.6 + 0.4 * hit.normal.z()) + scene.interpolate(f, f.sunlight, hit.point);
-    radiance = scene.albedoAt(hit) * light;
-  }
+  const Eigen::Vector3d radiance = rgbRadiance(hit);
   Eigen::Vector3d levels;
-  for (int c = 0; c < 3; ++c) levels[c] = gammaLevel(exposureGain() * radiance[c]);
+  for (int c = 0; c < 3; ++c) levels[c] = gammaLevel(exposureGain_ * radiance[c]);
   return levels;
 }
 

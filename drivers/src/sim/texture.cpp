@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <vector>
 
 namespace thermomap::drivers::sim {
 namespace {
@@ -25,14 +26,28 @@ double jointDistance(double x, double y, double w, double h) {
 }  // namespace
 
 double valueNoise(double x, double y, unsigned salt) {
+  // A 256x256 lattice of hashed values per salt, wrapped: four table reads instead of four
+  // hashes per call (texturing is a large share of the RGB rendering time). The wrap period is
+  // 256 lattice cells, i.e. 20 m or more at the frequencies used here.
+  constexpr int kSize = 256, kSalts = 10;
+  static const std::vector<float> lattice = [] {
+    std::vector<float> t(static_cast<std::size_t>(kSize * kSize * kSalts));
+    for (int s = 0; s < kSalts; ++s)
+      for (int j = 0; j < kSize; ++j)
+        for (int i = 0; i < kSize; ++i)
+          t[static_cast<std::size_t>((s * kSize + j) * kSize + i)] = static_cast<float>(hash01(i, j, static_cast<unsigned>(s)));
+    return t;
+  }();
   const double fx = std::floor(x), fy = std::floor(y);
   const auto ix = static_cast<std::int64_t>(fx), iy = static_cast<std::int64_t>(fy);
   double a = x - fx, b = y - fy;
   a = a * a * (3 - 2 * a);
   b = b * b * (3 - 2 * b);
-  const double v00 = hash01(ix, iy, salt), v10 = hash01(ix + 1, iy, salt);
-  const double v01 = hash01(ix, iy + 1, salt), v11 = hash01(ix + 1, iy + 1, salt);
-  return (v00 * (1 - a) + v10 * a) * (1 - b) + (v01 * (1 - a) + v11 * a) * b;
+  const float* table = lattice.data() + static_cast<std::size_t>(salt % kSalts) * kSize * kSize;
+  auto at = [&](std::int64_t i, std::int64_t j) {
+    return static_cast<double>(table[static_cast<std::size_t>((j & (kSize - 1)) * kSize + (i & (kSize - 1)))]);
+  };
+  return (at(ix, iy) * (1 - a) + at(ix + 1, iy) * a) * (1 - b) + (at(ix, iy + 1) * (1 - a) + at(ix + 1, iy + 1) * a) * b;
 }
 
 Eigen::Vector3d textureAlbedo(const Material& m, const Eigen::Vector3d& p, int axis) {

@@ -78,7 +78,7 @@ class Simulator {
   Nanoseconds recordedStamp(Sensor sensor, double t) const;
 
  private:
-  double exposureGain() const;
+  Eigen::Vector3d rgbRadiance(const Hit& hit) const;  // linear, before exposure
   struct Cameras;
   SimOptions options_;
   SceneSetup setup_;
