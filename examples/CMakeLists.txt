@@ -1,3 +1,7 @@
 add_executable(example_project_points project_points.cpp)
 target_link_libraries(example_project_points PRIVATE thermomap_gpu)
 thermomap_target_defaults(example_project_points)
+
+add_executable(example_fuse_pair fuse_pair.cpp)
+target_link_libraries(example_fuse_pair PRIVATE thermomap_host)
+thermomap_target_defaults(example_fuse_pair)

@@ -84,14 +84,19 @@ void main() {
         precise float r = sqrt((xc * xc + yc * yc) + depth * depth);
         int px = int(pixel % W), py = int(pixel / W), m = int(P.window.y);
         if (r >= P.range.x && r <= P.range.y && px >= m && py >= m && px + m < int(W) && py + m < int(H)) {
+          // Occluded at its own pixel already means occluded in the window (the window's minimum is
+          // at most the own pixel's, and rounding is monotonic): skip the window then.
           int rad = int(P.window.x);
-          uint nearest = 0xffffffffu;
-          for (int dy = -rad; dy <= rad; ++dy)
-            for (int dx = -rad; dx <= rad; ++dx) {
-              int x = px + dx, y = py + dy;
-              if (x >= 0 && y >= 0 && x < int(W) && y < int(H))
-                nearest = min(nearest, depthWords[2u * (uint(y) * W + uint(x)) + 1u]);
-            }
+          uint nearest = depthWords[2u * pixel + 1u];
+          precise float ownLimit = uintBitsToFloat(nearest) * (1.0 + P.range.z);
+          if (depth <= ownLimit) {
+            for (int dy = -rad; dy <= rad; ++dy)
+              for (int dx = -rad; dx <= rad; ++dx) {
+                int x = px + dx, y = py + dy;
+                if (x >= 0 && y >= 0 && x < int(W) && y < int(H))
+                  nearest = min(nearest, depthWords[2u * (uint(y) * W + uint(x)) + 1u]);
+              }
+          }
           precise float limit = uintBitsToFloat(nearest) * (1.0 + P.range.z);
           visible = depth <= limit;
           if (visible) ++nVisible; else ++nOccluded;

@@ -77,3 +77,10 @@ thermomap_add_test(test_simulate_cli SOURCES drivers/test_simulate_cli.cpp LIBS 
 target_compile_definitions(test_simulate_cli PRIVATE THERMOMAP_EXE="$<TARGET_FILE:thermomap>"
                           THERMOMAP_BAG_SUMMARY="${CMAKE_CURRENT_SOURCE_DIR}/drivers/bag_summary.py")
 add_dependencies(test_simulate_cli thermomap)
+
+# A shader error fails the build and names the file and line.
+add_test(NAME shader_errors COMMAND ${CMAKE_COMMAND} -DGLSLANG=${GLSLANG_VALIDATOR}
+                                    -DINCLUDE_DIR=${PROJECT_SOURCE_DIR}/shaders
+                                    -DSHADER=${CMAKE_CURRENT_SOURCE_DIR}/data/broken_shader.comp
+                                    -DOUT=${CMAKE_CURRENT_BINARY_DIR}/broken_shader.spv
+                                    -P ${PROJECT_SOURCE_DIR}/cmake/check_shader_error.cmake)

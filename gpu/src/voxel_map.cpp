@@ -131,7 +131,13 @@ GpuVoxelMap::Impl::Impl(Context& context, VoxelMapConfig cfg)
       dummyU32(context, 1, "no image"),
       dummyF32(context, 1, "no temperature"),
       accumulate(context, accumulateDesc(int64)),
-      merge(context, mergeDesc(int64)) {
+      merge(context, mergeDesc(int64)),
+      centres(context, KernelDesc{"voxel_centres",
+                                  {Access::Write, Access::ReadWrite, Access::Read, Access::Read, Access::Read,
+                                   Access::Read, Access::Read, Access::Read, Access::Read, Access::Read, Access::Read,
+                                   Access::Read, Access::Read, Access::Read},
+                                  12, 128, {}}),
+      centreCounts(context, 2, "voxel centre counts") {
   if (!(cfg.voxelSize > 0.0f) || !std::isfinite(cfg.voxelSize))
     throw GpuError("GpuVoxelMap: voxelSize must be positive and finite");
   if (!(cfg.maxLoad > 0.05 && cfg.maxLoad < 0.95)) throw GpuError("GpuVoxelMap: maxLoad must be in (0.05, 0.95)");
@@ -254,6 +260,28 @@ void GpuVoxelMap::sync() {
   const std::vector<std::uint32_t> zeros(kVoxelCounters, 0u);
   m.counters.upload(zeros);
 }
+
+void GpuVoxelMap::recordCentres(Stream& stream, Buffer<glm::vec4>& out) {
+  Impl& m = *impl_;
+  struct Push {
+    std::uint32_t capacity, maxOut;
+    float voxelSize;
+  } push{static_cast<std::uint32_t>(m.table->capacity), static_cast<std::uint32_t>(out.size()), m.config.voxelSize};
+  VoxelTable& t = *m.table;
+  stream.stage("voxel centres");
+  stream.fill(m.centreCounts, 0);
+  stream.dispatch(m.centres, m.centres.groupsFor(t.capacity),
+                  {&out, &m.centreCounts, &m.dummyU32, &m.dummyU32, &m.dummyU32, &m.dummyU32, &t.keys, &t.owner, &t.geo,
+                   &t.colour, &t.temp, &t.extra, &t.time, &m.counters},
+                  push);
+}
+
+std::size_t GpuVoxelMap::centreCount() const {
+  const auto c = impl_->centreCounts.download();
+  return std::min<std::size_t>(c[0], c[0] - c[1]);
+}
+
+std::size_t GpuVoxelMap::centresLeftOut() const { return impl_->centreCounts.download()[1]; }
 
 namespace {
 

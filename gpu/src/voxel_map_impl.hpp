@@ -65,6 +65,8 @@ struct GpuVoxelMap::Impl {
   Buffer<float> dummyF32;
   Kernel accumulate, merge;
   std::optional<Kernel> finalize;
+  Kernel centres;
+  Buffer<std::uint32_t> centreCounts;
   std::size_t size = 0, pending = 0;  // voxels at the last sync; points recorded since
   VoxelMapCounters totals;
   std::unordered_map<std::uint64_t, VoxelRecord> hostStore;

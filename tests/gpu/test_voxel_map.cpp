@@ -2,9 +2,11 @@
 // voxels, counts and fixed-point sums, bit for bit, on both insertion paths.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
+#include <tuple>
 
 #include "gpu/colouriser.hpp"
 #include "gpu/context.hpp"
@@ -157,6 +159,64 @@ void streamingKeepsEveryVoxel(Context& ctx, bool force32) {
 
 TEST_F(VoxelMapTest, StreamingOutAndBackInKeepsEveryVoxel) { streamingKeepsEveryVoxel(context(), false); }
 TEST_F(VoxelMapTest, StreamingOnThe32BitPathKeepsEveryVoxel) { streamingKeepsEveryVoxel(context(), true); }
+
+// The map's own centroids, coloured by a new image without adding geometry: each voxel gets
+// exactly one more observation where the camera sees it, and the GPU equals the reference.
+TEST_F(VoxelMapTest, CentroidsRecolourTheMap) {
+  GpuVoxelMap map(context());
+  const auto p = cloud(30000, 5, 3.0f, false);
+  Buffer<glm::vec4> b(context(), p.size(), "points");
+  b.upload(p);
+  Stream s(context());
+  s.begin();
+  map.recordInsert(s, b, p.size(), 0);
+  s.run();
+  map.sync();
+  Buffer<glm::vec4> centres(context(), map.size(), "centres"), tooSmall(context(), 100, "few");
+  s.begin();
+  map.recordCentres(s, centres);
+  s.run();
+  ASSERT_EQ(map.centreCount(), map.size());
+  EXPECT_EQ(map.centresLeftOut(), 0u);
+  std::vector<glm::vec4> c = centres.download();
+  std::sort(c.begin(), c.end(), [](const glm::vec4& a, const glm::vec4& d) {
+    return std::tie(a.x, a.y, a.z) < std::tie(d.x, d.y, d.z);
+  });
+  centres.upload(c);  // a deterministic order for the comparison below
+  reference::VoxelMapReference ref(map.config().voxelSize);
+  ref.insert(p, 0);
+  CameraModel cam{200, 150, 120, 120, 99.5, 74.5, 0, 0, 0, 0, 0};
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();  // looking down -z
+  T.translation() = Eigen::Vector3d(0, 0, 6);
+  Colouriser colouriser(context(), cam, c.size());
+  Buffer<std::uint32_t> rgb(context(), 200 * 150, "rgb");
+  rgb.upload(std::vector<std::uint32_t>(rgb.size(), 0xff3366ccu));
+  ColouriseSettings st;
+  st.insertGeometry = false;
+  s.begin();
+  colouriser.record(s, map, centres, c.size(), T, {&rgb, nullptr, nullptr}, 1'000'000, st);
+  s.run();
+  map.sync();
+  ref.colourise(c, toGpuCamera(cam, T.inverse(), 0.01f, 200.0f), {nullptr, nullptr, nullptr}, 1, st);
+  std::size_t seen = 0;
+  const auto v = map.download();
+  for (const auto& r : v) {
+    EXPECT_LE(r.extra.w, 1u);
+    seen += r.extra.w;
+    if (r.coloured()) {
+      EXPECT_EQ(r.rgb(), glm::u8vec3(0xcc, 0x66, 0x33));
+    }
+  }
+  EXPECT_EQ(v.size(), map.size()) << "no voxel was created by its own centroid";
+  EXPECT_EQ(seen, ref.counters().visible);
+  EXPECT_GT(seen, 1000u);
+  s.begin();
+  map.recordCentres(s, tooSmall);
+  s.run();
+  EXPECT_EQ(map.centreCount(), 100u);
+  EXPECT_EQ(map.centresLeftOut(), map.size() - 100);
+}
 
 // ---- colouriser -------------------------------------------------------------------------
 

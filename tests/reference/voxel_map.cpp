@@ -66,13 +66,15 @@ PointSample samplePoint(const glm::vec4& p, float inv, const gpu::GpuCamera* cam
       const int W = int(cam->size.x), H = int(cam->size.y);
       const int px = int(pixel % cam->size.x), py = int(pixel / cam->size.x), m = st.borderMargin;
       if (range >= st.minRange && range <= st.maxRange && px >= m && py >= m && px + m < W && py + m < H) {
-        std::uint32_t nearest = 0xffffffffu;
-        for (int dy = -st.neighbourhood; dy <= st.neighbourhood; ++dy)
-          for (int dx = -st.neighbourhood; dx <= st.neighbourhood; ++dx) {
-            const int x = px + dx, y = py + dy;
-            if (x >= 0 && y >= 0 && x < W && y < H)
-              nearest = std::min(nearest, static_cast<std::uint32_t>(depthBuffer[std::size_t(y) * W + x] >> 32));
-          }
+        std::uint32_t nearest = static_cast<std::uint32_t>(depthBuffer[pixel] >> 32);
+        if (depth <= std::bit_cast<float>(nearest) * (1.0f + st.depthTolerance)) {  // else occluded already
+          for (int dy = -st.neighbourhood; dy <= st.neighbourhood; ++dy)
+            for (int dx = -st.neighbourhood; dx <= st.neighbourhood; ++dx) {
+              const int x = px + dx, y = py + dy;
+              if (x >= 0 && y >= 0 && x < W && y < H)
+                nearest = std::min(nearest, static_cast<std::uint32_t>(depthBuffer[std::size_t(y) * W + x] >> 32));
+            }
+        }
         const float limit = std::bit_cast<float>(nearest) * (1.0f + st.depthTolerance);
         r.visible = depth <= limit;
         r.occluded = !r.visible;

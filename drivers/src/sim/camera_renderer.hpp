@@ -27,7 +27,7 @@ class CameraRenderer {
     const Eigen::Matrix3d R = T_S_C.linear();
     const Eigen::Vector3d origin = T_S_C.translation();
     parallelFor(tiles, 4, [&](int tile) {
-      std::vector<int> candidates;
+      std::vector<Scene::Candidate> candidates;
       const Cone& cone = cones_[static_cast<std::size_t>(tile)];
       scene.coneCandidates(origin, R * cone.axis, cone.halfAngle, candidates);
       const int x0 = (tile % tilesX) * kTile, y0 = (tile / tilesX) * kTile;

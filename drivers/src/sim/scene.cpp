@@ -194,34 +194,35 @@ bool Scene::occluded(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, 
 }
 
 Hit Scene::intersectBoxes(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double tMax,
-                          const std::vector<int>& boxes) const {
+                          const std::vector<Candidate>& candidates) const {
   const Eigen::Vector3d inv = dir.cwiseInverse();
   double best = tMax, tn;
   int bestBox = -1, ax;
-  for (int b : boxes) {
-    const Box& box = boxes_[static_cast<std::size_t>(b)];
+  for (const Candidate& c : candidates) {
+    if (c.bound >= best) break;  // sorted: no farther box can be nearer
+    const Box& box = boxes_[static_cast<std::size_t>(c.box)];
     if (slab(box.lo, box.hi, origin, inv, best, tn, ax) && tn < best) {
       best = tn;
-      bestBox = b;
+      bestBox = c.box;
     }
   }
   return finishHit(best, bestBox, origin, dir);
 }
 
 void Scene::coneCandidates(const Eigen::Vector3d& apex, const Eigen::Vector3d& axis, double halfAngle,
-                           std::vector<int>& out) const {
+                           std::vector<Candidate>& out) const {
   out.clear();
   for (int b = 0; b < static_cast<int>(spheres_.size()); ++b) {
     const Eigen::Vector4d& s = spheres_[static_cast<std::size_t>(b)];
     const Eigen::Vector3d w = s.head<3>() - apex;
     const double d = w.norm();
-    if (d <= s.w()) {
-      out.push_back(b);
-      continue;
-    }
-    const double angle = std::acos(std::clamp(w.dot(axis) / d, -1.0, 1.0));
-    if (angle <= halfAngle + std::asin(s.w() / d)) out.push_back(b);
+    const bool inside = d <= s.w();
+    if (!inside && std::acos(std::clamp(w.dot(axis) / d, -1.0, 1.0)) > halfAngle + std::asin(s.w() / d)) continue;
+    const Box& box = boxes_[static_cast<std::size_t>(b)];
+    const double bound = (apex - apex.cwiseMax(box.lo).cwiseMin(box.hi)).norm();  // 0 when inside
+    out.push_back({bound, b});
   }
+  std::sort(out.begin(), out.end(), [](const Candidate& a, const Candidate& b) { return a.bound < b.bound; });
 }
 
 double Scene::distanceToSurface(const Eigen::Vector3d& p) const {

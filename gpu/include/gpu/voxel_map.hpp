@@ -83,9 +83,19 @@ class GpuVoxelMap {
 
   // Records the accumulation of points[0, count) (geometry and time only).
   void recordInsert(Stream& stream, const Buffer<glm::vec4>& points, std::size_t count, Nanoseconds stamp);
-  // After the stream has completed: reads and resets the GPU counters, updates size().
+  // After the stream has completed: reads and resets the GPU counters, updates size(). Call it
+  // once per submission (growth assumes every point recorded since the last sync() may be new).
+  // One stream at a time may work on a map.
   void sync();
   VoxelMapCounters counters() const;  // totals up to the last sync()
+
+  // Records the centroids of the GPU's voxels into out[0, n) (w = 1; any order), n = centreCount()
+  // once the stream has completed; voxels beyond out.size() are left out and counted in
+  // centresLeftOut(). Colourise them with insertGeometry off to re-colour the map from a new image.
+  // (Centroids are computed in float: exact voxel membership for |coordinates| < 2^13 voxels.)
+  void recordCentres(Stream& stream, Buffer<glm::vec4>& out);
+  std::size_t centreCount() const;
+  std::size_t centresLeftOut() const;
 
   // Synchronous: voxels whose centre is farther than radius from centre go to the host store;
   // stored voxels within the radius come back to the GPU.

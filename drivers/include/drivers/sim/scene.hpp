@@ -81,13 +81,18 @@ class Scene {
   const std::vector<Material>& materials() const { return materials_; }
   std::vector<FaceGrid>& faces() { return faces_; }
   const std::vector<FaceGrid>& faces() const { return faces_; }
-  // Boxes whose bounding sphere reaches inside a cone (apex, unit axis, half angle): the
-  // cameras test only these per image tile.
+  // Boxes whose bounding sphere reaches inside a cone (apex, unit axis, half angle), nearest
+  // first, each with its distance from the apex (a lower bound on any hit along the cone): the
+  // cameras test only these per image tile and stop once the bound passes the nearest hit.
+  struct Candidate {
+    double bound;
+    int box;
+  };
   void coneCandidates(const Eigen::Vector3d& apex, const Eigen::Vector3d& axis, double halfAngle,
-                      std::vector<int>& out) const;
-  // Nearest hit among the given boxes only.
+                      std::vector<Candidate>& out) const;
+  // Nearest hit among candidates, for a unit `dir` from the cone's apex.
   Hit intersectBoxes(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double tMax,
-                     const std::vector<int>& boxes) const;
+                     const std::vector<Candidate>& candidates) const;
 
   // Thin features drawn into the albedo texture (cracks): segments on a face plane.
   struct Crack {
