@@ -16,6 +16,7 @@ thermomap_add_library(thermomap_drivers
     src/sim/lidar_pattern.cpp
     src/sim/recorder.cpp
     src/sim/scene.cpp
+    src/sim/scene_yaml.cpp
     src/sim/scenes.cpp
     src/sim/simulator.cpp
     src/sim/texture.cpp

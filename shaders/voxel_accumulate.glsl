@@ -126,9 +126,9 @@ void main() {
     }
     // Times change once per frame per voxel: test before the atomic (a stale read only costs an
     // atomic that does nothing).
-    uvec2 seen = times[s];
-    if (seen.x < ~P.window.z) atomicMax(times[s].x, ~P.window.z);
-    if (seen.y < P.window.z) atomicMax(times[s].y, P.window.z);
+    uvec2 seen = slots[s].times;
+    if (seen.x > P.window.z) atomicMin(slots[s].times.x, P.window.z);
+    if (seen.y > ~P.window.z) atomicMin(slots[s].times.y, ~P.window.z);
     if (!visible) continue;
     atomicAdd(extra[s].w, 1u);
     if (P.flags.y != 0u) {

@@ -16,7 +16,7 @@ layout(push_constant) uniform Push {
 
 void main() {
   for (uint s = gl_GlobalInvocationID.x; s < pc.capacity; s += gridStride()) {
-    uvec2 k = keys[s];
+    uvec2 k = slots[s].key;
     uvec4 g = geo[s];
     if (k == kEmptyKey || g.x == 0u) continue;
     precise vec3 offset = (vec3(g.yzw) / float(g.x) + 0.5) / 1024.0;

@@ -1,6 +1,6 @@
 // Merges voxels from a source table (an old table when growing or streaming out, uploaded host
-// records when streaming in) into the map: insert the key, then add sums and take max of the
-// (complemented) minima and maxima, so merging is order-independent. With keepAll == 0 only
+// records when streaming in) into the map: insert the key, then add sums and take max (or min)
+// of the (complemented) extremes, so merging is order-independent. With keepAll == 0 only
 // voxels whose centre lies within the sphere (centre, radius) are merged; merged source voxels
 // get their point count zeroed, so what keeps a non-zero count afterwards is what was evicted.
 #include "voxel_table.glsl"
@@ -13,19 +13,20 @@ struct MergeParams {
   vec4 voxel;           // size, 1/size, -, -
 };
 
-layout(std430, binding = 0) readonly buffer SrcKeys { uvec2 srcKeys[]; };
+layout(std430, binding = 0) readonly buffer SrcSlots { uvec4 srcSlots[]; };  // key lo, hi, first, ~last
 layout(std430, binding = 1) buffer SrcGeo { uvec4 srcGeo[]; };
 layout(std430, binding = 2) readonly buffer SrcColour { uvec4 srcColour[]; };
 layout(std430, binding = 3) readonly buffer SrcTemp { uvec4 srcTemp[]; };
 layout(std430, binding = 4) readonly buffer SrcExtra { uvec4 srcExtra[]; };
-layout(std430, binding = 5) readonly buffer SrcTimes { uvec2 srcTimes[]; };
+// binding 5: unused (times travel with the keys)
 layout(std430, binding = 14) readonly buffer Params { MergeParams M; };
 
-uvec2 ownerKey(uint ownerId) { return srcKeys[ownerId - 1u]; }
+uvec2 ownerKey(uint ownerId) { return srcSlots[ownerId - 1u].xy; }
 
 void main() {
   for (uint i = gl_GlobalInvocationID.x; i < M.info.x; i += gridStride()) {
-    uvec2 k = srcKeys[i];
+    uvec4 slot = srcSlots[i];
+    uvec2 k = slot.xy;
     uvec4 g = srcGeo[i];
     if (k == kEmptyKey || g.x == 0u) continue;
     if (M.info.y == 0u) {
@@ -66,9 +67,8 @@ void main() {
     atomicMax(extra[s].y, e.y);
     atomicAdd(extra[s].z, e.z);
     atomicAdd(extra[s].w, e.w);
-    uvec2 tm = srcTimes[i];
-    atomicMax(times[s].x, tm.x);
-    atomicMax(times[s].y, tm.y);
+    atomicMin(slots[s].times.x, slot.z);
+    atomicMin(slots[s].times.y, slot.w);
     if (M.info.y == 0u) srcGeo[i].x = 0u;
   }
 }

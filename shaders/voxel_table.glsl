@@ -4,9 +4,9 @@
 //
 // Two insertion paths, chosen by VOXEL_INT64 (define it and enable GL_EXT_shader_atomic_int64
 // before including):
-//  - int64: atomicCompSwap of the 64-bit key into keys[slot].
+//  - int64: atomicCompSwap of the 64-bit key into slots[slot].key.
 //  - 32-bit fallback (no 64-bit atomics): a 32-bit owner word per slot. 0 = empty, kSettled = a
-//    key inserted by an earlier dispatch (keys[slot] valid), else 1 + the index of the item of
+//    key inserted by an earlier dispatch (slots[slot].key valid), else 1 + the index of the item of
 //    this dispatch that claimed the slot. A thread that loses the claim compares its key with
 //    the winner's, recomputed from the winner's input item (ownerKey(), defined by the kernel),
 //    so nobody waits for the winner to publish its key. voxel_finalize32 then marks every
@@ -17,17 +17,20 @@
 #define THERMOMAP_VOXEL_TABLE_GLSL
 #include "common.glsl"
 
+// Key and observation times share one 16-byte slot (one cache line per lookup): first and ~last
+// time in ms, both kept by atomicMin so that an all-ones fill means "empty, never observed".
 #ifdef VOXEL_INT64
-layout(std430, binding = 6) buffer Keys { uint64_t keys[]; };
+struct KeySlot { uint64_t key; uvec2 times; };
 #else
-layout(std430, binding = 6) buffer Keys { uvec2 keys[]; };
+struct KeySlot { uvec2 key; uvec2 times; };
 #endif
+layout(std430, binding = 6) buffer Keys { KeySlot slots[]; };
 layout(std430, binding = 7) buffer Owner { uint owner[]; };
 layout(std430, binding = 8) buffer Geo { uvec4 geo[]; };        // points, sum qx, qy, qz
 layout(std430, binding = 9) buffer Colour { uvec4 colour[]; };  // sum w r, w g, w b, sum w
 layout(std430, binding = 10) buffer Temp { uvec4 temp[]; };     // n, sum cC (int), sum cC^2 lo, hi
 layout(std430, binding = 11) buffer Extra { uvec4 extra[]; };   // ~min, max (ordered cC), hot, observations
-layout(std430, binding = 12) buffer Times { uvec2 times[]; };   // ~first, last (ms)
+// binding 12: unused (kept free so that the binding numbers of the kernels stay put)
 layout(std430, binding = 13) buffer Counters { uint counters[]; };
 
 const uint kNoSlot = 0xffffffffu;
@@ -72,9 +75,9 @@ uint insertKey(uvec2 k, uint ownerId, uint capacity, out bool isNew) {
   for (uint probe = 0u; probe < capacity; ++probe) {
     // A plain read first: a key never changes once set, so only an empty slot needs the atomic.
     // (A stale or torn read cannot equal `key`: its high word is below 0x80000000.)
-    uint64_t prev = keys[s];
+    uint64_t prev = slots[s].key;
     if (prev == ~uint64_t(0)) {
-      prev = atomicCompSwap(keys[s], ~uint64_t(0), key);
+      prev = atomicCompSwap(slots[s].key, ~uint64_t(0), key);
       if (prev == ~uint64_t(0)) {
         isNew = true;
         return s;
@@ -89,12 +92,12 @@ uint insertKey(uvec2 k, uint ownerId, uint capacity, out bool isNew) {
     if (prev == 0u) {
       prev = atomicCompSwap(owner[s], 0u, ownerId);
       if (prev == 0u) {
-        keys[s] = k;
+        slots[s].key = k;
         isNew = true;
         return s;
       }
     }
-    uvec2 other = prev == kSettled ? keys[s] : ownerKey(prev);
+    uvec2 other = prev == kSettled ? slots[s].key : ownerKey(prev);
     if (other == k) return s;
     s = (s + 1u) & mask;
   }

@@ -52,7 +52,7 @@ thermomap_add_test(test_renderer SOURCES gpu/test_renderer.cpp LIBS thermomap_gp
 find_package(nlohmann_json 3 REQUIRED)
 thermomap_add_test(test_drivers
   SOURCES drivers/test_rig_yaml.cpp drivers/test_sim_geometry.cpp drivers/test_sim_cameras.cpp
-          drivers/test_sim_recording.cpp
+          drivers/test_sim_recording.cpp drivers/test_scene_yaml.cpp
   LIBS thermomap_drivers thermomap_core nlohmann_json::nlohmann_json)
 target_compile_definitions(test_drivers PRIVATE THERMOMAP_BAG_SUMMARY="${CMAKE_CURRENT_SOURCE_DIR}/drivers/bag_summary.py")
 # PCL's own CMake config re-finds all of VTK (rendering, X11, GLEW) and breaks the configure, so

@@ -2,110 +2,17 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <charconv>
 #include <fstream>
-#include <set>
 #include <sstream>
 #include <vector>
 
 #include "core/error.hpp"
 #include "drivers/atomic_file.hpp"
+#include "yaml_section.hpp"
 
 namespace thermomap::drivers {
 namespace {
-
-// One YAML mapping with its dotted path; every read marks the key as known, and finish()
-// rejects whatever is left, so a misspelt key never silently falls back to a default.
-class Section {
- public:
-  Section(const YAML::Node& node, std::string path, const std::string& source)
-      : node_(node), path_(std::move(path)), source_(source) {
-    if (!node_.IsMap()) fail(path_, "must be a mapping");
-  }
-
-  [[noreturn]] void fail(const std::string& field, const std::string& why) const {
-    throw InputError(source_ + ": " + field + ": " + why);
-  }
-  std::string field(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
-
-  template <class T>
-  void read(const std::string& key, T& value) {
-    known_.insert(key);
-    const YAML::Node n = node_[key];
-    if (!n) return;
-    try {
-      value = n.as<T>();
-    } catch (const YAML::Exception&) {
-      fail(field(key), "has a bad value '" + scalarText(n) + "' (line " + std::to_string(n.Mark().line + 1) + ")");
-    }
-  }
-
-  // OpenCV FileStorage matrix: {rows: R, cols: C, data: [...]}; also accepts a plain list.
-  std::vector<double> readMatrix(const std::string& key, int rows, int cols, std::vector<double> fallback) {
-    known_.insert(key);
-    const YAML::Node n = node_[key];
-    if (!n) return fallback;
-    YAML::Node data = n;
-    if (n.IsMap()) {
-      Section m(n, field(key), source_);
-      int r = rows, c = cols;
-      m.read("rows", r);
-      m.read("cols", c);
-      m.known_.insert("data");
-      m.known_.insert("dt");
-      m.finish();
-      if (r * c != rows * cols) fail(field(key), "must be " + std::to_string(rows) + "x" + std::to_string(cols));
-      data = n["data"];
-    }
-    if (!data || !data.IsSequence() || data.size() != static_cast<std::size_t>(rows * cols))
-      fail(field(key), "needs " + std::to_string(rows * cols) + " numbers in data");
-    std::vector<double> out;
-    for (const YAML::Node& v : data) {
-      try {
-        out.push_back(v.as<double>());
-      } catch (const YAML::Exception&) {
-        fail(field(key), "has a non-numeric entry '" + scalarText(v) + "'");
-      }
-    }
-    return out;
-  }
-
-  Eigen::Isometry3d readTransform(const std::string& key, const Eigen::Isometry3d& fallback) {
-    Eigen::Matrix4d rowMajor = fallback.matrix().transpose();
-    const std::vector<double> d =
-        readMatrix(key, 4, 4, std::vector<double>(rowMajor.data(), rowMajor.data() + 16));
-    Eigen::Matrix4d m;
-    for (int r = 0; r < 4; ++r)
-      for (int c = 0; c < 4; ++c) m(r, c) = d[static_cast<std::size_t>(r * 4 + c)];
-    if ((m.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).norm() > 1e-9) fail(field(key), "last row must be 0 0 0 1");
-    const Eigen::Matrix3d R = m.topLeftCorner<3, 3>();
-    if ((R * R.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-6 || R.determinant() <= 0)
-      fail(field(key), "rotation part is not orthonormal with det +1");
-    Eigen::Isometry3d T;
-    T.matrix() = m;
-    return T;
-  }
-
-  Section child(const std::string& key) {
-    known_.insert(key);
-    return Section(node_[key], field(key), source_);
-  }
-  bool has(const std::string& key) const { return static_cast<bool>(node_[key]); }
-
-  void finish() const {
-    for (const auto& kv : node_) {
-      const std::string key = kv.first.as<std::string>();
-      if (!known_.count(key)) fail(field(key), "unknown key");
-    }
-  }
-
- private:
-  static std::string scalarText(const YAML::Node& n) { return n.IsScalar() ? n.Scalar() : "<not a scalar>"; }
-
-  YAML::Node node_;
-  std::string path_;
-  const std::string& source_;
-  std::set<std::string> known_;
-};
 
 void readCamera(Section& s, RigCamera& cam, const std::string& extrinsicKey) {
   s.read("image_topic", cam.imageTopic);
@@ -220,10 +127,19 @@ Rig readRigYaml(const std::string& path) {
 
 namespace {
 
+// The shortest text that reads back to the same double (0.00017, not 0.00017000000000000001).
+std::string number(double v) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
 void emitMatrix(YAML::Emitter& out, const std::string& key, int rows, int cols, const std::vector<double>& d) {
   out << YAML::Key << key << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "rows" << YAML::Value << rows << YAML::Key << "cols" << YAML::Value << cols;
-  out << YAML::Key << "data" << YAML::Value << YAML::Flow << d << YAML::EndMap;
+  std::vector<std::string> text;
+  for (double v : d) text.push_back(number(v));
+  out << YAML::Key << "data" << YAML::Value << YAML::Flow << text << YAML::EndMap;
 }
 
 void emitTransform(YAML::Emitter& out, const std::string& key, const Eigen::Isometry3d& T) {
@@ -238,10 +154,10 @@ void emitCamera(YAML::Emitter& out, const RigCamera& c, const std::string& extri
   out << YAML::Key << "info_topic" << YAML::Value << c.infoTopic;
   out << YAML::Key << "frame_id" << YAML::Value << c.frameId;
   out << YAML::Key << "encoding" << YAML::Value << encodingName(c.encoding);
-  out << YAML::Key << "rate_hz" << YAML::Value << c.rateHz;
+  out << YAML::Key << "rate_hz" << YAML::Value << number(c.rateHz);
   out << YAML::Key << "time_offset_ns" << YAML::Value << c.timeOffset;
-  out << YAML::Key << "noise" << YAML::Value << c.noise;
-  out << YAML::Key << "blur_sigma_px" << YAML::Value << c.blurSigmaPx;
+  out << YAML::Key << "noise" << YAML::Value << number(c.noise);
+  out << YAML::Key << "blur_sigma_px" << YAML::Value << number(c.blurSigmaPx);
   out << YAML::Key << "image_width" << YAML::Value << c.model.width;
   out << YAML::Key << "image_height" << YAML::Value << c.model.height;
   const CameraModel& m = c.model;
@@ -254,25 +170,24 @@ void emitCamera(YAML::Emitter& out, const RigCamera& c, const std::string& extri
 
 std::string rigToYaml(const Rig& rig) {
   YAML::Emitter out;
-  out.SetDoublePrecision(17);
   out << YAML::BeginMap;
   out << YAML::Key << "imu" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "topic" << YAML::Value << rig.imu.topic;
   out << YAML::Key << "frame_id" << YAML::Value << rig.imu.frameId;
-  out << YAML::Key << "rate_hz" << YAML::Value << rig.imu.rateHz;
-  out << YAML::Key << "gyroscope_noise_density" << YAML::Value << rig.imu.gyroNoise;
-  out << YAML::Key << "accelerometer_noise_density" << YAML::Value << rig.imu.accelNoise;
-  out << YAML::Key << "gyroscope_random_walk" << YAML::Value << rig.imu.gyroBiasWalk;
-  out << YAML::Key << "accelerometer_random_walk" << YAML::Value << rig.imu.accelBiasWalk;
+  out << YAML::Key << "rate_hz" << YAML::Value << number(rig.imu.rateHz);
+  out << YAML::Key << "gyroscope_noise_density" << YAML::Value << number(rig.imu.gyroNoise);
+  out << YAML::Key << "accelerometer_noise_density" << YAML::Value << number(rig.imu.accelNoise);
+  out << YAML::Key << "gyroscope_random_walk" << YAML::Value << number(rig.imu.gyroBiasWalk);
+  out << YAML::Key << "accelerometer_random_walk" << YAML::Value << number(rig.imu.accelBiasWalk);
   out << YAML::EndMap;
   out << YAML::Key << "lidar" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "model" << YAML::Value << lidarModelName(rig.lidar.model);
   out << YAML::Key << "topic" << YAML::Value << rig.lidar.topic;
   out << YAML::Key << "frame_id" << YAML::Value << rig.lidar.frameId;
-  out << YAML::Key << "rate_hz" << YAML::Value << rig.lidar.rateHz;
-  out << YAML::Key << "points_per_second" << YAML::Value << rig.lidar.pointsPerSecond;
-  out << YAML::Key << "range_noise" << YAML::Value << rig.lidar.rangeNoise;
-  out << YAML::Key << "max_range" << YAML::Value << rig.lidar.maxRange;
+  out << YAML::Key << "rate_hz" << YAML::Value << number(rig.lidar.rateHz);
+  out << YAML::Key << "points_per_second" << YAML::Value << number(rig.lidar.pointsPerSecond);
+  out << YAML::Key << "range_noise" << YAML::Value << number(rig.lidar.rangeNoise);
+  out << YAML::Key << "max_range" << YAML::Value << number(rig.lidar.maxRange);
   out << YAML::Key << "time_offset_ns" << YAML::Value << rig.lidar.timeOffset;
   emitTransform(out, "T_I_L", rig.lidar.T_I_L);
   out << YAML::EndMap;
@@ -282,8 +197,8 @@ std::string rigToYaml(const Rig& rig) {
   out << YAML::Key << "thermal" << YAML::Value << YAML::BeginMap;
   emitCamera(out, rig.thermal, "T_T_L");
   out << YAML::Key << "radiometry" << YAML::Value << YAML::BeginMap;
-  out << YAML::Key << "gain" << YAML::Value << rig.radiometry.gain;
-  out << YAML::Key << "offset" << YAML::Value << rig.radiometry.offset;
+  out << YAML::Key << "gain" << YAML::Value << number(rig.radiometry.gain);
+  out << YAML::Key << "offset" << YAML::Value << number(rig.radiometry.offset);
   out << YAML::EndMap << YAML::EndMap;
   out << YAML::EndMap;
   return std::string("# thermomap rig: T_A_B maps frame B to A; degC = gain * count + offset\n") + out.c_str() + "\n";

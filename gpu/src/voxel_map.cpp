@@ -98,27 +98,25 @@ void mergeVoxel(VoxelRecord& a, const VoxelRecord& b) {
   a.extra.y = std::max(a.extra.y, b.extra.y);
   a.extra.z += b.extra.z;
   a.extra.w += b.extra.w;
-  a.time = glm::max(a.time, b.time);
+  a.time = glm::min(a.time, b.time);
 }
 
 VoxelTable::VoxelTable(Context& context, std::size_t cap, bool withOwner)
     : capacity(cap),
-      keys(context, cap, "voxel keys"),
+      slots(context, cap, "voxel keys and times"),
       owner(context, withOwner ? cap : 1, "voxel owners"),
       geo(context, cap, "voxel geometry"),
       colour(context, cap, "voxel colour"),
       temp(context, cap, "voxel temperature"),
-      extra(context, cap, "voxel extra"),
-      time(context, cap, "voxel times") {}
+      extra(context, cap, "voxel extra") {}
 
 void VoxelTable::recordClear(Stream& stream) {
-  stream.fill(keys, 0xffffffffu);
+  stream.fill(slots, 0xffffffffu);  // empty key, no observation time
   stream.fill(owner, 0);
   stream.fill(geo, 0);
   stream.fill(colour, 0);
   stream.fill(temp, 0);
   stream.fill(extra, 0);
-  stream.fill(time, 0);
 }
 
 GpuVoxelMap::Impl::Impl(Context& context, VoxelMapConfig cfg)
@@ -178,8 +176,8 @@ void GpuVoxelMap::Impl::recordMerge(Stream& stream, VoxelTable& src, std::size_t
   stream.update(mergeParams, &m, sizeof(m));
   VoxelTable& t = *table;
   stream.dispatch(merge, merge.groupsFor(srcCount),
-                  {&src.keys, &src.geo, &src.colour, &src.temp, &src.extra, &src.time, &t.keys, &t.owner, &t.geo,
-                   &t.colour, &t.temp, &t.extra, &t.time, &counters, &mergeParams},
+                  {&src.slots, &src.geo, &src.colour, &src.temp, &src.extra, &dummyU32, &t.slots, &t.owner, &t.geo,
+                   &t.colour, &t.temp, &t.extra, &dummyU32, &counters, &mergeParams},
                   nullptr, 0);
   recordFinalize(stream);
 }
@@ -213,8 +211,8 @@ void GpuVoxelMap::Impl::recordAccumulate(Stream& stream, const Buffer<glm::vec4>
   const RawBuffer* label = images && images->hotLabel ? images->hotLabel : &dummyU32;
   VoxelTable& t = *table;
   stream.dispatch(accumulate, accumulate.groupsFor(count),
-                  {&points, &params, &depth, rgb, temperature, label, &t.keys, &t.owner, &t.geo, &t.colour, &t.temp,
-                   &t.extra, &t.time, &counters},
+                  {&points, &params, &depth, rgb, temperature, label, &t.slots, &t.owner, &t.geo, &t.colour, &t.temp,
+                   &t.extra, &dummyU32, &counters},
                   nullptr, 0);
   recordFinalize(stream);
 }
@@ -271,8 +269,8 @@ void GpuVoxelMap::recordCentres(Stream& stream, Buffer<glm::vec4>& out) {
   stream.stage("voxel centres");
   stream.fill(m.centreCounts, 0);
   stream.dispatch(m.centres, m.centres.groupsFor(t.capacity),
-                  {&out, &m.centreCounts, &m.dummyU32, &m.dummyU32, &m.dummyU32, &m.dummyU32, &t.keys, &t.owner, &t.geo,
-                   &t.colour, &t.temp, &t.extra, &t.time, &m.counters},
+                  {&out, &m.centreCounts, &m.dummyU32, &m.dummyU32, &m.dummyU32, &m.dummyU32, &t.slots, &t.owner, &t.geo,
+                   &t.colour, &t.temp, &t.extra, &m.dummyU32, &m.counters},
                   push);
 }
 
@@ -286,14 +284,13 @@ std::size_t GpuVoxelMap::centresLeftOut() const { return impl_->centreCounts.dow
 namespace {
 
 std::vector<VoxelRecord> readTable(const VoxelTable& t, std::size_t count) {
-  const auto keys = t.keys.download();
+  const auto slots = t.slots.download();
   const auto geo = t.geo.download(), colour = t.colour.download(), temp = t.temp.download(),
              extra = t.extra.download();
-  const auto time = t.time.download();
   std::vector<VoxelRecord> out;
   for (std::size_t i = 0; i < std::min(count, t.capacity); ++i) {
-    if (keys[i] == kEmptyVoxelKey || geo[i].x == 0) continue;
-    out.push_back({keys[i], geo[i], colour[i], temp[i], extra[i], time[i]});
+    if (slots[i].key == kEmptyVoxelKey || geo[i].x == 0) continue;
+    out.push_back({slots[i].key, geo[i], colour[i], temp[i], extra[i], slots[i].time});
   }
   return out;
 }
@@ -336,23 +333,20 @@ void GpuVoxelMap::updateActiveRegion(const Eigen::Vector3d& centre, double radiu
   if (back.empty()) return;
   const std::size_t n = back.size();
   VoxelTable src(*m.ctx, n, false);
-  std::vector<std::uint64_t> keys(n);
+  std::vector<VoxelSlot> slots(n);
   std::vector<glm::uvec4> geo(n), colour(n), temp(n), extra(n);
-  std::vector<glm::uvec2> time(n);
   for (std::size_t i = 0; i < n; ++i) {
-    keys[i] = back[i].key;
+    slots[i] = {back[i].key, back[i].time};
     geo[i] = back[i].geo;
     colour[i] = back[i].colour;
     temp[i] = back[i].temp;
     extra[i] = back[i].extra;
-    time[i] = back[i].time;
   }
-  src.keys.upload(keys);
+  src.slots.upload(slots);
   src.geo.upload(geo);
   src.colour.upload(colour);
   src.temp.upload(temp);
   src.extra.upload(extra);
-  src.time.upload(time);
   Stream in(*m.ctx);
   in.begin();
   m.reserve(in, n);

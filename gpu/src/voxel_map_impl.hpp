@@ -41,13 +41,20 @@ enum VoxelCounter : std::uint32_t {
   cHot, cOutOfView, cMergeNew, cMergeExisting, cEvicted, cRehashNew, kVoxelCounters
 };
 
+// shaders/voxel_table.glsl: KeySlot
+struct VoxelSlot {
+  std::uint64_t key;
+  glm::uvec2 time;  // first, ~last
+};
+static_assert(sizeof(VoxelSlot) == 16);
+static_assert(offsetof(VoxelSlot, time) == 8);
+
 struct VoxelTable {
   VoxelTable(Context& context, std::size_t capacity, bool withOwner);
   std::size_t capacity;
-  Buffer<std::uint64_t> keys;
+  Buffer<VoxelSlot> slots;
   Buffer<std::uint32_t> owner;  // 32-bit path only (one element otherwise)
   Buffer<glm::uvec4> geo, colour, temp, extra;
-  Buffer<glm::uvec2> time;
   void recordClear(Stream& stream);
 };
 

@@ -13,6 +13,7 @@
 
 #include "core/error.hpp"
 #include "gpu/renderer.hpp"
+#include "host/colormap.hpp"
 
 namespace thermomap::host {
 
@@ -23,15 +24,11 @@ std::uint32_t pack(int r, int g, int b) {
          (std::uint32_t(std::clamp(b, 0, 255)) << 16) | 0xff000000u;
 }
 
-// Inferno-like: black, purple, red, orange, pale yellow.
+// The temperature colours: the shared inferno map (host/colormap.hpp), as `thermomap fuse` uses.
 std::array<int, 3> colourMap(double t) {
-  static const double stops[5][3] = {{0, 0, 4}, {87, 16, 110}, {188, 55, 84}, {249, 142, 9}, {252, 255, 164}};
-  t = std::clamp(t, 0.0, 1.0) * 4.0;
-  const int i = std::min(3, int(t));
-  const double f = t - i;
-  std::array<int, 3> c;
-  for (int k = 0; k < 3; ++k) c[std::size_t(k)] = int(std::lround(stops[i][k] * (1 - f) + stops[i + 1][k] * f));
-  return c;
+  static const std::array<std::uint32_t, 256> lut = colormapLut(Colormap::Inferno);
+  const std::uint32_t c = lut[std::size_t(std::lround(std::clamp(t, 0.0, 1.0) * 255.0))];
+  return {int(c & 255u), int((c >> 8) & 255u), int((c >> 16) & 255u)};
 }
 
 std::vector<std::string> split(const std::string& s, char sep) {

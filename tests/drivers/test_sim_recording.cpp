@@ -206,7 +206,7 @@ std::string simError(const std::function<void(SimOptions&)>& change) {
 }  // namespace
 
 TEST(SimBadInput, OneClearErrorNamingTheField) {
-  EXPECT_EQ(simError([](SimOptions& o) { o.scene = "moon"; }), "scene: unknown scene 'moon' (known: plaza, hall)");
+  EXPECT_EQ(simError([](SimOptions& o) { o.scene = "moon"; }), "scene: unknown scene 'moon' (known: plaza, hall, or a scene .yaml file)");
   EXPECT_NE(simError([](SimOptions& o) { o.rig.rgb.model.width = 0; }).find("rgb.image_width must be positive"),
             std::string::npos);
   EXPECT_NE(simError([](SimOptions& o) { o.rig.thermal.rateHz = -10; }).find("thermal.rate_hz must be positive"),

@@ -79,7 +79,7 @@ TEST(SimulateCli, BadInputIsOneClearLine) {
     std::string args, message;
   };
   for (const Case& c : std::vector<Case>{
-           {"--scene moon", "thermomap: scene: unknown scene 'moon' (known: plaza, hall)\n"},
+           {"--scene moon", "thermomap: scene: unknown scene 'moon' (known: plaza, hall, or a scene .yaml file)\n"},
            {"--time 7pm", "thermomap: --time: expected HH:MM between 00:00 and 23:59, got '7pm'\n"},
            {"--duration 0", "thermomap: simulate: duration must be in (0, 3600] seconds, got 0\n"},
            {"--lidar hdl64", "thermomap: --lidar: unknown model 'hdl64' (expected avia or spinning32)\n"},

@@ -119,8 +119,8 @@ PointSample samplePoint(const glm::vec4& p, float inv, const gpu::GpuCamera* cam
 
 void addSample(gpu::VoxelRecord& v, const PointSample& s, std::uint32_t timeMs, bool insertGeometry) {
   if (insertGeometry) v.geo += glm::uvec4(1u, s.q.x, s.q.y, s.q.z);
-  v.time.x = std::max(v.time.x, ~timeMs);
-  v.time.y = std::max(v.time.y, timeMs);
+  v.time.x = std::min(v.time.x, timeMs);
+  v.time.y = std::min(v.time.y, ~timeMs);
   if (!s.visible) return;
   ++v.extra.w;
   if (s.hasRgb) v.colour += glm::uvec4(s.w * s.rgb.x, s.w * s.rgb.y, s.w * s.rgb.z, s.w);

@@ -26,6 +26,13 @@ void add(std::uint32_t& word, std::uint32_t v) {
   if (v) std::atomic_ref<std::uint32_t>(word).fetch_add(v, std::memory_order_relaxed);
 }
 
+void min(std::uint32_t& word, std::uint32_t v) {
+  std::atomic_ref<std::uint32_t> a(word);
+  std::uint32_t seen = a.load(std::memory_order_relaxed);
+  while (v < seen && !a.compare_exchange_weak(seen, v, std::memory_order_relaxed)) {
+  }
+}
+
 void max(std::uint32_t& word, std::uint32_t v) {
   std::atomic_ref<std::uint32_t> a(word);
   std::uint32_t seen = a.load(std::memory_order_relaxed);
@@ -68,8 +75,8 @@ void ThreadedVoxelTable::colourise(const std::vector<glm::vec4>& points, const g
         add(v.geo.z, s.q.y);
         add(v.geo.w, s.q.z);
       }
-      max(v.time.x, ~timeMs);
-      max(v.time.y, timeMs);
+      min(v.time.x, timeMs);
+      min(v.time.y, ~timeMs);
       if (!s.visible) continue;
       add(v.extra.w, 1);
       if (s.hasRgb) {

@@ -12,8 +12,14 @@ inline std::uint64_t mixBits(std::uint64_t x) {
   return x ^ (x >> 31);
 }
 
+inline std::uint64_t streamKey(std::uint64_t seed, std::uint64_t stream) {
+  return mixBits(seed * 0x2545F4914F6CDD1Dull + stream);
+}
+// noiseKey(seed, stream, i) == indexKey(streamKey(seed, stream), i): per-pixel loops hoist the
+// stream part.
+inline std::uint64_t indexKey(std::uint64_t stream, std::uint64_t index) { return mixBits(stream ^ index); }
 inline std::uint64_t noiseKey(std::uint64_t seed, std::uint64_t stream, std::uint64_t index) {
-  return mixBits(mixBits(seed * 0x2545F4914F6CDD1Dull + stream) ^ index);
+  return indexKey(streamKey(seed, stream), index);
 }
 
 // Uniform in [0, 1).

@@ -126,22 +126,15 @@ int Scene::build(int first, int count) {
   return index;
 }
 
-Hit Scene::finishHit(double t, int box, const Eigen::Vector3d& origin, const Eigen::Vector3d& dir) const {
+Hit Scene::finishHit(double t, int box, int axis, const Eigen::Vector3d& origin, const Eigen::Vector3d& dir) const {
   Hit h;
   if (box < 0) return h;
   h.t = t;
   h.box = box;
   h.point = origin + t * dir;
-  // The entry axis is where the point sits on the box boundary.
+  // The ray enters through the face of the slab that bounded it last; it faces the ray.
   const Box& b = boxes_[static_cast<std::size_t>(box)];
-  int axis = 0;
-  double best = kInf;
-  int sign = 1;
-  for (int a = 0; a < 3; ++a) {
-    const double dl = std::abs(h.point[a] - b.lo[a]), dh = std::abs(h.point[a] - b.hi[a]);
-    if (dl < best) best = dl, axis = a, sign = -1;
-    if (dh < best) best = dh, axis = a, sign = 1;
-  }
+  const int sign = dir[axis] > 0 ? -1 : 1;
   h.point[axis] = sign > 0 ? b.hi[axis] : b.lo[axis];  // exactly on the plane
   h.face = box * 6 + axis * 2 + (sign > 0 ? 1 : 0);
   h.normal = Eigen::Vector3d::Zero();
@@ -153,7 +146,7 @@ Hit Scene::intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, 
   if (nodes_.empty()) return {};
   const Eigen::Vector3d inv = dir.cwiseInverse();
   double best = tMax;
-  int bestBox = -1;
+  int bestBox = -1, bestAxis = 0;
   int stack[64];
   int top = 0;
   stack[top++] = 0;
@@ -179,6 +172,7 @@ Hit Scene::intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, 
         if (slab(box.lo, box.hi, origin, inv, best, tn, ax) && tn < best) {
           best = tn;
           bestBox = b;
+          bestAxis = ax;
         }
       }
     } else {
@@ -186,7 +180,7 @@ Hit Scene::intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, 
       stack[top++] = n.right;
     }
   }
-  return finishHit(best, bestBox, origin, dir);
+  return finishHit(best, bestBox, bestAxis, origin, dir);
 }
 
 bool Scene::occluded(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double tMax) const {
@@ -197,16 +191,17 @@ Hit Scene::intersectBoxes(const Eigen::Vector3d& origin, const Eigen::Vector3d& 
                           const std::vector<Candidate>& candidates) const {
   const Eigen::Vector3d inv = dir.cwiseInverse();
   double best = tMax, tn;
-  int bestBox = -1, ax;
+  int bestBox = -1, bestAxis = 0, ax;
   for (const Candidate& c : candidates) {
     if (c.bound >= best) break;  // sorted: no farther box can be nearer
     const Box& box = boxes_[static_cast<std::size_t>(c.box)];
     if (slab(box.lo, box.hi, origin, inv, best, tn, ax) && tn < best) {
       best = tn;
       bestBox = c.box;
+      bestAxis = ax;
     }
   }
-  return finishHit(best, bestBox, origin, dir);
+  return finishHit(best, bestBox, bestAxis, origin, dir);
 }
 
 void Scene::coneCandidates(const Eigen::Vector3d& apex, const Eigen::Vector3d& axis, double halfAngle,
@@ -253,11 +248,16 @@ Eigen::Vector3d Scene::albedoAt(const Hit& hit) const {
   const FaceGrid& f = faces_[static_cast<std::size_t>(hit.face)];
   const Material& m = materials_[static_cast<std::size_t>(boxes_[static_cast<std::size_t>(hit.box)].material)];
   Eigen::Vector3d albedo = textureAlbedo(m, hit.point, f.axis);
+  // Decals are tested for every pixel: reject by squared distance / bounding box first.
   for (const Stain& s : stains) {
-    const double d = (hit.point - s.centre).norm();
-    if (d < s.radius) albedo *= 0.7 + 0.3 * d / s.radius;
+    const double d2 = (hit.point - s.centre).squaredNorm();
+    if (d2 < s.radius * s.radius) albedo *= 0.7 + 0.3 * std::sqrt(d2) / s.radius;
   }
   for (const Crack& c : cracks) {
+    const Eigen::Vector3d margin = Eigen::Vector3d::Constant(c.halfWidth);
+    if ((hit.point.array() < (c.a.cwiseMin(c.b) - margin).array()).any() ||
+        (hit.point.array() > (c.a.cwiseMax(c.b) + margin).array()).any())
+      continue;
     const Eigen::Vector3d ab = c.b - c.a;
     const double t = std::clamp((hit.point - c.a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
     if ((hit.point - (c.a + t * ab)).norm() < c.halfWidth) albedo *= 0.2;

@@ -1,6 +1,7 @@
 #include "drivers/sim/scenes.hpp"
 
 #include "core/error.hpp"
+#include "sim/scene_builder.hpp"
 
 namespace thermomap::drivers::sim {
 
@@ -18,35 +19,6 @@ const char* anomalyKindName(AnomalyKind kind) {
 const std::vector<std::string>& sceneNames() {
   static const std::vector<std::string> names = {"plaza", "hall"};
   return names;
-}
-
-namespace {
-
-struct Materials {
-  int concrete, paving, asphalt, glass, foliage, bark, metal, wood;
-};
-
-Materials addMaterials(Scene& s) {
-  Materials m{};
-  m.concrete = s.addMaterial({"concrete", Texture::Concrete, {0.55, 0.54, 0.52}, 0.95, 36.0, 2.5, false});
-  m.paving = s.addMaterial({"paving", Texture::Paving, {0.45, 0.40, 0.36}, 0.93, 40.0, 1.5, false});
-  m.asphalt = s.addMaterial({"asphalt", Texture::Asphalt, {0.18, 0.18, 0.19}, 0.95, 35.0, 1.5, false});
-  m.glass = s.addMaterial({"brown glass", Texture::Glass, {0.20, 0.13, 0.08}, 0.84, 14.0, 0.6, true});
-  m.foliage = s.addMaterial({"foliage", Texture::Foliage, {0.12, 0.30, 0.10}, 0.97, 6.0, 0.3, false});
-  m.bark = s.addMaterial({"bark", Texture::Bark, {0.30, 0.22, 0.15}, 0.95, 20.0, 1.0, false});
-  m.metal = s.addMaterial({"painted metal", Texture::Metal, {0.60, 0.62, 0.65}, 0.90, 25.0, 0.5, false});
-  m.wood = s.addMaterial({"wood", Texture::Bark, {0.45, 0.30, 0.18}, 0.92, 25.0, 0.8, false});
-  return m;
-}
-
-void box(Scene& s, Vector3d lo, Vector3d hi, int material, double cell = 0.1, double hotDelta = 0) {
-  s.addBox({lo, hi, material, cell, hotDelta});
-}
-
-void tree(Scene& s, const Materials& m, double x, double y) {
-  box(s, {x - 0.2, y - 0.2, 0}, {x + 0.2, y + 0.2, 3.2}, m.bark);
-  box(s, {x - 1.8, y - 1.8, 3.0}, {x + 1.8, y + 1.8, 5.4}, m.foliage);
-  box(s, {x - 1.2, y - 1.2, 5.4}, {x + 1.2, y + 1.2, 6.4}, m.foliage);
 }
 
 void hotBox(SceneSetup& setup, int id, const std::string& label, Vector3d lo, Vector3d hi, int material, double delta) {
@@ -92,6 +64,35 @@ void crack(SceneSetup& setup, int id, const std::vector<Vector3d>& polyline, Vec
     setup.anomalies.push_back(a);
     setup.scene.cracks.push_back({a.a, a.b, 0.008});
   }
+}
+
+namespace {
+
+struct Materials {
+  int concrete, paving, asphalt, glass, foliage, bark, metal, wood;
+};
+
+Materials addMaterials(Scene& s) {
+  Materials m{};
+  m.concrete = s.addMaterial({"concrete", Texture::Concrete, {0.55, 0.54, 0.52}, 0.95, 36.0, 2.5, false});
+  m.paving = s.addMaterial({"paving", Texture::Paving, {0.45, 0.40, 0.36}, 0.93, 40.0, 1.5, false});
+  m.asphalt = s.addMaterial({"asphalt", Texture::Asphalt, {0.18, 0.18, 0.19}, 0.95, 35.0, 1.5, false});
+  m.glass = s.addMaterial({"brown glass", Texture::Glass, {0.20, 0.13, 0.08}, 0.84, 14.0, 0.6, true});
+  m.foliage = s.addMaterial({"foliage", Texture::Foliage, {0.12, 0.30, 0.10}, 0.97, 6.0, 0.3, false});
+  m.bark = s.addMaterial({"bark", Texture::Bark, {0.30, 0.22, 0.15}, 0.95, 20.0, 1.0, false});
+  m.metal = s.addMaterial({"painted metal", Texture::Metal, {0.60, 0.62, 0.65}, 0.90, 25.0, 0.5, false});
+  m.wood = s.addMaterial({"wood", Texture::Bark, {0.45, 0.30, 0.18}, 0.92, 25.0, 0.8, false});
+  return m;
+}
+
+void box(Scene& s, Vector3d lo, Vector3d hi, int material, double cell = 0.1, double hotDelta = 0) {
+  s.addBox({lo, hi, material, cell, hotDelta});
+}
+
+void tree(Scene& s, const Materials& m, double x, double y) {
+  box(s, {x - 0.2, y - 0.2, 0}, {x + 0.2, y + 0.2, 3.2}, m.bark);
+  box(s, {x - 1.8, y - 1.8, 3.0}, {x + 1.8, y + 1.8, 5.4}, m.foliage);
+  box(s, {x - 1.2, y - 1.2, 5.4}, {x + 1.2, y + 1.2, 6.4}, m.foliage);
 }
 
 // Sports plaza: a concrete roof on pillars, open to the south, a back wall, paving, trees.
@@ -166,7 +167,8 @@ SceneSetup hall() {
 SceneSetup buildScene(const std::string& name) {
   if (name == "plaza") return plaza();
   if (name == "hall") return hall();
-  throw InputError("scene: unknown scene '" + name + "' (known: plaza, hall)");
+  if (name.size() > 5 && (name.ends_with(".yaml") || name.ends_with(".yml"))) return readSceneYaml(name);
+  throw InputError("scene: unknown scene '" + name + "' (known: plaza, hall, or a scene .yaml file)");
 }
 
 }  // namespace thermomap::drivers::sim

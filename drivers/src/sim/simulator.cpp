@@ -217,13 +217,13 @@ Image Simulator::rgbFrame(int k) const {
   Image image(cam.width, cam.height, cfg.encoding, recordedStamp(Sensor::Rgb, t));
   const double sigma = options_.noiseFree ? 0.0 : cfg.noise * std::sqrt(std::max(1.0, 600.0 * exposureGain_));
   const bool bayer = cfg.encoding == PixelFormat::BayerRggb8;
-  const std::uint64_t stream = 100 + static_cast<std::uint64_t>(k);
+  const std::uint64_t stream = streamKey(options_.seed, 100 + static_cast<std::uint64_t>(k));
   cameras_->rgb.render(setup_.scene, T_S_sensor(Sensor::Rgb, t), 1e4, [&](int x, int y, const Hit& hit) {
     const Eigen::Vector3d radiance = rgbRadiance(hit);
     const std::uint64_t index = static_cast<std::uint64_t>(y) * static_cast<std::uint64_t>(cam.width) + static_cast<std::uint64_t>(x);
     auto level = [&](int channel) {  // only the channels a pixel records (one for Bayer)
       double v = gammaLevel(exposureGain_ * radiance[channel]);
-      if (sigma > 0) v += sigma * gaussApprox(noiseKey(options_.seed, stream, index * 3 + static_cast<std::uint64_t>(channel)));
+      if (sigma > 0) v += sigma * gaussApprox(indexKey(stream, index * 3 + static_cast<std::uint64_t>(channel)));
       return static_cast<std::uint8_t>(std::clamp(v + 0.5, 0.0, 255.0));  // round half up
     };
     if (bayer) {
@@ -293,14 +293,14 @@ Image Simulator::thermalFrame(int k) const {
   }
   Image image(cam.width, cam.height, PixelFormat::Gray16, recordedStamp(Sensor::Thermal, t));
   const double netd = options_.noiseFree ? 0.0 : cfg.noise;
-  const std::uint64_t stream = 1000000 + static_cast<std::uint64_t>(k);
+  const std::uint64_t stream = streamKey(options_.seed, 1000000 + static_cast<std::uint64_t>(k));
   const ThermalRadiometry& radiometry = options_.rig.radiometry;
   parallelFor(cam.height, 16, [&](int y) {
     std::uint16_t* row = image.row<std::uint16_t>(y);
     for (int x = 0; x < cam.width; ++x) {
       const std::size_t index = static_cast<std::size_t>(y * cam.width + x);
       double v = apparent[index];
-      if (netd > 0) v += netd * gaussApprox(noiseKey(options_.seed, stream, index));
+      if (netd > 0) v += netd * gaussApprox(indexKey(stream, index));
       row[x] = static_cast<std::uint16_t>(std::clamp(std::llround(radiometry.toCount(v)), 0LL, 65535LL));
     }
   });

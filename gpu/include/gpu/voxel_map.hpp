@@ -24,14 +24,15 @@ inline constexpr std::uint64_t kEmptyVoxelKey = ~0ull;
 std::uint64_t packVoxelKey(glm::ivec3 coord);  // 21 bits per axis, coordinates in [-2^20, 2^20)
 glm::ivec3 unpackVoxelKey(std::uint64_t key);
 
-// One voxel as stored (80 bytes on the GPU, in six structure-of-arrays buffers).
+// One voxel as stored (80 bytes on the GPU in five structure-of-arrays buffers: key + times in
+// one 16-byte slot, then geo, colour, temp, extra).
 struct VoxelRecord {
   std::uint64_t key = kEmptyVoxelKey;
   glm::uvec4 geo{};     // points, sums of the offsets in the voxel (x, y, z; 1/1024 of the edge)
   glm::uvec4 colour{};  // sum w*r, w*g, w*b, sum w (w in 1..63 from range and viewing angle)
   glm::uvec4 temp{};    // samples, sum (1/100 C, two's complement), sum of squares (lo, hi words)
   glm::uvec4 extra{};   // ~min, max (1/100 C, sign bit flipped), hot samples, camera observations
-  glm::uvec2 time{};    // ~first, last observation (ms since the map's epoch)
+  glm::uvec2 time{0xffffffffu};  // first, ~last observation (ms since the map's epoch)
 
   glm::dvec3 centroid(double voxelSize) const;
   bool coloured() const { return colour.w != 0; }
@@ -41,8 +42,8 @@ struct VoxelRecord {
   double temperatureStd() const;   // population standard deviation, C
   double temperatureMin() const, temperatureMax() const;
   double hotProbability() const;   // hot samples / temperature samples; 0 without samples
-  std::uint32_t firstMs() const { return ~time.x; }
-  std::uint32_t lastMs() const { return time.y; }
+  std::uint32_t firstMs() const { return time.x; }
+  std::uint32_t lastMs() const { return ~time.y; }
 };
 void mergeVoxel(VoxelRecord& into, const VoxelRecord& from);  // as the GPU merge kernel
 

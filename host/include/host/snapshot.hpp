@@ -1,7 +1,7 @@
 #pragma once
 // Off-screen snapshots of a map (gpu::SplatRenderer) written as PNG. Colour modes:
 //   rgb          the voxel's mean colour (uncoloured voxels grey)
-//   temperature  an inferno-like colour map over [range], a colour bar with degree ticks
+//   temperature  the inferno colour map (host/colormap.hpp) over [range], a colour bar with degree ticks
 //   fused        RGB blended 50/50 with the temperature colour where a temperature exists
 //   semantic     grey geometry, hot voxels (hot probability >= 0.5) red
 // Views: front (looking +y), side (looking -x), top (looking down -z), iso, or eye/target.

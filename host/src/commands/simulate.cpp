@@ -50,7 +50,7 @@ Command addSimulateCommand(CLI::App& app, const GlobalOptions& /*options*/) {
   auto args = std::make_shared<SimulateArgs>();
   Command c;
   c.app = app.add_subcommand("simulate", "Simulate the handheld rig in a built-in scene: a ROS1 bag with ground truth");
-  c.app->add_option("--scene", args->scene, "Scene: plaza or hall")->capture_default_str();
+  c.app->add_option("--scene", args->scene, "Scene: plaza, hall, or a scene description .yaml file")->capture_default_str();
   c.app->add_option("--time", args->time, "Local solar time of day, HH:MM")->capture_default_str();
   c.app->add_option("--duration", args->duration, "Seconds to record")->capture_default_str();
   c.app->add_option("--lidar", args->lidar, "LiDAR model: avia or spinning32")->capture_default_str();

@@ -114,7 +114,7 @@ class Scene {
     int first = 0, count = 0;   // leaf range in order_
   };
   int build(int first, int count);
-  Hit finishHit(double t, int box, const Eigen::Vector3d& origin, const Eigen::Vector3d& dir) const;
+  Hit finishHit(double t, int box, int axis, const Eigen::Vector3d& origin, const Eigen::Vector3d& dir) const;
 
   std::vector<Material> materials_;
   std::vector<Box> boxes_;

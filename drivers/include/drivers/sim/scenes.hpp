@@ -47,7 +47,16 @@ struct SceneSetup {
 };
 
 const std::vector<std::string>& sceneNames();  // {"plaza", "hall"}
-// Throws InputError naming the scene and the known ones.
+// A built-in scene by name, or a scene description file (*.yaml, see parseSceneYaml). Throws
+// InputError naming the scene and the known ones.
 SceneSetup buildScene(const std::string& name);
+
+// Scene description YAML: materials (name, texture, albedo [r g b], emissivity, solar_gain,
+// lag_hours, glass), boxes (min, max, material, cell), anomalies (kind hot_spot: min, max,
+// material, delta, label; cold_damp: centre, normal, radius, delta; crack: points, normal,
+// delta) and walk (centre [x y], semi_axes [a b], height, speed, look_at, phase_deg). Unknown
+// keys and bad values are InputErrors naming `source` and the field.
+SceneSetup parseSceneYaml(const std::string& text, const std::string& source = "scene YAML");
+SceneSetup readSceneYaml(const std::string& path);
 
 }  // namespace thermomap::drivers::sim
