@@ -10,6 +10,7 @@ thermomap_add_library(thermomap_host
     src/colourise.cpp
     src/commands/simulate.cpp
     src/colormap.cpp
+    src/cli_parse.cpp
     src/image_io.cpp
     src/commands/fuse.cpp
   PUBLIC_DEPS thermomap_gpu thermomap_estimator thermomap_drivers thermomap_core CLI11::CLI11

@@ -13,6 +13,7 @@
 
 #include "core/error.hpp"
 #include "gpu/renderer.hpp"
+#include "host/cli_parse.hpp"
 #include "host/colormap.hpp"
 
 namespace thermomap::host {
@@ -39,22 +40,6 @@ std::vector<std::string> split(const std::string& s, char sep) {
   return out;
 }
 
-std::vector<double> numbersOf(const std::string& text, std::size_t n, const std::string& option) {
-  const auto parts = split(text, ',');
-  std::vector<double> out;
-  try {
-    for (const auto& p : parts) {
-      std::size_t used = 0;
-      out.push_back(std::stod(p, &used));
-      if (used != p.size() && p.find_first_not_of(' ', used) != std::string::npos) throw std::invalid_argument(p);
-    }
-  } catch (const std::exception&) {
-    throw UsageError(option + ": '" + text + "' is not a comma-separated list of numbers");
-  }
-  if (out.size() != n) throw UsageError(option + ": '" + text + "' needs " + std::to_string(n) + " numbers");
-  return out;
-}
-
 }  // namespace
 
 RenderMode parseRenderMode(const std::string& name) {
@@ -66,11 +51,11 @@ RenderMode parseRenderMode(const std::string& name) {
 }
 
 Eigen::Vector3d parseVector3(const std::string& text, const std::string& option) {
-  const auto v = numbersOf(text, 3, option);
+  const auto v = parseNumbers(text, option, 3);
   return {v[0], v[1], v[2]};
 }
 Eigen::Vector4d parseVector4(const std::string& text, const std::string& option) {
-  const auto v = numbersOf(text, 4, option);
+  const auto v = parseNumbers(text, option, 4);
   return {v[0], v[1], v[2], v[3]};
 }
 std::pair<int, int> parseSize(const std::string& text, const std::string& option) {

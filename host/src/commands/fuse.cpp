@@ -5,13 +5,13 @@
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "core/error.hpp"
 #include "drivers/atomic_file.hpp"
 #include "gpu/context.hpp"
 #include "gpu/stream.hpp"
 #include "gpu/thermal_fusion.hpp"
+#include "host/cli_parse.hpp"
 #include "host/cloud_io.hpp"
 #include "host/colormap.hpp"
 #include "host/commands.hpp"
@@ -33,26 +33,11 @@ struct FuseArgs {
   double period = 0.1;
 };
 
-std::vector<double> numbers(const std::string& text, const std::string& option) {
-  std::vector<double> out;
-  std::stringstream in(text);
-  for (std::string item; std::getline(in, item, ',');) {
-    try {
-      std::size_t used = 0;
-      out.push_back(std::stod(item, &used));
-      if (used != item.size()) throw std::invalid_argument(item);
-    } catch (const std::exception&) {
-      throw UsageError(option + ": '" + item + "' is not a number");
-    }
-  }
-  return out;
-}
-
 gpu::Radiometry parseRadiometry(const std::string& spec) {
   gpu::Radiometry r;
   const auto colon = spec.find(':');
   const std::string kind = spec.substr(0, colon);
-  const std::vector<double> v = colon == std::string::npos ? std::vector<double>{} : numbers(spec.substr(colon + 1), "--radiometric");
+  const std::vector<double> v = colon == std::string::npos ? std::vector<double>{} : parseNumbers(spec.substr(colon + 1), "--radiometric");
   if (kind == "identity" && v.empty()) return r;
   if (kind == "linear" && v.size() == 2) {
     r.model = gpu::RadiometricModel::Linear;
@@ -91,14 +76,12 @@ gpu::FusionConfig makeConfig(const FuseArgs& a) {
   }
   c.minRegionArea = a.minArea;
   if (!a.fixedRange.empty()) {
-    const auto v = numbers(a.fixedRange, "--fixed-range");
-    if (v.size() != 2) throw UsageError("--fixed-range needs MIN,MAX");
+    const auto v = parseNumbers(a.fixedRange, "--fixed-range", 2);
     c.percentileRange = false;
     c.fixedMin = float(v[0]);
     c.fixedMax = float(v[1]);
   }
-  const auto p = numbers(a.percentiles, "--percentiles");
-  if (p.size() != 2) throw UsageError("--percentiles needs LOW,HIGH (fractions, e.g. 0.01,0.99)");
+  const auto p = parseNumbers(a.percentiles, "--percentiles", 2);
   c.pLow = float(p[0]);
   c.pHigh = float(p[1]);
   c.colormap = colormapLut(parseColormap(a.colormap));
