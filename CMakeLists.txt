@@ -42,6 +42,20 @@ add_subdirectory(drivers)
 add_subdirectory(host)
 add_subdirectory(examples)
 
+# Real recorded data sets for the tests (../shared/data beside the checkout).
+set(THERMOMAP_SHARED_DATA "" CACHE PATH "Folder of the real recorded data sets (shared/data)")
+if(NOT THERMOMAP_SHARED_DATA)
+  foreach(candidate ${PROJECT_SOURCE_DIR}/../shared/data /work/shared/data)
+    if(EXISTS ${candidate}/README.md)
+      get_filename_component(THERMOMAP_SHARED_DATA ${candidate} ABSOLUTE)
+      break()
+    endif()
+  endforeach()
+endif()
+if(THERMOMAP_BUILD_TESTS AND NOT EXISTS "${THERMOMAP_SHARED_DATA}")
+  message(WARNING "real data sets (shared/data) not found: the tests on real data will be skipped")
+endif()
+
 # CPU reference implementations: the tests compare against them, the benchmarks race them.
 if(THERMOMAP_BUILD_TESTS OR THERMOMAP_BUILD_BENCHMARKS)
   add_subdirectory(tests/reference)

@@ -32,12 +32,12 @@ thermomap_add_test(test_gpu_kernels
   SOURCES gpu/test_depth_projector.cpp gpu/test_image_stats.cpp
   LIBS thermomap_gpu thermomap_reference)
 thermomap_add_test(test_fusion SOURCES gpu/test_thermal_fusion.cpp LIBS thermomap_host thermomap_reference)
-target_compile_definitions(test_fusion PRIVATE THERMOMAP_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
+target_compile_definitions(test_fusion PRIVATE THERMOMAP_SHARED_DATA="${THERMOMAP_SHARED_DATA}")
 thermomap_add_test(test_cli SOURCES host/test_cli.cpp host/test_fuse_cli.cpp
   LIBS thermomap_core ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
 target_include_directories(test_cli SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(test_cli PRIVATE THERMOMAP_EXE="$<TARGET_FILE:thermomap>"
-                                            THERMOMAP_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
+                                            THERMOMAP_SHARED_DATA="${THERMOMAP_SHARED_DATA}")
 add_dependencies(test_cli thermomap)
 
 # The layer rules of docs/DESIGN: each wing includes only its own headers and those below it.
@@ -64,12 +64,12 @@ if(THERMOMAP_PCL_INCLUDE AND THERMOMAP_PCL_IO AND THERMOMAP_PCL_COMMON)
   thermomap_add_test(test_export SOURCES host/test_export.cpp
                      LIBS thermomap_host ${THERMOMAP_PCL_IO} ${THERMOMAP_PCL_COMMON} ${VTK_LIBRARIES})
   target_include_directories(test_export SYSTEM PRIVATE ${THERMOMAP_PCL_INCLUDE})
-  target_compile_definitions(test_export PRIVATE THERMOMAP_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
+  target_compile_definitions(test_export PRIVATE THERMOMAP_SHARED_DATA="${THERMOMAP_SHARED_DATA}")
 else()
   message(WARNING "PCL not found (libpcl-dev): test_export is not built")
 endif()
 thermomap_add_test(test_colourise SOURCES host/test_colourise.cpp LIBS thermomap_host thermomap_reference)
-target_compile_definitions(test_colourise PRIVATE THERMOMAP_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
+target_compile_definitions(test_colourise PRIVATE THERMOMAP_SHARED_DATA="${THERMOMAP_SHARED_DATA}"
                                                   THERMOMAP_EXE="$<TARGET_FILE:thermomap>")
 add_dependencies(test_colourise thermomap)
 thermomap_add_test(test_snapshot SOURCES host/test_snapshot.cpp LIBS thermomap_host)

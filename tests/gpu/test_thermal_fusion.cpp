@@ -19,6 +19,7 @@
 #include "reference/fusion.hpp"
 #include "reference/image_stats.hpp"
 #include "support/gpu_test.hpp"
+#include "support/shared_data.hpp"
 
 namespace thermomap::gpu {
 namespace {
@@ -334,8 +335,8 @@ TEST_F(ThermalFusionTest, WholeChainOverTwentyFramesAtThePapersSizes) {
 }
 
 TEST_F(ThermalFusionTest, RealPairsAgreeWithTheReference) {
-  const std::filesystem::path dir = std::filesystem::path(THERMOMAP_SHARED_DATA) / "thermal_visible_pairs";
-  ASSERT_TRUE(std::filesystem::exists(dir / "ir")) << dir;
+  const std::filesystem::path dir = test::sharedData("thermal_visible_pairs");
+  THERMOMAP_REQUIRE_SHARED_DATA(dir);
   FusionConfig c = testConfig();
   c.radiometry = Radiometry{};  // display values: identity
   c.minRegionArea = 50;

@@ -13,11 +13,12 @@
 #include "host/map_export.hpp"
 #include "reference/voxel_map.hpp"
 #include "support/gpu_test.hpp"
+#include "support/shared_data.hpp"
 
 namespace thermomap::host {
 namespace {
 
-const std::filesystem::path kPair = std::filesystem::path(THERMOMAP_SHARED_DATA) / "lidar_camera_pair";
+const std::filesystem::path kPair = thermomap::test::sharedData("lidar_camera_pair");
 
 // calib.txt: K, D (k1 k2 p1 p2) and T (3x4, LiDAR to camera), written as the YAML files the
 // command reads.
@@ -39,9 +40,8 @@ PairFiles pairFiles() {
     double x;
     while (ls >> x) v[key.substr(0, key.size() - 1)].push_back(x);
   }
-  EXPECT_EQ(v["K"].size(), 9u);
-  EXPECT_EQ(v["D"].size(), 4u);
-  EXPECT_EQ(v["T"].size(), 12u);
+  if (v["K"].size() != 9u || v["D"].size() != 4u || v["T"].size() != 12u)
+    throw std::runtime_error((kPair / "calib.txt").string() + ": expected K (9), D (4) and T (12 numbers)");
   f.camera = f.dir / "camera.yaml";
   std::ofstream cam(f.camera);
   cam.precision(17);
@@ -65,6 +65,7 @@ PairFiles pairFiles() {
 class RealPairTest : public test::GpuTest {};
 
 TEST_F(RealPairTest, GpuMapEqualsTheCpuReferenceOnTheRealScanAndPhoto) {
+  THERMOMAP_REQUIRE_SHARED_DATA(kPair);
   const PairFiles f = pairFiles();
   ColouriseFiles files;
   files.cloud = kPair / "calib.pcd";
@@ -102,6 +103,7 @@ TEST_F(RealPairTest, GpuMapEqualsTheCpuReferenceOnTheRealScanAndPhoto) {
 int run(const std::string& args) { return WEXITSTATUS(std::system((std::string(THERMOMAP_EXE) + " " + args).c_str())); }
 
 TEST(ColouriseCli, WritesTheMapAndSnapshotsAndRendersThem) {
+  THERMOMAP_REQUIRE_SHARED_DATA(kPair);
   const PairFiles f = pairFiles();
   const std::string common = "colourise --cloud " + (kPair / "calib.pcd").string() + " --image " +
                              (kPair / "calib.jpg").string() + " --camera " + f.camera.string() + " --extrinsic " +

@@ -20,11 +20,12 @@
 #include "core/error.hpp"
 #include "host/cloud_io.hpp"
 #include "host/map_export.hpp"
+#include "support/shared_data.hpp"
 
 namespace thermomap::host {
 namespace {
 
-const std::filesystem::path kPair = std::filesystem::path(THERMOMAP_SHARED_DATA) / "lidar_camera_pair";
+const std::filesystem::path kPair = thermomap::test::sharedData("lidar_camera_pair");
 
 std::filesystem::path tempDir() {
   const auto d = std::filesystem::temp_directory_path() / ("thermomap_export_" + std::to_string(::getpid()));
@@ -163,6 +164,7 @@ TEST(MapExport, PcdReadsBackWithPcl) {
 }
 
 TEST(CloudInput, RealBinaryCompressedPcdMatchesPcl) {
+  THERMOMAP_REQUIRE_SHARED_DATA(kPair);
   const auto ours = readCloud(kPair / "calib.pcd");
   pcl::PointCloud<pcl::PointXYZI> theirs;
   ASSERT_EQ(pcl::io::loadPCDFile((kPair / "calib.pcd").string(), theirs), 0);
@@ -211,6 +213,7 @@ void expectInputError(const std::function<void()>& f, const std::string& mention
 }
 
 TEST(CloudInput, CorruptFilesAreClearErrors) {
+  THERMOMAP_REQUIRE_SHARED_DATA(kPair);
   const auto dir = tempDir();
   // A truncated copy of the real binary_compressed scan, and one with damaged LZF data.
   std::ifstream in(kPair / "calib.pcd", std::ios::binary);

@@ -9,13 +9,14 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "support/run_cli.hpp"
+#include "support/shared_data.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 using thermomap::test::runThermomap;
 
-const fs::path kPairs = fs::path(THERMOMAP_SHARED_DATA) / "thermal_visible_pairs";
+const fs::path kPairs = thermomap::test::sharedData("thermal_visible_pairs");
 
 fs::path scratch(const std::string& name) {
   const fs::path dir = fs::temp_directory_path() / ("thermomap_test_fuse_" + name);
@@ -30,6 +31,7 @@ nlohmann::json readJson(const fs::path& p) {
 }
 
 TEST(FuseCli, RealPairWritesEveryOutput) {
+  THERMOMAP_REQUIRE_SHARED_DATA(kPairs);
   const fs::path out = scratch("real");
   const auto r = runThermomap("fuse --thermal " + (kPairs / "ir/00537D.png").string() + " --visible " +
                               (kPairs / "vi/00537D.png").string() + " --colormap inferno --out " + out.string());
@@ -108,6 +110,7 @@ TEST(FuseCli, RadiometricPairWithCameraFiles) {
 }
 
 TEST(FuseCli, SequenceModeSmoothsOverFramesInNameOrder) {
+  THERMOMAP_REQUIRE_SHARED_DATA(kPairs);
   const fs::path out = scratch("sequence"), in = scratch("sequence_in");
   fs::create_directories(in / "ir");
   fs::create_directories(in / "vi");
@@ -137,6 +140,7 @@ TEST(FuseCli, SequenceModeSmoothsOverFramesInNameOrder) {
 }
 
 TEST(FuseCli, BadInputIsOneClearLine) {
+  THERMOMAP_REQUIRE_SHARED_DATA(kPairs);
   const fs::path out = scratch("bad");
   auto fuse = [&](const std::string& args) { return runThermomap("fuse " + args + " --out " + out.string()); };
   const std::string ir = (kPairs / "ir/00537D.png").string(), vi = (kPairs / "vi/00537D.png").string();
