@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "gpu/colouriser.hpp"
+#include "bench_scene.hpp"
 #include "gpu/context.hpp"
 #include "gpu/stream.hpp"
 #include "gpu/voxel_map.hpp"
@@ -19,22 +20,6 @@
 namespace {
 
 using namespace thermomap;
-
-CameraModel cameraFor(int width, int height) {
-  const double f = 0.8 * width;
-  return {width, height, f, f, (width - 1) / 2.0, (height - 1) / 2.0, -0.2, 0.05, 0.0005, -0.0005, 0.0};
-}
-
-std::vector<glm::vec4> makePoints(std::size_t n) {
-  std::mt19937 rng(1);
-  std::uniform_real_distribution<float> xy(-0.75f, 0.75f), z(1.0f, 40.0f);
-  std::vector<glm::vec4> points(n);
-  for (auto& p : points) {
-    const float d = z(rng);
-    p = {xy(rng) * d, xy(rng) * d * 0.8f, d, 1.0f};
-  }
-  return points;
-}
 
 struct Images {
   std::vector<std::uint32_t> rgb, label;
@@ -64,9 +49,9 @@ gpu::Context& context() {
 std::size_t capacityFor(std::size_t n) { return std::bit_ceil(std::size_t(double(2 * n) / 0.75)); }
 
 void gpuColourise(benchmark::State& state, std::size_t n, int width, int height) {
-  const CameraModel cam = cameraFor(width, height);
+  const CameraModel cam = bench::benchCamera(width, height);
   gpu::Context& ctx = context();
-  const auto points = makePoints(n);
+  const auto points = bench::benchPoints(n);
   const Images im = makeImages(width, height);
   gpu::Buffer<glm::vec4> gpuPoints(ctx, n, "points");
   gpuPoints.upload(points);
@@ -103,8 +88,8 @@ void gpuColourise(benchmark::State& state, std::size_t n, int width, int height)
 }
 
 void cpuColourise(benchmark::State& state, std::size_t n, int width, int height) {
-  const CameraModel cam = cameraFor(width, height);
-  const auto points = makePoints(n);
+  const CameraModel cam = bench::benchCamera(width, height);
+  const auto points = bench::benchPoints(n);
   const Images im = makeImages(width, height);
   const unsigned threads = std::max(1u, std::thread::hardware_concurrency());
   reference::ThreadedVoxelTable table(capacityFor(n), 0.05f);

@@ -6,6 +6,7 @@
 #include <random>
 #include <thread>
 
+#include "bench_scene.hpp"
 #include "gpu/context.hpp"
 #include "gpu/depth_projector.hpp"
 #include "gpu/stream.hpp"
@@ -15,32 +16,15 @@ namespace {
 
 using namespace thermomap;
 
-CameraModel cameraFor(int width, int height) {
-  const double f = 0.8 * width;
-  return {width, height, f, f, (width - 1) / 2.0, (height - 1) / 2.0, -0.2, 0.05, 0.0005, -0.0005, 0.0};
-}
-
-// A scan-like cloud: points in front of the camera at 1-40 m, 10% outside the field of view.
-std::vector<glm::vec4> makePoints(std::size_t n) {
-  std::mt19937 rng(1);
-  std::uniform_real_distribution<float> xy(-0.75f, 0.75f), z(1.0f, 40.0f);
-  std::vector<glm::vec4> points(n);
-  for (auto& p : points) {
-    const float d = z(rng);
-    p = {xy(rng) * d, xy(rng) * d * 0.8f, d, 1.0f};
-  }
-  return points;
-}
-
 gpu::Context& context() {
   static gpu::Context ctx;  // THERMOMAP_DEVICE selects; validation off unless THERMOMAP_VALIDATION=1
   return ctx;
 }
 
 void gpuProjection(benchmark::State& state, std::size_t n, int width, int height) {
-  const CameraModel cam = cameraFor(width, height);
+  const CameraModel cam = bench::benchCamera(width, height);
   gpu::Context& ctx = context();
-  const auto points = makePoints(n);
+  const auto points = bench::benchPoints(n);
   gpu::Buffer<glm::vec4> gpuPoints(ctx, n, "points");
   gpuPoints.upload(points);
   gpu::DepthProjector projector(ctx, cam.width, cam.height, n);
@@ -61,8 +45,8 @@ void gpuProjection(benchmark::State& state, std::size_t n, int width, int height
 }
 
 void cpuProjection(benchmark::State& state, std::size_t n, int width, int height) {
-  const CameraModel cam = cameraFor(width, height);
-  const auto points = makePoints(n);
+  const CameraModel cam = bench::benchCamera(width, height);
+  const auto points = bench::benchPoints(n);
   const gpu::GpuCamera g = gpu::toGpuCamera(cam, Eigen::Isometry3d::Identity());
   const unsigned threads = std::max(1u, std::thread::hardware_concurrency());
   std::vector<std::uint64_t> depth;
