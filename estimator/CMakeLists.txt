@@ -1,4 +1,6 @@
-# LiDAR-inertial odometry and calibration (issues 6 and 7). No sources yet: the target exists so
-# that host/ links the wings in the layer order from the start.
-add_library(thermomap_estimator INTERFACE)
-target_link_libraries(thermomap_estimator INTERFACE thermomap_core)
+# LiDAR-inertial odometry (issue 6, not built yet) and calibration (issue 7: intrinsics so far).
+thermomap_add_library(thermomap_estimator
+  SOURCES src/calib/intrinsics.cpp
+  PUBLIC_DEPS thermomap_core
+  PRIVATE_DEPS ${OpenCV_LIBS})
+target_include_directories(thermomap_estimator SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

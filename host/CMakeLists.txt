@@ -13,6 +13,7 @@ thermomap_add_library(thermomap_host
     src/cli_parse.cpp
     src/image_io.cpp
     src/commands/fuse.cpp
+    src/commands/calibrate.cpp
   PUBLIC_DEPS thermomap_gpu thermomap_estimator thermomap_drivers thermomap_core CLI11::CLI11
   PRIVATE_DEPS ${OpenCV_LIBS} nlohmann_json::nlohmann_json yaml-cpp ${VTK_LIBRARIES})
 target_include_directories(thermomap_host SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

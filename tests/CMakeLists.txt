@@ -33,7 +33,10 @@ thermomap_add_test(test_gpu_kernels
   LIBS thermomap_gpu thermomap_reference)
 thermomap_add_test(test_fusion SOURCES gpu/test_thermal_fusion.cpp LIBS thermomap_host thermomap_reference)
 target_compile_definitions(test_fusion PRIVATE THERMOMAP_SHARED_DATA="${THERMOMAP_SHARED_DATA}")
-thermomap_add_test(test_cli SOURCES host/test_cli.cpp host/test_fuse_cli.cpp
+thermomap_add_test(test_estimator SOURCES estimator/test_intrinsics.cpp LIBS thermomap_estimator ${OpenCV_LIBS})
+target_include_directories(test_estimator SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_compile_definitions(test_estimator PRIVATE THERMOMAP_SHARED_DATA="${THERMOMAP_SHARED_DATA}")
+thermomap_add_test(test_cli SOURCES host/test_cli.cpp host/test_fuse_cli.cpp host/test_calibrate_cli.cpp
   LIBS thermomap_core ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
 target_include_directories(test_cli SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(test_cli PRIVATE THERMOMAP_EXE="$<TARGET_FILE:thermomap>"

@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
       host::addRenderCommand(app, options),
       host::addSimulateCommand(app, options),
       host::addFuseCommand(app, options),
+      host::addCalibrateCommand(app, options),
   };
 
   try {

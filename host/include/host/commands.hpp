@@ -24,5 +24,6 @@ Command addColouriseCommand(CLI::App& app, const GlobalOptions& options);
 Command addRenderCommand(CLI::App& app, const GlobalOptions& options);
 Command addSimulateCommand(CLI::App& app, const GlobalOptions& options);
 Command addFuseCommand(CLI::App& app, const GlobalOptions& options);
+Command addCalibrateCommand(CLI::App& app, const GlobalOptions& options);
 
 }  // namespace thermomap::host
