@@ -41,9 +41,13 @@ struct Stream::Impl {
 
   bool recording = false;
   bool inFlight = false;
-  std::vector<std::string> stageNames;  // of the recording
-  std::vector<std::string> submittedStages;
+  // Names and times are assigned into kept strings, so a warm stream allocates nothing per frame.
+  std::vector<std::string> stageNames;  // of the recording: the first stageCount
+  std::size_t stageCount = 0;
+  std::vector<std::string> submittedStages;  // of the submission in flight: the first submittedCount
+  std::size_t submittedCount = 0;
   std::vector<StageTime> times;
+  std::vector<std::uint64_t> ticks;  // timestamp query results
   bool stageOpen = false;
   std::size_t barriers = 0;
 
@@ -113,7 +117,7 @@ struct Stream::Impl {
     if (!stageOpen) return;
     if (queries)
       vkCmdWriteTimestamp(cb, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries,
-                          static_cast<std::uint32_t>(2 * (stageNames.size() - 1) + 1));
+                          static_cast<std::uint32_t>(2 * (stageCount - 1) + 1));
     stageOpen = false;
   }
 };
@@ -156,7 +160,7 @@ void Stream::begin() {
   TM_VK(vkBeginCommandBuffer(s.cb, &begin));
   if (s.queries) vkCmdResetQueryPool(s.cb, s.queries, 0, 2 * s.maxStages);
   s.recording = true;
-  s.stageNames.clear();
+  s.stageCount = 0;
   s.stageOpen = false;
   s.barriers = 0;
   // Work of earlier submissions (other streams, staging copies) is ordered before this one.
@@ -167,12 +171,14 @@ void Stream::stage(std::string_view name) {
   Impl& s = *impl_;
   s.requireRecording("stage");
   s.closeStage();
-  if (s.stageNames.size() == s.maxStages)
+  if (s.stageCount == s.maxStages)
     throw GpuError("Stream: more than " + std::to_string(s.maxStages) + " stages (raise maxStages)");
-  s.stageNames.emplace_back(name);
+  if (s.stageCount < s.stageNames.size()) s.stageNames[s.stageCount].assign(name);
+  else s.stageNames.emplace_back(name);
+  ++s.stageCount;
   if (s.queries)
     vkCmdWriteTimestamp(s.cb, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, s.queries,
-                        static_cast<std::uint32_t>(2 * (s.stageNames.size() - 1)));
+                        static_cast<std::uint32_t>(2 * (s.stageCount - 1)));
   s.stageOpen = true;
 }
 
@@ -273,7 +279,8 @@ void Stream::submit() {
   info.pCommandBuffers = &s.cb;
   s.ctx->submit(info, s.fence);
   s.inFlight = true;
-  s.submittedStages = s.stageNames;
+  std::swap(s.submittedStages, s.stageNames);
+  s.submittedCount = s.stageCount;
 }
 
 void Stream::wait() {
@@ -281,9 +288,10 @@ void Stream::wait() {
   if (!s.inFlight) return;
   s.inFlight = false;
   TM_VK(vkWaitForFences(s.ctx->device, 1, &s.fence, VK_TRUE, UINT64_MAX));
-  s.times.clear();
-  const std::size_t n = s.submittedStages.size();
-  std::vector<std::uint64_t> ticks(2 * n);
+  const std::size_t n = s.submittedCount;
+  s.times.resize(n);
+  std::vector<std::uint64_t>& ticks = s.ticks;
+  ticks.resize(2 * n);
   if (s.queries && n)
     TM_VK(vkGetQueryPoolResults(s.ctx->device, s.queries, 0, static_cast<std::uint32_t>(2 * n),
                                 ticks.size() * sizeof(std::uint64_t), ticks.data(), sizeof(std::uint64_t),
@@ -296,11 +304,12 @@ void Stream::wait() {
       const std::uint64_t elapsed = ((ticks[2 * i + 1] & mask) - (ticks[2 * i] & mask)) & mask;
       ms = static_cast<double>(elapsed) * static_cast<double>(s.ctx->info.limits.timestampPeriodNs) * 1e-6;
     }
-    s.times.push_back({s.submittedStages[i], ms});
+    s.times[i].name.assign(s.submittedStages[i]);
+    s.times[i].gpuMs = ms;
   }
 }
 
-std::vector<StageTime> Stream::stageTimes() const { return impl_->times; }
+const std::vector<StageTime>& Stream::stageTimes() const { return impl_->times; }
 std::size_t Stream::barrierCount() const { return impl_->barriers; }
 
 }  // namespace thermomap::gpu

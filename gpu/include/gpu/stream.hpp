@@ -55,7 +55,7 @@ class Stream {
     wait();
   }
 
-  std::vector<StageTime> stageTimes() const;  // of the last completed submission
+  const std::vector<StageTime>& stageTimes() const;  // of the last completed submission
   std::size_t barrierCount() const;           // barriers recorded since begin()
 
   struct Impl;
