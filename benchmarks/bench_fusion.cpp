@@ -11,6 +11,7 @@
 #include <ctime>
 #include <map>
 
+#include "bench_main.hpp"
 #include "gpu/context.hpp"
 #include "gpu/stream.hpp"
 #include "gpu/thermal_fusion.hpp"
@@ -208,9 +209,5 @@ int main(int argc, char** argv) {
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime();
   }
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 2;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
+  return thermomap::bench::runRegisteredBenchmarks(argc, argv);
 }

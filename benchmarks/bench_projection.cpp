@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "bench_scene.hpp"
+#include "bench_main.hpp"
 #include "gpu/context.hpp"
 #include "gpu/depth_projector.hpp"
 #include "gpu/stream.hpp"
@@ -74,9 +75,5 @@ int main(int argc, char** argv) {
             ->Unit(benchmark::kMillisecond)
             ->UseRealTime();
     }
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 2;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
+  return thermomap::bench::runRegisteredBenchmarks(argc, argv);
 }
