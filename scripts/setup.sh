@@ -13,6 +13,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libvtk9-dev libpcl-dev
   librosbag-storage-dev libsensor-msgs-dev python3-rosbag
+  libceres-dev libnanoflann-dev libpcap-dev libaravis-dev aravis-tools libusb-1.0-0-dev
+  clang-14 libclang-rt-14-dev
 )
 
 missing=()
