@@ -11,6 +11,7 @@ thermomap_add_library(thermomap_drivers
     src/atomic_file.cpp
     src/bag_writer.cpp
     src/rig_yaml.cpp
+    src/sensor_message.cpp
     src/sim/camera_renderer.cpp
     src/sim/environment.cpp
     src/sim/lidar_pattern.cpp

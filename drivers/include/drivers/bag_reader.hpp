@@ -10,12 +10,9 @@
 #include <map>
 #include <memory>
 #include <string>
-#include <variant>
 #include <vector>
 
-#include "core/camera_model.hpp"
-#include "core/image.hpp"
-#include "core/sensor_data.hpp"
+#include "drivers/sensor_message.hpp"
 
 namespace thermomap::drivers {
 
@@ -24,17 +21,6 @@ struct BagTopic {
   std::string type;  // "sensor_msgs/Imu"
   std::uint64_t count = 0;
   Nanoseconds first = 0, last = 0;  // bag receive times of the first and last message
-};
-
-struct CameraInfo {
-  Nanoseconds stamp = 0;
-  CameraModel model;
-};
-
-// One decoded message: `topic` is where it came from, `data` what it holds.
-struct BagMessage {
-  std::string topic;
-  std::variant<ImuSample, PointCloud, Image, CameraInfo> data;
 };
 
 class BagReader {
@@ -51,7 +37,7 @@ class BagReader {
 
   // Plays the given topics (all decodable ones when empty) in time order. Returning false from
   // `sink` stops playback.
-  void play(const std::vector<std::string>& topics, const std::function<bool(const BagMessage&)>& sink);
+  void play(const std::vector<std::string>& topics, const std::function<bool(const SensorMessage&)>& sink);
 
   // Skipped messages by reason ("/livox/lidar: PointCloud2 without x field"), cumulative.
   const std::map<std::string, std::uint64_t>& skipped() const;
