@@ -15,6 +15,7 @@ thermomap_add_library(thermomap_drivers
     src/sim/camera_renderer.cpp
     src/sim/environment.cpp
     src/sim/lidar_pattern.cpp
+    src/sim/playback.cpp
     src/sim/recorder.cpp
     src/sim/scene.cpp
     src/sim/scene_yaml.cpp

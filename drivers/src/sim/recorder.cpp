@@ -6,6 +6,7 @@
 #include <cstring>
 #include <filesystem>
 #include <iomanip>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <ostream>
 #include <sstream>
@@ -15,15 +16,10 @@
 #include "drivers/atomic_file.hpp"
 #include "drivers/bag_writer.hpp"
 #include "drivers/rig_yaml.hpp"
+#include "drivers/sim/playback.hpp"
 
 namespace thermomap::drivers::sim {
 namespace {
-
-struct Event {
-  Nanoseconds stamp;
-  Sensor sensor;
-  int index;
-};
 
 std::string hhmm(double hour) {
   const int minutes = static_cast<int>(std::lround(hour * 60));
@@ -44,40 +40,26 @@ nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 }  // namespace
 
 void writeBag(const Simulator& sim, const std::string& path, const Progress& progress) {
-  const Rig& rig = sim.rig();
-  std::vector<Event> events;
-  for (Sensor s : {Sensor::Imu, Sensor::Lidar, Sensor::Rgb, Sensor::Thermal})
-    for (int k = 0; k < sim.frameCount(s); ++k)
-      if (sim.delivered(s, k)) events.push_back({sim.recordedStamp(s, sim.frameTime(s, k)), s, k});
-  std::stable_sort(events.begin(), events.end(), [](const Event& a, const Event& b) { return a.stamp < b.stamp; });
-
   const std::string tmp = path + ".tmp";
   {
     BagWriter bag(tmp);
-    std::size_t done = 0, nextReport = 0;
-    for (const Event& e : events) {
-      switch (e.sensor) {
-        case Sensor::Imu:
-          bag.writeImu(rig.imu.topic, rig.imu.frameId, sim.imu()[static_cast<std::size_t>(e.index)]);
-          break;
-        case Sensor::Lidar:
-          bag.writePointCloud(rig.lidar.topic, rig.lidar.frameId, sim.lidarScan(e.index));
-          break;
-        case Sensor::Rgb:
-          bag.writeImage(rig.rgb.imageTopic, rig.rgb.frameId, sim.rgbFrame(e.index));
-          bag.writeCameraInfo(rig.rgb.infoTopic, rig.rgb.frameId, e.stamp, rig.rgb.model);
-          break;
-        case Sensor::Thermal:
-          bag.writeImage(rig.thermal.imageTopic, rig.thermal.frameId, sim.thermalFrame(e.index));
-          bag.writeCameraInfo(rig.thermal.infoTopic, rig.thermal.frameId, e.stamp, rig.thermal.model);
-          break;
-      }
-      ++done;
-      if (progress && done >= nextReport) {
-        progress(static_cast<double>(done) / static_cast<double>(events.size()), "sequence.bag");
-        nextReport = done + events.size() / 20 + 1;
-      }
-    }
+    const std::map<std::string, std::string> frameIds = {
+        {sim.rig().imu.topic, sim.rig().imu.frameId},         {sim.rig().lidar.topic, sim.rig().lidar.frameId},
+        {sim.rig().rgb.imageTopic, sim.rig().rgb.frameId},    {sim.rig().rgb.infoTopic, sim.rig().rgb.frameId},
+        {sim.rig().thermal.imageTopic, sim.rig().thermal.frameId}, {sim.rig().thermal.infoTopic, sim.rig().thermal.frameId}};
+    playSequence(
+        sim,
+        [&](const SensorMessage& m) {
+          const std::string& frame = frameIds.at(m.topic);
+          if (const auto* imu = std::get_if<ImuSample>(&m.data)) bag.writeImu(m.topic, frame, *imu);
+          else if (const auto* scan = std::get_if<PointCloud>(&m.data)) bag.writePointCloud(m.topic, frame, *scan);
+          else if (const auto* image = std::get_if<Image>(&m.data)) bag.writeImage(m.topic, frame, *image);
+          else if (const auto* info = std::get_if<CameraInfo>(&m.data)) bag.writeCameraInfo(m.topic, frame, info->stamp, info->model);
+          return true;
+        },
+        [&](double fraction) {
+          if (progress && fraction < 1.0) progress(fraction, "sequence.bag");
+        });
     bag.close();
   }
   std::error_code ec;
