@@ -28,5 +28,6 @@ thermomap_add_shader_library(thermomap_shaders
     fusion_region_stats.comp
     fusion_region_finalize.comp
     fusion_blend.comp
+    fusion_thermal_mask.comp
     test_fill_index.comp
     test_scale.comp)

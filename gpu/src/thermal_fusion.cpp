@@ -90,7 +90,7 @@ struct ThermalFusion::Impl {
   bool mapsFromSceneDepth = false;  // the maps hold the scene-depth warp (reused until a depth image)
   std::int64_t lastStamp = 0;
 
-  Kernel decode, radiometric, maps, registerK, histogram, thresholdK, mask, merge, regionStats, finalize, blend;
+  Kernel decode, radiometric, maps, registerK, histogram, thresholdK, mask, merge, regionStats, finalize, blend, thermalMask;
   ImageStatsReducer stats;
 
   Buffer<GpuFusionParams> paramsBuf;
@@ -103,7 +103,7 @@ struct ThermalFusion::Impl {
   Buffer<GpuThreshold> state;
   Buffer<std::uint32_t> labels, hotList, regionOf;
   Buffer<GpuRegion> regionsBuf;
-  Buffer<std::uint32_t> lut, fused, hotLabel;
+  Buffer<std::uint32_t> lut, fused, hotLabel, thermalHot;
 
   Impl(Context& c, int vw_, int vh_, int tw_, int th_, const FusionConfig& cfg, bool geo)
       : ctx(c), vw(vw_), vh(vh_), tw(tw_), th(th_), config(cfg), geometric(geo),
@@ -130,6 +130,7 @@ struct ThermalFusion::Impl {
                       {Access::Read, Access::Read, Access::Read, Access::Read, Access::Read, Access::Read, Access::Read,
                        Access::Read, Access::Write, Access::Write},
                       0)),
+        thermalMask(c, desc("fusion_thermal_mask", {Access::Read, Access::Read, Access::Read, Access::Write}, 0)),
         stats(c),
         paramsBuf(c, 1, "fusion params"),
         visibleRaw(c, words(std::size_t(vw) * vh * 3), "visible raw"),
@@ -150,7 +151,8 @@ struct ThermalFusion::Impl {
         regionsBuf(c, cfg.maxRegions, "regions"),
         lut(c, 256, "colour map"),
         fused(c, std::size_t(vw) * vh, "fused"),
-        hotLabel(c, std::size_t(vw) * vh, "hot labels") {}
+        hotLabel(c, std::size_t(vw) * vh, "hot labels"),
+        thermalHot(c, std::size_t(tw) * th, "thermal-grid hot mask") {}
 };
 
 ThermalFusion::ThermalFusion(Context& context, int visibleWidth, int visibleHeight, int thermalWidth,
@@ -278,6 +280,9 @@ void ThermalFusion::record(Stream& s, const Image& visible, const Image& thermal
              {&f.paramsBuf, &f.visibleUndist, &f.smoothed, &f.temperature, &f.labels, &f.regionOf, &f.regionsBuf,
               &f.lut, &f.fused, &f.hotLabel},
              nullptr, 0);
+  s.stage("fusion_thermal_mask");
+  s.dispatch(f.thermalMask, f.thermalMask.groupsFor(tpix), {&f.paramsBuf, &f.thermalT, &f.state, &f.thermalHot},
+             nullptr, 0);
 }
 
 FusionThreshold ThermalFusion::threshold() const {
@@ -345,10 +350,15 @@ Image ThermalFusion::hotMask() const {
 }
 
 std::vector<std::uint32_t> ThermalFusion::hotLabels() const { return impl_->hotLabel.download(); }
+Image ThermalFusion::thermalTemperature() const { return floatImage(impl_->thermalT, impl_->tw, impl_->th); }
+std::vector<std::uint32_t> ThermalFusion::thermalHotMask() const { return impl_->thermalHot.download(); }
 
 const Buffer<float>& ThermalFusion::temperatureGpu() const { return impl_->temperature; }
 const Buffer<std::uint32_t>& ThermalFusion::hotLabelGpu() const { return impl_->hotLabel; }
 const Buffer<std::uint32_t>& ThermalFusion::fusedGpu() const { return impl_->fused; }
 const Buffer<std::uint32_t>& ThermalFusion::visibleGpu() const { return impl_->visibleUndist; }
+const Buffer<std::uint32_t>& ThermalFusion::visibleDecodedGpu() const { return impl_->visibleRgba; }
+const Buffer<float>& ThermalFusion::thermalTemperatureGpu() const { return impl_->thermalT; }
+const Buffer<std::uint32_t>& ThermalFusion::thermalHotGpu() const { return impl_->thermalHot; }
 
 }  // namespace thermomap::gpu

@@ -250,6 +250,31 @@ TEST_F(ThermalFusionTest, ThresholdStatisticsAndPercentiles) {
   EXPECT_LT(t.tAdaptive, 1.0f);
 }
 
+TEST_F(ThermalFusionTest, ThermalGridProductsMatchTheReference) {
+  // The mapper samples temperature and the hot mask through the thermal camera itself.
+  const FusionConfig c = testConfig();
+  const FusionGeometry g = testGeometry(vw, vh, tw, th);
+  ThermalFusion fusion(context(), vw, vh, tw, th, c, g);
+  for (int frame = 0; frame < 3; ++frame) {
+    SCOPED_TRACE("frame " + std::to_string(frame));
+    const Frames f = syntheticFrames(vw, vh, tw, th, frame);
+    run(fusion, f);
+    const cv::Mat thermalC = asMat(fusion.thermalTemperature());
+    ASSERT_EQ(thermalC.cols, tw);
+    ASSERT_EQ(thermalC.rows, th);
+    expectTemperatureClose(thermalC, reference::radiometric(f.thermal, c.radiometry), 1e-3);
+    const FusionThreshold t = fusion.threshold();
+    const cv::Mat refMask = reference::hotMask(reference::normalise(thermalC, t.tMin, t.tMax), thermalC, t.tAdaptiveSmoothed);
+    const std::vector<std::uint32_t> hot = fusion.thermalHotMask();
+    ASSERT_EQ(hot.size(), std::size_t(tw) * th);
+    cv::Mat mask(th, tw, CV_8U);
+    for (int i = 0; i < tw * th; ++i) mask.data[i] = hot[std::size_t(i)] ? 255 : 0;
+    EXPECT_EQ(cv::countNonZero(mask != refMask), 0);
+    EXPECT_GT(cv::countNonZero(mask), 50);
+    EXPECT_LT(cv::countNonZero(mask), tw * th / 2);
+  }
+}
+
 TEST_F(ThermalFusionTest, SmoothingMaskRegionsAndBlendStageByStage) {
   const FusionConfig c = testConfig();
   const FusionGeometry g = testGeometry(vw, vh, tw, th);

@@ -93,12 +93,20 @@ class ThermalFusion {
   Image fused() const;                // Rgb8
   Image visibleUndistorted() const;   // Rgb8
   std::vector<std::uint32_t> hotLabels() const;  // region id per pixel, 0 = none
+  // In the thermal camera's own (distorted) grid: degrees C after the radiometric conversion, and
+  // the hot mask (1 where the normalised temperature is above the smoothed threshold; no area
+  // filter). The mapper samples these through the thermal camera: no parallax from the warp.
+  Image thermalTemperature() const;
+  std::vector<std::uint32_t> thermalHotMask() const;
 
   // GPU products in the visible grid, for the colouriser.
   const Buffer<float>& temperatureGpu() const;
   const Buffer<std::uint32_t>& hotLabelGpu() const;
   const Buffer<std::uint32_t>& fusedGpu() const;    // packed RGBA8
   const Buffer<std::uint32_t>& visibleGpu() const;  // packed RGBA8, undistorted
+  const Buffer<std::uint32_t>& visibleDecodedGpu() const;  // packed RGBA8, the camera's own grid
+  const Buffer<float>& thermalTemperatureGpu() const;      // thermal grid, degrees C
+  const Buffer<std::uint32_t>& thermalHotGpu() const;      // thermal grid, 1 hot / 0
 
   struct Impl;
 
