@@ -68,3 +68,5 @@ endif()
 if(THERMOMAP_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
 endif()
+# libFuzzer targets of the packet and PointCloud2 decoders (after enable_testing: they register tests).
+add_subdirectory(fuzz)

@@ -14,12 +14,12 @@ target_compile_definitions(thermomap_test_main PRIVATE THERMOMAP_LAVAPIPE_ICD="$
 thermomap_target_defaults(thermomap_test_main)
 
 function(thermomap_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;PROPERTIES" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} thermomap_test_main GTest::gtest)
   thermomap_target_defaults(${name})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ${ARG_PROPERTIES})
 endfunction()
 
 thermomap_add_test(test_core SOURCES core/test_camera_model.cpp core/test_image.cpp LIBS thermomap_core thermomap_reference)
@@ -36,6 +36,19 @@ target_compile_definitions(test_fusion PRIVATE THERMOMAP_SHARED_DATA="${THERMOMA
 thermomap_add_test(test_estimator SOURCES estimator/test_intrinsics.cpp LIBS thermomap_estimator ${OpenCV_LIBS})
 target_include_directories(test_estimator SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(test_estimator PRIVATE THERMOMAP_SHARED_DATA="${THERMOMAP_SHARED_DATA}")
+# LiDAR-inertial odometry (issue 6): the pieces, then whole simulated walks with noise on.
+# The trajectory evaluation is compiled in from host/ so these tests need none of the GPU side.
+thermomap_add_test(test_lio
+  SOURCES estimator/test_lio_pieces.cpp estimator/test_lio_sim.cpp estimator/test_lio_input.cpp
+          ${PROJECT_SOURCE_DIR}/host/src/trajectory.cpp
+          ${PROJECT_SOURCE_DIR}/host/src/trajectory_eval.cpp
+  LIBS thermomap_lio thermomap_drivers)
+target_include_directories(test_lio PRIVATE ${PROJECT_SOURCE_DIR}/host/include)
+thermomap_add_test(test_lio_cli SOURCES estimator/test_lio_cli.cpp ${PROJECT_SOURCE_DIR}/host/src/trajectory.cpp
+  LIBS thermomap_drivers nlohmann_json::nlohmann_json)
+target_include_directories(test_lio_cli PRIVATE ${PROJECT_SOURCE_DIR}/host/include)
+target_compile_definitions(test_lio_cli PRIVATE THERMOMAP_EXE="$<TARGET_FILE:thermomap>")
+add_dependencies(test_lio_cli thermomap)
 thermomap_add_test(test_cli SOURCES host/test_cli.cpp host/test_fuse_cli.cpp host/test_calibrate_cli.cpp
   LIBS thermomap_core ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
 target_include_directories(test_cli SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
@@ -87,3 +100,50 @@ add_test(NAME shader_errors COMMAND ${CMAKE_COMMAND} -DGLSLANG=${GLSLANG_VALIDAT
                                     -DSHADER=${CMAKE_CURRENT_SOURCE_DIR}/data/broken_shader.comp
                                     -DOUT=${CMAKE_CURRENT_BINARY_DIR}/broken_shader.spv
                                     -P ${PROJECT_SOURCE_DIR}/cmake/check_shader_error.cmake)
+
+# Recorded data (issue 8): ROS1 bags of every common convention, Ouster packets, pcap.
+find_package(ZLIB REQUIRED)
+thermomap_add_test(test_bag_reader SOURCES drivers/test_bag_reader.cpp
+  LIBS thermomap_drivers thermomap_core nlohmann_json::nlohmann_json ZLIB::ZLIB)
+target_compile_definitions(test_bag_reader PRIVATE THERMOMAP_BAG_DUMP="${CMAKE_CURRENT_SOURCE_DIR}/drivers/bag_dump.py"
+                                                   THERMOMAP_SHARED_DATA="${THERMOMAP_SHARED_DATA}")
+thermomap_add_test(test_ouster SOURCES drivers/test_ouster.cpp LIBS thermomap_drivers thermomap_core)
+target_compile_definitions(test_ouster PRIVATE THERMOMAP_SHARED_DATA="${THERMOMAP_SHARED_DATA}")
+thermomap_add_test(test_ouster_convert SOURCES drivers/test_ouster_convert.cpp
+  LIBS thermomap_drivers thermomap_core nlohmann_json::nlohmann_json)
+target_compile_definitions(test_ouster_convert PRIVATE THERMOMAP_SHARED_DATA="${THERMOMAP_SHARED_DATA}"
+  THERMOMAP_EXE="$<TARGET_FILE:thermomap>" THERMOMAP_BAG_SUMMARY="${CMAKE_CURRENT_SOURCE_DIR}/drivers/bag_summary.py")
+add_dependencies(test_ouster_convert thermomap)
+thermomap_add_test(test_bag_reader_conventions SOURCES drivers/test_bag_reader_conventions.cpp
+  LIBS thermomap_drivers thermomap_core nlohmann_json::nlohmann_json ${OpenCV_LIBS})
+target_include_directories(test_bag_reader_conventions SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_compile_definitions(test_bag_reader_conventions PRIVATE
+  THERMOMAP_MAKE_TEST_BAGS="${CMAKE_CURRENT_SOURCE_DIR}/drivers/make_test_bags.py"
+  THERMOMAP_SHARED_DATA="${THERMOMAP_SHARED_DATA}")
+
+# Live cameras (issue 8): Aravis' fake GigE Vision camera on 127.0.0.1 has a fixed GVCP port, so
+# every test that starts one holds the same lock.
+thermomap_add_test(test_aravis SOURCES drivers/test_aravis_camera.cpp LIBS thermomap_drivers thermomap_core
+                   PROPERTIES RESOURCE_LOCK aravis_fake_camera)
+thermomap_add_test(test_record_cli SOURCES host/test_record_cli.cpp LIBS nlohmann_json::nlohmann_json
+                   PROPERTIES RESOURCE_LOCK aravis_fake_camera)
+target_compile_definitions(test_record_cli PRIVATE THERMOMAP_EXE="$<TARGET_FILE:thermomap>"
+                           THERMOMAP_BAG_SUMMARY="${CMAKE_CURRENT_SOURCE_DIR}/drivers/bag_summary.py")
+add_dependencies(test_record_cli thermomap)
+thermomap_add_test(test_sensor_sync SOURCES drivers/test_sensor_sync.cpp drivers/test_sensor_sync_clock.cpp LIBS thermomap_drivers thermomap_core)
+
+# LiDAR-camera and thermal-visible calibration (issue 7): the simulator's true rig, the real
+# LiDAR/photo pair, and the calibrate CLI's bad-input errors.
+thermomap_add_test(test_lidar_camera SOURCES estimator/test_lidar_camera_sim.cpp estimator/test_thermal_visible.cpp
+  LIBS thermomap_estimator thermomap_drivers thermomap_host ${OpenCV_LIBS})
+target_include_directories(test_lidar_camera SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_compile_definitions(test_lidar_camera PRIVATE THERMOMAP_SHARED_DATA="${THERMOMAP_SHARED_DATA}")
+
+# The mapping pipeline (issue 9): simulated walks through the whole GPU path, the semantic layer.
+thermomap_add_test(test_mapping SOURCES host/test_mapping_pipeline.cpp host/test_anomalies.cpp host/test_pipeline_config.cpp
+  LIBS thermomap_host)
+thermomap_add_test(test_calibrate_extrinsics_cli SOURCES host/test_calibrate_extrinsics_cli.cpp
+  LIBS thermomap_drivers thermomap_core ${OpenCV_LIBS})
+target_include_directories(test_calibrate_extrinsics_cli SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_compile_definitions(test_calibrate_extrinsics_cli PRIVATE THERMOMAP_EXE="$<TARGET_FILE:thermomap>")
+add_dependencies(test_calibrate_extrinsics_cli thermomap)

@@ -18,6 +18,9 @@ void readCamera(Section& s, RigCamera& cam, const std::string& extrinsicKey) {
   s.read("image_topic", cam.imageTopic);
   s.read("info_topic", cam.infoTopic);
   s.read("frame_id", cam.frameId);
+  s.read("device", cam.device);
+  if (!cam.device.empty() && (cam.device.rfind("aravis:", 0) != 0 || cam.device.size() == 7))
+    s.fail(s.field("device"), "expected aravis:ADDRESS_OR_SERIAL, got '" + cam.device + "'");
   std::string encoding = encodingName(cam.encoding);
   s.read("encoding", encoding);
   try {
@@ -153,6 +156,7 @@ void emitCamera(YAML::Emitter& out, const RigCamera& c, const std::string& extri
   out << YAML::Key << "image_topic" << YAML::Value << c.imageTopic;
   out << YAML::Key << "info_topic" << YAML::Value << c.infoTopic;
   out << YAML::Key << "frame_id" << YAML::Value << c.frameId;
+  if (!c.device.empty()) out << YAML::Key << "device" << YAML::Value << c.device;  // only rigs with live cameras
   out << YAML::Key << "encoding" << YAML::Value << encodingName(c.encoding);
   out << YAML::Key << "rate_hz" << YAML::Value << number(c.rateHz);
   out << YAML::Key << "time_offset_ns" << YAML::Value << c.timeOffset;

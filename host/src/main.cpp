@@ -32,6 +32,14 @@ int main(int argc, char** argv) {
       host::addSimulateCommand(app, options),
       host::addFuseCommand(app, options),
       host::addCalibrateCommand(app, options),
+      host::addMapCommand(app, options),
+      host::addEvalCommand(app, options),
+      host::addBenchCommand(app, options),
+      host::addRecordCommand(app, options),
+      host::addBagInfoCommand(app, options),
+      host::addOdometryCommand(app, options),
+      host::addEvalTrajectoryCommand(app, options),
+      host::addConvertCommand(app, options),
   };
 
   try {

@@ -12,6 +12,7 @@ inline drivers::sim::SimOptions noiseFreeOptions(const std::string& scene, Lidar
   o.scene = scene;
   o.duration = duration;
   o.noiseFree = true;
+  o.staticStart = 0;  // these tests check the walk itself, moving from t = 0
   o.rig = defaultRig(lidar);
   return o;
 }

@@ -93,3 +93,14 @@ TEST(RigYaml, MissingFileIsNamed) {
     EXPECT_STREQ(e.what(), "/nonexistent/rig.yaml: cannot open rig file");
   }
 }
+
+TEST(RigYaml, LiveCameraDeviceRoundTripsAndIsChecked) {
+  Rig rig = defaultRig();
+  rig.thermal.device = "aravis:192.168.1.20";
+  const std::string text = drivers::rigToYaml(rig);
+  EXPECT_EQ(drivers::parseRigYaml(text).thermal.device, "aravis:192.168.1.20");
+  EXPECT_TRUE(drivers::parseRigYaml(text).rgb.device.empty());
+  EXPECT_EQ(drivers::rigToYaml(defaultRig()).find("device"), std::string::npos);  // recorded-data rigs unchanged
+  EXPECT_EQ(parseError("rgb:\n  device: usb3:0\n"),
+            "test.yaml: rgb.device: expected aravis:ADDRESS_OR_SERIAL, got 'usb3:0'");
+}

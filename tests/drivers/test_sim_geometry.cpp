@@ -186,3 +186,24 @@ TEST(SimLidar, GlassReturnsOnlyAtSteepIncidence) {
   EXPECT_GT(glass, 100);
   EXPECT_EQ(grazingGlass, 0);
 }
+
+TEST(SimImu, StaticStartRestsThenEasesIntoTheWalk) {
+  drivers::sim::SimOptions o = test::noiseFreeOptions("plaza", LidarModel::Avia, 6.0);
+  o.staticStart = 2.0;
+  o.rampDuration = 1.5;
+  const Simulator sim(o);
+  // At rest: no motion, and the IMU reads gravity only.
+  EXPECT_LT((sim.T_W_I(1.9).translation() - sim.T_W_I(0).translation()).norm(), 1e-12);
+  EXPECT_LT(sim.stateS(1.0).omega.norm() + sim.stateS(1.0).velocity.norm(), 1e-12);
+  EXPECT_NEAR(sim.imu()[100].accel.norm(), 9.81, 1e-9);
+  // Velocity and acceleration continuous through both ends of the ramp (finite differences of
+  // the closed form stay bounded), and the walk at full speed afterwards.
+  for (double t : {2.0, 3.5}) {
+    const double h = 1e-6;
+    EXPECT_LT((sim.stateS(t + h).velocity - sim.stateS(t - h).velocity).norm(), 1e-4) << t;
+    EXPECT_LT((sim.stateS(t + h).acceleration - sim.stateS(t - h).acceleration).norm(), 1e-3) << t;
+  }
+  const drivers::sim::Simulator moving(test::noiseFreeOptions("plaza", LidarModel::Avia, 6.0));
+  EXPECT_NEAR(sim.stateS(5.0).velocity.norm(), moving.stateS(5.0 - 2.75).velocity.norm(), 1e-9);
+  EXPECT_GT(moving.stateS(0.0).velocity.norm(), 0.5);  // staticStart = 0: moving from the start
+}

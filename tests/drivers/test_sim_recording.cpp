@@ -2,6 +2,8 @@
 // the truth files, determinism, and bad input.
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -170,7 +172,17 @@ TEST_F(Recording, ScenePlyIsBinaryWithTemperatureAndColour) {
     faces += static_cast<std::size_t>(2 * f.nu * f.nv);
   }
   EXPECT_NE(header.find("element vertex " + std::to_string(vertices) + "\n"), std::string::npos);
-  EXPECT_EQ(ply.size(), headerEnd + 11 + vertices * 19 + faces * 13);
+  EXPECT_NE(header.find("property uchar blue\nproperty float apparent_temperature\n"), std::string::npos);
+  EXPECT_EQ(ply.size(), headerEnd + 11 + vertices * 26 + faces * 13);
+  // Every face is a triangle of valid vertex indices.
+  std::size_t badFaces = 0;
+  for (std::size_t f = 0, at = headerEnd + 11 + vertices * 26; f < faces; ++f, at += 13) {
+    std::int32_t idx[3];
+    std::memcpy(idx, ply.data() + at + 1, sizeof idx);
+    badFaces += ply[at] != 3 || idx[0] < 0 || idx[1] < 0 || idx[2] < 0 || std::size_t(idx[0]) >= vertices ||
+                std::size_t(idx[1]) >= vertices || std::size_t(idx[2]) >= vertices;
+  }
+  EXPECT_EQ(badFaces, 0u);
   // Fine tessellation where the field varies: the walker's surroundings have 10 cm edges.
   EXPECT_LE(sim_->setup().scene.faces()[5].du, 0.1 + 1e-12);  // paving top face
 }

@@ -356,7 +356,7 @@ TEST_F(ThermalFusionTest, WholeChainOverTwentyFramesAtThePapersSizes) {
     EXPECT_GE(double(cv::countNonZero(diff.reshape(1) <= 1)) / double(diff.total() * 3), 0.9999);
   }
   const auto times = s.stageTimes();
-  EXPECT_EQ(times.size(), 9u);  // one timed stage per step of the chain
+  EXPECT_EQ(times.size(), 10u);  // one timed stage per step of the chain (the thermal-grid mask last)
 }
 
 TEST_F(ThermalFusionTest, RealPairsAgreeWithTheReference) {

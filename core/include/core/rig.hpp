@@ -48,6 +48,8 @@ struct RigCamera {
   double noise = 0.0;          // RGB: read noise in 8-bit levels; thermal: NETD in K
   double blurSigmaPx = 0.0;    // Gaussian optical blur
   Eigen::Isometry3d T_cam_L = Eigen::Isometry3d::Identity();  // LiDAR -> this camera
+  // Live source for `thermomap record`, "aravis:ADDRESS_OR_SERIAL"; empty: recorded data only.
+  std::string device;
 };
 
 // Radiometric thermal counts: degrees C = gain * count + offset (apparent temperature, i.e.

@@ -12,9 +12,19 @@
 #include <string>
 #include <vector>
 
+#include "drivers/pointcloud2.hpp"
 #include "drivers/sensor_message.hpp"
 
 namespace thermomap::drivers {
+
+// One message as stored: its serialized bytes, valid only during the callback.
+struct RawBagMessage {
+  const std::string& topic;
+  const std::string& type;
+  Nanoseconds receiveTime;
+  const std::uint8_t* data;
+  std::size_t size;
+};
 
 struct BagTopic {
   std::string name;
@@ -41,6 +51,14 @@ class BagReader {
 
   // Skipped messages by reason ("/livox/lidar: PointCloud2 without x field"), cumulative.
   const std::map<std::string, std::uint64_t>& skipped() const;
+  // Decoded with a caveat ("/points: PointCloud2 without a time field: ..."), by message count.
+  const std::map<std::string, std::uint64_t>& warnings() const;
+
+  // Used only for clouds without a time field.
+  void setPointCloud2Options(const PointCloud2Options& options);
+  // The given topics' messages (all when empty) undecoded, in time order, for message types the
+  // decoders above do not cover (ouster_ros/PacketMsg, std_msgs/String).
+  void playRaw(const std::vector<std::string>& topics, const std::function<bool(const RawBagMessage&)>& sink);
 
  private:
   struct Impl;

@@ -92,8 +92,11 @@ void writeScenePly(const Simulator& sim, const std::string& path) {
     faces += static_cast<std::size_t>(2 * f.nu * f.nv);
   }
   std::vector<char> body;
-  body.reserve(vertices * 19 + faces * 13);
+  body.reserve(vertices * 26 + faces * 13);
+  const double reflected = sim.environment().reflectedTemperature;
   for (const FaceGrid& f : scene.faces()) {
+    const double emissivity =
+        scene.materials()[static_cast<std::size_t>(scene.boxes()[static_cast<std::size_t>(f.box)].material)].emissivity;
     Hit hit;
     hit.box = f.box;
     hit.face = static_cast<int>(&f - scene.faces().data());
@@ -109,6 +112,11 @@ void writeScenePly(const Simulator& sim, const std::string& path) {
         const Eigen::Vector3d albedo = scene.albedoAt(hit);
         for (int c = 0; c < 3; ++c)
           put(body, static_cast<std::uint8_t>(std::lround(255.0 * std::pow(std::clamp(albedo[c], 0.0, 1.0), 1.0 / 2.2))));
+        put(body, static_cast<float>(apparentTemperature(f.temperature[static_cast<std::size_t>(i + j * (f.nu + 1))],
+                                                         emissivity, reflected)));
+        hit.normal = f.normal();
+        const Eigen::Vector3d seen = sim.rgbLevels(hit);
+        for (int c = 0; c < 3; ++c) put(body, static_cast<std::uint8_t>(std::lround(std::clamp(seen[c], 0.0, 255.0))));
       }
   }
   std::int32_t base = 0;
@@ -118,10 +126,10 @@ void writeScenePly(const Simulator& sim, const std::string& path) {
       for (std::int32_t i = 0; i < f.nu; ++i) {
         const std::int32_t v00 = base + i + j * row, v10 = v00 + 1, v01 = v00 + row, v11 = v01 + 1;
         // The same diagonal split Scene::interpolate uses.
-        for (const std::int32_t* tri : {std::array<std::int32_t, 3>{v00, v10, v01}.data(),
-                                        std::array<std::int32_t, 3>{v10, v11, v01}.data()}) {
+        const std::array<std::int32_t, 3> tris[2] = {{v00, v10, v01}, {v10, v11, v01}};
+        for (const std::array<std::int32_t, 3>& tri : tris) {
           put(body, static_cast<std::uint8_t>(3));
-          for (int c = 0; c < 3; ++c) put(body, tri[c]);
+          for (std::int32_t v : tri) put(body, v);
         }
       }
     base += static_cast<std::int32_t>(f.temperature.size());
@@ -129,9 +137,10 @@ void writeScenePly(const Simulator& sim, const std::string& path) {
   writeFileAtomically(path, [&](std::ostream& out) {
     out << "ply\nformat binary_little_endian 1.0\n"
         << "comment thermomap simulated scene '" << sim.setup().name << "' at " << hhmm(sim.options().hour)
-        << ", world frame W, temperature in degrees C\n"
+        << ", world frame W, temperature in degrees C (apparent_temperature: as a thermal camera with emissivity 1 reads it; seen_*: the noise-free 8-bit levels the RGB camera records)\n"
         << "element vertex " << vertices << "\nproperty float x\nproperty float y\nproperty float z\n"
         << "property float temperature\nproperty uchar red\nproperty uchar green\nproperty uchar blue\n"
+        << "property float apparent_temperature\nproperty uchar seen_red\nproperty uchar seen_green\nproperty uchar seen_blue\n"
         << "element face " << faces << "\nproperty list uchar int vertex_indices\nend_header\n";
     out.write(body.data(), static_cast<std::streamsize>(body.size()));
   });

@@ -66,6 +66,10 @@ void SimOptions::validate() const {
     throw InputError("simulate: time of day must be in [00:00, 24:00), got " + number(hour) + " h");
   if (!(frameDropRate >= 0 && frameDropRate <= 1))
     throw InputError("simulate: frame_drop_rate must be in [0, 1], got " + number(frameDropRate));
+  if (!(std::isfinite(staticStart) && staticStart >= 0 && staticStart <= 3600))
+    throw InputError("simulate: static start must be in [0, 3600] seconds, got " + number(staticStart));
+  if (!(std::isfinite(rampDuration) && rampDuration > 0 && rampDuration <= 60))
+    throw InputError("simulate: ramp duration must be in (0, 60] seconds, got " + number(rampDuration));
   for (const Outage& o : outages)
     if (!(o.end > o.start)) throw InputError("simulate: outage end must be after its start");
   rig.validate();
@@ -84,7 +88,7 @@ Simulator::Simulator(SimOptions options)
     : options_(std::move(options)), trajectory_(WalkPlan{}), T_W_S_(Eigen::Isometry3d::Identity()) {
   options_.validate();
   setup_ = buildScene(options_.scene);
-  trajectory_ = WalkTrajectory(setup_.walk);
+  trajectory_ = WalkTrajectory(setup_.walk, options_.staticStart, options_.staticStart > 0 ? options_.rampDuration : 0.0);
   env_ = environmentAt(options_.hour);
   // Auto exposure saturates at night: the image goes dark and the gain makes it noisy.
   exposureGain_ = 1.0 / std::max(env_.skyLight + 0.7 * env_.sunIrradiance, 60.0);

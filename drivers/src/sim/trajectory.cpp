@@ -18,7 +18,7 @@ constexpr double kTwoPi = 2 * M_PI;
 
 }  // namespace
 
-TrajectoryState WalkTrajectory::at(double t) const {
+TrajectoryState WalkTrajectory::walk(double t) const {
   const WalkPlan& P = plan_;
   const double rate = P.speed / std::sqrt(0.5 * (P.semiX * P.semiX + P.semiY * P.semiY));
   const double phi = P.phase + rate * t;
@@ -50,6 +50,28 @@ TrajectoryState WalkTrajectory::at(double t) const {
   // Body rates of R = Rz(yaw) Ry(pitch) Rx(roll).
   const double sr = std::sin(roll), cr = std::cos(roll), sp = std::sin(pitch), cp = std::cos(pitch);
   s.omega = Eigen::Vector3d(rollRate - yawRate * sp, pitchRate * cr + yawRate * cp * sr, -pitchRate * sr + yawRate * cp * cr);
+  return s;
+}
+
+TrajectoryState WalkTrajectory::at(double t) const {
+  // Time warp: tau = 0 while static; on the ramp tau' = s(u) = 10u^3 - 15u^4 + 6u^5 (u in [0, 1]),
+  // whose first two derivatives vanish at both ends; afterwards tau' = 1.
+  if (staticStart_ <= 0 && ramp_ <= 0) return walk(t);
+  double tau = t, rate = 1, rateDot = 0;
+  if (t <= staticStart_) {
+    tau = 0, rate = 0;
+  } else if (t < staticStart_ + ramp_) {
+    const double u = (t - staticStart_) / ramp_;
+    tau = ramp_ * u * u * u * u * (2.5 - 3 * u + u * u);
+    rate = u * u * u * (10 - 15 * u + 6 * u * u);
+    rateDot = 30 * u * u * (1 - u) * (1 - u) / ramp_;
+  } else {
+    tau = t - staticStart_ - 0.5 * ramp_;
+  }
+  TrajectoryState s = walk(tau);
+  s.acceleration = s.acceleration * (rate * rate) + s.velocity * rateDot;
+  s.velocity *= rate;
+  s.omega *= rate;
   return s;
 }
 

@@ -6,10 +6,9 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.hpp"
+#include "pattern.hpp"
 
 namespace thermomap::estimator {
-
-namespace {
 
 cv::Mat toDetectable(const cv::Mat& image) {
   cv::Mat grey = image;
@@ -19,7 +18,7 @@ cv::Mat toDetectable(const cv::Mat& image) {
   return grey;
 }
 
-bool detect(const cv::Mat& grey, const IntrinsicsOptions& o, std::vector<cv::Point2f>& points) {
+bool detectPattern(const cv::Mat& grey, const IntrinsicsOptions& o, std::vector<cv::Point2f>& points) {
   const cv::Size size(o.cols, o.rows);
   if (o.pattern == CalibrationPattern::Chessboard) {
     if (!cv::findChessboardCorners(grey, size, points, cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE))
@@ -44,8 +43,6 @@ std::vector<cv::Point3f> targetPoints(const IntrinsicsOptions& o) {
   return out;
 }
 
-}  // namespace
-
 CalibrationPattern parseCalibrationPattern(const std::string& name) {
   if (name == "chessboard") return CalibrationPattern::Chessboard;
   if (name == "circles") return CalibrationPattern::Circles;
@@ -67,7 +64,7 @@ IntrinsicsResult calibrateIntrinsics(const std::vector<std::filesystem::path>& i
       throw InputError(path.string() + ": " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
                        ", the other images are " + std::to_string(size.width) + "x" + std::to_string(size.height));
     std::vector<cv::Point2f> points;
-    if (detect(toDetectable(image), o, points)) {
+    if (detectPattern(toDetectable(image), o, points)) {
       imagePoints.push_back(points);
       result.used.push_back(path.string());
     } else {

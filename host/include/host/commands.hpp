@@ -25,5 +25,13 @@ Command addRenderCommand(CLI::App& app, const GlobalOptions& options);
 Command addSimulateCommand(CLI::App& app, const GlobalOptions& options);
 Command addFuseCommand(CLI::App& app, const GlobalOptions& options);
 Command addCalibrateCommand(CLI::App& app, const GlobalOptions& options);
+Command addMapCommand(CLI::App& app, const GlobalOptions& options);
+Command addEvalCommand(CLI::App& app, const GlobalOptions& options);
+Command addBenchCommand(CLI::App& app, const GlobalOptions& options);
+Command addRecordCommand(CLI::App& app, const GlobalOptions& options);
+Command addBagInfoCommand(CLI::App& app, const GlobalOptions& options);
+Command addOdometryCommand(CLI::App& app, const GlobalOptions& options);
+Command addEvalTrajectoryCommand(CLI::App& app, const GlobalOptions& options);
+Command addConvertCommand(CLI::App& app, const GlobalOptions& options);
 
 }  // namespace thermomap::host

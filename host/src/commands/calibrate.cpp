@@ -1,6 +1,6 @@
 // thermomap calibrate intrinsics: Zhang's method on a folder of target images, written as
 // OpenCV FileStorage YAML (and, with --ros, ROS camera_info YAML). The LiDAR-camera and
-// thermal-visible calibrations of issue 7 are not built yet.
+// thermal-visible subcommands live in host/src/calib_*.cpp.
 #include <algorithm>
 #include <filesystem>
 #include <iostream>
@@ -10,6 +10,7 @@
 #include "core/error.hpp"
 #include "drivers/atomic_file.hpp"
 #include "estimator/calib/intrinsics.hpp"
+#include "calib_commands.hpp"
 #include "host/commands.hpp"
 
 namespace thermomap::host {
@@ -99,7 +100,7 @@ int runIntrinsics(IntrinsicsArgs& a) {
 Command addCalibrateCommand(CLI::App& app, const GlobalOptions&) {
   auto args = std::make_shared<IntrinsicsArgs>();
   Command c;
-  c.app = app.add_subcommand("calibrate", "Calibrate cameras (intrinsics so far)");
+  c.app = app.add_subcommand("calibrate", "Calibrate cameras: intrinsics, LiDAR-camera and thermal-visible extrinsics");
   c.app->require_subcommand(1);
   CLI::App* s = c.app->add_subcommand("intrinsics", "Zhang's method on a folder of target images");
   s->add_option("--images", args->images, "Folder of images of the target")->required();
@@ -111,7 +112,15 @@ Command addCalibrateCommand(CLI::App& app, const GlobalOptions&) {
   s->add_option("--model", args->model, "Camera model (pinhole)")->capture_default_str();
   s->add_option("--out", args->out, "OpenCV FileStorage YAML to write")->required();
   s->add_option("--ros", args->ros, "Also write a ROS camera_info YAML to this path");
-  c.run = [args] { return runIntrinsics(*args); };
+  auto lidarCamera = std::make_shared<std::function<int()>>();
+  auto thermalVisible = std::make_shared<std::function<int()>>();
+  addLidarCameraSubcommand(*c.app, *lidarCamera);
+  addThermalVisibleSubcommand(*c.app, *thermalVisible);
+  c.run = [args, s, app = c.app, lidarCamera, thermalVisible] {
+    if (s->parsed()) return runIntrinsics(*args);
+    if (app->get_subcommand("lidar-camera")->parsed()) return (*lidarCamera)();
+    return (*thermalVisible)();
+  };
   return c;
 }
 

@@ -8,76 +8,28 @@
 #include "drivers/sim/recorder.hpp"
 #include "drivers/sim/simulator.hpp"
 #include "host/commands.hpp"
+#include "host/sim_cli.hpp"
 
 namespace thermomap::host {
-namespace {
-
-struct SimulateArgs {
-  std::string scene = "plaza";
-  std::string time = "11:46";
-  double duration = 60;
-  std::string lidar = "avia";
-  std::uint64_t seed = 1;
-  std::string out;
-  std::string rig;
-  bool noiseFree = false;
-  double dropRate = 0;
-  std::vector<std::string> outages;
-};
-
-drivers::sim::Outage parseOutage(const std::string& text) {
-  const auto a = text.find(':'), b = text.rfind(':');
-  const std::string name = text.substr(0, a);
-  drivers::sim::Outage o;
-  if (name == "imu") o.sensor = drivers::sim::Sensor::Imu;
-  else if (name == "lidar") o.sensor = drivers::sim::Sensor::Lidar;
-  else if (name == "rgb") o.sensor = drivers::sim::Sensor::Rgb;
-  else if (name == "thermal") o.sensor = drivers::sim::Sensor::Thermal;
-  else throw InputError("--outage: expected SENSOR:START:END with SENSOR imu|lidar|rgb|thermal, got '" + text + "'");
-  try {
-    if (a == std::string::npos || a == b) throw std::invalid_argument("");
-    o.start = std::stod(text.substr(a + 1, b - a - 1));
-    o.end = std::stod(text.substr(b + 1));
-  } catch (const std::exception&) {
-    throw InputError("--outage: expected SENSOR:START:END in seconds, got '" + text + "'");
-  }
-  return o;
-}
-
-}  // namespace
 
 Command addSimulateCommand(CLI::App& app, const GlobalOptions& /*options*/) {
-  auto args = std::make_shared<SimulateArgs>();
+  struct Args {
+    SimArgs sim;
+    std::string out;
+  };
+  auto args = std::make_shared<Args>();
   Command c;
   c.app = app.add_subcommand("simulate", "Simulate the handheld rig in a built-in scene: a ROS1 bag with ground truth");
-  c.app->add_option("--scene", args->scene, "Scene: plaza, hall, or a scene description .yaml file")->capture_default_str();
-  c.app->add_option("--time", args->time, "Local solar time of day, HH:MM")->capture_default_str();
-  c.app->add_option("--duration", args->duration, "Seconds to record")->capture_default_str();
-  c.app->add_option("--lidar", args->lidar, "LiDAR model: avia or spinning32")->capture_default_str();
-  c.app->add_option("--seed", args->seed, "Random seed (the output is deterministic per seed)")->capture_default_str();
+  addSimOptions(*c.app, args->sim);
   c.app->add_option("--out", args->out, "Output directory")->required();
-  c.app->add_option("--rig", args->rig, "Rig YAML to simulate instead of the default rig");
-  c.app->add_flag("--noise-free", args->noiseFree, "No sensor noise, IMU bias or frame drops");
-  c.app->add_option("--drop-rate", args->dropRate, "Probability that a camera frame is lost")->capture_default_str();
-  c.app->add_option("--outage", args->outages, "SENSOR:START:END (seconds) with no data from SENSOR; repeatable");
+  c.app->add_option("--rig", args->sim.rig, "Rig YAML to simulate instead of the default rig");
   c.run = [args] {
-    drivers::sim::SimOptions o;
-    o.scene = args->scene;
-    o.hour = drivers::sim::parseTimeOfDay(args->time);
-    o.duration = args->duration;
-    o.seed = args->seed;
-    o.noiseFree = args->noiseFree;
-    o.frameDropRate = args->dropRate;
-    if (args->lidar != "avia" && args->lidar != "spinning32")
-      throw InputError("--lidar: unknown model '" + args->lidar + "' (expected avia or spinning32)");
-    o.rig = args->rig.empty() ? defaultRig(args->lidar == "avia" ? LidarModel::Avia : LidarModel::Spinning32)
-                              : drivers::readRigYaml(args->rig);
-    for (const std::string& text : args->outages) o.outages.push_back(parseOutage(text));
+    const drivers::sim::SimOptions o = toSimOptions(args->sim);
 
     const auto start = std::chrono::steady_clock::now();
     auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
     const drivers::sim::Simulator sim(o);  // validates everything before any output
-    std::cerr << "simulate: scene " << o.scene << " at " << args->time << ", " << o.duration << " s, "
+    std::cerr << "simulate: scene " << o.scene << " at " << args->sim.time << ", " << o.duration << " s, "
               << lidarModelName(o.rig.lidar.model) << ", seed " << o.seed << "\n";
     std::cerr << "simulate: scene and temperature field ready (" << elapsed() << " s)\n";
     drivers::sim::writeSequence(sim, args->out, [&](double fraction, const std::string& note) {

@@ -36,6 +36,10 @@ struct SimOptions {
   Nanoseconds startStamp = 1'700'000'000LL * kNanosecondsPerSecond;
   std::vector<Outage> outages;
   double frameDropRate = 0.0;  // probability that a camera frame is lost
+  // The rig rests for staticStart seconds (IMU initialisation needs a static start), then eases
+  // into the walk over rampDuration seconds; staticStart = 0 walks from t = 0 (a moving start).
+  double staticStart = 2.0;
+  double rampDuration = 1.5;
   // Throws InputError naming the option (duration, hour, frame_drop_rate, rig fields).
   void validate() const;
 };

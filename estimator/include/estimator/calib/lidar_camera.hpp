@@ -1,0 +1,96 @@
+#pragma once
+// Targetless LiDAR-camera extrinsics by edge alignment (after Yuan et al., "Pixel-level extrinsic
+// self calibration of high resolution LiDAR and camera in targetless environments"): LiDAR edges
+// where neighbouring voxel planes meet at a clear angle, image edges by Canny, each projected
+// LiDAR edge point against the image edge line through its nearest edge pixels, weighted by the
+// LiDAR noise model propagated to pixels, Levenberg-Marquardt over SE(3) with coarse-to-fine
+// association thresholds. Works for visible and thermal cameras (temperature edges).
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+#include "core/camera_model.hpp"
+#include "core/image.hpp"
+
+namespace thermomap::estimator {
+
+struct LidarEdgeOptions {
+  double voxelSize = 1.0;          // m
+  int minVoxelPoints = 30;
+  double planeThreshold = 0.03;    // m, RANSAC inlier distance
+  int minPlanePoints = 20;
+  int maxPlanesPerVoxel = 4;
+  double minAngleDeg = 30, maxAngleDeg = 150;  // between intersecting planes
+  double edgeStep = 0.02;          // m between edge samples
+  double supportRadius = 0.25;     // m: plane points this close to the line support it
+  double supportGap = 0.15;        // m: largest gap along the line still covered by a point
+  // Also range jumps between azimuth neighbours on a ring of a spinning LiDAR (foreground point
+  // kept; needs ring structure, i.e. a single scan; sparse scans need them).
+  bool depthDiscontinuities = false;
+  double minDepthJump = 0.5;            // m (and at least 10% of the nearer range)
+  double maxDepthEdgeRange = 40;        // m
+  double maxNeighbourAzimuthDeg = 1.0;  // larger azimuth gaps are missing returns, not edges
+  double depthLinkRadius = 0.4;         // m: jumps on other rings this close form the outline
+};
+
+struct ImageEdgeOptions {
+  double cannyLow = 60, cannyHigh = 150;  // on the 8-bit (normalised, slightly blurred) image
+  double blurSigma = 1.5;                 // px, before Canny
+  int minContourPx = 60;                 // shorter contours are removed
+};
+
+struct LidarCameraOptions {
+  LidarEdgeOptions lidar;
+  ImageEdgeOptions image;
+  bool thermal = false;  // temperature edges: 16-bit or float images normalised by percentiles
+  std::vector<double> thresholdsPx = {10, 5, 3, 2, 1};  // (rounds; the first runs at the initial guess)  // coarse-to-fine association radius
+  int neighbours = 5;          // image edge pixels per local line
+  double maxLineAngleDeg = 30;  // projected LiDAR edge vs image edge line
+  double rangeNoise = 0.02;    // m (xi_d)
+  double bearingNoiseDeg = 0.1;  // (xi_r)
+  double pixelNoise = 0.5;     // px, image edge localisation
+  bool rotationSearch = false;  // coarse grid search over rotation before the refinement
+  double searchRangeDeg = 6, searchStepDeg = 1.0;
+  // Observability: the scene constrains every direction to at least this standard deviation.
+  double maxStdRotationDeg = 0.2, maxStdTranslation = 0.02;
+  int minMatches = 60;
+};
+
+// One cloud (LiDAR frame, ideally accumulated and deskewed to the image time) and its image.
+struct LidarCameraView {
+  std::vector<Eigen::Vector3f> cloud;
+  Image image;  // Gray8, Bgr8, Rgb8, BayerRggb8 (visible); Gray8, Gray16, Float32 (thermal)
+};
+
+// A 3D edge sample with its line direction.
+struct EdgePoint {
+  Eigen::Vector3d point;
+  Eigen::Vector3d direction;
+};
+
+struct LidarCameraResult {
+  Eigen::Isometry3d T_camera_lidar = Eigen::Isometry3d::Identity();
+  Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();  // [rotation rad, translation m], camera frame
+  Eigen::Matrix<double, 6, 1> informationEigenvalues = Eigen::Matrix<double, 6, 1>::Zero();  // normalised: >= 1 is observable
+  double meanResidualPx = 0;
+  int matches = 0;
+  int lidarEdgePoints = 0;
+  int imageEdgePixels = 0;
+  bool observable = false;
+  std::vector<std::string> weakDirections;  // "rotation about (..)", "translation along (..)"
+};
+
+std::vector<EdgePoint> extractLidarEdges(const std::vector<Eigen::Vector3f>& cloud, const LidarEdgeOptions& options);
+// Gray8 mask (255 on edges) of the same size as the image.
+Image extractImageEdges(const Image& image, bool thermal, const ImageEdgeOptions& options);
+
+// Throws InputError when there are no views, a cloud is empty or an image's size differs from the camera's.
+LidarCameraResult calibrateLidarCamera(const std::vector<LidarCameraView>& views, const CameraModel& camera,
+                                       const Eigen::Isometry3d& T_camera_lidar_init, const LidarCameraOptions& options);
+
+// The photo (grey) with the cloud in faint green, image edges in blue and projected LiDAR edges
+// from red (near) to yellow (far): Bgr8.
+Image renderEdgeOverlay(const LidarCameraView& view, const CameraModel& camera, const Eigen::Isometry3d& T_camera_lidar,
+                        const LidarCameraOptions& options);
+
+}  // namespace thermomap::estimator

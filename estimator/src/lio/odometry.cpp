@@ -1,0 +1,475 @@
+#include "estimator/lio/odometry.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+
+#include "core/error.hpp"
+#include "estimator/lio/downsample.hpp"
+#include "estimator/lio/so3.hpp"
+
+namespace thermomap::estimator {
+namespace {
+
+using Vector24 = Eigen::Matrix<double, kStateDim, 1>;
+constexpr Nanoseconds kScanOverlapTolerance = 1'000'000;  // 1 ms: stamps of real drivers overlap slightly
+
+double cpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
+}
+
+bool finite(const Eigen::Vector3d& v) { return v.allFinite(); }
+
+// The propagated state at an IMU stamp and the motion of the step that starts there.
+struct Knot {
+  Nanoseconds stamp;
+  Eigen::Matrix3d R;
+  Eigen::Vector3d p, v, accelW, omega;
+};
+
+// LiDAR point covariance: range noise along the beam, bearing noise across it.
+Eigen::Matrix3d pointCovariance(const Eigen::Vector3d& pL, double rangeSigma, double bearingSigma) {
+  const double r = pL.norm();
+  const Eigen::Vector3d b = pL / std::max(r, 1e-6);
+  const Eigen::Matrix3d bb = b * b.transpose();
+  const double across = r * bearingSigma;
+  return rangeSigma * rangeSigma * bb + across * across * (Eigen::Matrix3d::Identity() - bb);
+}
+
+std::string fmt(const char* format, double a, double b, double c, double d, double e) {
+  char buffer[512];
+  std::snprintf(buffer, sizeof buffer, format, a, b, c, d, e);
+  return buffer;
+}
+
+void requireOption(bool ok, const std::string& what) {
+  if (!ok) throw InputError("odometry options: " + what);
+}
+
+}  // namespace
+
+Odometry::Odometry(const Rig& rig, const OdometryOptions& options)
+    : rig_(rig), options_(options), noise_(ImuNoise::fromRig(rig.imu, options.imuNoiseScale)), map_(options.map) {
+  const OdometryOptions& o = options_;
+  requireOption(o.initDuration > 0, "init_duration must be positive");
+  requireOption(o.imuNoiseScale > 0, "imu_noise_scale must be positive");
+  requireOption(o.imuMaxGap > 0, "imu_max_gap must be positive");
+  requireOption(o.blindDistance >= 0 && o.maxRange > o.blindDistance, "max_range must exceed blind_distance >= 0");
+  requireOption(o.downsampleVoxel > 0, "downsample_voxel must be positive");
+  requireOption(o.maxIterations >= 1, "max_iterations must be at least 1");
+  requireOption(o.outlierSigma > 0, "outlier_sigma must be positive");
+  requireOption(o.map.voxelSize > 0 && o.map.maxDepth >= 0 && o.map.minPoints >= 3 && o.map.maxPointsPerVoxel >= o.map.minPoints,
+                "map: voxel_size > 0, max_depth >= 0, min_points >= 3, max_points_per_voxel >= min_points");
+  x_.R_IL = rig.lidar.T_I_L.linear();
+  x_.p_IL = rig.lidar.T_I_L.translation();
+}
+
+Odometry::~Odometry() = default;
+
+void Odometry::addImu(const ImuSample& s) {
+  if (!finite(s.gyro) || !finite(s.accel)) return skip("imu_nonfinite");
+  if (haveImu_) {
+    if (s.stamp == lastImuStamp_) return skip("imu_duplicate_stamp");
+    if (s.stamp < lastImuStamp_) return skip("imu_out_of_order");
+    if (s.stamp - lastImuStamp_ > options_.imuMaxGap) {
+      skip("imu_gap");
+      imuGaps_.emplace_back(lastImuStamp_, s.stamp);
+    }
+  }
+  haveImu_ = true;
+  lastImuStamp_ = s.stamp;
+  imu_.push_back(s);
+}
+
+void Odometry::addScan(const PointCloud& scan) {
+  if (haveScan_) {
+    if (scan.stamp == lastScanStamp_) return skip("scan_duplicate_stamp");
+    if (scan.stamp < lastScanStamp_) return skip("scan_out_of_order");
+  }
+  haveScan_ = true;
+  lastScanStamp_ = scan.stamp;
+  scans_.push_back(scan);
+}
+
+void Odometry::initialise() {
+  if (imu_.empty() || lastImuStamp_ - imu_.front().stamp < fromSeconds(options_.initDuration)) return;
+  const Nanoseconds end = imu_.front().stamp + fromSeconds(options_.initDuration);
+  Eigen::Vector3d sumA = Eigen::Vector3d::Zero(), sumW = Eigen::Vector3d::Zero();
+  Eigen::Vector3d sumA2 = Eigen::Vector3d::Zero(), sumW2 = Eigen::Vector3d::Zero();
+  double n = 0;
+  ImuSample last = imu_.front();
+  while (!imu_.empty() && imu_.front().stamp <= end) {
+    last = imu_.front();
+    imu_.pop_front();
+    sumA += last.accel, sumW += last.gyro;
+    sumA2 += last.accel.cwiseAbs2(), sumW2 += last.gyro.cwiseAbs2();
+    n += 1;
+  }
+  const Eigen::Vector3d meanA = sumA / n, meanW = sumW / n;
+  const double stdA = (sumA2 / n - meanA.cwiseAbs2()).cwiseMax(0.0).cwiseSqrt().maxCoeff();
+  const double stdW = (sumW2 / n - meanW.cwiseAbs2()).cwiseMax(0.0).cwiseSqrt().maxCoeff();
+  if (stdA > options_.initMaxAccelStd || stdW > options_.initMaxGyroStd || meanA.norm() < 5.0)
+    throw InputError(fmt("rig moved during IMU initialisation: accelerometer std %.3f m/s^2 (limit %.3f), gyroscope std "
+                         "%.4f rad/s (limit %.4f) over the first %.2f s; start the recording with the rig at rest",
+                         stdA, options_.initMaxAccelStd, stdW, options_.initMaxGyroStd, options_.initDuration));
+  // Roll and pitch from gravity; yaw zero, so W takes the heading of the first pose.
+  const Eigen::Matrix3d tilt = Eigen::Quaterniond::FromTwoVectors(meanA, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const double yaw = std::atan2(tilt(1, 0), tilt(0, 0));
+  x_.R = Eigen::AngleAxisd(-yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * tilt;
+  x_.p.setZero();
+  x_.v.setZero();
+  x_.bg = meanW;
+  x_.ba.setZero();
+  x_.g = Eigen::Vector3d(0, 0, -meanA.norm());
+  x_.stamp = last.stamp;
+  P_.setZero();
+  const auto set = [&](int i, double sigma) { P_.block<3, 3>(i, i).diagonal().setConstant(sigma * sigma); };
+  set(idx::rot, 3e-3);   // accelerometer bias tilts the initial gravity direction
+  set(idx::pos, 1e-4);
+  set(idx::vel, 1e-3);
+  set(idx::bg, 1e-3);
+  set(idx::ba, 5e-2);
+  set(idx::grav, 1e-2);
+  if (options_.estimateExtrinsic) {
+    set(idx::rotIL, 1e-2);
+    set(idx::posIL, 2e-2);
+  }
+  lastImu_ = last;
+  initEnd_ = last.stamp;
+  initialised_ = true;
+  poses_.emplace_back(x_.stamp, x_.pose());
+}
+
+std::optional<ScanResult> Odometry::process() {
+  if (!initialised_) {
+    initialise();
+    if (!initialised_) {
+      // Scans wait for the initialisation, but not without bound (a bag whose IMU starts late).
+      while (scans_.size() > 50) {
+        skip("scan_before_imu_init");
+        scans_.pop_front();
+      }
+      return std::nullopt;
+    }
+  }
+  while (!scans_.empty()) {
+    const PointCloud& scan = scans_.front();
+    if (scan.stamp < initEnd_) {
+      skip("scan_before_imu_init");
+      scans_.pop_front();
+      continue;
+    }
+    if (scan.stamp < x_.stamp - kScanOverlapTolerance) {
+      skip("scan_older_than_state");
+      scans_.pop_front();
+      continue;
+    }
+    if (scan.timeOffset.size() != scan.points.size() || (!scan.intensity.empty() && scan.intensity.size() != scan.points.size())) {
+      skip("scan_malformed");
+      scans_.pop_front();
+      continue;
+    }
+    Nanoseconds end = scan.stamp;
+    for (const std::uint32_t dt : scan.timeOffset) end = std::max(end, scan.stamp + static_cast<Nanoseconds>(dt));
+    if (lastImuStamp_ < end) return std::nullopt;  // wait for the IMU to cover the scan
+    const PointCloud current = std::move(scans_.front());
+    scans_.pop_front();
+    if (auto result = processScan(current)) return result;
+  }
+  return std::nullopt;
+}
+
+std::optional<ScanResult> Odometry::processScan(const PointCloud& scan) {
+  const double cpuStart = cpuMs();
+  const OdometryOptions& o = options_;
+  const double maxRange = std::min(o.maxRange, rig_.lidar.maxRange);
+
+  // 1. Valid points.
+  std::vector<int> valid;
+  valid.reserve(scan.size());
+  std::uint64_t nonFinite = 0;
+  Nanoseconds tEnd = x_.stamp;
+  for (std::size_t i = 0; i < scan.size(); ++i) {
+    const Eigen::Vector3f& q = scan.points[i];
+    if (!q.allFinite()) {
+      ++nonFinite;
+      continue;
+    }
+    const double r = q.cast<double>().norm();
+    if (r < o.blindDistance || r > maxRange) continue;
+    valid.push_back(static_cast<int>(i));
+    tEnd = std::max(tEnd, scan.stamp + static_cast<Nanoseconds>(scan.timeOffset[i]));
+  }
+  if (nonFinite) skip("lidar_nonfinite_points", nonFinite);
+  if (valid.empty()) {
+    skip("scan_no_valid_points");
+    return std::nullopt;
+  }
+  if (tEnd <= x_.stamp) {
+    skip("scan_older_than_state");
+    return std::nullopt;
+  }
+
+  // 2. Propagation to the scan end, keeping the state at every IMU stamp for the deskew.
+  std::vector<Knot> knots;
+  knots.push_back(Knot{x_.stamp, x_.R, x_.p, x_.v, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()});
+  const auto step = [&](const ImuSample& a, const ImuSample& b) {
+    const StepMotion m = propagate(x_, &P_, a, b, noise_);
+    if (b.stamp - a.stamp > o.imuMaxGap) {
+      // Across a gap the mid-point rule guesses the motion: widen the covariance by what an
+      // unknown acceleration and rate could do, so the next scan can correct the state.
+      const double dt = toSeconds(b.stamp - a.stamp);
+      P_.block<3, 3>(idx::vel, idx::vel).diagonal().array() += std::pow(o.gapAccelSigma * dt, 2);
+      P_.block<3, 3>(idx::pos, idx::pos).diagonal().array() += std::pow(0.5 * o.gapAccelSigma * dt * dt, 2);
+      P_.block<3, 3>(idx::rot, idx::rot).diagonal().array() += std::pow(o.gapGyroSigma * dt, 2);
+    }
+    knots.back().accelW = m.accelW;
+    knots.back().omega = m.omega;
+    knots.push_back(Knot{x_.stamp, x_.R, x_.p, x_.v, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()});
+  };
+  ImuSample prev = lastImu_;
+  while (!imu_.empty() && imu_.front().stamp <= tEnd) {
+    step(prev, imu_.front());
+    prev = imu_.front();
+    imu_.pop_front();
+  }
+  if (prev.stamp < tEnd && !imu_.empty()) {
+    const ImuSample e = interpolate(prev, imu_.front(), tEnd);
+    step(prev, e);
+    prev = e;
+  }
+  lastImu_ = prev;
+  const Nanoseconds windowStart = knots.front().stamp;
+  bool inGap = false;
+  for (const auto& [a, b] : imuGaps_) inGap = inGap || (b > windowStart && a < tEnd);
+  imuGaps_.erase(std::remove_if(imuGaps_.begin(), imuGaps_.end(), [&](const auto& g) { return g.second <= tEnd; }),
+                 imuGaps_.end());
+  const Knot endKnot = knots.back();
+  const auto relativePose = [&](const Knot& k) {  // T_Iend_Ik of the propagation
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = endKnot.R.transpose() * k.R;
+    T.translation() = endKnot.R.transpose() * (k.p - endKnot.p);
+    return T;
+  };
+  if (inGap) {
+    // The state moved on the IMU alone across the gap; the scan is not trusted for an update.
+    skip("scan_during_imu_gap");
+    for (std::size_t k = 1; k < knots.size(); ++k) poses_.emplace_back(knots[k].stamp, x_.pose() * relativePose(knots[k]));
+    return std::nullopt;
+  }
+
+  // 3. Deskew: every point to the scan end with the pose at its own time. Each step's motion is
+  // expressed in the end frame once, so a point costs a rotation and a few vector operations.
+  const Eigen::Matrix3d R_IL = x_.R_IL;
+  const Eigen::Vector3d p_IL = x_.p_IL;
+  struct StepInEnd {
+    Eigen::Matrix3d R;  // R_end^T R_k
+    Eigen::Vector3d p, v, a;
+  };
+  std::vector<StepInEnd> steps(knots.size());
+  for (std::size_t k = 0; k < knots.size(); ++k) {
+    const Knot& kn = knots[k];
+    steps[k] = StepInEnd{endKnot.R.transpose() * kn.R, endKnot.R.transpose() * (kn.p - endKnot.p), endKnot.R.transpose() * kn.v,
+                         endKnot.R.transpose() * kn.accelW};
+  }
+  std::vector<Eigen::Vector3d> pointsEnd(valid.size());
+  std::size_t seg = 0;
+  for (std::size_t j = 0; j < valid.size(); ++j) {
+    const auto i = static_cast<std::size_t>(valid[j]);
+    const Eigen::Vector3d pI = R_IL * scan.points[i].cast<double>() + p_IL;
+    if (!o.deskew) {
+      pointsEnd[j] = pI;
+      continue;
+    }
+    const Nanoseconds t = std::max(scan.stamp + static_cast<Nanoseconds>(scan.timeOffset[i]), windowStart);
+    // Points come nearly in time order: try the last step first.
+    if (!(knots[seg].stamp <= t && (seg + 1 == knots.size() || t < knots[seg + 1].stamp))) {
+      const auto it = std::upper_bound(knots.begin(), knots.end(), t, [](Nanoseconds v, const Knot& kn) { return v < kn.stamp; });
+      seg = static_cast<std::size_t>(it - knots.begin()) - 1;
+    }
+    const double tau = toSeconds(t - knots[seg].stamp);
+    const Eigen::Vector3d u = knots[seg].omega * tau;  // rotation within the step, exp to second order (tau <= 5 ms)
+    const Eigen::Vector3d uxp = u.cross(pI);
+    const Eigen::Vector3d rotated = pI + uxp + 0.5 * u.cross(uxp);
+    const StepInEnd& m = steps[seg];
+    pointsEnd[j] = m.R * rotated + m.p + m.v * tau + 0.5 * m.a * tau * tau;
+  }
+
+  // 4. Downsampled features with their covariance in the IMU frame.
+  const std::vector<int> kept = voxelDownsample(pointsEnd, o.downsampleVoxel);
+  struct Feature {
+    Eigen::Vector3d pI, pL;
+    Eigen::Matrix3d covI;
+    const Plane* plane = nullptr;  // matched in the previous iteration
+  };
+  std::vector<Feature> features;
+  features.reserve(kept.size());
+  double meanRange = 0;
+  for (const int j : kept) {
+    const Eigen::Vector3d pI = pointsEnd[static_cast<std::size_t>(j)];
+    const Eigen::Vector3d pL = R_IL.transpose() * (pI - p_IL);
+    features.push_back(Feature{pI, pL, R_IL * pointCovariance(pL, rig_.lidar.rangeNoise, o.bearingSigma) * R_IL.transpose(), nullptr});
+    meanRange += pI.norm();
+  }
+  meanRange = std::max(1.0, meanRange / std::max<double>(1.0, static_cast<double>(features.size())));
+
+  // 5. Iterated update against the map.
+  ScanResult result;
+  result.downsampledPoints = static_cast<int>(features.size());
+  const int n = o.estimateExtrinsic ? kStateDim : 18;
+  if (!map_.empty()) {
+    const NavState prior = x_;
+    const Eigen::MatrixXd Pinv = P_.topLeftCorner(n, n).ldlt().solve(Eigen::MatrixXd::Identity(n, n));
+    NavState xi = x_;
+    Eigen::MatrixXd A;
+    bool updated = false;
+    using Mat12 = Eigen::Matrix<double, 12, 12>;
+    using Vec12 = Eigen::Matrix<double, 12, 1>;
+    bool reuse = false;  // whether the last step was small enough to keep the planes
+    for (int it = 0; it < o.maxIterations; ++it) {
+      Mat12 HtWH = Mat12::Zero();
+      Vec12 HtWr = Vec12::Zero();
+      int matched = 0;
+      for (Feature& f : features) {
+        // With the extrinsic in the state the body point moves with it (pL is the deskewed point
+        // in the LiDAR frame).
+        const Eigen::Vector3d pI = o.estimateExtrinsic ? Eigen::Vector3d(xi.R_IL * f.pL + xi.p_IL) : f.pI;
+        const Eigen::Vector3d pW = xi.R * pI + xi.p;
+        const Eigen::Matrix3d covW = xi.R * f.covI * xi.R.transpose();
+        PlaneMatch m;
+        // After a small step (< 2 cm, 0.1 deg) the plane found before is kept while the point
+        // still passes the sigma test on it; otherwise it is searched again.
+        bool found = false;
+        if (f.plane && reuse) {
+          const double r = f.plane->normal.dot(pW - f.plane->centre);
+          const double var = f.plane->distanceVariance(pW) + f.plane->normal.dot(covW * f.plane->normal);
+          found = var > 0 && r * r <= o.outlierSigma * o.outlierSigma * var;
+          if (found) m = PlaneMatch{f.plane, r, var};
+        }
+        if (!found && !map_.match(pW, covW, o.outlierSigma, m)) {
+          f.plane = nullptr;
+          continue;
+        }
+        f.plane = m.plane;
+        const Eigen::Vector3d nI = xi.R.transpose() * m.plane->normal;
+        Vec12 h;
+        h.segment<3>(0) = pI.cross(nI);
+        h.segment<3>(3) = m.plane->normal;
+        if (o.estimateExtrinsic) {
+          h.segment<3>(6) = f.pL.cross(xi.R_IL.transpose() * nI);
+          h.segment<3>(9) = nI;
+        } else {
+          h.segment<6>(6).setZero();
+        }
+        const double w = 1.0 / m.variance;
+        HtWH.selfadjointView<Eigen::Upper>().rankUpdate(h, w);
+        HtWr += w * m.residual * h;
+        ++matched;
+      }
+      HtWH = HtWH.selfadjointView<Eigen::Upper>();
+      result.matchedPoints = matched;
+      if (matched < o.minMatches) break;
+      // Degeneracy: directions of the pose the scan barely constrains keep the IMU prediction.
+      // Rotations are measured as the displacement they cause at the features' mean range, so
+      // rotation and translation information compare in the same unit (1/m^2).
+      Eigen::Matrix<double, 6, 1> d;
+      d << Eigen::Vector3d::Constant(meanRange), Eigen::Vector3d::Ones();
+      const Eigen::Matrix<double, 6, 6> scaled = d.cwiseInverse().asDiagonal() * HtWH.topLeftCorner<6, 6>() * d.cwiseInverse().asDiagonal();
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(scaled);
+      result.informationEigenvalues = eig.eigenvalues();
+      result.weakestDirection = d.cwiseInverse().asDiagonal() * eig.eigenvectors().col(0);
+      result.weakestDirection.normalize();
+      int weak = 0;
+      Eigen::Matrix<double, 6, 6> keep = Eigen::Matrix<double, 6, 6>::Zero();
+      for (int k = 0; k < 6; ++k) {
+        if (eig.eigenvalues()(k) < o.degeneracyThreshold) ++weak;
+        else keep += eig.eigenvectors().col(k) * eig.eigenvectors().col(k).transpose();
+      }
+      result.degenerateDirections = weak;
+      result.degenerate = weak > 0;
+      if (weak > 0) {
+        // Project the information onto the well-constrained subspace (orthogonal in the scaled
+        // coordinates): G = D^-1 Q D, information G^T A G, gradient G^T b.
+        Mat12 G = Mat12::Identity();
+        G.topLeftCorner<6, 6>() = d.cwiseInverse().asDiagonal() * keep * d.asDiagonal();
+        HtWH = G.transpose() * HtWH * G;
+        HtWr = G.transpose() * HtWr;
+      }
+      // Gauss-Newton step of  |x - prior|^2_P^-1 + sum w r^2  about xi.
+      const Vector24 delta = xi.minus(prior);
+      A = Pinv;
+      Eigen::VectorXd rhs = -Pinv * delta.head(n);
+      const int cols[4] = {idx::rot, idx::pos, idx::rotIL, idx::posIL};
+      const int blocks = o.estimateExtrinsic ? 4 : 2;
+      for (int a = 0; a < blocks; ++a) {
+        rhs.segment<3>(cols[a]) -= HtWr.segment<3>(3 * a);
+        for (int b = 0; b < blocks; ++b) A.block<3, 3>(cols[a], cols[b]) += HtWH.block<3, 3>(3 * a, 3 * b);
+      }
+      const Eigen::VectorXd dx = A.ldlt().solve(rhs);
+      Vector24 full = Vector24::Zero();
+      full.head(n) = dx;
+      xi = xi.plus(full);
+      updated = true;
+      result.iterations = it + 1;
+      if (dx.segment<3>(idx::rot).norm() < o.convergeRotation && dx.segment<3>(idx::pos).norm() < o.convergeTranslation) break;
+      reuse = dx.segment<3>(idx::rot).norm() < 2e-3 && dx.segment<3>(idx::pos).norm() < 0.02;
+    }
+    if (updated) {
+      x_ = xi;
+      const Eigen::MatrixXd Pn = A.ldlt().solve(Eigen::MatrixXd::Identity(n, n));
+      P_.topLeftCorner(n, n) = 0.5 * (Pn + Pn.transpose());
+    }
+  }
+
+  // 6. Map update with the corrected pose; the pose uncertainty widens each point.
+  {
+    std::vector<MapPoint> mapPoints;
+    mapPoints.reserve(features.size());
+    const Eigen::Matrix3d Prot = P_.block<3, 3>(idx::rot, idx::rot), Ppos = P_.block<3, 3>(idx::pos, idx::pos);
+    for (const Feature& f : features) {
+      const Eigen::Vector3d pI = o.estimateExtrinsic ? Eigen::Vector3d(x_.R_IL * f.pL + x_.p_IL) : f.pI;
+      const Eigen::Matrix3d Jr = -x_.R * so3::hat(pI);
+      mapPoints.push_back(MapPoint{x_.R * pI + x_.p, x_.R * f.covI * x_.R.transpose() + Jr * Prot * Jr.transpose() + Ppos});
+    }
+    map_.insert(mapPoints);
+    if (++scansProcessed_ % 10 == 0) map_.dropFarVoxels(x_.p);
+  }
+
+  // 7. Outputs: the full deskewed scan in W, IMU-rate poses for poseAt().
+  const Eigen::Isometry3d T_W_I = x_.pose();
+  result.stamp = x_.stamp;
+  result.T_W_I = T_W_I;
+  result.velocity = x_.v;
+  result.poseCovariance = P_.topLeftCorner<6, 6>();
+  result.pointsW.reserve(valid.size());
+  result.intensity.reserve(valid.size());
+  for (std::size_t j = 0; j < valid.size(); ++j) {
+    result.pointsW.push_back((T_W_I * pointsEnd[j]).cast<float>());
+    const auto i = static_cast<std::size_t>(valid[j]);
+    result.intensity.push_back(scan.intensity.empty() ? 0.0f : scan.intensity[i]);
+  }
+  for (std::size_t k = 1; k < knots.size(); ++k) poses_.emplace_back(knots[k].stamp, T_W_I * relativePose(knots[k]));
+  while (!poses_.empty() && poses_.front().first < x_.stamp - fromSeconds(o.poseWindow)) poses_.pop_front();
+  result.processMs = cpuMs() - cpuStart;
+  return result;
+}
+
+std::optional<Eigen::Isometry3d> Odometry::poseAt(Nanoseconds t) const {
+  if (poses_.empty() || t < poses_.front().first || t > poses_.back().first) return std::nullopt;
+  const auto it = std::lower_bound(poses_.begin(), poses_.end(), t, [](const auto& a, Nanoseconds v) { return a.first < v; });
+  if (it->first == t || it == poses_.begin()) return it->second;
+  const auto& [t0, T0] = *(it - 1);
+  const auto& [t1, T1] = *it;
+  const double f = static_cast<double>(t - t0) / static_cast<double>(t1 - t0);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::Quaterniond(T0.linear()).slerp(f, Eigen::Quaterniond(T1.linear())).toRotationMatrix();
+  T.translation() = (1 - f) * T0.translation() + f * T1.translation();
+  return T;
+}
+
+}  // namespace thermomap::estimator

@@ -1,0 +1,52 @@
+#pragma once
+// Accuracy of a mapping run against a simulated sequence's truth (files only, so runs can be
+// judged after the fact: `thermomap eval --run DIR --truth SIMDIR`):
+//   trajectory  ATE RMSE of DIR/trajectory.tum against groundtruth.tum (SE(3)-aligned)
+//   geometry    distance of every voxel centroid of DIR/map.ply to the scene mesh (scene.ply)
+//   temperature share of observed surface voxels within 1 K of the apparent temperature the
+//               thermal camera sees there (scene.ply apparent_temperature, interpolated)
+//   colour      mean absolute 8-bit difference to the noise-free levels (scene.ply seen_*)
+//   anomalies   precision and recall of DIR/anomalies.json against anomalies_truth.json: a
+//               planted anomaly is found when a detected cluster of the matching kind (hot for
+//               hot spots, cold for damp and cracks) overlaps its box grown by `matchMargin`.
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <vector>
+
+#include "host/anomalies.hpp"
+#include "host/map_export.hpp"
+#include "host/trajectory.hpp"
+
+namespace thermomap::host {
+
+struct Accuracy {
+  std::optional<double> ateRmse;  // m
+  double mapMean = 0, mapRms = 0, mapP95 = 0;  // m, voxel centroid to mesh
+  std::size_t mapVoxels = 0;
+  double temperatureWithin1K = 0;  // share of observed surface voxels, 0..1
+  std::size_t temperatureVoxels = 0;
+  double rgbMae = 0;  // 8-bit levels
+  std::size_t rgbVoxels = 0;
+  double anomalyPrecision = 0, anomalyRecall = 0;
+  std::size_t anomaliesPlanted = 0, anomaliesFound = 0, anomaliesDetected = 0, anomaliesMatched = 0;
+};
+
+struct EvalOptions {
+  double surfaceDistance = 0.05;  // m: voxels this close to the mesh are surface voxels
+  double matchMargin = 0.3;       // m
+};
+
+// ATE after a least-squares SE(3) alignment (Umeyama without scale) of the matched poses.
+std::optional<double> absoluteTrajectoryRmse(const Trajectory& estimate, const Trajectory& truth);
+
+Accuracy evaluate(const std::vector<MapPoint>& map, const std::vector<Anomaly>& anomalies,
+                  const Trajectory* estimate, const std::filesystem::path& truthDir, const EvalOptions& options = {});
+// summary.json's "accuracy" object (ate_rmse_m, map_mean_m, map_rms_m, map_p95_m,
+// temperature_within_1k, rgb_mae, anomaly_precision, anomaly_recall, and the counts).
+nlohmann::json accuracyJson(const Accuracy& accuracy);
+
+Accuracy evaluateRun(const std::filesystem::path& runDir, const std::filesystem::path& truthDir,
+                     const EvalOptions& options = {});
+
+}  // namespace thermomap::host

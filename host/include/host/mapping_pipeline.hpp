@@ -1,0 +1,67 @@
+#pragma once
+// The mapper: sensor messages in, a coloured thermal voxel map out. IMU and scans go to the pose
+// source (odometry or a given trajectory); every deskewed scan's geometry goes into the GPU voxel
+// map; every camera frame, once the poses cover its time, is fused (RGB + thermal pair) and
+// colours the latest scan through both cameras: RGB through the visible camera, temperature and
+// the hot mask through the thermal camera's own grid (no parallax). A frame without its partner
+// still colours (RGB only, or thermal only), so the map goes on when a camera fails.
+#include <chrono>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/rig.hpp"
+#include "drivers/sensor_message.hpp"
+#include "gpu/voxel_map.hpp"
+#include "host/pipeline_config.hpp"
+#include "host/pose_source.hpp"
+#include "host/trajectory.hpp"
+
+namespace thermomap::gpu {
+class Context;
+}
+
+namespace thermomap::host {
+
+struct StageTiming {
+  double cpuMs = 0, gpuMs = 0;  // totals
+  std::uint64_t calls = 0;
+};
+
+struct PipelineCounters {
+  std::uint64_t imuSamples = 0, scans = 0, scansMapped = 0, degenerateScans = 0;
+  std::uint64_t rgbFrames = 0, thermalFrames = 0;            // received
+  std::uint64_t fusedPairs = 0, rgbOnlyFrames = 0, thermalOnlyFrames = 0;
+  std::uint64_t framesWithoutPose = 0, framesWithoutScan = 0;  // dropped, counted
+  std::map<std::string, std::uint64_t> skipped;                // reason -> count (sources included)
+};
+
+class MappingPipeline {
+ public:
+  MappingPipeline(gpu::Context& context, const Rig& rig, const PipelineConfig& config,
+                  std::unique_ptr<PoseSource> poses);
+  ~MappingPipeline();
+  MappingPipeline(const MappingPipeline&) = delete;
+  MappingPipeline& operator=(const MappingPipeline&) = delete;
+
+  // Messages in recorded-stamp order, on the rig's topics (others are counted and ignored).
+  void push(const drivers::SensorMessage& message);
+  void finish();  // processes what is still buffered
+
+  const PipelineCounters& counters() const;
+  gpu::VoxelMapCounters mapCounters() const;
+  const std::map<std::string, StageTiming>& stages() const;
+  const Trajectory& trajectory() const;  // T_W_I per mapped scan
+  std::size_t framesProcessed() const;   // camera frame events (pairs count once)
+  std::vector<gpu::VoxelRecord> downloadMap() const;
+  const PipelineConfig& config() const;
+  const std::string& poseSourceName() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace thermomap::host

@@ -1,0 +1,39 @@
+#pragma once
+// The pipeline YAML (`thermomap map --config pipeline.yaml`): voxel map, fusion, colouriser,
+// frame pairing and semantic-layer settings. Every key is optional (defaults below and in the
+// README); unknown keys are an InputError naming the key.
+#include <filesystem>
+#include <string>
+
+#include "gpu/colouriser.hpp"
+#include "gpu/thermal_fusion.hpp"
+#include "gpu/voxel_map.hpp"
+
+namespace thermomap::host {
+
+struct AnomalyConfig {
+  double hotProbability = 0.5;  // a voxel is hot above this share of hot thermal samples...
+  double hotDeltaK = 3.0;       // ...and this far above the mean of its surroundings
+  int minObservations = 3;      // thermal samples a voxel needs to count
+  int minVoxels = 4;            // smaller clusters are dropped
+  double coldDeltaK = 3.0;      // cold: this far below the mean of the surroundings
+  double coldRadius = 1.0;      // m, the surroundings of a voxel for the cold test
+};
+
+struct PipelineConfig {
+  gpu::VoxelMapConfig map;              // voxel_size (0.05 m), initial_capacity, max_load
+  double activeRadius = 60.0;           // m: voxels farther from the sensor go to the host store
+  int activeRegionEvery = 10;           // scans between active-region updates
+  gpu::FusionConfig fusion;             // fusion.*
+  std::string colormap = "ironbow";     // fusion.colormap
+  gpu::ColouriseSettings colourise;     // colourise.*
+  double pairToleranceS = 0.02;         // RGB and thermal frames closer than this form a pair
+  AnomalyConfig anomalies;
+
+  void validate() const;  // InputError naming the field
+};
+
+PipelineConfig parsePipelineYaml(const std::string& text, const std::string& source = "pipeline YAML");
+PipelineConfig readPipelineYaml(const std::filesystem::path& path);
+
+}  // namespace thermomap::host

@@ -1,0 +1,170 @@
+#include "host/map_eval.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "core/error.hpp"
+#include "scene_mesh.hpp"
+
+namespace thermomap::host {
+namespace {
+
+struct PlantedAnomaly {
+  std::string kind;  // hot_spot, cold_damp, crack
+  Eigen::Vector3d centre;
+  Eigen::Matrix3d axes;  // columns
+  Eigen::Vector3d extent;
+};
+
+std::vector<PlantedAnomaly> readPlanted(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path.string() + ": cannot open the planted anomalies");
+  std::vector<PlantedAnomaly> out;
+  try {
+    const nlohmann::json doc = nlohmann::json::parse(in);
+    for (const nlohmann::json& j : doc.at("anomalies")) {
+      PlantedAnomaly a;
+      a.kind = j.at("kind").get<std::string>();
+      for (int i = 0; i < 3; ++i) {
+        a.centre[i] = j.at("centre").at(std::size_t(i)).get<double>();
+        a.extent[i] = j.at("extent").at(std::size_t(i)).get<double>();
+        for (int k = 0; k < 3; ++k) a.axes(k, i) = j.at("axes").at(std::size_t(i)).at(std::size_t(k)).get<double>();
+      }
+      out.push_back(a);
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path.string() + ": not a planted-anomalies file: " + e.what());
+  }
+  return out;
+}
+
+// Whether the detected box [lo, hi] overlaps the planted oriented box grown by margin (tested
+// with the detected box's corners and centre inside, or the planted centre inside the detected box).
+bool overlaps(const Anomaly& d, const PlantedAnomaly& p, double margin) {
+  const Eigen::Vector3d half = 0.5 * p.extent + Eigen::Vector3d::Constant(margin);
+  const auto inside = [&](const Eigen::Vector3d& x) {
+    const Eigen::Vector3d local = p.axes.transpose() * (x - p.centre);
+    return (local.cwiseAbs() - half).maxCoeff() <= 0;
+  };
+  if (inside(d.centroid)) return true;
+  const Eigen::Vector3d lo = d.boxMin - Eigen::Vector3d::Constant(margin), hi = d.boxMax + Eigen::Vector3d::Constant(margin);
+  return (p.centre.array() >= lo.array()).all() && (p.centre.array() <= hi.array()).all();
+}
+
+bool kindMatches(const std::string& detected, const std::string& planted) {
+  return detected == (planted == "hot_spot" ? "hot" : "cold");
+}
+
+}  // namespace
+
+std::optional<double> absoluteTrajectoryRmse(const Trajectory& estimate, const Trajectory& truth) {
+  std::vector<Eigen::Vector3d> a, b;
+  for (const StampedPose& p : estimate.poses())
+    if (const auto t = truth.at(p.stamp)) {
+      a.push_back(p.T.translation());
+      b.push_back(t->translation());
+    }
+  if (a.size() < 3) return std::nullopt;
+  Eigen::Matrix3Xd A(3, a.size()), B(3, b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    A.col(Eigen::Index(i)) = a[i];
+    B.col(Eigen::Index(i)) = b[i];
+  }
+  const Eigen::Matrix4d T = Eigen::umeyama(A, B, false);
+  const Eigen::Matrix3Xd aligned = (T.topLeftCorner<3, 3>() * A).colwise() + T.topRightCorner<3, 1>();
+  return std::sqrt((aligned - B).colwise().squaredNorm().mean());
+}
+
+Accuracy evaluate(const std::vector<MapPoint>& map, const std::vector<Anomaly>& anomalies, const Trajectory* estimate,
+                  const std::filesystem::path& truthDir, const EvalOptions& options) {
+  Accuracy acc;
+  if (estimate) acc.ateRmse = absoluteTrajectoryRmse(*estimate, Trajectory::readTum(truthDir / "groundtruth.tum"));
+  const SceneMesh mesh = readSceneMesh(truthDir / "scene.ply");
+  const MeshIndex index(mesh, 0.25);
+  constexpr double kFar = 1.0;  // distances are capped here (a voxel a metre off is simply wrong)
+  std::vector<double> distances;
+  distances.reserve(map.size());
+  std::size_t within = 0;
+  double rgbSum = 0;
+  for (const MapPoint& p : map) {
+    const Eigen::Vector3d x(p.position.x, p.position.y, p.position.z);
+    const std::optional<SurfaceHit> hit = index.nearest(x, kFar);
+    distances.push_back(hit ? hit->distance : kFar);
+    if (!hit || hit->distance > options.surfaceDistance) continue;
+    const auto& tri = mesh.triangles[std::size_t(hit->triangle)];
+    double truthC = 0;
+    Eigen::Vector3d truthRgb = Eigen::Vector3d::Zero();
+    for (int c = 0; c < 3; ++c) {
+      truthC += hit->barycentric[c] * double(mesh.apparent[std::size_t(tri[std::size_t(c)])]);
+      truthRgb += hit->barycentric[c] * mesh.seen[std::size_t(tri[std::size_t(c)])];
+    }
+    if (std::isfinite(p.temperature)) {
+      ++acc.temperatureVoxels;
+      within += std::abs(double(p.temperature) - truthC) <= 1.0;
+    }
+    if (p.observations > 0 && (p.rgb.x | p.rgb.y | p.rgb.z) != 0) {
+      ++acc.rgbVoxels;
+      rgbSum += (Eigen::Vector3d(p.rgb.x, p.rgb.y, p.rgb.z) - truthRgb).cwiseAbs().mean();
+    }
+  }
+  acc.mapVoxels = distances.size();
+  if (!distances.empty()) {
+    double sum = 0, sum2 = 0;
+    for (double d : distances) {
+      sum += d;
+      sum2 += d * d;
+    }
+    acc.mapMean = sum / double(distances.size());
+    acc.mapRms = std::sqrt(sum2 / double(distances.size()));
+    const std::size_t k = std::min(distances.size() - 1, std::size_t(0.95 * double(distances.size())));
+    std::nth_element(distances.begin(), distances.begin() + std::ptrdiff_t(k), distances.end());
+    acc.mapP95 = distances[k];
+  }
+  acc.temperatureWithin1K = acc.temperatureVoxels ? double(within) / double(acc.temperatureVoxels) : 0;
+  acc.rgbMae = acc.rgbVoxels ? rgbSum / double(acc.rgbVoxels) : 0;
+
+  const std::vector<PlantedAnomaly> planted = readPlanted(truthDir / "anomalies_truth.json");
+  acc.anomaliesPlanted = planted.size();
+  acc.anomaliesDetected = anomalies.size();
+  for (const PlantedAnomaly& p : planted)
+    acc.anomaliesFound += std::any_of(anomalies.begin(), anomalies.end(), [&](const Anomaly& d) {
+      return kindMatches(d.kind, p.kind) && overlaps(d, p, options.matchMargin);
+    });
+  for (const Anomaly& d : anomalies)
+    acc.anomaliesMatched += std::any_of(planted.begin(), planted.end(), [&](const PlantedAnomaly& p) {
+      return kindMatches(d.kind, p.kind) && overlaps(d, p, options.matchMargin);
+    });
+  acc.anomalyRecall = planted.empty() ? 1.0 : double(acc.anomaliesFound) / double(planted.size());
+  acc.anomalyPrecision = anomalies.empty() ? (planted.empty() ? 1.0 : 0.0) : double(acc.anomaliesMatched) / double(anomalies.size());
+  return acc;
+}
+
+nlohmann::json accuracyJson(const Accuracy& a) {
+  return {{"ate_rmse_m", a.ateRmse ? nlohmann::json(*a.ateRmse) : nlohmann::json(nullptr)},
+          {"map_mean_m", a.mapMean},
+          {"map_rms_m", a.mapRms},
+          {"map_p95_m", a.mapP95},
+          {"map_voxels", a.mapVoxels},
+          {"temperature_within_1k", a.temperatureWithin1K},
+          {"temperature_voxels", a.temperatureVoxels},
+          {"rgb_mae", a.rgbMae},
+          {"rgb_voxels", a.rgbVoxels},
+          {"anomaly_precision", a.anomalyPrecision},
+          {"anomaly_recall", a.anomalyRecall},
+          {"anomalies_planted", a.anomaliesPlanted},
+          {"anomalies_found", a.anomaliesFound},
+          {"anomalies_detected", a.anomaliesDetected}};
+}
+
+Accuracy evaluateRun(const std::filesystem::path& runDir, const std::filesystem::path& truthDir,
+                     const EvalOptions& options) {
+  const std::vector<MapPoint> map = readMapPly(runDir / "map.ply");
+  const std::vector<Anomaly> anomalies = readAnomaliesJson(runDir / "anomalies.json");
+  std::optional<Trajectory> estimate;
+  if (std::filesystem::exists(runDir / "trajectory.tum")) estimate = Trajectory::readTum(runDir / "trajectory.tum");
+  return evaluate(map, anomalies, estimate ? &*estimate : nullptr, truthDir, options);
+}
+
+}  // namespace thermomap::host

@@ -1,0 +1,352 @@
+#include "host/mapping_pipeline.hpp"
+
+#include <algorithm>
+#include <cstring>
+#include <cmath>
+#include <deque>
+#include <opencv2/imgproc.hpp>
+#include <optional>
+
+#include "core/error.hpp"
+#include "gpu/colouriser.hpp"
+#include "gpu/context.hpp"
+#include "gpu/stream.hpp"
+#include "gpu/thermal_fusion.hpp"
+#include "drivers/sensor_sync.hpp"
+
+namespace thermomap::host {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point start) { return std::chrono::duration<double, std::milli>(Clock::now() - start).count(); }
+
+// A camera that has sent nothing for this long is taken as failed: frames of the other camera
+// stop waiting for a partner.
+constexpr Nanoseconds kPartnerTimeout = 500'000'000;
+
+gpu::FusionConfig fusionFor(const Rig& rig, gpu::FusionConfig c) {
+  if (rig.thermal.encoding == PixelFormat::Gray16) {
+    c.radiometry.model = gpu::RadiometricModel::Linear;
+    c.radiometry.gain = rig.radiometry.gain;
+    c.radiometry.offset = rig.radiometry.offset;
+  } else {
+    c.radiometry.model = gpu::RadiometricModel::Identity;
+  }
+  return c;
+}
+
+// RGBA8 (R in the low byte) of a visible frame, for frames without a thermal partner.
+void decodeVisible(const Image& image, std::vector<std::uint32_t>& out) {
+  const int type = bytesPerPixel(image.format) == 3 ? CV_8UC3 : CV_8UC1;
+  const cv::Mat in(image.height, image.width, type, const_cast<std::uint8_t*>(image.data.data()), image.stride);
+  cv::Mat rgba;
+  switch (image.format) {
+    case PixelFormat::Gray8: cv::cvtColor(in, rgba, cv::COLOR_GRAY2RGBA); break;
+    case PixelFormat::Rgb8: cv::cvtColor(in, rgba, cv::COLOR_RGB2RGBA); break;
+    case PixelFormat::Bgr8: cv::cvtColor(in, rgba, cv::COLOR_BGR2RGBA); break;
+    case PixelFormat::BayerRggb8: {
+      cv::Mat rgb;
+      cv::cvtColor(in, rgb, cv::COLOR_BayerBG2RGB);
+      cv::cvtColor(rgb, rgba, cv::COLOR_RGB2RGBA);
+      break;
+    }
+    default: throw InputError(std::string("visible frame: unsupported encoding ") + encodingName(image.format));
+  }
+  out.resize(std::size_t(image.width) * std::size_t(image.height));
+  std::memcpy(out.data(), rgba.data, out.size() * 4);
+}
+
+}  // namespace
+
+struct MappingPipeline::Impl {
+  gpu::Context& ctx;
+  Rig rig;
+  PipelineConfig cfg;
+  std::unique_ptr<PoseSource> poses;
+  std::string poseName;
+  Eigen::Isometry3d T_I_C, T_I_T;  // cameras in the IMU frame
+  std::optional<gpu::GpuVoxelMap> mapStorage;  // made at the first message: its epoch is that stamp
+  gpu::Stream stream;
+  gpu::ThermalFusion fusion;
+  std::size_t maxPoints;
+  std::optional<gpu::Colouriser> visibleCol, thermalCol;
+  std::optional<gpu::Buffer<glm::vec4>> scanBuf;
+  std::size_t scanCount = 0;
+  bool haveScan = false;
+  gpu::Buffer<std::uint32_t> rgbOnly;
+  gpu::Buffer<float> thermalOnly;
+  std::vector<std::uint32_t> rgbaScratch;
+  std::vector<float> temperatureScratch;
+  std::vector<glm::vec4> pointScratch;
+
+  drivers::SensorSync sync;  // clock offsets, time order, frames held until the poses cover them
+  std::deque<Image> rgbQ, thermalQ;
+  Nanoseconds firstStamp = 0, lastStamp = 0, lastRgb = -1, lastThermal = -1;
+
+  PipelineCounters counters;
+  std::map<std::string, StageTiming> stages;
+  Trajectory trajectory;
+  std::size_t frames = 0, scansSinceRegion = 0;
+
+  Impl(gpu::Context& c, const Rig& r, const PipelineConfig& config, std::unique_ptr<PoseSource> p)
+      : ctx(c), rig(r), cfg(config), poses(std::move(p)), poseName(poses->name()),
+        T_I_C(r.lidar.T_I_L * r.rgb.T_cam_L.inverse()), T_I_T(r.lidar.T_I_L * r.thermal.T_cam_L.inverse()),
+        stream(c, 48),
+        fusion(c, r.rgb.model.width, r.rgb.model.height, r.thermal.model.width, r.thermal.model.height,
+               fusionFor(r, config.fusion),
+               gpu::FusionGeometry{r.rgb.model, r.thermal.model, r.thermal.T_cam_L * r.rgb.T_cam_L.inverse()}),
+        maxPoints(0),
+        rgbOnly(c, std::size_t(r.rgb.model.width) * r.rgb.model.height, "rgb-only frame"),
+        thermalOnly(c, std::size_t(r.thermal.model.width) * r.thermal.model.height, "thermal-only frame") {
+    drivers::setRigTimeOffsets(sync, r);
+    ensureCapacity(std::size_t(std::max(1.0, r.lidar.pointsPerSecond / r.lidar.rateHz * 1.25)));
+  }
+
+  gpu::GpuVoxelMap& map() { return *mapStorage; }
+  void ensureMap(Nanoseconds stamp) {
+    if (mapStorage) return;
+    firstStamp = stamp;
+    gpu::VoxelMapConfig mc = cfg.map;
+    mc.epoch = stamp;
+    mapStorage.emplace(ctx, mc);
+  }
+
+  void ensureCapacity(std::size_t points) {
+    if (points <= maxPoints) return;
+    maxPoints = std::max(points, maxPoints * 2);
+    scanBuf.emplace(ctx, maxPoints, "scan");
+    visibleCol.emplace(ctx, rig.rgb.model, maxPoints);
+    thermalCol.emplace(ctx, rig.thermal.model, maxPoints);
+    haveScan = false;
+  }
+
+  void addStageTimes(double cpuMs, const char* cpuStage) {
+    StageTiming& t = stages[cpuStage];
+    t.cpuMs += cpuMs;
+    ++t.calls;
+    for (const gpu::StageTime& s : stream.stageTimes()) {
+      if (!std::isfinite(s.gpuMs)) continue;
+      StageTiming& g = stages[s.name];
+      g.gpuMs += s.gpuMs;
+      ++g.calls;
+    }
+  }
+
+  void drainPoses() {
+    while (std::optional<PosedScan> s = poses->next()) mapScan(*s);
+  }
+
+  void mapScan(const PosedScan& s) {
+    StageTiming& odo = stages["odometry"];
+    odo.cpuMs += s.cpuMs;
+    ++odo.calls;
+    ++counters.scansMapped;
+    if (s.degenerate) ++counters.degenerateScans;
+    trajectory.append(s.stamp, s.T_W_I);
+    const auto start = Clock::now();
+    ensureCapacity(s.pointsW.size());
+    pointScratch.resize(s.pointsW.size());
+    for (std::size_t i = 0; i < s.pointsW.size(); ++i)
+      pointScratch[i] = glm::vec4(s.pointsW[i].x(), s.pointsW[i].y(), s.pointsW[i].z(), 1.0f);
+    scanBuf->upload(std::span<const glm::vec4>(pointScratch));
+    scanCount = pointScratch.size();
+    stream.begin();
+    map().recordInsert(stream, *scanBuf, scanCount, s.stamp);
+    stream.run();
+    map().sync();
+    haveScan = scanCount > 0;
+    if (++scansSinceRegion >= std::size_t(cfg.activeRegionEvery)) {
+      scansSinceRegion = 0;
+      map().updateActiveRegion(s.T_W_I.translation(), cfg.activeRadius);
+    }
+    addStageTimes(msSince(start), "map_insert");
+    processFrames(false);
+  }
+
+  // Frames wait until the poses cover their time and, for a pair, until the partner came or
+  // cannot come any more.
+  void processFrames(bool flushing) {
+    const Nanoseconds tol = Nanoseconds(cfg.pairToleranceS * 1e9);
+    const Nanoseconds covered = poses->coveredUntil();
+    while (!rgbQ.empty() || !thermalQ.empty()) {
+      const bool rgbFirst = !rgbQ.empty() && (thermalQ.empty() || rgbQ.front().stamp <= thermalQ.front().stamp);
+      std::deque<Image>& headQ = rgbFirst ? rgbQ : thermalQ;
+      std::deque<Image>& otherQ = rgbFirst ? thermalQ : rgbQ;
+      const Nanoseconds t = headQ.front().stamp;
+      const Nanoseconds lastOther = rgbFirst ? lastThermal : lastRgb;
+      const Image* partner = nullptr;
+      if (!otherQ.empty() && std::llabs(otherQ.front().stamp - t) <= tol) partner = &otherQ.front();
+      const bool partnerPossible = !partner && otherQ.empty() && lastOther < t + tol &&
+                                   lastStamp - (lastOther >= 0 ? lastOther : firstStamp) < kPartnerTimeout;
+      if (!flushing && (t > covered || partnerPossible)) return;
+      const Image* rgb = rgbFirst ? &headQ.front() : partner;
+      const Image* thermal = rgbFirst ? partner : &headQ.front();
+      colourFrame(rgb, thermal);
+      headQ.pop_front();
+      if (partner) otherQ.pop_front();
+    }
+  }
+
+  void colourFrame(const Image* rgb, const Image* thermal) {
+    const Nanoseconds t = rgb ? rgb->stamp : thermal->stamp;
+    const std::optional<Eigen::Isometry3d> T_W_I = poses->poseAt(t);
+    if (!T_W_I) {
+      ++counters.framesWithoutPose;
+      return;
+    }
+    if (!haveScan) {
+      ++counters.framesWithoutScan;
+      return;
+    }
+    const auto start = Clock::now();
+    gpu::ColouriseSettings samples = cfg.colourise;
+    samples.insertGeometry = false;
+    stream.begin();
+    gpu::ColouriseImages visible, thermalImages;
+    if (rgb && thermal) {
+      fusion.record(stream, *rgb, *thermal);
+      visible.rgb = &fusion.visibleDecodedGpu();
+      thermalImages.temperature = &fusion.thermalTemperatureGpu();
+      thermalImages.hotLabel = &fusion.thermalHotGpu();
+      ++counters.fusedPairs;
+    } else if (rgb) {
+      decodeVisible(*rgb, rgbaScratch);
+      rgbOnly.upload(std::span<const std::uint32_t>(rgbaScratch));
+      visible.rgb = &rgbOnly;
+      ++counters.rgbOnlyFrames;
+    } else {
+      temperatureScratch.resize(std::size_t(thermal->width) * std::size_t(thermal->height));
+      const bool sixteen = thermal->format == PixelFormat::Gray16;
+      for (int y = 0; y < thermal->height; ++y)
+        for (int x = 0; x < thermal->width; ++x) {
+          const double v = sixteen ? thermal->row<std::uint16_t>(y)[x] : thermal->row<std::uint8_t>(y)[x];
+          temperatureScratch[std::size_t(y) * std::size_t(thermal->width) + std::size_t(x)] =
+              float(sixteen ? rig.radiometry.toCelsius(v) : v);
+        }
+      thermalOnly.upload(std::span<const float>(temperatureScratch));
+      thermalImages.temperature = &thermalOnly;
+      ++counters.thermalOnlyFrames;
+    }
+    if (rgb) visibleCol->record(stream, map(), *scanBuf, scanCount, *T_W_I * T_I_C, visible, t, samples);
+    if (thermal) thermalCol->record(stream, map(), *scanBuf, scanCount, *T_W_I * T_I_T, thermalImages, t, samples);
+    stream.run();
+    map().sync();
+    ++frames;
+    addStageTimes(msSince(start), rgb && thermal ? "frame_fused" : "frame_single_camera");
+  }
+
+  bool checkFrame(const Image& image, const RigCamera& cam, const std::string& topic) {
+    if (image.width != cam.model.width || image.height != cam.model.height) {
+      ++counters.skipped[topic + ": image size differs from the rig's camera"];
+      return false;
+    }
+    if (image.data.size() < image.stride * std::size_t(image.height) || image.stride < std::size_t(image.width) * bytesPerPixel(image.format)) {
+      ++counters.skipped[topic + ": truncated image"];
+      return false;
+    }
+    return true;
+  }
+
+  void push(const drivers::SensorMessage& m) {
+    ensureMap(drivers::stampOf(m));
+    sync.push(m);
+    release();
+  }
+
+  void release() {
+    while (std::optional<drivers::SensorMessage> m = sync.pop()) {
+      dispatch(*m);
+      sync.setStateWatermark(poses->coveredUntil());
+    }
+    processFrames(false);
+  }
+
+  void finish() {
+    sync.flush();
+    release();
+    drainPoses();
+    sync.setStateWatermark(poses->coveredUntil());
+    while (std::optional<drivers::SensorMessage> m = sync.pop()) dispatch(*m);
+    processFrames(true);
+    const std::size_t never = sync.discardHeld();
+    counters.framesWithoutPose += never;
+    for (const auto& [topic, c] : sync.counters()) {
+      if (c.late) counters.skipped[topic + ": late (beyond the sync's latency bound)"] = c.late;
+      if (c.duplicate) counters.skipped[topic + ": duplicate stamp"] = c.duplicate;
+      if (c.stateLag) counters.skipped[topic + ": frame dropped, the poses fell behind"] = c.stateLag;
+    }
+  }
+
+  void dispatch(const drivers::SensorMessage& m) {
+    if (m.topic == rig.imu.topic) {
+      if (const auto* imu = std::get_if<ImuSample>(&m.data)) {
+        ++counters.imuSamples;
+        lastStamp = std::max(lastStamp, imu->stamp);
+        poses->addImu(*imu);
+        drainPoses();
+        return;
+      }
+    } else if (m.topic == rig.lidar.topic) {
+      if (const auto* scan = std::get_if<PointCloud>(&m.data)) {
+        ++counters.scans;
+        lastStamp = std::max(lastStamp, scan->stamp);
+        poses->addScan(*scan);
+        drainPoses();
+        return;
+      }
+    } else if (m.topic == rig.rgb.imageTopic || m.topic == rig.thermal.imageTopic) {
+      if (const auto* image = std::get_if<Image>(&m.data)) {
+        const bool isRgb = m.topic == rig.rgb.imageTopic;
+        const RigCamera& cam = isRgb ? rig.rgb : rig.thermal;
+        (isRgb ? counters.rgbFrames : counters.thermalFrames)++;
+        if (!checkFrame(*image, cam, m.topic)) return;
+        Image frame = *image;
+        Nanoseconds& last = isRgb ? lastRgb : lastThermal;
+        if (frame.stamp <= last) {
+          ++counters.skipped[m.topic + ": frame stamp not after the previous frame"];
+          return;
+        }
+        last = frame.stamp;
+        lastStamp = std::max(lastStamp, frame.stamp);
+        (isRgb ? rgbQ : thermalQ).push_back(std::move(frame));
+        return;
+      }
+    } else if (m.topic == rig.rgb.infoTopic || m.topic == rig.thermal.infoTopic) {
+      return;  // the rig YAML is the calibration the mapper uses
+    }
+    ++counters.skipped[m.topic + ": not a topic of the rig"];
+  }
+};
+
+MappingPipeline::MappingPipeline(gpu::Context& context, const Rig& rig, const PipelineConfig& config,
+                                 std::unique_ptr<PoseSource> poses) {
+  rig.validate();
+  config.validate();
+  if (!poses) throw UsageError("mapping pipeline: no pose source");
+  impl_ = std::make_unique<Impl>(context, rig, config, std::move(poses));
+}
+
+MappingPipeline::~MappingPipeline() = default;
+
+void MappingPipeline::push(const drivers::SensorMessage& message) { impl_->push(message); }
+
+void MappingPipeline::finish() { impl_->finish(); }
+
+const PipelineCounters& MappingPipeline::counters() const {
+  PipelineCounters& c = impl_->counters;
+  for (const auto& [reason, n] : impl_->poses->skipped()) c.skipped[reason] = n;
+  return c;
+}
+gpu::VoxelMapCounters MappingPipeline::mapCounters() const {
+  return impl_->mapStorage ? impl_->mapStorage->counters() : gpu::VoxelMapCounters{};
+}
+const std::map<std::string, StageTiming>& MappingPipeline::stages() const { return impl_->stages; }
+const Trajectory& MappingPipeline::trajectory() const { return impl_->trajectory; }
+std::size_t MappingPipeline::framesProcessed() const { return impl_->frames; }
+std::vector<gpu::VoxelRecord> MappingPipeline::downloadMap() const {
+  return impl_->mapStorage ? impl_->mapStorage->download() : std::vector<gpu::VoxelRecord>{};
+}
+const PipelineConfig& MappingPipeline::config() const { return impl_->cfg; }
+const std::string& MappingPipeline::poseSourceName() const { return impl_->poseName; }
+
+}  // namespace thermomap::host

@@ -1,0 +1,126 @@
+#include "host/pipeline_config.hpp"
+
+#include <fstream>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "drivers/yaml_section.hpp"
+#include "host/colormap.hpp"
+
+namespace thermomap::host {
+namespace {
+
+void fail(const std::string& field, const std::string& why) { throw InputError(field + ": " + why); }
+
+}  // namespace
+
+void PipelineConfig::validate() const {
+  if (!(map.voxelSize > 0.005f && map.voxelSize <= 10.0f)) fail("map.voxel_size", "must be in (0.005, 10] m");
+  if (!(map.maxLoad > 0.1 && map.maxLoad < 0.95)) fail("map.max_load", "must be in (0.1, 0.95)");
+  if (!(activeRadius > 0)) fail("map.active_radius", "must be positive");
+  if (activeRegionEvery < 1) fail("map.active_region_every", "must be at least 1");
+  if (!(pairToleranceS >= 0 && pairToleranceS < 1)) fail("frames.pair_tolerance", "must be in [0, 1) s");
+  if (!(colourise.minRange >= 0 && colourise.maxRange > colourise.minRange))
+    fail("colourise.max_range", "must be above colourise.min_range >= 0");
+  if (!(colourise.depthTolerance > 0)) fail("colourise.depth_tolerance", "must be positive");
+  if (colourise.neighbourhood < 0 || colourise.neighbourhood > 8) fail("colourise.neighbourhood", "must be 0..8");
+  if (!(anomalies.hotProbability > 0 && anomalies.hotProbability <= 1)) fail("anomalies.hot_probability", "must be in (0, 1]");
+  if (anomalies.minObservations < 1) fail("anomalies.min_observations", "must be at least 1");
+  if (anomalies.minVoxels < 1) fail("anomalies.min_voxels", "must be at least 1");
+  if (!(anomalies.hotDeltaK >= 0)) fail("anomalies.hot_delta_k", "must not be negative");
+  if (!(anomalies.coldDeltaK > 0)) fail("anomalies.cold_delta_k", "must be positive");
+  if (!(anomalies.coldRadius > 0)) fail("anomalies.cold_radius", "must be positive");
+  fusion.validate();
+}
+
+PipelineConfig parsePipelineYaml(const std::string& text, const std::string& source) {
+  PipelineConfig c;
+  c.fusion.colormap = colormapLut(parseColormap(c.colormap));
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw InputError(source + ": not valid YAML: " + e.what());
+  }
+  if (!root || root.IsNull()) return c;
+  drivers::Section top(root, "", source);
+  if (top.has("map")) {
+    drivers::Section m = top.child("map");
+    m.read("voxel_size", c.map.voxelSize);
+    m.read("initial_capacity", c.map.initialCapacity);
+    m.read("max_load", c.map.maxLoad);
+    m.read("active_radius", c.activeRadius);
+    m.read("active_region_every", c.activeRegionEvery);
+    m.finish();
+  }
+  if (top.has("fusion")) {
+    drivers::Section f = top.child("fusion");
+    gpu::FusionConfig& z = c.fusion;
+    f.read("k", z.k);
+    f.read("percentile_range", z.percentileRange);
+    f.read("p_low", z.pLow);
+    f.read("p_high", z.pHigh);
+    f.read("fixed_min", z.fixedMin);
+    f.read("fixed_max", z.fixedMax);
+    f.read("alpha", z.alpha);
+    double gap = double(z.resetGapNs) * 1e-9;
+    f.read("reset_gap", gap);
+    z.resetGapNs = std::int64_t(gap * 1e9);
+    f.read("per_pixel_weight", z.perPixelWeight);
+    f.read("w_hot", z.wHot);
+    f.read("w_base", z.wBase);
+    f.read("w_global", z.wGlobal);
+    f.read("min_region_area", z.minRegionArea);
+    f.read("scene_depth", z.sceneDepth);
+    f.read("colormap", c.colormap);
+    try {
+      z.colormap = colormapLut(parseColormap(c.colormap));
+    } catch (const std::exception& e) {
+      f.fail(f.field("colormap"), e.what());
+    }
+    f.finish();
+  }
+  if (top.has("colourise")) {
+    drivers::Section s = top.child("colourise");
+    gpu::ColouriseSettings& z = c.colourise;
+    s.read("min_range", z.minRange);
+    s.read("max_range", z.maxRange);
+    s.read("depth_tolerance", z.depthTolerance);
+    s.read("neighbourhood", z.neighbourhood);
+    s.read("border_margin", z.borderMargin);
+    s.read("range_weight_scale", z.rangeWeightScale);
+    s.finish();
+  }
+  if (top.has("frames")) {
+    drivers::Section s = top.child("frames");
+    s.read("pair_tolerance", c.pairToleranceS);
+    s.finish();
+  }
+  if (top.has("anomalies")) {
+    drivers::Section s = top.child("anomalies");
+    s.read("hot_probability", c.anomalies.hotProbability);
+    s.read("hot_delta_k", c.anomalies.hotDeltaK);
+    s.read("min_observations", c.anomalies.minObservations);
+    s.read("min_voxels", c.anomalies.minVoxels);
+    s.read("cold_delta_k", c.anomalies.coldDeltaK);
+    s.read("cold_radius", c.anomalies.coldRadius);
+    s.finish();
+  }
+  top.finish();
+  try {
+    c.validate();
+  } catch (const InputError& e) {
+    throw InputError(source + ": " + e.what());
+  }
+  return c;
+}
+
+PipelineConfig readPipelineYaml(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path.string() + ": cannot open the pipeline config");
+  std::stringstream text;
+  text << in.rdbuf();
+  return parsePipelineYaml(text.str(), path.string());
+}
+
+}  // namespace thermomap::host

@@ -1,0 +1,111 @@
+// The semantic layer on hand-made voxel maps: clusters, their statistics, the filters.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "host/anomalies.hpp"
+
+namespace thermomap::host {
+namespace {
+
+constexpr double kVoxel = 0.05;
+
+// A voxel at integer coordinates with `samples` thermal samples of `celsius`, `hot` of them hot.
+gpu::VoxelRecord voxel(glm::ivec3 c, double celsius, std::uint32_t samples, std::uint32_t hot) {
+  gpu::VoxelRecord v;
+  v.key = gpu::packVoxelKey(c);
+  v.geo = glm::uvec4(1, 512, 512, 512);  // one point at the voxel centre
+  const std::int64_t centi = std::llround(celsius * 100);
+  const std::uint64_t sum = std::uint64_t(centi * std::int64_t(samples));
+  const std::uint64_t sq = std::uint64_t(centi * centi) * samples;
+  v.temp = glm::uvec4(samples, std::uint32_t(sum), std::uint32_t(sq), std::uint32_t(sq >> 32));
+  const std::uint32_t key = std::uint32_t(centi) ^ 0x80000000u;
+  v.extra = glm::uvec4(~key, key, hot, samples);
+  v.time = glm::uvec2(1000, ~2000u);
+  return v;
+}
+
+// A wall (the plane y = 0) at 20 C with a 4x4 hot patch, a single hot voxel, and a cold patch.
+std::vector<gpu::VoxelRecord> wall() {
+  std::vector<gpu::VoxelRecord> v;
+  for (int z = 0; z < 60; ++z)
+    for (int x = 0; x < 60; ++x) {
+      const bool hotPatch = x >= 10 && x < 14 && z >= 10 && z < 14;
+      const bool lonely = x == 40 && z == 40;
+      const bool coldPatch = x >= 30 && x < 36 && z >= 20 && z < 26;
+      const double t = hotPatch ? 45.0 : lonely ? 60.0 : coldPatch ? 15.0 : 20.0;
+      v.push_back(voxel({x, 0, z}, t, 10, hotPatch || lonely ? 9 : 0));
+    }
+  return v;
+}
+
+TEST(Anomalies, HotAndColdClustersWithTheirStatistics) {
+  AnomalyConfig c;
+  const std::vector<Anomaly> found = findAnomalies(wall(), kVoxel, c);
+  ASSERT_EQ(found.size(), 2u);  // the lonely hot voxel is below min_voxels
+  const Anomaly& hot = found[0];
+  EXPECT_EQ(hot.kind, "hot");
+  EXPECT_EQ(hot.id, 1);
+  EXPECT_EQ(hot.voxels, 16);
+  EXPECT_NEAR(hot.areaM2, 16 * kVoxel * kVoxel, 1e-12);
+  EXPECT_NEAR(hot.centroid.x(), 12 * kVoxel, 1e-4);  // centres of voxels 10..13 average to 12.0 * 0.05
+  EXPECT_NEAR(hot.centroid.z(), 12 * kVoxel, 1e-4);
+  EXPECT_NEAR(hot.meanC, 45.0, 1e-9);
+  EXPECT_NEAR(hot.maxC, 45.0, 1e-9);
+  EXPECT_EQ(hot.views, 10);
+  EXPECT_NEAR(hot.firstSeenS, 1.0, 1e-9);
+  EXPECT_NEAR(hot.lastSeenS, 2.0, 1e-9);
+  const Anomaly& cold = found[1];
+  EXPECT_EQ(cold.kind, "cold");
+  EXPECT_EQ(cold.voxels, 36);
+  EXPECT_NEAR(cold.meanC, 15.0, 1e-9);
+  EXPECT_NEAR(cold.surroundingC, 20.0, 1.0);  // the cold patch itself pulls the mean down a little
+}
+
+TEST(Anomalies, ThresholdsDecide) {
+  AnomalyConfig c;
+  c.minVoxels = 1;
+  EXPECT_EQ(findAnomalies(wall(), kVoxel, c).size(), 3u);  // now the lonely voxel counts
+  c.minObservations = 11;                                  // more than any voxel has
+  EXPECT_TRUE(findAnomalies(wall(), kVoxel, c).empty());
+  // A uniformly warm surface that the frame-relative threshold labels hot everywhere (a sunlit
+  // floor) is no anomaly: it is not warmer than its surroundings.
+  std::vector<gpu::VoxelRecord> floor;
+  for (int y = 0; y < 60; ++y)
+    for (int x = 0; x < 60; ++x) floor.push_back(voxel({x, y, 0}, 38.0, 10, 9));
+  EXPECT_TRUE(findAnomalies(floor, kVoxel, AnomalyConfig{}).empty());
+  c = AnomalyConfig{};
+  c.hotDeltaK = 30.0;  // the patch is 25 K above its surroundings
+  EXPECT_EQ(findAnomalies(wall(), kVoxel, c).size(), 1u);
+  c = AnomalyConfig{};
+  c.coldDeltaK = 6.0;  // the cold patch is only 5 K below
+  const auto found = findAnomalies(wall(), kVoxel, c);
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_EQ(found[0].kind, "hot");
+}
+
+TEST(Anomalies, JsonAndCsvRoundTrip) {
+  const std::vector<Anomaly> found = findAnomalies(wall(), kVoxel, AnomalyConfig{});
+  const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) / "thermomap_anomalies";
+  std::filesystem::create_directories(dir);
+  writeAnomaliesJson(dir / "anomalies.json", found);
+  writeAnomaliesCsv(dir / "anomalies.csv", found);
+  const std::vector<Anomaly> back = readAnomaliesJson(dir / "anomalies.json");
+  ASSERT_EQ(back.size(), found.size());
+  for (std::size_t i = 0; i < back.size(); ++i) {
+    EXPECT_EQ(back[i].kind, found[i].kind);
+    EXPECT_EQ(back[i].voxels, found[i].voxels);
+    EXPECT_LT((back[i].centroid - found[i].centroid).norm(), 1e-9);
+  }
+  std::ifstream csv(dir / "anomalies.csv");
+  std::string header, line;
+  std::getline(csv, header);
+  EXPECT_EQ(header.rfind("id,kind,x,y,z,", 0), 0u);
+  int rows = 0;
+  while (std::getline(csv, line)) ++rows;
+  EXPECT_EQ(rows, 2);
+}
+
+}  // namespace
+}  // namespace thermomap::host

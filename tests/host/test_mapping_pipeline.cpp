@@ -1,0 +1,146 @@
+// The mapping pipeline on short simulated walks, with the true trajectory as the pose source so
+// these tests judge the mapping itself (the odometry has its own tests and the end-to-end CLI
+// test runs it): geometry against the scene mesh, temperature against what the thermal camera
+// sees, colour, counters, and the redundancy cases (a camera failing mid-run).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "drivers/sim/playback.hpp"
+#include "drivers/sim/recorder.hpp"
+#include "host/anomalies.hpp"
+#include "host/map_eval.hpp"
+#include "host/map_export.hpp"
+#include "host/mapping_pipeline.hpp"
+#include "support/gpu_test.hpp"
+
+namespace thermomap::host {
+namespace {
+
+namespace fs = std::filesystem;
+using drivers::sim::Sensor;
+
+struct MappedRun {
+  PipelineCounters counters;
+  std::vector<MapPoint> points;
+  std::vector<gpu::VoxelRecord> voxels;
+  Accuracy accuracy;
+  std::size_t frames = 0;
+};
+
+Trajectory truthTrajectory(const drivers::sim::Simulator& sim) {
+  std::vector<StampedPose> poses;
+  for (int k = 0; k < sim.frameCount(Sensor::Imu); ++k) {
+    const double t = sim.frameTime(Sensor::Imu, k);
+    poses.push_back({sim.recordedStamp(Sensor::Imu, t), sim.T_W_I(t)});
+  }
+  return Trajectory(std::move(poses));
+}
+
+class MappingPipelineTest : public test::GpuTest {
+ protected:
+  MappedRun map(drivers::sim::SimOptions o, const std::string& name) {
+    const drivers::sim::Simulator sim(o);
+    const fs::path truth = fs::path(::testing::TempDir()) / ("thermomap_pipeline_" + name);
+    fs::create_directories(truth);
+    drivers::sim::writeGroundTruthTum(sim, (truth / "groundtruth.tum").string());
+    drivers::sim::writeScenePly(sim, (truth / "scene.ply").string());
+    drivers::sim::writeAnomaliesJson(sim, (truth / "anomalies_truth.json").string());
+    PipelineConfig config;
+    MappingPipeline pipeline(context(), sim.rig(), config, makeGivenPoses(truthTrajectory(sim), sim.rig()));
+    drivers::sim::playSequence(sim, [&](const drivers::SensorMessage& m) {
+      pipeline.push(m);
+      return true;
+    });
+    pipeline.finish();
+    MappedRun r;
+    r.counters = pipeline.counters();
+    r.frames = pipeline.framesProcessed();
+    r.voxels = pipeline.downloadMap();
+    r.points = compactMap(r.voxels, config.map.voxelSize);
+    const auto anomalies = findAnomalies(r.voxels, config.map.voxelSize, config.anomalies);
+    r.accuracy = evaluate(r.points, anomalies, &pipeline.trajectory(), truth);
+    return r;
+  }
+
+  static drivers::sim::SimOptions shortWalk(double duration) {
+    drivers::sim::SimOptions o;
+    o.duration = duration;
+    o.staticStart = 0.5;
+    return o;
+  }
+};
+
+TEST_F(MappingPipelineTest, MapsGeometryColourAndTemperatureOfAShortWalk) {
+  const MappedRun r = map(shortWalk(2.0), "walk");
+  EXPECT_EQ(r.counters.scansMapped, r.counters.scans);
+  EXPECT_EQ(r.counters.fusedPairs, r.counters.rgbFrames);  // every frame found its partner
+  EXPECT_EQ(r.counters.rgbOnlyFrames + r.counters.thermalOnlyFrames, 0u);
+  EXPECT_EQ(r.counters.framesWithoutPose + r.counters.framesWithoutScan, 0u);
+  EXPECT_GE(r.frames, 15u);
+  ASSERT_GT(r.points.size(), 10000u);
+  // Geometry: voxel centroids on the mesh (2 cm range noise averages down inside a 5 cm voxel).
+  EXPECT_LT(r.accuracy.mapRms, 0.02);
+  EXPECT_LT(r.accuracy.mapP95, 0.03);
+  // Temperature through the thermal camera's own grid: most observed surface voxels within 1 K.
+  EXPECT_GT(r.accuracy.temperatureVoxels, 5000u);
+  EXPECT_GT(r.accuracy.temperatureWithin1K, 0.9);
+  // Colour: the map's RGB close to the noise-free levels.
+  EXPECT_GT(r.accuracy.rgbVoxels, 5000u);
+  EXPECT_LT(r.accuracy.rgbMae, 20.0);
+  ASSERT_TRUE(r.accuracy.ateRmse.has_value());
+  EXPECT_LT(*r.accuracy.ateRmse, 1e-6);  // the poses are the truth
+}
+
+TEST_F(MappingPipelineTest, ThermalCameraFailingMidRunLeavesRgbAndGeometry) {
+  drivers::sim::SimOptions o = shortWalk(2.0);
+  o.outages.push_back({Sensor::Thermal, 1.2, 3.0});
+  const MappedRun r = map(o, "thermal_outage");
+  EXPECT_GT(r.counters.fusedPairs, 3u);
+  EXPECT_GT(r.counters.rgbOnlyFrames, 3u);
+  EXPECT_EQ(r.counters.thermalOnlyFrames, 0u);
+  // Voxels first seen after the thermal camera died have colour and no temperature; before it,
+  // most observed voxels have both. (Times are ms since the first message.)
+  std::size_t late = 0, lateWithTemperature = 0, lateColoured = 0, early = 0, earlyWithTemperature = 0;
+  for (const gpu::VoxelRecord& v : r.voxels) {
+    if (v.firstMs() > 1300) {
+      ++late;
+      lateWithTemperature += v.hasTemperature();
+      lateColoured += v.coloured();
+    } else if (v.firstMs() < 1100) {
+      ++early;
+      earlyWithTemperature += v.hasTemperature();
+    }
+  }
+  EXPECT_GT(late, 500u);
+  EXPECT_EQ(lateWithTemperature, 0u);
+  EXPECT_GT(lateColoured, late / 3);  // the rest lie outside the RGB camera's view
+  EXPECT_GT(earlyWithTemperature, early / 2);
+  EXPECT_LT(r.accuracy.mapRms, 0.02);
+  EXPECT_GT(r.accuracy.temperatureWithin1K, 0.9);
+}
+
+TEST_F(MappingPipelineTest, RgbCameraFailingMidRunLeavesThermalAndGeometry) {
+  drivers::sim::SimOptions o = shortWalk(2.0);
+  o.outages.push_back({Sensor::Rgb, 1.2, 3.0});
+  const MappedRun r = map(o, "rgb_outage");
+  EXPECT_GT(r.counters.fusedPairs, 3u);
+  EXPECT_GT(r.counters.thermalOnlyFrames, 3u);
+  EXPECT_EQ(r.counters.rgbOnlyFrames, 0u);
+  std::size_t late = 0, lateColoured = 0, lateWithTemperature = 0;
+  for (const gpu::VoxelRecord& v : r.voxels)
+    if (v.firstMs() != 0xffffffffu && v.firstMs() > 1300) {
+      ++late;
+      lateColoured += v.coloured();
+      lateWithTemperature += v.hasTemperature();
+    }
+  EXPECT_GT(late, 500u);
+  EXPECT_EQ(lateColoured, 0u);
+  EXPECT_GT(lateWithTemperature, late / 3);  // the rest lie outside the thermal camera's view
+  EXPECT_GT(r.accuracy.temperatureWithin1K, 0.9);
+  EXPECT_LT(r.accuracy.mapRms, 0.02);
+}
+
+}  // namespace
+}  // namespace thermomap::host

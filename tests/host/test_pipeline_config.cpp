@@ -1,0 +1,55 @@
+// The pipeline YAML: defaults, every section read, and one clear error per bad input.
+#include <gtest/gtest.h>
+
+#include "core/error.hpp"
+#include "host/pipeline_config.hpp"
+
+namespace thermomap::host {
+namespace {
+
+std::string errorOf(const std::string& yaml) {
+  try {
+    parsePipelineYaml(yaml, "p.yaml");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(PipelineConfig, DefaultsAndEverySection) {
+  const PipelineConfig d = parsePipelineYaml("", "p.yaml");
+  EXPECT_FLOAT_EQ(d.map.voxelSize, 0.05f);
+  EXPECT_FLOAT_EQ(d.fusion.k, 1.5f);
+  EXPECT_FLOAT_EQ(d.fusion.alpha, 0.6f);
+  const PipelineConfig c = parsePipelineYaml(
+      "map: {voxel_size: 0.1, active_radius: 30}\n"
+      "fusion: {k: 2.0, alpha: 0.5, colormap: inferno, w_hot: 0.8}\n"
+      "colourise: {depth_tolerance: 0.1, neighbourhood: 3}\n"
+      "frames: {pair_tolerance: 0.01}\n"
+      "anomalies: {hot_probability: 0.6, min_voxels: 8, cold_delta_k: 2}\n",
+      "p.yaml");
+  EXPECT_FLOAT_EQ(c.map.voxelSize, 0.1f);
+  EXPECT_DOUBLE_EQ(c.activeRadius, 30);
+  EXPECT_FLOAT_EQ(c.fusion.k, 2.0f);
+  EXPECT_EQ(c.colormap, "inferno");
+  EXPECT_NE(c.fusion.colormap, d.fusion.colormap);
+  EXPECT_FLOAT_EQ(c.fusion.wHot, 0.8f);
+  EXPECT_FLOAT_EQ(c.colourise.depthTolerance, 0.1f);
+  EXPECT_EQ(c.colourise.neighbourhood, 3);
+  EXPECT_DOUBLE_EQ(c.pairToleranceS, 0.01);
+  EXPECT_DOUBLE_EQ(c.anomalies.hotProbability, 0.6);
+  EXPECT_EQ(c.anomalies.minVoxels, 8);
+}
+
+TEST(PipelineConfig, BadInputNamesTheFileAndField) {
+  EXPECT_NE(errorOf("map: {voxel_sise: 0.1}").find("p.yaml: map.voxel_sise: unknown key"), std::string::npos);
+  EXPECT_NE(errorOf("mapp: {}").find("mapp: unknown key"), std::string::npos);
+  EXPECT_NE(errorOf("map: {voxel_size: fine}").find("map.voxel_size: has a bad value 'fine'"), std::string::npos);
+  EXPECT_NE(errorOf("map: {voxel_size: -1}").find("map.voxel_size"), std::string::npos);
+  EXPECT_NE(errorOf("fusion: {colormap: rainbow}").find("fusion.colormap"), std::string::npos);
+  EXPECT_NE(errorOf("anomalies: {hot_probability: 2}").find("anomalies.hot_probability"), std::string::npos);
+  EXPECT_NE(errorOf("map: [1, 2").find("p.yaml: not valid YAML"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace thermomap::host
