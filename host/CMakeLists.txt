@@ -5,6 +5,9 @@ thermomap_add_library(thermomap_host
     src/commands/colourise.cpp
     src/commands/render.cpp
     src/map_export.cpp
+    src/map_compare.cpp
+    src/compare_grid.cpp
+    src/commands/compare.cpp
     src/cloud_io.cpp
     src/snapshot.cpp
     src/colourise.cpp

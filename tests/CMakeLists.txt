@@ -147,3 +147,7 @@ thermomap_add_test(test_calibrate_extrinsics_cli SOURCES host/test_calibrate_ext
 target_include_directories(test_calibrate_extrinsics_cli SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(test_calibrate_extrinsics_cli PRIVATE THERMOMAP_EXE="$<TARGET_FILE:thermomap>")
 add_dependencies(test_calibrate_extrinsics_cli thermomap)
+# Time-of-day comparison (issue 9): alignment, change maps, the grid and `thermomap compare`.
+thermomap_add_test(test_map_compare SOURCES host/test_map_compare.cpp LIBS thermomap_host nlohmann_json::nlohmann_json)
+target_compile_definitions(test_map_compare PRIVATE THERMOMAP_EXE="$<TARGET_FILE:thermomap>")
+add_dependencies(test_map_compare thermomap)

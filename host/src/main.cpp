@@ -40,6 +40,7 @@ int main(int argc, char** argv) {
       host::addOdometryCommand(app, options),
       host::addEvalTrajectoryCommand(app, options),
       host::addConvertCommand(app, options),
+      host::addCompareCommand(app, options),
   };
 
   try {

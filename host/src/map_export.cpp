@@ -93,6 +93,15 @@ std::vector<MapPoint> compactMap(const std::vector<gpu::VoxelRecord>& voxels, do
 }
 
 void writePly(const std::filesystem::path& path, const std::vector<MapPoint>& points) {
+  writePly(path, points, {}, {});
+}
+
+void writePly(const std::filesystem::path& path, const std::vector<MapPoint>& points, const std::string& scalarName,
+              const std::vector<float>& values) {
+  const bool extra = !scalarName.empty();
+  if (extra && values.size() != points.size())
+    throw InputError("cannot write '" + path.string() + "': " + std::to_string(values.size()) + " values of '" +
+                     scalarName + "' for " + std::to_string(points.size()) + " points");
   std::ostringstream h;
   h << "ply\nformat binary_little_endian 1.0\ncomment thermomap voxel map (one vertex per voxel centroid)\n"
     << "element vertex " << points.size() << "\n"
@@ -100,10 +109,13 @@ void writePly(const std::filesystem::path& path, const std::vector<MapPoint>& po
     << "property uchar red\nproperty uchar green\nproperty uchar blue\n"
     << "property float temperature\nproperty float temperature_std\nproperty float temperature_min\n"
     << "property float temperature_max\nproperty float hot_probability\n"
-    << "property uint observations\nproperty uint points\nend_header\n";
+    << "property uint observations\nproperty uint points\n";
+  if (extra) h << "property float " << scalarName << "\n";
+  h << "end_header\n";
   std::vector<char> body;
-  body.reserve(points.size() * 43);
-  for (const MapPoint& p : points) {
+  body.reserve(points.size() * (extra ? 47 : 43));
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const MapPoint& p = points[i];
     put(body, p.position.x);
     put(body, p.position.y);
     put(body, p.position.z);
@@ -117,6 +129,7 @@ void writePly(const std::filesystem::path& path, const std::vector<MapPoint>& po
     put(body, p.hotProbability);
     put(body, p.observations);
     put(body, p.points);
+    if (extra) put(body, values[i]);
   }
   atomicWrite(path, [&](const std::filesystem::path& tmp) { writeBytes(tmp, path, h.str(), body); });
 }

@@ -33,5 +33,6 @@ Command addBagInfoCommand(CLI::App& app, const GlobalOptions& options);
 Command addOdometryCommand(CLI::App& app, const GlobalOptions& options);
 Command addEvalTrajectoryCommand(CLI::App& app, const GlobalOptions& options);
 Command addConvertCommand(CLI::App& app, const GlobalOptions& options);
+Command addCompareCommand(CLI::App& app, const GlobalOptions& options);
 
 }  // namespace thermomap::host

@@ -1,7 +1,7 @@
 #pragma once
 // Accuracy of a mapping run against a simulated sequence's truth (files only, so runs can be
 // judged after the fact: `thermomap eval --run DIR --truth SIMDIR`):
-//   trajectory  ATE RMSE of DIR/trajectory.tum against groundtruth.tum (SE(3)-aligned)
+//   trajectory  ATE RMSE of DIR/trajectory.tum against groundtruth.tum (host/trajectory_eval.hpp)
 //   geometry    distance of every voxel centroid of DIR/map.ply to the scene mesh (scene.ply)
 //   temperature share of observed surface voxels within 1 K of the apparent temperature the
 //               thermal camera sees there (scene.ply apparent_temperature, interpolated)
@@ -36,9 +36,6 @@ struct EvalOptions {
   double surfaceDistance = 0.05;  // m: voxels this close to the mesh are surface voxels
   double matchMargin = 0.3;       // m
 };
-
-// ATE after a least-squares SE(3) alignment (Umeyama without scale) of the matched poses.
-std::optional<double> absoluteTrajectoryRmse(const Trajectory& estimate, const Trajectory& truth);
 
 Accuracy evaluate(const std::vector<MapPoint>& map, const std::vector<Anomaly>& anomalies,
                   const Trajectory* estimate, const std::filesystem::path& truthDir, const EvalOptions& options = {});

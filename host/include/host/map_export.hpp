@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <glm/glm.hpp>
+#include <string>
 #include <vector>
 
 #include "gpu/voxel_map.hpp"
@@ -31,6 +32,9 @@ struct MapPoint {
 std::vector<MapPoint> compactMap(const std::vector<gpu::VoxelRecord>& voxels, double voxelSize);
 
 void writePly(const std::filesystem::path& path, const std::vector<MapPoint>& points);
+// writePly with one more float vertex property `scalarName` (values: one per point).
+void writePly(const std::filesystem::path& path, const std::vector<MapPoint>& points, const std::string& scalarName,
+              const std::vector<float>& values);
 void writePcd(const std::filesystem::path& path, const std::vector<MapPoint>& points);
 void writeVtp(const std::filesystem::path& path, const std::vector<MapPoint>& points);
 // By extension (.ply, .pcd, .vtp); InputError for any other.

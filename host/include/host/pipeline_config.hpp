@@ -20,8 +20,14 @@ struct AnomalyConfig {
   double coldRadius = 1.0;      // m, the surroundings of a voxel for the cold test
 };
 
+inline gpu::VoxelMapConfig mapDefaults() {
+  gpu::VoxelMapConfig c;
+  c.initialCapacity = std::size_t(1) << 20;  // a minute of walking without a rehash
+  return c;
+}
+
 struct PipelineConfig {
-  gpu::VoxelMapConfig map;              // voxel_size (0.05 m), initial_capacity, max_load
+  gpu::VoxelMapConfig map = mapDefaults();  // voxel_size (0.05 m), initial_capacity (2^20), max_load
   double activeRadius = 60.0;           // m: voxels farther from the sensor go to the host store
   int activeRegionEvery = 10;           // scans between active-region updates
   gpu::FusionConfig fusion;             // fusion.*

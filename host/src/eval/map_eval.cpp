@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.hpp"
+#include "host/trajectory_eval.hpp"
 #include "scene_mesh.hpp"
 
 namespace thermomap::host {
@@ -59,28 +60,16 @@ bool kindMatches(const std::string& detected, const std::string& planted) {
 
 }  // namespace
 
-std::optional<double> absoluteTrajectoryRmse(const Trajectory& estimate, const Trajectory& truth) {
-  std::vector<Eigen::Vector3d> a, b;
-  for (const StampedPose& p : estimate.poses())
-    if (const auto t = truth.at(p.stamp)) {
-      a.push_back(p.T.translation());
-      b.push_back(t->translation());
-    }
-  if (a.size() < 3) return std::nullopt;
-  Eigen::Matrix3Xd A(3, a.size()), B(3, b.size());
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    A.col(Eigen::Index(i)) = a[i];
-    B.col(Eigen::Index(i)) = b[i];
-  }
-  const Eigen::Matrix4d T = Eigen::umeyama(A, B, false);
-  const Eigen::Matrix3Xd aligned = (T.topLeftCorner<3, 3>() * A).colwise() + T.topRightCorner<3, 1>();
-  return std::sqrt((aligned - B).colwise().squaredNorm().mean());
-}
-
 Accuracy evaluate(const std::vector<MapPoint>& map, const std::vector<Anomaly>& anomalies, const Trajectory* estimate,
                   const std::filesystem::path& truthDir, const EvalOptions& options) {
   Accuracy acc;
-  if (estimate) acc.ateRmse = absoluteTrajectoryRmse(*estimate, Trajectory::readTum(truthDir / "groundtruth.tum"));
+  if (estimate) {
+    try {
+      acc.ateRmse = evaluateTrajectory(*estimate, Trajectory::readTum(truthDir / "groundtruth.tum")).ateRmse;
+    } catch (const InputError&) {
+      // fewer than 3 poses inside the truth's span: no ATE
+    }
+  }
   const SceneMesh mesh = readSceneMesh(truthDir / "scene.ply");
   const MeshIndex index(mesh, 0.25);
   constexpr double kFar = 1.0;  // distances are capped here (a voxel a metre off is simply wrong)

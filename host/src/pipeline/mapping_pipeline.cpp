@@ -72,6 +72,8 @@ struct MappingPipeline::Impl {
   std::optional<gpu::Colouriser> visibleCol, thermalCol;
   std::optional<gpu::Buffer<glm::vec4>> scanBuf;
   std::size_t scanCount = 0;
+  Nanoseconds scanStamp = 0;
+  bool insertPending = false;  // the latest scan's geometry rides along with the next frame's submission
   bool haveScan = false;
   gpu::Buffer<std::uint32_t> rgbOnly;
   gpu::Buffer<float> thermalOnly;
@@ -144,23 +146,41 @@ struct MappingPipeline::Impl {
     if (s.degenerate) ++counters.degenerateScans;
     trajectory.append(s.stamp, s.T_W_I);
     const auto start = Clock::now();
+    flushInsert();  // a scan that no frame took along gets its own submission
     ensureCapacity(s.pointsW.size());
     pointScratch.resize(s.pointsW.size());
     for (std::size_t i = 0; i < s.pointsW.size(); ++i)
       pointScratch[i] = glm::vec4(s.pointsW[i].x(), s.pointsW[i].y(), s.pointsW[i].z(), 1.0f);
     scanBuf->upload(std::span<const glm::vec4>(pointScratch));
     scanCount = pointScratch.size();
-    stream.begin();
-    map().recordInsert(stream, *scanBuf, scanCount, s.stamp);
-    stream.run();
-    map().sync();
+    scanStamp = s.stamp;
+    insertPending = scanCount > 0;
     haveScan = scanCount > 0;
     if (++scansSinceRegion >= std::size_t(cfg.activeRegionEvery)) {
       scansSinceRegion = 0;
+      flushInsert();
       map().updateActiveRegion(s.T_W_I.translation(), cfg.activeRadius);
     }
-    addStageTimes(msSince(start), "map_insert");
+    StageTiming& prep = stages["scan_upload"];
+    prep.cpuMs += msSince(start);
+    ++prep.calls;
     processFrames(false);
+  }
+
+  void recordPendingInsert() {
+    if (!insertPending) return;
+    map().recordInsert(stream, *scanBuf, scanCount, scanStamp);
+    insertPending = false;
+  }
+
+  void flushInsert() {
+    if (!insertPending) return;
+    const auto start = Clock::now();
+    stream.begin();
+    recordPendingInsert();
+    stream.run();
+    map().sync();
+    addStageTimes(msSince(start), "map_insert");
   }
 
   // Frames wait until the poses cover their time and, for a pair, until the partner came or
@@ -202,6 +222,7 @@ struct MappingPipeline::Impl {
     gpu::ColouriseSettings samples = cfg.colourise;
     samples.insertGeometry = false;
     stream.begin();
+    recordPendingInsert();
     gpu::ColouriseImages visible, thermalImages;
     if (rgb && thermal) {
       fusion.record(stream, *rgb, *thermal);
@@ -268,6 +289,7 @@ struct MappingPipeline::Impl {
     sync.setStateWatermark(poses->coveredUntil());
     while (std::optional<drivers::SensorMessage> m = sync.pop()) dispatch(*m);
     processFrames(true);
+    flushInsert();
     const std::size_t never = sync.discardHeld();
     counters.framesWithoutPose += never;
     for (const auto& [topic, c] : sync.counters()) {
