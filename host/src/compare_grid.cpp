@@ -14,28 +14,37 @@ struct Camera {
   Eigen::Vector3d eye, target, up;
 };
 
-// As renderSnapshot frames a view, but fixed once for all sessions and in perspective, so that
-// every cell shows exactly the same frustum whatever the extent of the session's own map.
-Camera frame(const std::vector<MapPoint>& points, const std::string& view, double fovDegrees) {
-  Eigen::Vector3d lo, hi;
-  for (int k = 0; k < 3; ++k) {
-    std::vector<float> v;
-    v.reserve(points.size());
-    for (const auto& p : points) v.push_back(p.position[k]);
-    std::sort(v.begin(), v.end());
-    lo[k] = v[std::size_t(0.01 * double(v.size() - 1))];
-    hi[k] = v[std::size_t(0.99 * double(v.size() - 1))];
-  }
-  const Eigen::Vector3d centre = 0.5 * (lo + hi);
-  const double radius = std::max(0.5 * (hi - lo).norm(), 0.1);
+float percentile(std::vector<float>& v, double q) {
+  const auto k = static_cast<std::ptrdiff_t>(q * double(v.size() - 1));
+  std::nth_element(v.begin(), v.begin() + k, v.end());
+  return v[static_cast<std::size_t>(k)];
+}
+
+// Framed once, on the first session, and in perspective, so that every cell shows exactly the same
+// frustum whatever the extent of the session's own map. The 1st..99th percentile of the points in
+// the view's own axes fits the image with a margin for the label and the colour bar.
+Camera frame(const std::vector<MapPoint>& points, const std::string& view, double fovDegrees, double aspect) {
   Eigen::Vector3d dir(1, -1, 0.8), up(0, 0, 1);
   if (view == "front") dir = {0, -1, 0};
   else if (view == "side") dir = {1, 0, 0};
   else if (view == "top") dir = {0, 0, 1}, up = {0, 1, 0};
   else if (view != "iso") throw UsageError("--views: unknown view '" + view + "' (front, top, side, iso)");
-  // A wider margin than a single snapshot: room for the label and the colour bar.
-  const double distance = radius / std::tan(0.5 * fovDegrees * M_PI / 180.0) * 1.3;
-  return {centre + dir.normalized() * distance, centre, up};
+  dir.normalize();
+  const Eigen::Vector3d right = (-dir).cross(up).normalized(), camUp = right.cross(-dir);
+  std::vector<float> x, y, z;
+  for (const auto& p : points) {
+    const Eigen::Vector3d q(p.position.x, p.position.y, p.position.z);
+    x.push_back(float(q.dot(right)));
+    y.push_back(float(q.dot(camUp)));
+    z.push_back(float(q.dot(dir)));
+  }
+  const double x0 = percentile(x, 0.01), x1 = percentile(x, 0.99), y0 = percentile(y, 0.01),
+               y1 = percentile(y, 0.99), z0 = percentile(z, 0.01), z1 = percentile(z, 0.99);
+  const Eigen::Vector3d target = right * 0.5 * (x0 + x1) + camUp * 0.5 * (y0 + y1) + dir * 0.5 * (z0 + z1);
+  const double tanV = std::tan(0.5 * fovDegrees * M_PI / 180.0), tanH = tanV * aspect;
+  const double halfW = std::max(0.5 * (x1 - x0), 0.05), halfH = std::max(0.5 * (y1 - y0), 0.05);
+  const double distance = 0.5 * (z1 - z0) + 1.25 * std::max(halfW / tanH, halfH / tanV);
+  return {target + dir * distance, target, up};
 }
 
 void label(cv::Mat& img, const std::string& text, cv::Point at, double scale) {
@@ -66,7 +75,7 @@ Snapshot renderCompareGrid(gpu::Context& context, const std::vector<GridSession>
     so.height = H;
     so.range = o.range;
     so.orthographic = false;
-    const Camera cam = frame(*sessions.front().points, o.views[std::size_t(r)], so.fovDegrees);
+    const Camera cam = frame(*sessions.front().points, o.views[std::size_t(r)], so.fovDegrees, double(W) / double(H));
     so.eye = cam.eye;
     so.target = cam.target;
     so.up = cam.up;

@@ -182,6 +182,7 @@ TEST(MapCompare, MissingMapNamesTheFolder) {
     EXPECT_NE(std::string(e.what()).find("map.ply"), std::string::npos) << e.what();
   }
   EXPECT_THROW(readSession(d / "does_not_exist"), InputError);
+  std::filesystem::remove_all(d.parent_path());
 }
 
 TEST(MapCompare, PlyWithAScalarColumnRoundTrips) {
@@ -211,6 +212,7 @@ TEST(MapCompare, PlyWithAScalarColumnRoundTrips) {
     else EXPECT_EQ(v, values[i]);
   }
   EXPECT_THROW(writePly(file, pts, "temperature_change", {1.0f}), InputError);
+  std::filesystem::remove_all(file.parent_path().parent_path());
 }
 
 TEST(MapCompare, SharedScaleAndEmptyMaps) {
@@ -305,7 +307,7 @@ TEST(CompareCli, WritesGridsChangeMapsAndReport) {
                                           out.string() + " --no-images");
   EXPECT_EQ(missing.code, 1) << missing.output;
   EXPECT_NE(missing.output.find((root / "nope").string()), std::string::npos) << missing.output;
-  if (!std::getenv("THERMOMAP_KEEP_TEST_OUTPUT")) std::filesystem::remove_all(root);
+  if (!std::getenv("THERMOMAP_KEEP_TEST_OUTPUT")) std::filesystem::remove_all(root.parent_path());
 }
 
 }  // namespace
