@@ -29,7 +29,7 @@ inline gpu::VoxelMapConfig mapDefaults() {
 struct PipelineConfig {
   gpu::VoxelMapConfig map = mapDefaults();  // voxel_size (0.05 m), initial_capacity (2^20), max_load
   double activeRadius = 60.0;           // m: voxels farther from the sensor go to the host store
-  int activeRegionEvery = 10;           // scans between active-region updates
+  int activeRegionEvery = 50;           // scans between active-region updates (a synchronous transfer)
   gpu::FusionConfig fusion;             // fusion.*
   std::string colormap = "ironbow";     // fusion.colormap
   gpu::ColouriseSettings colourise;     // colourise.*

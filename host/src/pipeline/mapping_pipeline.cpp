@@ -156,14 +156,18 @@ struct MappingPipeline::Impl {
     scanStamp = s.stamp;
     insertPending = scanCount > 0;
     haveScan = scanCount > 0;
-    if (++scansSinceRegion >= std::size_t(cfg.activeRegionEvery)) {
-      scansSinceRegion = 0;
-      flushInsert();
-      map().updateActiveRegion(s.T_W_I.translation(), cfg.activeRadius);
-    }
     StageTiming& prep = stages["scan_upload"];
     prep.cpuMs += msSince(start);
     ++prep.calls;
+    if (++scansSinceRegion >= std::size_t(cfg.activeRegionEvery)) {
+      scansSinceRegion = 0;
+      flushInsert();
+      const auto regionStart = Clock::now();
+      map().updateActiveRegion(s.T_W_I.translation(), cfg.activeRadius);
+      StageTiming& region = stages["active_region"];
+      region.cpuMs += msSince(regionStart);
+      ++region.calls;
+    }
     processFrames(false);
   }
 
