@@ -275,11 +275,13 @@ void ThermalFusion::record(Stream& s, const Image& visible, const Image& thermal
   s.dispatch(f.regionStats, f.regionStats.groupsFor(vpix / 16 + 1),
              {&f.paramsBuf, &f.labels, &f.regionOf, &f.regionsBuf, &f.temperature, &f.state, &f.hotList}, nullptr, 0);
   s.dispatch(f.finalize, 1, {&f.paramsBuf, &f.regionsBuf, &f.state}, nullptr, 0);
-  s.stage("fusion_blend");
-  s.dispatch(f.blend, f.blend.groupsFor(vpix),
-             {&f.paramsBuf, &f.visibleUndist, &f.smoothed, &f.temperature, &f.labels, &f.regionOf, &f.regionsBuf,
-              &f.lut, &f.fused, &f.hotLabel},
-             nullptr, 0);
+  if (f.config.blend) {
+    s.stage("fusion_blend");
+    s.dispatch(f.blend, f.blend.groupsFor(vpix),
+               {&f.paramsBuf, &f.visibleUndist, &f.smoothed, &f.temperature, &f.labels, &f.regionOf, &f.regionsBuf,
+                &f.lut, &f.fused, &f.hotLabel},
+               nullptr, 0);
+  }
   s.stage("fusion_thermal_mask");
   s.dispatch(f.thermalMask, f.thermalMask.groupsFor(tpix), {&f.paramsBuf, &f.thermalT, &f.state, &f.thermalHot},
              nullptr, 0);

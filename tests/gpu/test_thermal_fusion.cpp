@@ -273,6 +273,20 @@ TEST_F(ThermalFusionTest, ThermalGridProductsMatchTheReference) {
     EXPECT_GT(cv::countNonZero(mask), 50);
     EXPECT_LT(cv::countNonZero(mask), tw * th / 2);
   }
+  // Without the blend (the mapper's setting) the thermal-grid products are the same, one stage less.
+  FusionConfig noBlend = c;
+  noBlend.blend = false;
+  ThermalFusion lean(context(), vw, vh, tw, th, noBlend, g);
+  Stream s(context());
+  for (int frame = 0; frame < 3; ++frame) {
+    s.begin();
+    lean.record(s, syntheticFrames(vw, vh, tw, th, frame).visible, syntheticFrames(vw, vh, tw, th, frame).thermal);
+    s.run();
+  }
+  EXPECT_EQ(lean.thermalHotMask(), fusion.thermalHotMask());
+  EXPECT_EQ(cv::countNonZero(asMat(lean.thermalTemperature()) != asMat(fusion.thermalTemperature())), 0);
+  for (const auto& st : s.stageTimes()) EXPECT_NE(st.name, "fusion_blend");
+  EXPECT_EQ(s.stageTimes().size(), 9u);
 }
 
 TEST_F(ThermalFusionTest, SmoothingMaskRegionsAndBlendStageByStage) {

@@ -39,6 +39,7 @@ struct FusionConfig {
   float alpha = 0.6f;                 // temporal smoothing weight of the current frame
   std::int64_t resetGapNs = 1'000'000'000;  // smoothing restarts after a longer gap between frames
   bool perPixelWeight = true;         // w_hot inside hot regions, w_base elsewhere; else w_global
+  bool blend = true;                  // off: no colour map, fused image or hot labels (the mapper uses the thermal-grid products)
   float wHot = 0.7f, wBase = 0.3f, wGlobal = 0.5f;
   std::uint32_t minRegionArea = 20;   // pixels
   std::uint32_t maxRegions = 4096;    // components beyond this are counted, not labelled
