@@ -9,7 +9,7 @@
 
 #include "core/error.hpp"
 #include "drivers/atomic_file.hpp"
-#include "yaml_section.hpp"
+#include "drivers/yaml_section.hpp"
 
 namespace thermomap::drivers {
 namespace {

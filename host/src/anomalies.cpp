@@ -145,17 +145,6 @@ std::vector<Anomaly> findAnomalies(const std::vector<gpu::VoxelRecord>& voxels, 
   return out;
 }
 
-std::vector<std::uint64_t> anomalyVoxelKeys(const std::vector<gpu::VoxelRecord>& voxels, double voxelSize,
-                                            const AnomalyConfig& c, const std::string& kind) {
-  const Classified k = classify(voxels, voxelSize, c);
-  std::vector<std::uint64_t> keys;
-  for (const std::vector<std::size_t>& members : clusters(voxels, kind == "hot" ? k.hot : k.cold))
-    if (int(members.size()) >= c.minVoxels)
-      for (std::size_t i : members) keys.push_back(voxels[i].key);
-  std::sort(keys.begin(), keys.end());
-  return keys;
-}
-
 namespace {
 
 nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }

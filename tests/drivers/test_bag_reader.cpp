@@ -17,6 +17,7 @@
 #include "drivers/sim/recorder.hpp"
 #include "drivers/sim/simulator.hpp"
 #include "drivers/sim_fixture.hpp"
+#include "support/run_command.hpp"
 
 using namespace thermomap;
 using namespace thermomap::drivers;
@@ -28,15 +29,7 @@ fs::path tempPath(const std::string& name) {
   return fs::temp_directory_path() / ("thermomap_bag_reader_" + std::to_string(::getpid()) + "_" + name);
 }
 
-std::string run(const std::string& command) {
-  std::string out;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) return out;
-  char buf[65536];
-  for (std::size_t n; (n = fread(buf, 1, sizeof buf, pipe)) > 0;) out.append(buf, n);
-  EXPECT_EQ(pclose(pipe), 0) << command;
-  return out;
-}
+std::string run(const std::string& command) { return test::runCommand(command); }
 
 std::vector<SensorMessage> readAll(BagReader& bag, const std::vector<std::string>& topics = {}) {
   std::vector<SensorMessage> out;

@@ -10,6 +10,7 @@
 #include "drivers/ouster/recorded.hpp"
 #include "support/run_cli.hpp"
 #include "support/shared_data.hpp"
+#include "support/run_command.hpp"
 
 using namespace thermomap;
 using namespace thermomap::drivers;
@@ -21,15 +22,7 @@ fs::path temp(const std::string& name) {
   return fs::temp_directory_path() / ("thermomap_convert_" + std::to_string(::getpid()) + "_" + name);
 }
 
-std::string run(const std::string& command) {
-  std::string out;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) return out;
-  char buf[65536];
-  for (std::size_t n; (n = fread(buf, 1, sizeof buf, pipe)) > 0;) out.append(buf, n);
-  EXPECT_EQ(pclose(pipe), 0) << command;
-  return out;
-}
+std::string run(const std::string& command) { return test::runCommand(command); }
 
 }  // namespace
 

@@ -15,6 +15,7 @@
 #include "drivers/sim/recorder.hpp"
 #include "drivers/sim/simulator.hpp"
 #include "drivers/sim_fixture.hpp"
+#include "support/run_command.hpp"
 
 using namespace thermomap;
 using namespace thermomap::drivers::sim;
@@ -22,15 +23,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string run(const std::string& command) {
-  std::string out;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) return out;
-  char buf[65536];
-  for (std::size_t n; (n = fread(buf, 1, sizeof buf, pipe)) > 0;) out.append(buf, n);
-  EXPECT_EQ(pclose(pipe), 0) << command;
-  return out;
-}
+std::string run(const std::string& command) { return test::runCommand(command); }
 
 std::string slurp(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);

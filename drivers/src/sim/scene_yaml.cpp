@@ -5,7 +5,7 @@
 #include "core/error.hpp"
 #include "drivers/sim/scenes.hpp"
 #include "sim/scene_builder.hpp"
-#include "yaml_section.hpp"
+#include "drivers/yaml_section.hpp"
 
 namespace thermomap::drivers::sim {
 namespace {

@@ -30,10 +30,6 @@ struct Anomaly {
 
 std::vector<Anomaly> findAnomalies(const std::vector<gpu::VoxelRecord>& voxels, double voxelSize,
                                    const AnomalyConfig& config);
-// Keys of the voxels that belong to anomalies (for the semantic snapshot).
-std::vector<std::uint64_t> anomalyVoxelKeys(const std::vector<gpu::VoxelRecord>& voxels, double voxelSize,
-                                            const AnomalyConfig& config, const std::string& kind);
-
 void writeAnomaliesJson(const std::filesystem::path& path, const std::vector<Anomaly>& anomalies);
 void writeAnomaliesCsv(const std::filesystem::path& path, const std::vector<Anomaly>& anomalies);
 std::vector<Anomaly> readAnomaliesJson(const std::filesystem::path& path);

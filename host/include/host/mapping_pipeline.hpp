@@ -46,8 +46,9 @@ class MappingPipeline {
   MappingPipeline(const MappingPipeline&) = delete;
   MappingPipeline& operator=(const MappingPipeline&) = delete;
 
-  // Messages in recorded-stamp order, on the rig's topics (others are counted and ignored).
-  void push(const drivers::SensorMessage& message);
+  // Messages on the rig's topics (others are counted and ignored), in recorded-stamp order up to
+  // the sync's latency bound. Taken by value: move a message in to spare the copy of its image.
+  void push(drivers::SensorMessage message);
   void finish();  // processes what is still buffered
 
   const PipelineCounters& counters() const;

@@ -37,7 +37,11 @@ std::filesystem::path cachedSequence(const MapArgs& a, const drivers::sim::SimOp
                     "-static" + std::to_string(int(o.staticStart * 10));
   for (char& ch : key)
     if (ch == ':' || ch == '/') ch = '_';
-  if (!a.sim.rig.empty() || !a.sim.outages.empty() || a.sim.dropRate > 0) key += "-custom" + std::to_string(std::hash<std::string>{}(a.sim.rig + std::to_string(a.sim.dropRate) + [&] { std::string s; for (auto& x : a.sim.outages) s += x; return s; }()));
+  if (!a.sim.rig.empty() || !a.sim.outages.empty() || a.sim.dropRate > 0) {
+    std::string custom = a.sim.rig + "|" + std::to_string(a.sim.dropRate);
+    for (const std::string& outage : a.sim.outages) custom += "|" + outage;
+    key += "-custom" + std::to_string(std::hash<std::string>{}(custom));
+  }
   const std::filesystem::path dir = (a.cache.empty() ? defaultCache() : std::filesystem::path(a.cache)) / key;
   bool complete = true;
   for (const char* f : {"sequence.bag", "rig.yaml", "groundtruth.tum", "scene.ply", "anomalies_truth.json"})

@@ -272,9 +272,9 @@ struct MappingPipeline::Impl {
     return true;
   }
 
-  void push(const drivers::SensorMessage& m) {
+  void push(drivers::SensorMessage m) {
     ensureMap(drivers::stampOf(m));
-    sync.push(m);
+    sync.push(std::move(m));
     release();
   }
 
@@ -303,7 +303,7 @@ struct MappingPipeline::Impl {
     }
   }
 
-  void dispatch(const drivers::SensorMessage& m) {
+  void dispatch(drivers::SensorMessage& m) {  // images are moved out into the frame queues
     if (m.topic == rig.imu.topic) {
       if (const auto* imu = std::get_if<ImuSample>(&m.data)) {
         ++counters.imuSamples;
@@ -321,20 +321,19 @@ struct MappingPipeline::Impl {
         return;
       }
     } else if (m.topic == rig.rgb.imageTopic || m.topic == rig.thermal.imageTopic) {
-      if (const auto* image = std::get_if<Image>(&m.data)) {
+      if (auto* image = std::get_if<Image>(&m.data)) {
         const bool isRgb = m.topic == rig.rgb.imageTopic;
         const RigCamera& cam = isRgb ? rig.rgb : rig.thermal;
         (isRgb ? counters.rgbFrames : counters.thermalFrames)++;
         if (!checkFrame(*image, cam, m.topic)) return;
-        Image frame = *image;
         Nanoseconds& last = isRgb ? lastRgb : lastThermal;
-        if (frame.stamp <= last) {
+        if (image->stamp <= last) {
           ++counters.skipped[m.topic + ": frame stamp not after the previous frame"];
           return;
         }
-        last = frame.stamp;
-        lastStamp = std::max(lastStamp, frame.stamp);
-        (isRgb ? rgbQ : thermalQ).push_back(std::move(frame));
+        last = image->stamp;
+        lastStamp = std::max(lastStamp, image->stamp);
+        (isRgb ? rgbQ : thermalQ).push_back(std::move(*image));
         return;
       }
     } else if (m.topic == rig.rgb.infoTopic || m.topic == rig.thermal.infoTopic) {
@@ -354,7 +353,7 @@ MappingPipeline::MappingPipeline(gpu::Context& context, const Rig& rig, const Pi
 
 MappingPipeline::~MappingPipeline() = default;
 
-void MappingPipeline::push(const drivers::SensorMessage& message) { impl_->push(message); }
+void MappingPipeline::push(drivers::SensorMessage message) { impl_->push(std::move(message)); }
 
 void MappingPipeline::finish() { impl_->finish(); }
 

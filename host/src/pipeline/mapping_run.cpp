@@ -34,11 +34,8 @@ void writeSnapshots(gpu::Context& context, const std::filesystem::path& dir, con
                         {"overview_fused.png", RenderMode::Fused, "iso", false},
                         {"overview_semantic.png", RenderMode::Semantic, "iso", false},
                         {"section_temperature.png", RenderMode::Temperature, "top", true}};
-  double zLo = 1e300, zHi = -1e300;
-  for (const MapPoint& p : points) {
-    zLo = std::min(zLo, double(p.position.z));
-    zHi = std::max(zHi, double(p.position.z));
-  }
+  double zLo = 1e300;
+  for (const MapPoint& p : points) zLo = std::min(zLo, double(p.position.z));
   for (const Shot& s : shots) {
     SnapshotOptions so;
     so.mode = s.mode;
