@@ -3,10 +3,14 @@
 // and a multi-threaded CPU implementation of the same algorithm (reference::ThreadedVoxelTable,
 // one thread per core), side by side, for 1M and 4M points into 1280x1024 and 3840x2160 images.
 // Points fill the camera frustum at 1-40 m, so nearly every point has its own 5 cm voxel: maps
-// of about 1M and 4M voxels.
+// of about 1M and 4M voxels. Counters: process_cpu_ms (CPU time of all threads per frame, the
+// steadier figure on a shared machine), GPU ms of the depth pass and the window passes, and the
+// map's memory: bytes_per_slot = all its GPU buffers / capacity, bytes_per_voxel = the same /
+// voxels held (the table is sized so that a whole frame of new voxels stays under maxLoad).
 #include <benchmark/benchmark.h>
 
 #include <bit>
+#include <ctime>
 #include <random>
 #include <thread>
 
@@ -41,6 +45,14 @@ Images makeImages(int width, int height) {
   return im;
 }
 
+// CPU time of the whole process (every driver and worker thread), ms: on a shared machine a
+// steadier measure of the work than wall time; with two idle cores, wall time is about half.
+double processCpuMs() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return double(t.tv_sec) * 1e3 + double(t.tv_nsec) * 1e-6;
+}
+
 gpu::Context& context() {
   static gpu::Context ctx;
   return ctx;
@@ -66,7 +78,8 @@ void gpuColourise(benchmark::State& state, std::size_t n, int width, int height)
   gpu::Colouriser colouriser(ctx, cam, n);
   gpu::Stream stream(ctx);
   gpu::ColouriseSettings st;
-  double gpuMs = 0, projectMs = 0;
+  double gpuMs = 0, projectMs = 0, windowMs = 0;
+  const double cpu0 = processCpuMs();
   for (auto _ : state) {
     stream.begin();
     colouriser.record(stream, map, gpuPoints, n, Eigen::Isometry3d::Identity(), {&rgb, &temperature, &label}, 0, st);
@@ -75,14 +88,19 @@ void gpuColourise(benchmark::State& state, std::size_t n, int width, int height)
     for (const auto& s : stream.stageTimes()) {
       gpuMs += s.gpuMs;
       if (s.name == "project") projectMs += s.gpuMs;
+      if (s.name == "depth window") windowMs += s.gpuMs;
     }
   }
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * n));
+  state.counters["process_cpu_ms"] = (processCpuMs() - cpu0) / static_cast<double>(state.iterations());
   state.counters["gpu_ms"] = gpuMs / static_cast<double>(state.iterations());
   state.counters["depth_pass_ms"] = projectMs / static_cast<double>(state.iterations());
+  state.counters["window_ms"] = windowMs / static_cast<double>(state.iterations());
   state.counters["voxels"] = double(map.size());
   state.counters["visible"] = double(map.counters().visible) / double(state.iterations());
-  state.counters["bytes_per_voxel"] = double(sizeof(gpu::VoxelRecord));
+  // Honest memory: every GPU buffer of the table, per slot and per voxel held.
+  state.counters["bytes_per_slot"] = double(map.gpuBytes()) / double(map.capacity());
+  state.counters["bytes_per_voxel"] = double(map.gpuBytes()) / double(std::max<std::size_t>(map.size(), 1));
   state.counters["slots"] = double(map.capacity());
   state.SetLabel(ctx.device().name + (map.int64Path() ? ", int64 atomics" : ", 32-bit fallback"));
 }
@@ -95,10 +113,12 @@ void cpuColourise(benchmark::State& state, std::size_t n, int width, int height)
   reference::ThreadedVoxelTable table(capacityFor(n), 0.05f);
   const gpu::GpuCamera g = gpu::toGpuCamera(cam, Eigen::Isometry3d::Identity(), 0.01f, 200.0f);
   gpu::ColouriseSettings st;
+  const double cpu0 = processCpuMs();
   for (auto _ : state) {
     table.colourise(points, g, {&im.rgb, &im.temperature, &im.label}, 0, st, threads);
   }
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * n));
+  state.counters["process_cpu_ms"] = (processCpuMs() - cpu0) / static_cast<double>(state.iterations());
   state.counters["voxels"] = double(table.size());
   state.SetLabel(std::to_string(threads) + " CPU threads");
 }

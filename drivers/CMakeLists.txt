@@ -54,5 +54,5 @@ set_source_files_properties(src/bag_writer.cpp src/bag_reader.cpp PROPERTIES COM
 # sources. The Aravis and GLib headers stay in src/aravis/.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ARAVIS REQUIRED IMPORTED_TARGET aravis-0.8)
-target_sources(thermomap_drivers PRIVATE src/aravis/aravis_camera.cpp src/host_clock.cpp src/sensor_sync.cpp)
+target_sources(thermomap_drivers PRIVATE src/aravis/aravis_camera.cpp src/host_clock.cpp src/live_ouster.cpp src/sensor_sync.cpp)
 target_link_libraries(thermomap_drivers PRIVATE PkgConfig::ARAVIS)

@@ -9,7 +9,8 @@ target_include_directories(thermomap_estimator SYSTEM PRIVATE ${OpenCV_INCLUDE_D
 # stay private (the public headers use Eigen and core types only).
 find_package(Ceres REQUIRED)
 target_sources(thermomap_estimator PRIVATE src/calib/lidar_edges.cpp src/calib/image_edges.cpp
-                                           src/calib/lidar_camera.cpp src/calib/thermal_visible.cpp)
+                                           src/calib/lidar_camera.cpp src/calib/thermal_visible.cpp
+                                           src/calib/lidar_camera_target.cpp)
 target_link_libraries(thermomap_estimator PRIVATE Ceres::ceres)
 
 # LiDAR-inertial odometry (issue 6): plain Eigen, its own library so the pipeline can link it

@@ -22,6 +22,7 @@ thermomap_add_library(thermomap_host
     src/commands/fuse.cpp
     src/commands/calibrate.cpp
     src/commands/record.cpp
+    src/commands/record_summary.cpp
     src/commands/bag_info.cpp
     src/commands/convert.cpp
     src/trajectory.cpp
@@ -34,6 +35,7 @@ thermomap_add_library(thermomap_host
     src/pipeline/mapping_run.cpp
     src/pipeline/odometry_poses.cpp
     src/anomalies.cpp
+    src/surface.cpp
     src/eval/scene_mesh.cpp
     src/eval/map_eval.cpp
     src/calib_lidar_camera.cpp

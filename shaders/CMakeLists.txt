@@ -4,6 +4,8 @@ thermomap_add_shader_library(thermomap_shaders
     project_depth_int64.comp
     project_depth_min32.comp
     project_depth_index32.comp
+    project_depth_nearest32.comp
+    project_depth_window.comp
     image_stats_partial_subgroup.comp
     image_stats_partial_shared.comp
     image_stats_merge.comp

@@ -3,9 +3,10 @@
 // reference is tests/reference/voxel_map.cpp (same arithmetic, same order: keep them in step).
 //
 // Per point: voxel key -> slot; count and centroid offsets (1/1024 of the voxel edge); first/last
-// time (geometry can be switched off: then only visible points touch the map). With a camera (flags.x): project (camera.glsl), keep it when its range is within
-// [minRange, maxRange], its pixel at least `margin` pixels inside the border, and its depth within
-// (1 + tolerance) of the nearest depth of the depth pass in a (2r+1)^2 neighbourhood. A visible
+// time (geometry can be switched off: then only visible points touch the map). With a camera
+// (flags.x): project (camera.glsl), keep it when its range is within [minRange, maxRange], its
+// pixel at least `margin` pixels inside the border, and its depth within (1 + tolerance) of the
+// nearest depth of the depth pass in a (2r+1)^2 neighbourhood. A visible
 // point adds an observation, a bilinear RGB sample weighted by w in 1..63 (range and angle to the
 // optical axis), a temperature sample (skipping NaN) and, where the temperature is valid, a hot
 // label sample.
@@ -18,14 +19,16 @@ struct AccumulateParams {
   GpuCamera cam;
   vec4 range;   // minRange maxRange depthTolerance rangeWeightScale
   uvec4 flags;  // hasCamera hasRgb hasTemperature hasLabel
-  uvec4 window; // neighbourhood radius, border margin, time (ms), point count
+  uvec4 window; // neighbourhood radius (0: done by the image passes), border margin, time (ms), point count
   vec4 voxel;   // size, 1/size, -, -
   uvec4 table;  // capacity, insert geometry, -, -
 };
 
 layout(std430, binding = 0) readonly buffer Points { vec4 points[]; };
 layout(std430, binding = 1) readonly buffer Params { AccumulateParams P; };
-layout(std430, binding = 2) readonly buffer Depth { uint depthWords[]; };  // [2p] index, [2p+1] depth bits
+// Per pixel: the nearest depth (float bits; project_depth_nearest32), or with window.x = 0 the
+// nearest in the pixel's neighbourhood window (then project_depth_window).
+layout(std430, binding = 2) readonly buffer Depth { uint windowDepth[]; };
 layout(std430, binding = 3) readonly buffer Rgb { uint rgb[]; };           // RGBA8, R in the low byte
 layout(std430, binding = 4) readonly buffer Temperature { float temperature[]; };
 layout(std430, binding = 5) readonly buffer Label { uint label[]; };
@@ -51,7 +54,13 @@ uvec2 ownerKey(uint ownerId) {
   return packKey(c);
 }
 
-uint channel(uint packed, uint ch) { return (packed >> (8u * ch)) & 0xffu; }
+// One channel (bits shift..shift+7) of four RGBA8 texels, bilinearly weighted and rounded.
+uint bilinear(uint c00, uint c10, uint c01, uint c11, uint shift, float ax, float ay) {
+  precise float top = float((c00 >> shift) & 0xffu) * (1.0 - ax) + float((c10 >> shift) & 0xffu) * ax;
+  precise float bottom = float((c01 >> shift) & 0xffu) * (1.0 - ax) + float((c11 >> shift) & 0xffu) * ax;
+  precise float v = (top * (1.0 - ay) + bottom * ay) + 0.5;
+  return min(uint(v), 255u);
+}
 
 void main() {
   if (gl_LocalInvocationIndex < 16u) s_tally[gl_LocalInvocationIndex] = 0u;
@@ -82,19 +91,24 @@ void main() {
         precise float xc = ((M[0][0] * p.x + M[1][0] * p.y) + M[2][0] * p.z) + M[3][0];
         precise float yc = ((M[0][1] * p.x + M[1][1] * p.y) + M[2][1] * p.z) + M[3][1];
         precise float r = sqrt((xc * xc + yc * yc) + depth * depth);
-        int px = int(pixel % W), py = int(pixel / W), m = int(P.window.y);
+        // The pixel's column and row as projectPoint() rounded them (no integer division: CPU
+        // drivers have no vector form of it).
+        precise float fu = floor(uv.x + 0.5), fv = floor(uv.y + 0.5);
+        int px = int(fu), py = int(fv), m = int(P.window.y);
         if (r >= P.range.x && r <= P.range.y && px >= m && py >= m && px + m < int(W) && py + m < int(H)) {
-          // Occluded at its own pixel already means occluded in the window (the window's minimum is
-          // at most the own pixel's, and rounding is monotonic): skip the window then.
+          // window.x = 0: the depth image already holds each pixel's window minimum (the image
+          // passes). Else the minimum over the window here, skipped where the point is occluded at
+          // its own pixel already (the window's minimum is at most the own pixel's, and rounding
+          // is monotonic).
+          uint nearest = windowDepth[pixel];
           int rad = int(P.window.x);
-          uint nearest = depthWords[2u * pixel + 1u];
           precise float ownLimit = uintBitsToFloat(nearest) * (1.0 + P.range.z);
-          if (depth <= ownLimit) {
+          if (rad > 0 && depth <= ownLimit) {
             for (int dy = -rad; dy <= rad; ++dy)
               for (int dx = -rad; dx <= rad; ++dx) {
                 int x = px + dx, y = py + dy;
                 if (x >= 0 && y >= 0 && x < int(W) && y < int(H))
-                  nearest = min(nearest, depthWords[2u * (uint(y) * W + uint(x)) + 1u]);
+                  nearest = min(nearest, windowDepth[uint(y) * W + uint(x)]);
               }
           }
           precise float limit = uintBitsToFloat(nearest) * (1.0 + P.range.z);
@@ -111,43 +125,45 @@ void main() {
       }
     }
     if (P.table.y == 0u && !visible) continue;  // camera samples only
+    uvec2 key = packKey(c);
+    // Warm the geometry line of the key's home slot with a plain read before the atomics below:
+    // CPU drivers run atomics one after another, and a cache miss inside each serialises them,
+    // while plain reads of all lanes overlap. (The count can never be all ones: that would be
+    // 2^32 points in one voxel, so the test only keeps the read alive.)
+    if (slotGeometry(hashKey(key) & (P.table.x - 1u)).x == 0xffffffffu) ++nProbeFail;
     bool isNew;
-    uint s = insertKey(packKey(c), i + 1u, P.table.x, isNew);
+    uint s = insertKey(key, i + 1u, P.table.x, isNew);
     if (s == kNoSlot) {
       ++nProbeFail;
       continue;
     }
     if (isNew) ++nNew; else ++nUpdated;
-    if (P.table.y != 0u) {
-      atomicAdd(geo[s].x, 1u);
-      atomicAdd(geo[s].y, q.x);
-      atomicAdd(geo[s].z, q.y);
-      atomicAdd(geo[s].w, q.z);
+    if (P.table.y != 0u) ADD_GEOMETRY(s, 1u, q.x, q.y, q.z)
+    // Every time write of one dispatch carries the same value (this dispatch's time), so the
+    // thread that created the slot may store both words plainly: whatever it races with writes
+    // the same numbers. Others test before the atomic (times change once per frame per voxel; a
+    // stale read only costs an atomic that does nothing).
+    if (isNew) {
+      slots[s].times = uvec2(P.window.z, ~P.window.z);
+    } else {
+      uvec2 seen = slots[s].times;
+      if (seen.x > P.window.z) atomicMin(slots[s].times.x, P.window.z);
+      if (seen.y > ~P.window.z) atomicMin(slots[s].times.y, ~P.window.z);
     }
-    // Times change once per frame per voxel: test before the atomic (a stale read only costs an
-    // atomic that does nothing).
-    uvec2 seen = slots[s].times;
-    if (seen.x > P.window.z) atomicMin(slots[s].times.x, P.window.z);
-    if (seen.y > ~P.window.z) atomicMin(slots[s].times.y, ~P.window.z);
     if (!visible) continue;
-    atomicAdd(extra[s].w, 1u);
+    if (readCameraLines(s)) ++nProbeFail;  // warms the lines, as above
+    uint hot = 0u;
     if (P.flags.y != 0u) {
       precise float x0 = floor(uv.x), y0 = floor(uv.y);
       precise float ax = uv.x - x0, ay = uv.y - y0;
       uint xa = uint(clamp(int(x0), 0, int(W) - 1)), xb = uint(clamp(int(x0) + 1, 0, int(W) - 1));
       uint ya = uint(clamp(int(y0), 0, int(H) - 1)), yb = uint(clamp(int(y0) + 1, 0, int(H) - 1));
       uint c00 = rgb[ya * W + xa], c10 = rgb[ya * W + xb], c01 = rgb[yb * W + xa], c11 = rgb[yb * W + xb];
-      uvec3 sampled;
-      for (uint ch = 0u; ch < 3u; ++ch) {
-        precise float top = float(channel(c00, ch)) * (1.0 - ax) + float(channel(c10, ch)) * ax;
-        precise float bottom = float(channel(c01, ch)) * (1.0 - ax) + float(channel(c11, ch)) * ax;
-        precise float v = (top * (1.0 - ay) + bottom * ay) + 0.5;
-        sampled[ch] = min(uint(v), 255u);
-      }
-      atomicAdd(colour[s].x, w * sampled.x);
-      atomicAdd(colour[s].y, w * sampled.y);
-      atomicAdd(colour[s].z, w * sampled.z);
-      atomicAdd(colour[s].w, w);
+      // One call per channel (no loop over a vector index: CPU drivers would spill the vector).
+      uvec3 sampled = uvec3(bilinear(c00, c10, c01, c11, 0u, ax, ay), bilinear(c00, c10, c01, c11, 8u, ax, ay),
+                            bilinear(c00, c10, c01, c11, 16u, ax, ay));
+      ADD_U64(colour[s].rg, w * sampled.x, w * sampled.y);
+      ADD_U64(colour[s].bw, w * sampled.z, w);
       ++nRgb;
     }
     if (P.flags.z != 0u) {
@@ -158,19 +174,20 @@ void main() {
         uint mag = uint(abs(tq));
         uint sqHi, sqLo;
         umulExtended(mag, mag, sqHi, sqLo);
-        atomicAdd(temp[s].x, 1u);
-        atomicAdd(temp[s].y, uint(tq));
-        ATOMIC_ADD64(temp[s].z, temp[s].w, sqLo, sqHi);
+        ADD_U64(temp[s].countSum, 1u, uint(tq));
+        ADD_U64(temp[s].squares, sqLo, sqHi);
+        // Extremes change rarely: test before the atomic.
         uint ordered = uint(tq) ^ 0x80000000u;
-        atomicMax(extra[s].x, ~ordered);
-        atomicMax(extra[s].y, ordered);
+        if (extra[s].notMin < ~ordered) atomicMax(extra[s].notMin, ~ordered);
+        if (extra[s].maxT < ordered) atomicMax(extra[s].maxT, ordered);
         ++nTemperature;
         if (P.flags.w != 0u && label[pixel] != 0u) {
-          atomicAdd(extra[s].z, 1u);
+          hot = 1u;
           ++nHot;
         }
       }
     }
+    ADD_U64(extra[s].hotObs, hot, 1u);
   }
 #define TALLY(slot, n) \
   if (n != 0u) atomicAdd(s_tally[slot], n);

@@ -16,8 +16,8 @@ layout(push_constant) uniform Push {
 
 void main() {
   for (uint s = gl_GlobalInvocationID.x; s < pc.capacity; s += gridStride()) {
-    uvec2 k = slots[s].key;
-    uvec4 g = geo[s];
+    uvec2 k = slotKey(s);
+    uvec4 g = slotGeometry(s);
     if (k == kEmptyKey || g.x == 0u) continue;
     precise vec3 offset = (vec3(g.yzw) / float(g.x) + 0.5) / 1024.0;
     precise vec3 c = (vec3(unpackKey(k)) + offset) * pc.voxelSize;

@@ -13,13 +13,13 @@ struct MergeParams {
   vec4 voxel;           // size, 1/size, -, -
 };
 
+// The source's arrays as 32-bit words (the same bytes on either path).
 layout(std430, binding = 0) readonly buffer SrcSlots { uvec4 srcSlots[]; };  // key lo, hi, first, ~last
-layout(std430, binding = 1) buffer SrcGeo { uvec4 srcGeo[]; };
+layout(std430, binding = 1) buffer SrcGeo { uvec4 srcGeo[]; };              // points, sums x, y, z
 layout(std430, binding = 2) readonly buffer SrcColour { uvec4 srcColour[]; };
 layout(std430, binding = 3) readonly buffer SrcTemp { uvec4 srcTemp[]; };
 layout(std430, binding = 4) readonly buffer SrcExtra { uvec4 srcExtra[]; };
-// binding 5: unused (times travel with the keys)
-layout(std430, binding = 14) readonly buffer Params { MergeParams M; };
+layout(std430, binding = 5) readonly buffer Params { MergeParams M; };
 
 uvec2 ownerKey(uint ownerId) { return srcSlots[ownerId - 1u].xy; }
 
@@ -45,28 +45,21 @@ void main() {
       continue;
     }
     atomicAdd(counters[M.info.z + (isNew ? 0u : 1u)], 1u);
-    atomicAdd(geo[s].x, g.x);
-    atomicAdd(geo[s].y, g.y);
-    atomicAdd(geo[s].z, g.z);
-    atomicAdd(geo[s].w, g.w);
+    ADD_GEOMETRY(s, g.x, g.y, g.z, g.w)
     uvec4 c = srcColour[i];
     if (c != uvec4(0u)) {
-      atomicAdd(colour[s].x, c.x);
-      atomicAdd(colour[s].y, c.y);
-      atomicAdd(colour[s].z, c.z);
-      atomicAdd(colour[s].w, c.w);
+      ADD_U64(colour[s].rg, c.x, c.y);
+      ADD_U64(colour[s].bw, c.z, c.w);
     }
     uvec4 t = srcTemp[i];
     if (t.x != 0u) {
-      atomicAdd(temp[s].x, t.x);
-      atomicAdd(temp[s].y, t.y);
-      ATOMIC_ADD64(temp[s].z, temp[s].w, t.z, t.w);
+      ADD_U64(temp[s].countSum, t.x, t.y);
+      ADD_U64(temp[s].squares, t.z, t.w);
     }
     uvec4 e = srcExtra[i];
-    atomicMax(extra[s].x, e.x);
-    atomicMax(extra[s].y, e.y);
-    atomicAdd(extra[s].z, e.z);
-    atomicAdd(extra[s].w, e.w);
+    atomicMax(extra[s].notMin, e.x);
+    atomicMax(extra[s].maxT, e.y);
+    if (e.w != 0u) ADD_U64(extra[s].hotObs, e.z, e.w);
     atomicMin(slots[s].times.x, slot.z);
     atomicMin(slots[s].times.y, slot.w);
     if (M.info.y == 0u) srcGeo[i].x = 0u;

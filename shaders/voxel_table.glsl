@@ -17,21 +17,36 @@
 #define THERMOMAP_VOXEL_TABLE_GLSL
 #include "common.glsl"
 
-// Key and observation times share one 16-byte slot (one cache line per lookup): first and ~last
-// time in ms, both kept by atomicMin so that an all-ones fill means "empty, never observed".
+// What every point touches: the slot (key, then first and ~last time in ms, both kept by atomicMin
+// so that an all-ones fill means "empty, never observed": one 16-byte read per probe) and the
+// geometry (point count, sums of the offsets in the voxel x, y, z in 1/1024 of the edge). What
+// only the camera's visible points touch is in three more arrays: 80 bytes per slot in all, in
+// 16-byte elements (a 128 MiB binding limit still allows 8M slots).
+// Counts and sums go in pairs, each pair one 64-bit sum (low word | high word << 32): one atomic
+// instead of two where the device has 64-bit atomics (ADD_U64). A low word that is a count
+// cannot carry in practice; the others carry only where the 32-bit sum would wrap anyway.
 #ifdef VOXEL_INT64
 struct KeySlot { uint64_t key; uvec2 times; };
+struct Geometry { uint64_t countX; uint64_t yz; };           // points | sum x, sum y | sum z
+struct ColourCell { uint64_t rg; uint64_t bw; };             // sum w r | w g, sum w b | w
+struct TempCell { uint64_t countSum; uint64_t squares; };    // n | sum cC (int), sum cC^2
+struct ExtraCell { uint notMin; uint maxT; uint64_t hotObs; };  // ~min, max (ordered cC), hot | observations
+#define ADD_U64(M, LO, HI) atomicAdd(M, uint64_t(LO) | (uint64_t(HI) << 32))
 #else
 struct KeySlot { uvec2 key; uvec2 times; };
+struct Geometry { uvec2 countX; uvec2 yz; };
+struct ColourCell { uvec2 rg; uvec2 bw; };
+struct TempCell { uvec2 countSum; uvec2 squares; };
+struct ExtraCell { uint notMin; uint maxT; uvec2 hotObs; };
+#define ADD_U64(M, LO, HI) ATOMIC_ADD64(M.x, M.y, LO, HI)
 #endif
 layout(std430, binding = 6) buffer Keys { KeySlot slots[]; };
 layout(std430, binding = 7) buffer Owner { uint owner[]; };
-layout(std430, binding = 8) buffer Geo { uvec4 geo[]; };        // points, sum qx, qy, qz
-layout(std430, binding = 9) buffer Colour { uvec4 colour[]; };  // sum w r, w g, w b, sum w
-layout(std430, binding = 10) buffer Temp { uvec4 temp[]; };     // n, sum cC (int), sum cC^2 lo, hi
-layout(std430, binding = 11) buffer Extra { uvec4 extra[]; };   // ~min, max (ordered cC), hot, observations
-// binding 12: unused (kept free so that the binding numbers of the kernels stay put)
-layout(std430, binding = 13) buffer Counters { uint counters[]; };
+layout(std430, binding = 8) buffer Geo { Geometry geo[]; };
+layout(std430, binding = 9) buffer Colour { ColourCell colour[]; };
+layout(std430, binding = 10) buffer Temp { TempCell temp[]; };
+layout(std430, binding = 11) buffer Extra { ExtraCell extra[]; };
+layout(std430, binding = 12) buffer Counters { uint counters[]; };
 
 const uint kNoSlot = 0xffffffffu;
 const uint kSettled = 0xffffffffu;
@@ -114,5 +129,30 @@ uint insertKey(uvec2 k, uint ownerId, uint capacity, out bool isNew) {
     uint addHi_ = (ADD_HI) + ((old_ + addLo_) < old_ ? 1u : 0u); \
     if (addHi_ != 0u) atomicAdd(HI, addHi_);                  \
   }
+
+// Adds COUNT points with offset sums QX, QY, QZ to the geometry of slot S.
+#define ADD_GEOMETRY(S, COUNT, QX, QY, QZ)                       \
+  {                                                              \
+    ADD_U64(geo[S].countX, COUNT, QX);                           \
+    if ((QY) != 0u || (QZ) != 0u) ADD_U64(geo[S].yz, QY, QZ);    \
+  }
+
+#ifdef VOXEL_INT64
+uvec4 slotGeometry(uint s) {
+  uint64_t a = geo[s].countX, b = geo[s].yz;
+  return uvec4(uint(a), uint(a >> 32), uint(b), uint(b >> 32));
+}
+uvec2 slotKey(uint s) {
+  uint64_t k = slots[s].key;
+  return uvec2(uint(k), uint(k >> 32));
+}
+// A plain read of the three camera lines of slot s, so that their cache misses overlap before
+// the atomics (true only for 2^32 observations: the caller just keeps the read alive).
+bool readCameraLines(uint s) { return (colour[s].bw & temp[s].countSum & extra[s].hotObs) == ~uint64_t(0); }
+#else
+uvec4 slotGeometry(uint s) { return uvec4(geo[s].countX, geo[s].yz); }
+uvec2 slotKey(uint s) { return slots[s].key; }
+bool readCameraLines(uint s) { return (colour[s].bw & temp[s].countSum & extra[s].hotObs) == uvec2(0xffffffffu); }
+#endif
 
 #endif

@@ -130,17 +130,25 @@ thermomap_add_test(test_record_cli SOURCES host/test_record_cli.cpp LIBS nlohman
 target_compile_definitions(test_record_cli PRIVATE THERMOMAP_EXE="$<TARGET_FILE:thermomap>"
                            THERMOMAP_BAG_SUMMARY="${CMAKE_CURRENT_SOURCE_DIR}/drivers/bag_summary.py")
 add_dependencies(test_record_cli thermomap)
+thermomap_add_test(test_record_rig SOURCES host/test_record_rig.cpp
+  LIBS thermomap_drivers thermomap_core nlohmann_json::nlohmann_json PROPERTIES RESOURCE_LOCK aravis_fake_camera)
+target_compile_definitions(test_record_rig PRIVATE THERMOMAP_EXE="$<TARGET_FILE:thermomap>"
+  THERMOMAP_RECORD_CHECK="${CMAKE_CURRENT_SOURCE_DIR}/host/record_bag_check.py"
+  THERMOMAP_SHARED_DATA="${THERMOMAP_SHARED_DATA}")
+add_dependencies(test_record_rig thermomap)
 thermomap_add_test(test_sensor_sync SOURCES drivers/test_sensor_sync.cpp drivers/test_sensor_sync_clock.cpp LIBS thermomap_drivers thermomap_core)
 
 # LiDAR-camera and thermal-visible calibration (issue 7): the simulator's true rig, the real
 # LiDAR/photo pair, and the calibrate CLI's bad-input errors.
 thermomap_add_test(test_lidar_camera SOURCES estimator/test_lidar_camera_sim.cpp estimator/test_thermal_visible.cpp
+  estimator/test_lidar_camera_target.cpp
   LIBS thermomap_estimator thermomap_drivers thermomap_host ${OpenCV_LIBS})
 target_include_directories(test_lidar_camera SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(test_lidar_camera PRIVATE THERMOMAP_SHARED_DATA="${THERMOMAP_SHARED_DATA}")
 
 # The mapping pipeline (issue 9): simulated walks through the whole GPU path, the semantic layer.
 thermomap_add_test(test_mapping SOURCES host/test_mapping_pipeline.cpp host/test_anomalies.cpp host/test_pipeline_config.cpp
+          host/test_surface.cpp
   LIBS thermomap_host)
 thermomap_add_test(test_calibrate_extrinsics_cli SOURCES host/test_calibrate_extrinsics_cli.cpp
   LIBS thermomap_drivers thermomap_core ${OpenCV_LIBS})

@@ -51,6 +51,21 @@ void readCamera(Section& s, RigCamera& cam, const std::string& extrinsicKey) {
   cam.T_cam_L = s.readTransform(extrinsicKey, cam.T_cam_L);
 }
 
+// lidar.ouster: the live sensor's metadata file, ports and address (checked when recording).
+void readOuster(Section& s, RigOuster& o) {
+  s.read("metadata", o.metadata);
+  s.read("bind_address", o.bindAddress);
+  s.read("lidar_port", o.lidarPort);
+  s.read("imu_port", o.imuPort);
+  if (o.metadata.empty()) s.fail(s.field("metadata"), "missing: the path of the sensor metadata JSON");
+  for (const auto& [key, port] : {std::pair{"lidar_port", o.lidarPort}, std::pair{"imu_port", o.imuPort}})
+    if (port < -1 || port > 65535)
+      s.fail(s.field(key), "must be a UDP port 0..65535 (0: any free port; -1 or absent: the metadata's), got " +
+                               std::to_string(port));
+  if (o.lidarPort == o.imuPort && o.lidarPort > 0)
+    s.fail(s.field("imu_port"), "must differ from lidar_port (" + std::to_string(o.lidarPort) + ")");
+}
+
 }  // namespace
 
 Rig parseRigYaml(const std::string& text, const std::string& source) {
@@ -93,6 +108,11 @@ Rig parseRigYaml(const std::string& text, const std::string& source) {
     s.read("max_range", rig.lidar.maxRange);
     s.read("time_offset_ns", rig.lidar.timeOffset);
     rig.lidar.T_I_L = s.readTransform("T_I_L", rig.lidar.T_I_L);
+    if (s.has("ouster")) {
+      Section o = s.child("ouster");
+      readOuster(o, rig.lidar.ouster);
+      o.finish();
+    }
     s.finish();
   }
   if (top.has("rgb")) {
@@ -194,6 +214,15 @@ std::string rigToYaml(const Rig& rig) {
   out << YAML::Key << "max_range" << YAML::Value << number(rig.lidar.maxRange);
   out << YAML::Key << "time_offset_ns" << YAML::Value << rig.lidar.timeOffset;
   emitTransform(out, "T_I_L", rig.lidar.T_I_L);
+  if (!rig.lidar.ouster.metadata.empty()) {  // only rigs with a live Ouster
+    const RigOuster& o = rig.lidar.ouster;
+    out << YAML::Key << "ouster" << YAML::Value << YAML::BeginMap;
+    out << YAML::Key << "metadata" << YAML::Value << o.metadata;
+    out << YAML::Key << "bind_address" << YAML::Value << o.bindAddress;
+    out << YAML::Key << "lidar_port" << YAML::Value << o.lidarPort;
+    out << YAML::Key << "imu_port" << YAML::Value << o.imuPort;
+    out << YAML::EndMap;
+  }
   out << YAML::EndMap;
   out << YAML::Key << "rgb" << YAML::Value << YAML::BeginMap;
   emitCamera(out, rig.rgb, "T_C_L");

@@ -4,6 +4,8 @@
 
 #include "gpu/context.hpp"
 #include "gpu/error.hpp"
+#include "gpu/gpu_types.hpp"
+#include "gpu/kernel.hpp"
 #include "gpu/stream.hpp"
 #include "gpu/voxel_map.hpp"
 #include "voxel_map_impl.hpp"
@@ -11,29 +13,42 @@
 namespace thermomap::gpu {
 
 struct Colouriser::Impl {
+  Impl(Context& context, const CameraModel& cam, std::size_t points)
+      : camera(cam),
+        maxPoints(points),
+        gpuCamera(context, 1, "colouriser camera"),
+        nearestDepth(context, std::size_t(std::max(cam.width, 1)) * std::size_t(std::max(cam.height, 1)),
+                     "colouriser depth"),
+        rowDepth(context, nearestDepth.size(), "colouriser window rows"),
+        depthPass(context, KernelDesc{"project_depth_nearest32", {Access::Read, Access::Read, Access::ReadWrite}, 4,
+                                      128, {}}),
+        window(context, KernelDesc{"project_depth_window", {Access::Read, Access::Write}, 16, 128, {}}) {}
   CameraModel camera;
   std::size_t maxPoints;
-  DepthProjector depth;
+  Buffer<GpuCamera> gpuCamera;
+  Buffer<std::uint32_t> nearestDepth;  // per pixel: float bits of the nearest depth, all ones = empty;
+                                       // after the window passes, the nearest in the pixel's window
+  Buffer<std::uint32_t> rowDepth;      // between the two window passes
+  Kernel depthPass, window;
 };
 
-Colouriser::Colouriser(Context& context, const CameraModel& camera, std::size_t maxPoints,
-                       DepthProjector::AtomicPath path)
-    : impl_(std::make_unique<Impl>(Impl{camera, maxPoints, DepthProjector(context, camera.width, camera.height,
-                                                                           std::max<std::size_t>(maxPoints, 1), path)})) {
+Colouriser::Colouriser(Context& context, const CameraModel& camera, std::size_t maxPoints) {
   camera.validate();
+  if (maxPoints > 0xffffffffull) throw GpuError("Colouriser: more than 2^32-1 points per batch");
+  impl_ = std::make_unique<Impl>(context, camera, maxPoints);
 }
 
 Colouriser::~Colouriser() = default;
 
 const CameraModel& Colouriser::camera() const { return impl_->camera; }
-const DepthProjector& Colouriser::depthPass() const { return impl_->depth; }
 
 void Colouriser::record(Stream& stream, GpuVoxelMap& map, const Buffer<glm::vec4>& points, std::size_t count,
                         const Eigen::Isometry3d& T_W_C, const ColouriseImages& images, Nanoseconds stamp,
                         const ColouriseSettings& settings) {
   Impl& c = *impl_;
-  if (count > c.maxPoints) throw GpuError("Colouriser: " + std::to_string(count) + " points, built for " +
-                                          std::to_string(c.maxPoints));
+  if (count > c.maxPoints || count > points.size())
+    throw GpuError("Colouriser: " + std::to_string(count) + " points, built for " + std::to_string(c.maxPoints) +
+                   " in a buffer of " + std::to_string(points.size()));
   const std::size_t pixels = std::size_t(c.camera.width) * std::size_t(c.camera.height);
   const auto checkImage = [&](const RawBuffer* b, std::size_t elementBytes, const char* what) {
     if (b && b->bytes() < pixels * elementBytes)
@@ -49,7 +64,27 @@ void Colouriser::record(Stream& stream, GpuVoxelMap& map, const Buffer<glm::vec4
     throw GpuError("Colouriser: invalid settings (ranges, tolerance >= 0, neighbourhood 0..8, margin >= 0)");
   if (count == 0) return;
   const GpuCamera cam = toGpuCamera(c.camera, T_W_C.inverse(), 0.01f, std::max(settings.maxRange * 2.0f, 1.0f));
-  c.depth.record(stream, points, count, cam);
+  const auto n = static_cast<std::uint32_t>(count);
+  stream.stage("project");
+  stream.update(c.gpuCamera, &cam, sizeof(cam));
+  stream.fill(c.nearestDepth, kEmptyDepthWord);
+  stream.dispatch(c.depthPass, c.depthPass.groupsFor(n), {&points, &c.gpuCamera, &c.nearestDepth}, n);
+  // The image passes take four pixels at a time: image widths that are a multiple of 4 and
+  // windows of radius <= 4; elsewhere the window is found per point.
+  const bool imagePassesFit = settings.neighbourhood > 0 && settings.neighbourhood <= 4 && c.camera.width % 4 == 0;
+  const bool imagePasses = imagePassesFit && (settings.window == ColouriseSettings::Window::ImagePasses ||
+                                              (settings.window == ColouriseSettings::Window::Auto && 2 * count >= pixels));
+  if (imagePasses) {
+    struct WindowPush {
+      std::uint32_t width4, height, radius, columns;
+    };
+    const auto w4 = static_cast<std::uint32_t>(c.camera.width / 4), h = static_cast<std::uint32_t>(c.camera.height);
+    const auto r = static_cast<std::uint32_t>(settings.neighbourhood);
+    const std::uint32_t groups = c.window.groupsFor(pixels / 4);
+    stream.stage("depth window");
+    stream.dispatch(c.window, groups, {&c.nearestDepth, &c.rowDepth}, WindowPush{w4, h, r, 0});
+    stream.dispatch(c.window, groups, {&c.rowDepth, &c.nearestDepth}, WindowPush{w4, h, r, 1});
+  }
 
   GpuVoxelMap::Impl& m = map.impl();
   m.reserve(stream, count);
@@ -58,10 +93,10 @@ void Colouriser::record(Stream& stream, GpuVoxelMap& map, const Buffer<glm::vec4
   p.cam = cam;
   p.range = {settings.minRange, settings.maxRange, settings.depthTolerance, settings.rangeWeightScale};
   p.flags = {1u, images.rgb ? 1u : 0u, images.temperature ? 1u : 0u, images.hotLabel ? 1u : 0u};
-  p.window.x = static_cast<std::uint32_t>(settings.neighbourhood);
+  p.window.x = imagePasses ? 0u : static_cast<std::uint32_t>(settings.neighbourhood);
   p.window.y = static_cast<std::uint32_t>(settings.borderMargin);
   p.table.y = settings.insertGeometry ? 1u : 0u;
-  m.recordAccumulate(stream, points, count, p, c.depth.depthBufferGpu(), &images);
+  m.recordAccumulate(stream, points, count, p, c.nearestDepth, &images);
 }
 
 }  // namespace thermomap::gpu

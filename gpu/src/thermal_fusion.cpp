@@ -1,7 +1,9 @@
 #include "gpu/thermal_fusion.hpp"
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
+#include <stdexcept>
 #include <string>
 
 #include "core/error.hpp"
@@ -26,6 +28,9 @@ struct RadiometricPush {
 struct FlagPush {
   std::uint32_t flag;
 };
+struct CountPush {
+  std::uint32_t count;
+};
 
 KernelDesc desc(const char* shader, std::vector<Access> bindings, std::uint32_t push, std::uint32_t local = kGroup) {
   return {shader, std::move(bindings), push, local, {}};
@@ -44,6 +49,40 @@ std::uint32_t visibleFormatCode(PixelFormat f) {
 }
 
 std::size_t words(std::size_t bytes) { return (bytes + 3) / 4; }
+// Visible-grid buffers that the four-pixel kernels access as vec4/uvec4.
+std::size_t quadPadded(std::size_t pixels) { return (pixels + 3) / 4 * 4; }
+
+// The visible undistortion map (the camera's own K), fixed for the life of the fusion: per output
+// pixel the distorted source position in 1/32 pixel (OpenCV's remap quantisation), packed as the
+// int16 displacement from the pixel itself (shaders/fusion.glsl, unpackRelative). The float
+// operations are those of the CPU reference and of cv::initUndistortRectifyMap's model.
+std::vector<std::uint32_t> visibleUndistortionMap(const GpuCamera& cam, int w, int h) {
+  std::vector<std::uint32_t> map(quadPadded(std::size_t(w) * std::size_t(h)), 0u);
+  const float fx = cam.focal_centre.x, fy = cam.focal_centre.y, cx = cam.focal_centre.z, cy = cam.focal_centre.w;
+  const float k1 = cam.radial.x, k2 = cam.radial.y, k3 = cam.radial.z, p1 = cam.tangential.x, p2 = cam.tangential.y;
+  const auto quantise = [](float pos, int size) {
+    // Clamped to [-2, size + 1] pixels as shaders/fusion.glsl clampPosition (no result changes).
+    if (!std::isfinite(pos)) return -64;
+    const float q = std::nearbyint(std::clamp(pos, -4.0f, float(size) + 4.0f) * 32.0f);
+    return std::clamp(static_cast<int>(q), -64, (size + 1) * 32);
+  };
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u) {
+      const float x = (float(u) - cx) / fx, y = (float(v) - cy) / fy;
+      const float r2 = x * x + y * y;
+      const float radial = 1.0f + r2 * (k1 + r2 * (k2 + r2 * k3));
+      const float xy2 = 2.0f * x * y;
+      const float xd = x * radial + p1 * xy2 + p2 * (r2 + 2.0f * x * x);
+      const float yd = y * radial + p1 * (r2 + 2.0f * y * y) + p2 * xy2;
+      const int dx = quantise(fx * xd + cx, w) - 32 * u, dy = quantise(fy * yd + cy, h) - 32 * v;
+      if (dx < -32768 || dx > 32767 || dy < -32768 || dy > 32767)
+        throw InputError("fusion: the visible camera's distortion moves pixel (" + std::to_string(u) + ", " +
+                         std::to_string(v) + ") by more than 1023 pixels; check its intrinsics");
+      map[std::size_t(v) * std::size_t(w) + std::size_t(u)] =
+          (std::uint32_t(dx) & 0xffffu) | (std::uint32_t(dy) << 16);
+    }
+  return map;
+}
 
 void requireSize(const Image& img, int w, int h, const char* what) {
   if (img.width != w || img.height != h)
@@ -85,6 +124,8 @@ struct ThermalFusion::Impl {
   int vw, vh, tw, th;
   FusionConfig config;
   bool geometric;
+  bool full;          // visible-grid products (registration, regions, blend) are computed
+  std::size_t vgrid;  // pixels of each visible-grid buffer (0 in mapping mode)
   GpuFusionParams params{};
   bool first = true, resetRequested = false, lastReset = false;
   bool mapsFromSceneDepth = false;  // the maps hold the scene-depth warp (reused until a depth image)
@@ -97,7 +138,7 @@ struct ThermalFusion::Impl {
   Buffer<std::uint32_t> visibleRaw, thermalRaw;
   Buffer<float> depth;
   Buffer<std::uint32_t> visibleRgba, visibleUndist;
-  Buffer<glm::ivec2> rgbMap, thermalMap;
+  Buffer<std::uint32_t> rgbMap, thermalMap;  // packed (shaders/fusion.glsl)
   Buffer<float> thermalT, temperature, smoothed;
   Buffer<std::uint32_t> histogramBuf;
   Buffer<GpuThreshold> state;
@@ -106,15 +147,18 @@ struct ThermalFusion::Impl {
   Buffer<std::uint32_t> lut, fused, hotLabel, thermalHot;
 
   Impl(Context& c, int vw_, int vh_, int tw_, int th_, const FusionConfig& cfg, bool geo)
-      : ctx(c), vw(vw_), vh(vh_), tw(tw_), th(th_), config(cfg), geometric(geo),
+      : ctx(c), vw(vw_), vh(vh_), tw(tw_), th(th_), config(cfg), geometric(geo), full(cfg.visibleGridProducts),
+        vgrid(full ? std::size_t(vw_) * std::size_t(vh_) : 0),
         decode(c, desc("fusion_decode_visible", {Access::Read, Access::Write}, sizeof(DecodePush))),
-        radiometric(c, desc("fusion_radiometric", {Access::Read, Access::Read, Access::Write}, sizeof(RadiometricPush))),
-        maps(c, desc("fusion_maps", {Access::Read, Access::Read, Access::Write, Access::Write}, sizeof(FlagPush))),
+        radiometric(c, desc("fusion_radiometric", {Access::Read, Access::Read, Access::Write, Access::Write},
+                            sizeof(RadiometricPush))),
+        maps(c, desc("fusion_maps", {Access::Read, Access::Read, Access::Write}, sizeof(FlagPush))),
         registerK(c, desc("fusion_register",
                           {Access::Read, Access::Read, Access::Read, Access::Read, Access::Read, Access::Write,
                            Access::Write},
                           0)),
-        histogram(c, desc("fusion_histogram", {Access::Read, Access::Read, Access::Read, Access::ReadWrite}, 0)),
+        histogram(c, desc("fusion_histogram", {Access::Read, Access::Read, Access::Read, Access::ReadWrite},
+                          sizeof(CountPush))),
         thresholdK(c, desc("fusion_threshold", {Access::Read, Access::Read, Access::Read, Access::ReadWrite},
                            sizeof(FlagPush), 1)),
         mask(c, desc("fusion_mask",
@@ -135,23 +179,23 @@ struct ThermalFusion::Impl {
         paramsBuf(c, 1, "fusion params"),
         visibleRaw(c, words(std::size_t(vw) * vh * 3), "visible raw"),
         thermalRaw(c, words(std::size_t(tw) * th * 2), "thermal raw"),
-        depth(c, std::size_t(vw) * vh, "depth"),
+        depth(c, vgrid, "depth"),
         visibleRgba(c, std::size_t(vw) * vh, "visible rgba"),
-        visibleUndist(c, std::size_t(vw) * vh, "visible undistorted"),
-        rgbMap(c, geo ? std::size_t(vw) * vh : 0, "visible undistortion map"),
-        thermalMap(c, geo ? std::size_t(vw) * vh : 0, "thermal registration map"),
-        thermalT(c, std::size_t(tw) * th, "thermal temperature"),
-        temperature(c, std::size_t(vw) * vh, "registered temperature"),
-        smoothed(c, std::size_t(vw) * vh, "smoothed normalised temperature"),
+        visibleUndist(c, quadPadded(vgrid), "visible undistorted"),
+        rgbMap(c, geo ? quadPadded(vgrid) : 0, "visible undistortion map"),
+        thermalMap(c, geo ? quadPadded(vgrid) : 0, "thermal registration map"),
+        thermalT(c, quadPadded(std::size_t(tw) * std::size_t(th)), "thermal temperature"),
+        temperature(c, quadPadded(vgrid), "registered temperature"),
+        smoothed(c, quadPadded(vgrid), "smoothed normalised temperature"),
         histogramBuf(c, kHistogramBins, "temperature histogram"),
         state(c, 1, "threshold state"),
-        labels(c, std::size_t(vw) * vh, "labels"),
-        hotList(c, std::size_t(vw) * vh, "hot pixels"),
-        regionOf(c, std::size_t(vw) * vh, "region of root"),
-        regionsBuf(c, cfg.maxRegions, "regions"),
+        labels(c, quadPadded(vgrid), "labels"),
+        hotList(c, vgrid, "hot pixels"),
+        regionOf(c, vgrid, "region of root"),
+        regionsBuf(c, full ? cfg.maxRegions : 0, "regions"),
         lut(c, 256, "colour map"),
-        fused(c, std::size_t(vw) * vh, "fused"),
-        hotLabel(c, std::size_t(vw) * vh, "hot labels"),
+        fused(c, quadPadded(vgrid), "fused"),
+        hotLabel(c, quadPadded(vgrid), "hot labels"),
         thermalHot(c, std::size_t(tw) * th, "thermal-grid hot mask") {}
 };
 
@@ -172,6 +216,9 @@ ThermalFusion::ThermalFusion(Context& context, int visibleWidth, int visibleHeig
     if (geometry->visible.width != visibleWidth || geometry->visible.height != visibleHeight ||
         geometry->thermal.width != thermalWidth || geometry->thermal.height != thermalHeight)
       throw InputError("fusion: camera files describe other image sizes than the frames");
+    if (config.visibleGridProducts && (thermalWidth > 2044 || thermalHeight > 2044))
+      throw InputError("fusion: thermal images of more than 2044 pixels a side are not supported for registration (" +
+                       std::to_string(thermalWidth) + "x" + std::to_string(thermalHeight) + ")");
   }
   impl_ = std::make_unique<Impl>(context, visibleWidth, visibleHeight, thermalWidth, thermalHeight, config,
                                  geometry.has_value());
@@ -184,6 +231,8 @@ ThermalFusion::ThermalFusion(Context& context, int visibleWidth, int visibleHeig
     p.visible = p.thermal = toGpuCamera(same, Eigen::Isometry3d::Identity());
   }
   p.T_T_V = p.thermal.T_C_W;
+  if (geometry && config.visibleGridProducts)
+    impl_->rgbMap.upload(std::span<const std::uint32_t>(visibleUndistortionMap(p.visible, visibleWidth, visibleHeight)));
   const Radiometry& r = config.radiometry;
   if (r.model == RadiometricModel::Linear) p.radiometric = {float(r.gain), float(r.offset), 0, 0};
   if (r.model == RadiometricModel::Planck) {
@@ -205,6 +254,22 @@ ThermalFusion::~ThermalFusion() = default;
 
 void ThermalFusion::requestReset() { impl_->resetRequested = true; }
 
+namespace {
+
+// Histogram (for the percentiles) and the one-thread threshold, over the grid the statistics saw.
+void recordThreshold(ThermalFusion::Impl& f, Stream& s, const Buffer<float>& temperature, std::uint32_t pixels,
+                     std::uint32_t resetFlag) {
+  s.stage("fusion_threshold");
+  if (f.config.percentileRange) {
+    s.fill(f.histogramBuf, 0);
+    s.dispatch(f.histogram, f.histogram.groupsFor(pixels / 16 + 1),  // 4 quads per thread
+               {&f.paramsBuf, &temperature, &f.stats.resultGpu(), &f.histogramBuf}, CountPush{pixels});
+  }
+  s.dispatch(f.thresholdK, 1, {&f.paramsBuf, &f.stats.resultGpu(), &f.histogramBuf, &f.state}, FlagPush{resetFlag});
+}
+
+}  // namespace
+
 void ThermalFusion::record(Stream& s, const Image& visible, const Image& thermal, const Image* depthImage) {
   Impl& f = *impl_;
   requireSize(visible, f.vw, f.vh, "visible");
@@ -217,6 +282,7 @@ void ThermalFusion::record(Stream& s, const Image& visible, const Image& thermal
     requireSize(*depthImage, f.vw, f.vh, "depth");
     if (depthImage->format != PixelFormat::Float32) throw InputError("fusion: the depth image must be 32FC1 (metres)");
     if (!f.geometric) throw InputError("fusion: a depth image needs the camera geometry");
+    if (!f.full) throw InputError("fusion: a depth image needs the visible-grid products (mapping mode has no registration)");
   }
   const std::size_t vbytes = visible.stride * std::size_t(f.vh), tbytes = thermal.stride * std::size_t(f.th);
   if (vbytes > f.visibleRaw.bytes() || tbytes > f.thermalRaw.bytes())
@@ -244,28 +310,33 @@ void ThermalFusion::record(Stream& s, const Image& visible, const Image& thermal
   s.dispatch(f.decode, f.decode.groupsFor(vpix), {&f.visibleRaw, &f.visibleRgba},
              DecodePush{std::uint32_t(f.vw), std::uint32_t(f.vh), std::uint32_t(visible.stride), vformat});
   s.stage("fusion_radiometric");
-  s.dispatch(f.radiometric, f.radiometric.groupsFor(tpix), {&f.paramsBuf, &f.thermalRaw, &f.thermalT},
+  // The temperature buffer twice: as floats and as vec4 (four pixels per invocation).
+  s.dispatch(f.radiometric, f.radiometric.groupsFor(tpix / 4 + 1),
+             {&f.paramsBuf, &f.thermalRaw, &f.thermalT, &f.thermalT},
              RadiometricPush{std::uint32_t(f.tw), std::uint32_t(f.th), std::uint32_t(thermal.stride),
                              std::uint32_t(bytesPerPixel(thermal.format))});
+  if (!f.full) {
+    // Mapping mode: the threshold from the thermal grid itself, and its hot mask.
+    f.stats.record(s, f.thermalT, std::uint32_t(f.tw), std::uint32_t(f.th), std::uint32_t(f.tw));
+    recordThreshold(f, s, f.thermalT, tpix, resetFlag);
+    s.stage("fusion_thermal_mask");
+    s.dispatch(f.thermalMask, f.thermalMask.groupsFor(tpix), {&f.paramsBuf, &f.thermalT, &f.state, &f.thermalHot},
+               nullptr, 0);
+    return;
+  }
   s.stage("fusion_register");
   if (f.geometric && (depthImage || !f.mapsFromSceneDepth)) {
-    s.dispatch(f.maps, f.maps.groupsFor(vpix), {&f.paramsBuf, &f.depth, &f.rgbMap, &f.thermalMap},
+    s.dispatch(f.maps, f.maps.groupsFor(vpix), {&f.paramsBuf, &f.depth, &f.thermalMap},
                FlagPush{depthImage ? 1u : 0u});
     f.mapsFromSceneDepth = depthImage == nullptr;
   }
-  s.dispatch(f.registerK, f.registerK.groupsFor(vpix),
+  s.dispatch(f.registerK, f.registerK.groupsFor((vpix + 3) / 4),
              {&f.paramsBuf, &f.visibleRgba, &f.thermalT, &f.rgbMap, &f.thermalMap, &f.visibleUndist, &f.temperature},
              nullptr, 0);
   f.stats.record(s, f.temperature, std::uint32_t(f.vw), std::uint32_t(f.vh), std::uint32_t(f.vw));
-  s.stage("fusion_threshold");
-  if (f.config.percentileRange) {
-    s.fill(f.histogramBuf, 0);
-    s.dispatch(f.histogram, f.histogram.groupsFor(vpix / 16 + 1),
-               {&f.paramsBuf, &f.temperature, &f.stats.resultGpu(), &f.histogramBuf}, nullptr, 0);
-  }
-  s.dispatch(f.thresholdK, 1, {&f.paramsBuf, &f.stats.resultGpu(), &f.histogramBuf, &f.state}, FlagPush{resetFlag});
+  recordThreshold(f, s, f.temperature, vpix, resetFlag);
   s.stage("fusion_mask");
-  s.dispatch(f.mask, f.mask.groupsFor(vpix),
+  s.dispatch(f.mask, f.mask.groupsFor((vpix + 3) / 4),
              {&f.paramsBuf, &f.temperature, &f.state, &f.smoothed, &f.labels, &f.hotList}, FlagPush{resetFlag});
   s.stage("fusion_cc_merge");
   s.dispatch(f.merge, f.merge.groupsFor(vpix), {&f.paramsBuf, &f.labels, &f.hotList, &f.state}, nullptr, 0);
@@ -287,6 +358,17 @@ void ThermalFusion::record(Stream& s, const Image& visible, const Image& thermal
              nullptr, 0);
 }
 
+namespace {
+
+const ThermalFusion::Impl& visibleGrid(const ThermalFusion::Impl& f, const char* what) {
+  if (!f.full)
+    throw std::logic_error(std::string("ThermalFusion::") + what +
+                           ": this fusion computes no visible-grid products (FusionConfig::visibleGridProducts is off)");
+  return f;
+}
+
+}  // namespace
+
 FusionThreshold ThermalFusion::threshold() const {
   const GpuThreshold g = impl_->state.download().at(0);
   return {g.mu, g.sigma, g.tMin, g.tMax, g.tAdaptive, g.tAdaptiveSmoothed, g.validPixels, g.regionCount,
@@ -294,7 +376,7 @@ FusionThreshold ThermalFusion::threshold() const {
 }
 
 std::vector<HotRegion> ThermalFusion::regions() const {
-  const Impl& f = *impl_;
+  const Impl& f = visibleGrid(*impl_, "regions()");
   const GpuThreshold t = f.state.download().at(0);
   const std::uint32_t n = std::min(t.slots, f.config.maxRegions);
   std::vector<GpuRegion> raw(n);
@@ -329,8 +411,15 @@ Image floatImage(const Buffer<float>& b, int w, int h) {
   return img;
 }
 
+// The first w*h values (visible-grid buffers are padded to a multiple of 4 pixels).
+std::vector<std::uint32_t> downloadPixels(const Buffer<std::uint32_t>& b, int w, int h) {
+  std::vector<std::uint32_t> out(std::size_t(w) * std::size_t(h));
+  b.download(std::span<std::uint32_t>(out));
+  return out;
+}
+
 Image rgbImage(const Buffer<std::uint32_t>& b, int w, int h) {
-  const auto packed = b.download();
+  const auto packed = downloadPixels(b, w, h);
   Image img(w, h, PixelFormat::Rgb8);
   for (std::size_t i = 0; i < packed.size(); ++i)
     for (int c = 0; c < 3; ++c) img.data[3 * i + std::size_t(c)] = std::uint8_t(packed[i] >> (8 * c));
@@ -339,26 +428,42 @@ Image rgbImage(const Buffer<std::uint32_t>& b, int w, int h) {
 
 }  // namespace
 
-Image ThermalFusion::temperature() const { return floatImage(impl_->temperature, impl_->vw, impl_->vh); }
-Image ThermalFusion::normalised() const { return floatImage(impl_->smoothed, impl_->vw, impl_->vh); }
-Image ThermalFusion::fused() const { return rgbImage(impl_->fused, impl_->vw, impl_->vh); }
-Image ThermalFusion::visibleUndistorted() const { return rgbImage(impl_->visibleUndist, impl_->vw, impl_->vh); }
+Image ThermalFusion::temperature() const {
+  const Impl& f = visibleGrid(*impl_, "temperature()");
+  return floatImage(f.temperature, f.vw, f.vh);
+}
+Image ThermalFusion::normalised() const {
+  const Impl& f = visibleGrid(*impl_, "normalised()");
+  return floatImage(f.smoothed, f.vw, f.vh);
+}
+Image ThermalFusion::fused() const {
+  const Impl& f = visibleGrid(*impl_, "fused()");
+  return rgbImage(f.fused, f.vw, f.vh);
+}
+Image ThermalFusion::visibleUndistorted() const {
+  const Impl& f = visibleGrid(*impl_, "visibleUndistorted()");
+  return rgbImage(f.visibleUndist, f.vw, f.vh);
+}
 
 Image ThermalFusion::hotMask() const {
-  const auto labels = impl_->labels.download();
+  const auto labels = downloadPixels(visibleGrid(*impl_, "hotMask()").labels, impl_->vw, impl_->vh);
   Image img(impl_->vw, impl_->vh, PixelFormat::Gray8);
   for (std::size_t i = 0; i < labels.size(); ++i) img.data[i] = labels[i] == kNoLabel ? 0 : 255;
   return img;
 }
 
-std::vector<std::uint32_t> ThermalFusion::hotLabels() const { return impl_->hotLabel.download(); }
+std::vector<std::uint32_t> ThermalFusion::hotLabels() const {
+  return downloadPixels(visibleGrid(*impl_, "hotLabels()").hotLabel, impl_->vw, impl_->vh);
+}
 Image ThermalFusion::thermalTemperature() const { return floatImage(impl_->thermalT, impl_->tw, impl_->th); }
-std::vector<std::uint32_t> ThermalFusion::thermalHotMask() const { return impl_->thermalHot.download(); }
+std::vector<std::uint32_t> ThermalFusion::thermalHotMask() const {
+  return downloadPixels(impl_->thermalHot, impl_->tw, impl_->th);
+}
 
-const Buffer<float>& ThermalFusion::temperatureGpu() const { return impl_->temperature; }
-const Buffer<std::uint32_t>& ThermalFusion::hotLabelGpu() const { return impl_->hotLabel; }
-const Buffer<std::uint32_t>& ThermalFusion::fusedGpu() const { return impl_->fused; }
-const Buffer<std::uint32_t>& ThermalFusion::visibleGpu() const { return impl_->visibleUndist; }
+const Buffer<float>& ThermalFusion::temperatureGpu() const { return visibleGrid(*impl_, "temperatureGpu()").temperature; }
+const Buffer<std::uint32_t>& ThermalFusion::hotLabelGpu() const { return visibleGrid(*impl_, "hotLabelGpu()").hotLabel; }
+const Buffer<std::uint32_t>& ThermalFusion::fusedGpu() const { return visibleGrid(*impl_, "fusedGpu()").fused; }
+const Buffer<std::uint32_t>& ThermalFusion::visibleGpu() const { return visibleGrid(*impl_, "visibleGpu()").visibleUndist; }
 const Buffer<std::uint32_t>& ThermalFusion::visibleDecodedGpu() const { return impl_->visibleRgba; }
 const Buffer<float>& ThermalFusion::thermalTemperatureGpu() const { return impl_->thermalT; }
 const Buffer<std::uint32_t>& ThermalFusion::thermalHotGpu() const { return impl_->thermalHot; }

@@ -16,19 +16,25 @@ namespace {
 
 constexpr int kKeyBias = 1 << 20;
 
+// Bindings 6..12 of every kernel that includes shaders/voxel_table.glsl.
+const std::vector<Access> kTableAccess(7, Access::ReadWrite);
+
 KernelDesc accumulateDesc(bool int64) {
-  std::vector<Access> b = {Access::Read, Access::Read, Access::Read, Access::Read, Access::Read, Access::Read,
-                           Access::ReadWrite, Access::ReadWrite, Access::ReadWrite, Access::ReadWrite,
-                           Access::ReadWrite, Access::ReadWrite, Access::ReadWrite, Access::ReadWrite};
+  std::vector<Access> b = {Access::Read, Access::Read, Access::Read, Access::Read, Access::Read, Access::Read};
+  b.insert(b.end(), kTableAccess.begin(), kTableAccess.end());
   return {int64 ? "voxel_accumulate_int64" : "voxel_accumulate_32", b, 0, 128, {}};
 }
 
 KernelDesc mergeDesc(bool int64) {
-  std::vector<Access> b = {Access::Read, Access::ReadWrite, Access::Read, Access::Read, Access::Read, Access::Read,
-                           Access::ReadWrite, Access::ReadWrite, Access::ReadWrite, Access::ReadWrite,
-                           Access::ReadWrite, Access::ReadWrite, Access::ReadWrite, Access::ReadWrite,
-                           Access::Read};
+  std::vector<Access> b = {Access::Read, Access::ReadWrite, Access::Read, Access::Read, Access::Read, Access::Read};
+  b.insert(b.end(), kTableAccess.begin(), kTableAccess.end());
   return {int64 ? "voxel_merge_int64" : "voxel_merge_32", b, 0, 128, {}};
+}
+
+KernelDesc centresDesc() {
+  std::vector<Access> b = {Access::Write, Access::ReadWrite, Access::Read, Access::Read, Access::Read, Access::Read};
+  b.insert(b.end(), kTableAccess.begin(), kTableAccess.end());
+  return {"voxel_centres", b, 12, 128, {}};
 }
 
 std::size_t powerOfTwoAtLeast(std::size_t n) { return std::bit_ceil(std::max<std::size_t>(n, 64)); }
@@ -86,18 +92,26 @@ double VoxelRecord::temperatureMax() const {
 
 double VoxelRecord::hotProbability() const { return temp.x == 0 ? 0.0 : double(extra.z) / double(temp.x); }
 
+void addPairs64(glm::uvec4& g, const glm::uvec4& add) {
+  const auto add64 = [](std::uint32_t& lo, std::uint32_t& hi, std::uint32_t addLo, std::uint32_t addHi) {
+    const std::uint64_t sum = ((std::uint64_t(hi) << 32) | lo) + ((std::uint64_t(addHi) << 32) | addLo);
+    lo = static_cast<std::uint32_t>(sum);
+    hi = static_cast<std::uint32_t>(sum >> 32);
+  };
+  add64(g.x, g.y, add.x, add.y);
+  add64(g.z, g.w, add.z, add.w);
+}
+
 void mergeVoxel(VoxelRecord& a, const VoxelRecord& b) {
-  a.geo += b.geo;
-  a.colour += b.colour;
-  const std::uint64_t sq = ((std::uint64_t(a.temp.w) << 32) | a.temp.z) + ((std::uint64_t(b.temp.w) << 32) | b.temp.z);
-  a.temp.x += b.temp.x;
-  a.temp.y += b.temp.y;
-  a.temp.z = static_cast<std::uint32_t>(sq);
-  a.temp.w = static_cast<std::uint32_t>(sq >> 32);
+  addPairs64(a.geo, b.geo);
+  addPairs64(a.colour, b.colour);
+  addPairs64(a.temp, b.temp);
   a.extra.x = std::max(a.extra.x, b.extra.x);
   a.extra.y = std::max(a.extra.y, b.extra.y);
-  a.extra.z += b.extra.z;
-  a.extra.w += b.extra.w;
+  glm::uvec4 counts(0u, 0u, a.extra.z, a.extra.w);
+  addPairs64(counts, {0u, 0u, b.extra.z, b.extra.w});
+  a.extra.z = counts.z;
+  a.extra.w = counts.w;
   a.time = glm::min(a.time, b.time);
 }
 
@@ -119,6 +133,10 @@ void VoxelTable::recordClear(Stream& stream) {
   stream.fill(extra, 0);
 }
 
+std::size_t VoxelTable::bytes() const {
+  return slots.bytes() + owner.bytes() + geo.bytes() + colour.bytes() + temp.bytes() + extra.bytes();
+}
+
 GpuVoxelMap::Impl::Impl(Context& context, VoxelMapConfig cfg)
     : ctx(&context),
       config(cfg),
@@ -130,11 +148,7 @@ GpuVoxelMap::Impl::Impl(Context& context, VoxelMapConfig cfg)
       dummyF32(context, 1, "no temperature"),
       accumulate(context, accumulateDesc(int64)),
       merge(context, mergeDesc(int64)),
-      centres(context, KernelDesc{"voxel_centres",
-                                  {Access::Write, Access::ReadWrite, Access::Read, Access::Read, Access::Read,
-                                   Access::Read, Access::Read, Access::Read, Access::Read, Access::Read, Access::Read,
-                                   Access::Read, Access::Read, Access::Read},
-                                  12, 128, {}}),
+      centres(context, centresDesc()),
       centreCounts(context, 2, "voxel centre counts") {
   if (!(cfg.voxelSize > 0.0f) || !std::isfinite(cfg.voxelSize))
     throw GpuError("GpuVoxelMap: voxelSize must be positive and finite");
@@ -176,8 +190,8 @@ void GpuVoxelMap::Impl::recordMerge(Stream& stream, VoxelTable& src, std::size_t
   stream.update(mergeParams, &m, sizeof(m));
   VoxelTable& t = *table;
   stream.dispatch(merge, merge.groupsFor(srcCount),
-                  {&src.slots, &src.geo, &src.colour, &src.temp, &src.extra, &dummyU32, &t.slots, &t.owner, &t.geo,
-                   &t.colour, &t.temp, &t.extra, &dummyU32, &counters, &mergeParams},
+                  {&src.slots, &src.geo, &src.colour, &src.temp, &src.extra, &mergeParams, &t.slots, &t.owner,
+                   &t.geo, &t.colour, &t.temp, &t.extra, &counters},
                   nullptr, 0);
   recordFinalize(stream);
 }
@@ -211,8 +225,8 @@ void GpuVoxelMap::Impl::recordAccumulate(Stream& stream, const Buffer<glm::vec4>
   const RawBuffer* label = images && images->hotLabel ? images->hotLabel : &dummyU32;
   VoxelTable& t = *table;
   stream.dispatch(accumulate, accumulate.groupsFor(count),
-                  {&points, &params, &depth, rgb, temperature, label, &t.slots, &t.owner, &t.geo, &t.colour, &t.temp,
-                   &t.extra, &dummyU32, &counters},
+                  {&points, &params, &depth, rgb, temperature, label, &t.slots, &t.owner, &t.geo, &t.colour,
+                   &t.temp, &t.extra, &counters},
                   nullptr, 0);
   recordFinalize(stream);
 }
@@ -226,6 +240,7 @@ bool GpuVoxelMap::int64Path() const { return impl_->int64; }
 std::size_t GpuVoxelMap::capacity() const { return impl_->table->capacity; }
 std::size_t GpuVoxelMap::maxCapacity() const { return impl_->maxCapacity; }
 std::size_t GpuVoxelMap::size() const { return impl_->size; }
+std::size_t GpuVoxelMap::gpuBytes() const { return impl_->table->bytes(); }
 std::size_t GpuVoxelMap::hostStoreSize() const { return impl_->hostStore.size(); }
 VoxelMapCounters GpuVoxelMap::counters() const { return impl_->totals; }
 
@@ -269,8 +284,8 @@ void GpuVoxelMap::recordCentres(Stream& stream, Buffer<glm::vec4>& out) {
   stream.stage("voxel centres");
   stream.fill(m.centreCounts, 0);
   stream.dispatch(m.centres, m.centres.groupsFor(t.capacity),
-                  {&out, &m.centreCounts, &m.dummyU32, &m.dummyU32, &m.dummyU32, &m.dummyU32, &t.slots, &t.owner, &t.geo,
-                   &t.colour, &t.temp, &t.extra, &m.dummyU32, &m.counters},
+                  {&out, &m.centreCounts, &m.dummyU32, &m.dummyU32, &m.dummyU32, &m.dummyU32, &t.slots, &t.owner,
+                   &t.geo, &t.colour, &t.temp, &t.extra, &m.counters},
                   push);
 }
 

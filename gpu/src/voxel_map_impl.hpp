@@ -54,8 +54,10 @@ struct VoxelTable {
   std::size_t capacity;
   Buffer<VoxelSlot> slots;
   Buffer<std::uint32_t> owner;  // 32-bit path only (one element otherwise)
-  Buffer<glm::uvec4> geo, colour, temp, extra;
+  Buffer<glm::uvec4> geo;                  // touched by every point, as the slot
+  Buffer<glm::uvec4> colour, temp, extra;  // touched by the camera's visible points only
   void recordClear(Stream& stream);
+  std::size_t bytes() const;  // GPU memory of the table
 };
 
 struct GpuVoxelMap::Impl {

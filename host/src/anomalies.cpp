@@ -4,6 +4,8 @@
 #include <cmath>
 #include <fstream>
 #include <iomanip>
+#include <limits>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <unordered_map>
 
@@ -17,69 +19,108 @@ struct CellHash {
   std::size_t operator()(const glm::ivec3& c) const {
     return std::size_t(c.x) * 73856093u ^ std::size_t(c.y) * 19349663u ^ std::size_t(c.z) * 83492791u;
   }
+  std::size_t operator()(const glm::ivec4& c) const { return (*this)(glm::ivec3(c)) ^ std::size_t(c.w) * 2654435761u; }
 };
 
-// Per voxel index: hot, cold, or neither; plus the surroundings' mean for cold voxels.
+// Per point: hot, cold, or neither; plus the surroundings' temperature.
 struct Classified {
   std::vector<char> hot, cold;
   std::vector<double> surrounding;
 };
 
-Classified classify(const std::vector<gpu::VoxelRecord>& voxels, double voxelSize, const AnomalyConfig& c) {
-  Classified out{std::vector<char>(voxels.size(), 0), std::vector<char>(voxels.size(), 0),
-                 std::vector<double>(voxels.size(), 0.0)};
-  // Surroundings from a coarse grid of cells of coldRadius: sums of the observed voxels' means,
-  // read over the 27 cells around a voxel (a box of 3 cells, centred near the voxel).
-  std::unordered_map<glm::ivec3, std::pair<double, int>, CellHash> cells;
+// A surface class: the normal's dominant axis and the position along it in steps of
+// kPlaneStep, so a wall is compared with the wall, not with the sunlit floor in front of it nor
+// with the far face of a pillar. Edges and corners (neighbours disagree on the normal) and points
+// without a normal compare with everything around them.
+constexpr double kPlaneStep = 0.25;  // m
+constexpr int kAnySurface = std::numeric_limits<int>::min();
+
+int surfaceClassOf(const MapPoint& p, const LocalSurface& s, const AnomalyConfig& c) {
+  if (!s.planar(1.0f / 3.0f, c.coldMinCoherence)) return kAnySurface;
+  const glm::vec3 a = glm::abs(s.normal);
+  const int axis = a.x >= a.y && a.x >= a.z ? 0 : a.y >= a.z ? 1 : 2;
+  return axis + 3 * int(std::floor(double(p.position[axis]) / kPlaneStep));
+}
+
+struct Background {
+  double low = 0, median = 0, high = 0;  // quartiles of the surroundings' temperatures
+};
+
+Classified classify(const std::vector<MapPoint>& points, const std::vector<LocalSurface>& surfaces, const AnomalyConfig& c) {
+  Classified out{std::vector<char>(points.size(), 0), std::vector<char>(points.size(), 0),
+                 std::vector<double>(points.size(), 0.0)};
+  // The surroundings of a point: the observed points of its surface class in the box of 3
+  // cells of coldRadius around its cell. Hot means above their upper quartile, cold below their
+  // lower quartile: at a sun-shade edge both plateaus and the blurred band between them lie
+  // within the quartiles as long as each side holds a quarter of the box, while a compact
+  // anomaly (under a quarter of the box) leaves them on the surface's own temperature.
   const double cell = c.coldRadius;
-  auto cellOf = [&](const glm::dvec3& p) {
-    return glm::ivec3(int(std::floor(p.x / cell)), int(std::floor(p.y / cell)), int(std::floor(p.z / cell)));
+  auto cellOf = [&](const glm::vec3& p) {
+    return glm::ivec3(glm::floor(glm::dvec3(p) / cell));
   };
-  std::vector<glm::dvec3> centres(voxels.size());
-  for (std::size_t i = 0; i < voxels.size(); ++i) {
-    const gpu::VoxelRecord& v = voxels[i];
-    centres[i] = v.centroid(voxelSize);
-    if (v.temp.x < std::uint32_t(c.minObservations)) continue;
-    auto& s = cells[cellOf(centres[i])];
-    s.first += v.temperatureMean();
-    s.second += 1;
+  const auto observed = [&](const MapPoint& p) {
+    return p.thermalSamples >= std::uint32_t(c.minObservations) && std::isfinite(p.temperature);
+  };
+  std::unordered_map<glm::ivec4, std::vector<float>, CellHash> members;  // (cell, surface class) -> temperatures
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (!observed(points[i])) continue;
+    const glm::ivec3 k = cellOf(points[i].position);
+    const int o = surfaceClassOf(points[i], surfaces[i], c);
+    members[glm::ivec4(k, o)].push_back(points[i].temperature);
+    if (o != kAnySurface) members[glm::ivec4(k, kAnySurface)].push_back(points[i].temperature);
   }
-  for (std::size_t i = 0; i < voxels.size(); ++i) {
-    const gpu::VoxelRecord& v = voxels[i];
-    if (v.temp.x < std::uint32_t(c.minObservations)) continue;
-    const glm::ivec3 k = cellOf(centres[i]);
-    double sum = 0;
-    int n = 0;
+  std::unordered_map<glm::ivec4, std::optional<Background>, CellHash> background;  // none: too little context
+  for (const auto& [key, unused] : members) {
+    std::vector<float> around;
+    // The same plane within a step either side (a wall's voxels scatter by the range noise).
+    const std::vector<int> planes = key.w == kAnySurface ? std::vector<int>{0} : std::vector<int>{-3, 0, 3};
     for (int dz = -1; dz <= 1; ++dz)
       for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          const auto it = cells.find(k + glm::ivec3(dx, dy, dz));
-          if (it != cells.end()) {
-            sum += it->second.first;
-            n += it->second.second;
+        for (int dx = -1; dx <= 1; ++dx)
+          for (int dw : planes) {
+            const auto it = members.find(key + glm::ivec4(dx, dy, dz, dw));
+            if (it != members.end()) around.insert(around.end(), it->second.begin(), it->second.end());
           }
-        }
-    if (n < 27) continue;  // too little context to call anything hot or cold
-    out.surrounding[i] = sum / n;
-    out.hot[i] = v.hotProbability() >= c.hotProbability && v.temperatureMean() >= out.surrounding[i] + c.hotDeltaK;
-    out.cold[i] = !out.hot[i] && v.temperatureMean() <= out.surrounding[i] - c.coldDeltaK;
+    std::optional<Background>& b = background[key];
+    if (around.size() < 27) continue;
+    const auto quantile = [&](double q) {
+      const auto at = around.begin() + std::ptrdiff_t(q * double(around.size() - 1));
+      std::nth_element(around.begin(), at, around.end());
+      return double(*at);
+    };
+    b = Background{quantile(0.25), quantile(0.5), quantile(0.75)};
+  }
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const MapPoint& p = points[i];
+    if (!observed(p)) continue;
+    const std::optional<Background>& b = background.at(glm::ivec4(cellOf(p.position), surfaceClassOf(p, surfaces[i], c)));
+    if (!b) continue;
+    out.surrounding[i] = b->median;
+    out.hot[i] = double(p.hotProbability) >= c.hotProbability && double(p.temperature) >= b->high + c.hotDeltaK;
+    // Cold only inside a plain surface: at edges and corners a voxel mixes faces in sun and
+    // shade, and on a surface's rim its thermal pixels mix with what lies behind.
+    out.cold[i] = !out.hot[i] && double(p.temperature) <= b->low - c.coldDeltaK &&
+                  surfaces[i].planar(c.coldMaxCurvature, c.coldMinCoherence) && !surfaces[i].nearRim;
   }
   return out;
 }
 
-// 26-connected components over the voxels flagged in `flag`, as lists of voxel indices.
-std::vector<std::vector<std::size_t>> clusters(const std::vector<gpu::VoxelRecord>& voxels, const std::vector<char>& flag) {
+// 26-connected components over the points flagged in `flag`, as lists of point indices.
+std::vector<std::vector<std::size_t>> clusters(const std::vector<MapPoint>& points, double voxelSize, const std::vector<char>& flag) {
   std::unordered_map<glm::ivec3, std::size_t, CellHash> index;
-  for (std::size_t i = 0; i < voxels.size(); ++i)
-    if (flag[i]) index[gpu::unpackVoxelKey(voxels[i].key)] = i;
+  std::vector<glm::ivec3> cells(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    cells[i] = glm::ivec3(glm::floor(glm::dvec3(points[i].position) / voxelSize));
+    if (flag[i]) index[cells[i]] = i;
+  }
   std::vector<std::vector<std::size_t>> out;
-  std::vector<char> seen(voxels.size(), 0);
-  for (std::size_t i = 0; i < voxels.size(); ++i) {
+  std::vector<char> seen(points.size(), 0);
+  for (std::size_t i = 0; i < points.size(); ++i) {
     if (!flag[i] || seen[i]) continue;
     std::vector<std::size_t> members{i};
     seen[i] = 1;
     for (std::size_t head = 0; head < members.size(); ++head) {
-      const glm::ivec3 k = gpu::unpackVoxelKey(voxels[members[head]].key);
+      const glm::ivec3 k = cells[members[head]];
       for (int dz = -1; dz <= 1; ++dz)
         for (int dy = -1; dy <= 1; ++dy)
           for (int dx = -1; dx <= 1; ++dx) {
@@ -98,11 +139,19 @@ std::vector<std::vector<std::size_t>> clusters(const std::vector<gpu::VoxelRecor
 }  // namespace
 
 std::vector<Anomaly> findAnomalies(const std::vector<gpu::VoxelRecord>& voxels, double voxelSize, const AnomalyConfig& c) {
-  const Classified k = classify(voxels, voxelSize, c);
+  const std::vector<MapPoint> points = compactMap(voxels, voxelSize);
+  return findAnomalies(points, localSurfaces(points, voxelSize), voxelSize, c);
+}
+
+std::vector<Anomaly> findAnomalies(const std::vector<MapPoint>& points, const std::vector<LocalSurface>& surfaces,
+                                   double voxelSize, const AnomalyConfig& c) {
+  if (surfaces.size() != points.size())
+    throw InputError("anomalies: " + std::to_string(surfaces.size()) + " surfaces for " + std::to_string(points.size()) + " points");
+  const Classified k = classify(points, surfaces, c);
   std::vector<Anomaly> out;
   for (const char* kind : {"hot", "cold"}) {
     const bool hot = std::string(kind) == "hot";
-    for (const std::vector<std::size_t>& members : clusters(voxels, hot ? k.hot : k.cold)) {
+    for (const std::vector<std::size_t>& members : clusters(points, voxelSize, hot ? k.hot : k.cold)) {
       if (int(members.size()) < c.minVoxels) continue;
       Anomaly a;
       a.kind = kind;
@@ -113,19 +162,18 @@ std::vector<Anomaly> findAnomalies(const std::vector<gpu::VoxelRecord>& voxels, 
       double sumT = 0, sumSurround = 0;
       std::uint32_t first = ~0u, last = 0;
       for (std::size_t i : members) {
-        const gpu::VoxelRecord& v = voxels[i];
-        const glm::dvec3 g = v.centroid(voxelSize);
-        const Eigen::Vector3d p(g.x, g.y, g.z);
+        const MapPoint& v = points[i];
+        const Eigen::Vector3d p(v.position.x, v.position.y, v.position.z);
         a.centroid += p;
         a.boxMin = a.boxMin.cwiseMin(p);
         a.boxMax = a.boxMax.cwiseMax(p);
-        const double t = v.temperatureMean();
+        const double t = v.temperature;
         sumT += t;
         sumSurround += k.surrounding[i];
-        a.maxC = hot ? std::max(a.maxC, v.temperatureMax()) : std::min(a.maxC, t);
-        a.views = std::max(a.views, int(v.temp.x));
-        first = std::min(first, v.firstMs());
-        last = std::max(last, v.lastMs());
+        a.maxC = hot ? std::max(a.maxC, double(v.temperatureMax)) : std::min(a.maxC, t);
+        a.views = std::max(a.views, int(v.thermalSamples));
+        first = std::min(first, v.firstMs);
+        last = std::max(last, v.lastMs);
       }
       const double n = double(members.size());
       a.centroid /= n;

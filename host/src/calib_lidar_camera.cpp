@@ -24,7 +24,7 @@ namespace {
 struct LidarCameraArgs {
   std::vector<std::string> clouds, images;
   std::string camera, init, out, overlay;
-  bool thermal = false;
+  bool thermal = false, fixedCanny = false;
   estimator::LidarCameraOptions options;
 };
 
@@ -60,6 +60,7 @@ int run(LidarCameraArgs& a) {
   camera.validate();
   const Eigen::Isometry3d init = readTransformYaml(a.init);
   a.options.thermal = a.thermal;
+  if (a.fixedCanny) a.options.image.autoThresholds = false;
   std::vector<estimator::LidarCameraView> views(a.clouds.size());
   for (std::size_t i = 0; i < views.size(); ++i) {
     for (const auto& p : readCloud(a.clouds[i])) views[i].cloud.emplace_back(p.x, p.y, p.z);
@@ -107,12 +108,21 @@ void addLidarCameraSubcommand(CLI::App& calibrate, std::function<int()>& runFn) 
   s->add_flag("--rotation-search", o.rotationSearch, "Coarse rotation grid search first (poor initial guesses)");
   s->add_option("--search-range", o.searchRangeDeg, "Rotation search half range, degrees")->capture_default_str();
   s->add_option("--voxel", o.lidar.voxelSize, "Voxel size for the plane fits, metres")->capture_default_str();
-  s->add_flag("--depth-edges", o.lidar.depthDiscontinuities, "Also use depth-discontinuity edges (plane outlines)");
-  s->add_option("--canny-low", o.image.cannyLow, "Canny low threshold")->capture_default_str();
-  s->add_option("--canny-high", o.image.cannyHigh, "Canny high threshold")->capture_default_str();
+  s->add_flag("--depth-edges,!--no-depth-edges", o.lidar.depthDiscontinuities,
+              "Depth-discontinuity edges (object outlines) besides plane intersections (default on)");
+  s->add_flag("--coarse-search,!--no-coarse-search", o.coarseSearch,
+              "Compass search on the edge distance transform before LM (default on)");
+  s->add_option("--edge-fraction", o.image.strongFraction,
+                "Canny's high threshold passes this fraction of the strongest gradients")
+      ->capture_default_str();
+  s->add_option("--canny-low", o.image.cannyLow, "Fixed Canny low threshold (with --canny-high: no automatic thresholds)");
+  s->add_option("--canny-high", o.image.cannyHigh, "Fixed Canny high threshold");
   s->add_option("--min-contour", o.image.minContourPx, "Shortest image edge kept, pixels")->capture_default_str();
   s->add_option("--blur", o.image.blurSigma, "Gaussian blur before Canny, pixels")->capture_default_str();
-  runFn = [a] { return run(*a); };
+  runFn = [a, s] {
+    a->fixedCanny = s->count("--canny-low") + s->count("--canny-high") > 0;
+    return run(*a);
+  };
 }
 
 }  // namespace thermomap::host

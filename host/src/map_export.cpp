@@ -87,21 +87,26 @@ std::vector<MapPoint> compactMap(const std::vector<gpu::VoxelRecord>& voxels, do
     p.hotProbability = static_cast<float>(v.hotProbability());
     p.observations = v.extra.w;
     p.points = v.geo.x;
+    p.thermalSamples = v.temp.x;
+    p.firstMs = v.firstMs();
+    p.lastMs = v.lastMs();
     out.push_back(p);
   }
   return out;
 }
 
-void writePly(const std::filesystem::path& path, const std::vector<MapPoint>& points) {
-  writePly(path, points, {}, {});
-}
+void writePly(const std::filesystem::path& path, const std::vector<MapPoint>& points) { writePly(path, points, {}); }
 
 void writePly(const std::filesystem::path& path, const std::vector<MapPoint>& points, const std::string& scalarName,
               const std::vector<float>& values) {
-  const bool extra = !scalarName.empty();
-  if (extra && values.size() != points.size())
-    throw InputError("cannot write '" + path.string() + "': " + std::to_string(values.size()) + " values of '" +
-                     scalarName + "' for " + std::to_string(points.size()) + " points");
+  writePly(path, points, {ScalarField{scalarName, values}});
+}
+
+void writePly(const std::filesystem::path& path, const std::vector<MapPoint>& points, const std::vector<ScalarField>& scalars) {
+  for (const ScalarField& s : scalars)
+    if (s.second.size() != points.size())
+      throw InputError("cannot write '" + path.string() + "': " + std::to_string(s.second.size()) + " values of '" +
+                       s.first + "' for " + std::to_string(points.size()) + " points");
   std::ostringstream h;
   h << "ply\nformat binary_little_endian 1.0\ncomment thermomap voxel map (one vertex per voxel centroid)\n"
     << "element vertex " << points.size() << "\n"
@@ -110,10 +115,10 @@ void writePly(const std::filesystem::path& path, const std::vector<MapPoint>& po
     << "property float temperature\nproperty float temperature_std\nproperty float temperature_min\n"
     << "property float temperature_max\nproperty float hot_probability\n"
     << "property uint observations\nproperty uint points\n";
-  if (extra) h << "property float " << scalarName << "\n";
+  for (const ScalarField& s : scalars) h << "property float " << s.first << "\n";
   h << "end_header\n";
   std::vector<char> body;
-  body.reserve(points.size() * (extra ? 47 : 43));
+  body.reserve(points.size() * (43 + 4 * scalars.size()));
   for (std::size_t i = 0; i < points.size(); ++i) {
     const MapPoint& p = points[i];
     put(body, p.position.x);
@@ -129,7 +134,7 @@ void writePly(const std::filesystem::path& path, const std::vector<MapPoint>& po
     put(body, p.hotProbability);
     put(body, p.observations);
     put(body, p.points);
-    if (extra) put(body, values[i]);
+    for (const ScalarField& s : scalars) put(body, s.second[i]);
   }
   atomicWrite(path, [&](const std::filesystem::path& tmp) { writeBytes(tmp, path, h.str(), body); });
 }

@@ -1,6 +1,8 @@
 #include "host/trajectory_eval.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
 
 #include "core/error.hpp"
@@ -39,6 +41,13 @@ TrajectoryEvaluation evaluateTrajectory(const Trajectory& estimate, const Trajec
   TrajectoryEvaluation e;
   e.matched = static_cast<int>(est.size());
   e.T_truth_estimate = alignSE3(from, to);
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& p : to) mean += p;
+  mean /= static_cast<double>(to.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const Eigen::Vector3d& p : to) cov += (p - mean) * (p - mean).transpose();
+  cov /= static_cast<double>(to.size());
+  e.planarSpread = std::sqrt(std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvalues()[1]));
   double sum2 = 0, rot2 = 0;
   for (std::size_t i = 0; i < est.size(); ++i) {
     const Eigen::Isometry3d aligned = e.T_truth_estimate * est[i];

@@ -281,3 +281,32 @@ TEST(AravisCamera, BadSettingsAndMissingCamerasAreOneClearError) {
     EXPECT_NE(std::string(e.what()).find("32FC1 has no camera equivalent"), std::string::npos) << e.what();
   }
 }
+
+// Aravis itself opens by address, device id or "Vendor-Serial", not by the bare serial number
+// on the camera's label: AravisCamera finds that one among the devices discovery lists (GigE
+// Vision discovery does reach the fake camera on loopback).
+TEST(AravisCamera, OpensBySerialNumberAndNamesTheDevicesFoundWhenNoneMatches) {
+  THERMOMAP_REQUIRE_FAKE_GV_CAMERA();
+  test::FakeGvCamera fake;  // serial GV01
+  {
+    drivers::AravisCameraOptions o;
+    o.device = "GV01";
+    o.pixelFormat = PixelFormat::Gray8;
+    drivers::AravisCamera camera(o);
+    EXPECT_NE(camera.description().find("Fake GV01 at GV01: 512x512 Mono8"), std::string::npos) << camera.description();
+    std::optional<drivers::SensorMessage> frame = camera.pop(3000ms);
+    ASSERT_TRUE(frame);
+    EXPECT_EQ(patternErrors(std::get<Image>(frame->data)), 0);
+  }
+  drivers::AravisCameraOptions o;
+  o.device = "NOSUCH42";
+  try {
+    drivers::AravisCamera camera(o);
+    ADD_FAILURE() << "opened a camera with a serial number nobody has";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("aravis:NOSUCH42: cannot open camera"), std::string::npos) << what;
+    EXPECT_NE(what.find("no camera has the address, serial number or device id 'NOSUCH42'"), std::string::npos) << what;
+    EXPECT_NE(what.find("Aravis-Fake-GV01 (serial GV01, GigEVision at 127.0.0.1)"), std::string::npos) << what;
+  }
+}

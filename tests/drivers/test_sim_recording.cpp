@@ -159,23 +159,45 @@ TEST_F(Recording, ScenePlyIsBinaryWithTemperatureAndColour) {
   EXPECT_NE(header.find("property float temperature\nproperty uchar red\nproperty uchar green\nproperty uchar blue"),
             std::string::npos);
   EXPECT_NE(header.find("property list uchar int vertex_indices"), std::string::npos);
-  std::size_t vertices = 0, faces = 0;
+  std::size_t vertices = 0, allFaces = 0;
   for (const FaceGrid& f : sim_->setup().scene.faces()) {
     vertices += f.temperature.size();
-    faces += static_cast<std::size_t>(2 * f.nu * f.nv);
+    allFaces += static_cast<std::size_t>(2 * f.nu * f.nv);
   }
   EXPECT_NE(header.find("element vertex " + std::to_string(vertices) + "\n"), std::string::npos);
   EXPECT_NE(header.find("property uchar blue\nproperty float apparent_temperature\n"), std::string::npos);
+  const std::size_t faceAt = header.find("element face ");
+  ASSERT_NE(faceAt, std::string::npos);
+  const std::size_t faces = std::stoul(header.substr(faceAt + 13));
+  // Cells hidden inside another box (the far asphalt under the paving) are left out, the rest kept.
+  EXPECT_LT(faces, allFaces);
+  EXPECT_GT(faces, allFaces / 2);
   EXPECT_EQ(ply.size(), headerEnd + 11 + vertices * 26 + faces * 13);
-  // Every face is a triangle of valid vertex indices.
-  std::size_t badFaces = 0;
+  // Every face is a triangle of valid vertex indices, and (but for cells cut by a box's edge)
+  // none lies inside a box.
+  const auto vertex = [&](std::int32_t i) {
+    float xyz[3];
+    std::memcpy(xyz, ply.data() + headerEnd + 11 + std::size_t(i) * 26, sizeof xyz);
+    return Eigen::Vector3d(xyz[0], xyz[1], xyz[2]);
+  };
+  const Eigen::Isometry3d T_S_W = sim_->T_W_S().inverse();
+  std::size_t badFaces = 0, buried = 0;
   for (std::size_t f = 0, at = headerEnd + 11 + vertices * 26; f < faces; ++f, at += 13) {
     std::int32_t idx[3];
     std::memcpy(idx, ply.data() + at + 1, sizeof idx);
-    badFaces += ply[at] != 3 || idx[0] < 0 || idx[1] < 0 || idx[2] < 0 || std::size_t(idx[0]) >= vertices ||
-                std::size_t(idx[1]) >= vertices || std::size_t(idx[2]) >= vertices;
+    const bool bad = ply[at] != 3 || idx[0] < 0 || idx[1] < 0 || idx[2] < 0 || std::size_t(idx[0]) >= vertices ||
+                     std::size_t(idx[1]) >= vertices || std::size_t(idx[2]) >= vertices;
+    badFaces += bad;
+    if (bad) continue;
+    const Eigen::Vector3d c = T_S_W * ((vertex(idx[0]) + vertex(idx[1]) + vertex(idx[2])) / 3.0);
+    for (const Box& b : sim_->setup().scene.boxes())
+      if ((c.array() > b.lo.array() + 1e-3).all() && (c.array() < b.hi.array() - 1e-3).all()) {
+        ++buried;
+        break;
+      }
   }
   EXPECT_EQ(badFaces, 0u);
+  EXPECT_LT(buried, faces / 100);
   // Fine tessellation where the field varies: the walker's surroundings have 10 cm edges.
   EXPECT_LE(sim_->setup().scene.faces()[5].du, 0.1 + 1e-12);  // paving top face
 }

@@ -60,9 +60,32 @@ TEST_P(SimulatedRig, LidarEdgesLandOnImageEdgesWithTheTrueExtrinsicOnly) {
   std::cout << "on edges within 2 px: " << atTruth << " of " << n << " at the truth, " << atWrong << " of " << nWrong
             << " 3 deg / 10 cm off\n";
   EXPECT_GT(n, 300);
-  // Measured: visible 0.56 vs 0.06, thermal 0.32 vs 0.18 (fewer, blurrier temperature edges).
-  EXPECT_GT(atTruth, camera == Sensor::Rgb ? 0.5 : 0.25);
-  EXPECT_GT(atTruth, (camera == Sensor::Rgb ? 4 : 1.5) * atWrong);
+  // Measured: visible 0.72 vs 0.09, thermal 0.76 vs 0.30 (with depth-discontinuity edges and
+  // gradient-percentile Canny thresholds; before them 0.56 vs 0.06 and 0.32 vs 0.18).
+  EXPECT_GT(atTruth, 0.6);
+  EXPECT_GT(atTruth, (camera == Sensor::Rgb ? 5 : 2) * atWrong);
+}
+
+// What the targetless method reaches today (the targets, 0.1 deg / 1 cm from 3 deg / 10
+// cm, are not met: see the README): started at the truth it stays close, i.e. the truth is a
+// minimum of the edge cost; started 3 deg / 10 cm off it gets the rotation within about 1 deg but
+// the translation only within tens of centimetres (bench_calibration).
+TEST(TargetlessCalibration, TheTrueExtrinsicIsAMinimumOfTheEdgeCost) {
+  const auto& sim = plaza();
+  const RigCamera& cam = sim.rig().rgb;
+  const LidarCameraView v = test::simulatedView(sim, Sensor::Rgb, 10, 0.5);
+  const LidarCameraResult r = calibrateLidarCamera({v}, cam.model, cam.T_cam_L, {});
+  const double rot = test::rotationErrorDeg(r.T_camera_lidar, cam.T_cam_L);
+  const double trans = test::translationError(r.T_camera_lidar, cam.T_cam_L);
+  std::cout << "from the truth: " << rot << " deg, " << trans * 100 << " cm, " << r.matches << " matches, "
+            << r.meanResidualPx << " px\n";
+  // Measured with this one static frame: 0.31 deg, 5.5 cm, 1343 matches, 0.30 px (with the two
+  // frames of bench_calibration: 0.11 deg, 1.7 cm): even at the truth the fit drifts, mostly in
+  // translation, which the far edges barely constrain.
+  EXPECT_TRUE(r.observable);
+  EXPECT_LT(rot, 0.4);
+  EXPECT_LT(trans, 0.07);
+  EXPECT_LT(r.meanResidualPx, 0.5);
 }
 
 INSTANTIATE_TEST_SUITE_P(Plaza, SimulatedRig, ::testing::Values(Sensor::Rgb, Sensor::Thermal),

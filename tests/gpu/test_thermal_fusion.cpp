@@ -222,6 +222,44 @@ TEST_F(ThermalFusionTest, RegistrationMatchesRemapAndUndistort) {
   EXPECT_TRUE(std::isnan(t.at<float>(5, 5)));
 }
 
+TEST_F(ThermalFusionTest, OddSizesMatchTheReference) {
+  // Sizes that are no multiple of 4: the four-pixel kernels' last quad is partly padding and
+  // quads run across rows; rows of 16-bit counts take the per-pixel radiometric path.
+  const int w = 98, h = 75, tw2 = 49, th2 = 37;
+  const FusionConfig c = testConfig();
+  const FusionGeometry g = testGeometry(w, h, tw2, th2);
+  ThermalFusion fusion(context(), w, h, tw2, th2, c, g);
+  const Frames f = syntheticFrames(w, h, tw2, th2, 0);
+  run(fusion, f);
+  const reference::Registered ref = reference::registerPair(reference::decodeVisible(f.visible),
+                                                            reference::radiometric(f.thermal, c.radiometry), g,
+                                                            c.sceneDepth);
+  EXPECT_LE(maxAbsDiff(asMat(fusion.visibleUndistorted()), ref.rgb), 1.0);
+  const cv::Mat temperature = asMat(fusion.temperature());
+  expectTemperatureClose(temperature, ref.temperature, 1e-3);
+  const FusionThreshold t = fusion.threshold();
+  EXPECT_EQ(t.tMin, reference::histogramQuantile(temperature, c.pLow));
+  EXPECT_EQ(t.tMax, reference::histogramQuantile(temperature, c.pHigh));
+  cv::Mat smoothed;
+  reference::smooth(reference::normalise(temperature, t.tMin, t.tMax), temperature, smoothed, c.alpha, true);
+  EXPECT_LE(maxAbsDiff(asMat(fusion.normalised()), smoothed), 1e-6);
+  const cv::Mat mask = asMat(fusion.hotMask());
+  EXPECT_EQ(cv::countNonZero(mask != reference::hotMask(smoothed, temperature, t.tAdaptiveSmoothed)), 0);
+  EXPECT_GT(cv::countNonZero(mask), 20);
+  EXPECT_EQ(fusion.hotLabels().size(), std::size_t(w) * h);
+  // Mapping mode on the odd thermal grid (its last quad is padding for the histogram).
+  FusionConfig mapping = c;
+  mapping.visibleGridProducts = false;
+  ThermalFusion lean(context(), w, h, tw2, th2, mapping, g);
+  run(lean, f);
+  const cv::Mat thermalC = reference::radiometric(f.thermal, c.radiometry);
+  const reference::ThresholdInputs in = reference::thresholdInputs(thermalC, c);
+  EXPECT_NEAR(lean.threshold().tMin, in.tMin, 1e-3);
+  EXPECT_NEAR(lean.threshold().tMax, in.tMax, 1e-3);
+  EXPECT_EQ(lean.threshold().validPixels, std::uint32_t(tw2 * th2));
+  EXPECT_EQ(lean.thermalHotMask().size(), std::size_t(tw2) * th2);
+}
+
 TEST_F(ThermalFusionTest, ThresholdStatisticsAndPercentiles) {
   const FusionConfig c = testConfig();
   ThermalFusion fusion(context(), vw, vh, tw, th, c, testGeometry(vw, vh, tw, th));
@@ -287,6 +325,77 @@ TEST_F(ThermalFusionTest, ThermalGridProductsMatchTheReference) {
   EXPECT_EQ(cv::countNonZero(asMat(lean.thermalTemperature()) != asMat(fusion.thermalTemperature())), 0);
   for (const auto& st : s.stageTimes()) EXPECT_NE(st.name, "fusion_blend");
   EXPECT_EQ(s.stageTimes().size(), 9u);
+}
+
+TEST_F(ThermalFusionTest, MappingModeThresholdComesFromTheThermalGrid) {
+  // The mapper's mode: no visible-grid products; mu, sigma and the percentiles over the thermal
+  // grid. Compared with the CPU reference run on the thermal grid, frame after frame (smoothing).
+  FusionConfig c = testConfig();
+  c.visibleGridProducts = false;
+  c.radiometry.model = RadiometricModel::Planck;  // so that a count can be invalid (NaN)
+  c.radiometry.R1 = 16556.0;
+  c.radiometry.R2 = 0.0126;
+  c.radiometry.B = 1428.0;
+  c.radiometry.F = 1.0;
+  c.radiometry.O = -1000.0;
+  const FusionGeometry g = testGeometry(vw, vh, tw, th);
+  ThermalFusion fusion(context(), vw, vh, tw, th, c, g);
+  Stream s(context());
+  float refSmoothed = 0;
+  for (int frame = 0; frame < 4; ++frame) {
+    SCOPED_TRACE("frame " + std::to_string(frame));
+    Frames f = syntheticFrames(vw, vh, tw, th, frame);
+    const bool badColumn = frame == 2;  // counts the Planck model cannot invert: skipped
+    if (badColumn)
+      for (int y = 0; y < th; ++y) f.thermal.row<std::uint16_t>(y)[7] = 0;
+    s.begin();
+    fusion.record(s, f.visible, f.thermal);
+    s.run();
+    const cv::Mat thermalC = reference::radiometric(f.thermal, c.radiometry);
+    expectTemperatureClose(asMat(fusion.thermalTemperature()), thermalC, 1e-3);
+    const reference::ThresholdInputs in = reference::thresholdInputs(thermalC, c);
+    const float ta = reference::adaptiveThreshold(in, c.k);
+    refSmoothed = frame == 0 ? ta : c.alpha * ta + (1.0f - c.alpha) * refSmoothed;
+    const FusionThreshold t = fusion.threshold();
+    EXPECT_EQ(t.validPixels, std::uint32_t(tw * th - (badColumn ? th : 0)));
+    EXPECT_NEAR(t.mu, in.mu, 1e-3);
+    EXPECT_NEAR(t.sigma, in.sigma, 1e-3);
+    EXPECT_NEAR(t.tMin, in.tMin, 1e-3);
+    EXPECT_NEAR(t.tMax, in.tMax, 1e-3);
+    EXPECT_NEAR(t.tAdaptive, ta, 1e-5);
+    EXPECT_NEAR(t.tAdaptiveSmoothed, refSmoothed, 1e-5);
+    EXPECT_EQ(t.reset, frame == 0);
+    EXPECT_GT(t.tAdaptive, 0.0f);
+    EXPECT_LT(t.tAdaptive, 1.0f);
+    // The thermal-grid mask against the reference with the GPU's threshold (exact) ...
+    const cv::Mat norm = reference::normalise(thermalC, t.tMin, t.tMax);
+    const cv::Mat refMask = reference::hotMask(norm, thermalC, t.tAdaptiveSmoothed);
+    const std::vector<std::uint32_t> hot = fusion.thermalHotMask();
+    ASSERT_EQ(hot.size(), std::size_t(tw) * th);
+    cv::Mat mask(th, tw, CV_8U);
+    for (int i = 0; i < tw * th; ++i) mask.data[i] = hot[std::size_t(i)] ? 255 : 0;
+    EXPECT_EQ(cv::countNonZero(mask != refMask), 0);
+    EXPECT_GT(cv::countNonZero(mask), 100);
+    // ... and with the reference's own threshold (float vs double statistics may flip a pixel
+    // lying exactly at it).
+    const cv::Mat ownMask = reference::hotMask(reference::normalise(thermalC, in.tMin, in.tMax), thermalC, refSmoothed);
+    EXPECT_LE(cv::countNonZero(mask != ownMask), 2);
+  }
+  // Only the thermal-grid stages ran; the visible-grid products are a clear error.
+  std::vector<std::string> names;
+  for (const auto& st : s.stageTimes()) names.push_back(st.name);
+  EXPECT_EQ(names, (std::vector<std::string>{"fusion_decode", "fusion_radiometric", "image_stats", "fusion_threshold",
+                                             "fusion_thermal_mask"}));
+  EXPECT_THROW(fusion.temperature(), std::logic_error);
+  EXPECT_THROW(fusion.regions(), std::logic_error);
+  EXPECT_THROW(fusion.temperatureGpu(), std::logic_error);
+  EXPECT_THROW(fusion.visibleUndistorted(), std::logic_error);
+  EXPECT_EQ(fusion.visibleDecodedGpu().size(), std::size_t(vw) * vh);  // still there for the colouriser
+  const Image depth(vw, vh, PixelFormat::Float32);
+  s.begin();
+  const Frames f = syntheticFrames(vw, vh, tw, th, 5);
+  EXPECT_THROW(fusion.record(s, f.visible, f.thermal, &depth), InputError);
+  s.run();
 }
 
 TEST_F(ThermalFusionTest, SmoothingMaskRegionsAndBlendStageByStage) {

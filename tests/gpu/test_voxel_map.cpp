@@ -14,6 +14,7 @@
 #include "gpu/stream.hpp"
 #include "gpu/voxel_map.hpp"
 #include "reference/voxel_map.hpp"
+#include "reference/voxel_map_threaded.hpp"
 #include "support/gpu_test.hpp"
 
 namespace thermomap::gpu {
@@ -257,7 +258,9 @@ Scene scene(const CameraModel& cam, std::uint32_t seed) {
   return s;
 }
 
-void colouriseMatchesReference(Context& ctx, bool force32) {
+void colouriseMatchesReference(Context& ctx, bool force32,
+                               ColouriseSettings::Window window = ColouriseSettings::Window::Auto,
+                               int neighbourhood = 2, int margin = 2) {
   const CameraModel cam = smallCamera();
   const Scene sc = scene(cam, 5);
   const std::size_t n = sc.points.size(), px = sc.rgb.size();
@@ -271,10 +274,12 @@ void colouriseMatchesReference(Context& ctx, bool force32) {
   VoxelMapConfig cfg;
   cfg.forceTwoPass32 = force32;
   GpuVoxelMap map(ctx, cfg);
-  const auto path = force32 ? DepthProjector::AtomicPath::TwoPass32 : DepthProjector::AtomicPath::Auto;
-  Colouriser colouriser(ctx, cam, n, path);
+  Colouriser colouriser(ctx, cam, n);
   ColouriseSettings st;
   st.maxRange = 8.0f;
+  st.window = window;
+  st.neighbourhood = neighbourhood;
+  st.borderMargin = margin;
   reference::VoxelMapReference ref(cfg.voxelSize);
   Stream stream(ctx);
   Eigen::Isometry3d T = cameraPose();
@@ -301,15 +306,56 @@ void colouriseMatchesReference(Context& ctx, bool force32) {
   const VoxelMapCounters c = map.counters();
   EXPECT_GT(c.visible, 5000u) << c.visible;
   EXPECT_GT(c.occluded, 20000u) << "the boxes hide each other: " << c.occluded;
-  EXPECT_GT(c.outOfView, 1000u) << "beyond maxRange or in the border margin";
+  if (margin > 0) {
+    EXPECT_GT(c.outOfView, 1000u) << "in the border margin";
+  }
   EXPECT_GT(c.hotSamples, 1000u);
   EXPECT_LT(c.temperatureSamples, c.visible) << "NaN pixels give no sample";
 }
 
 class ColouriserTest : public test::GpuTest {};
 
+// 80k points in 160x120 pixels: Auto takes the image passes for the window minimum.
 TEST_F(ColouriserTest, Int64PathMatchesTheCpuReferenceExactly) { colouriseMatchesReference(context(), false); }
-TEST_F(ColouriserTest, Fallback32PathMatchesTheCpuReferenceExactly) { colouriseMatchesReference(context(), true); }
+TEST_F(ColouriserTest, PerPointWindowMatchesTheCpuReferenceExactly) {
+  colouriseMatchesReference(context(), false, ColouriseSettings::Window::PerPoint);
+}
+// Windows that reach the image border (margin 0) and the widest radius of the image passes.
+TEST_F(ColouriserTest, ImagePassesAtTheBorderAndWideWindowsMatchTheReference) {
+  colouriseMatchesReference(context(), false, ColouriseSettings::Window::ImagePasses, 4, 0);
+  colouriseMatchesReference(context(), false, ColouriseSettings::Window::ImagePasses, 1, 0);
+}
+TEST_F(ColouriserTest, Fallback32PathMatchesTheCpuReferenceExactly) {
+  colouriseMatchesReference(context(), true, ColouriseSettings::Window::PerPoint);
+  colouriseMatchesReference(context(), true, ColouriseSettings::Window::ImagePasses);
+}
+
+// The benchmark's CPU path (two threads, the GPU's table layout and atomics) equals the reference.
+TEST(ThreadedVoxelTable, TwoThreadsMatchTheReferenceExactly) {
+  const CameraModel cam = smallCamera();
+  const Scene sc = scene(cam, 9);
+  const GpuCamera g = toGpuCamera(cam, cameraPose().inverse(), 0.01f, 16.0f);
+  ColouriseSettings st;
+  st.maxRange = 8.0f;
+  reference::ThreadedVoxelTable table(1 << 18, 0.05f);
+  reference::VoxelMapReference ref(0.05f);
+  for (std::uint32_t t : {10u, 20u}) {
+    table.colourise(sc.points, g, {&sc.rgb, &sc.temperature, &sc.label}, t, st, 2);
+    ref.colourise(sc.points, g, {&sc.rgb, &sc.temperature, &sc.label}, t, st);
+  }
+  const auto got = table.records();
+  ASSERT_EQ(got.size(), ref.voxels().size());
+  EXPECT_EQ(table.size(), got.size());
+  std::size_t i = 0, mismatches = 0, coloured = 0;
+  for (const auto& [key, e] : ref.voxels()) {
+    const VoxelRecord& v = got[i++];
+    coloured += e.coloured();
+    mismatches += !(v.key == key && v.geo == e.geo && v.colour == e.colour && v.temp == e.temp &&
+                    v.extra == e.extra && v.time == e.time);
+  }
+  EXPECT_EQ(mismatches, 0u);
+  EXPECT_GT(coloured, 1000u);
+}
 
 // A wall at 2 m in front of a wall at 4 m. A narrow camera sees only the front wall: no back-wall
 // voxel gets colour. A wide camera sees the back wall around the front one: it colours both,

@@ -60,7 +60,7 @@ TEST(Anomalies, HotAndColdClustersWithTheirStatistics) {
   EXPECT_EQ(cold.kind, "cold");
   EXPECT_EQ(cold.voxels, 36);
   EXPECT_NEAR(cold.meanC, 15.0, 1e-9);
-  EXPECT_NEAR(cold.surroundingC, 20.0, 1.0);  // the cold patch itself pulls the mean down a little
+  EXPECT_NEAR(cold.surroundingC, 20.0, 1e-6);  // the median: the patch does not pull it down
 }
 
 TEST(Anomalies, ThresholdsDecide) {
@@ -83,6 +83,31 @@ TEST(Anomalies, ThresholdsDecide) {
   const auto found = findAnomalies(wall(), kVoxel, c);
   ASSERT_EQ(found.size(), 1u);
   EXPECT_EQ(found[0].kind, "hot");
+}
+
+TEST(Anomalies, SunAndShadeAreNoAnomalies) {
+  // A wall half in sun (35 C, labelled hot by the frame-relative threshold) and half in shade
+  // (20 C), standing on a sunlit floor at 38 C. Against the mean of everything near, the shade
+  // by the edge would be cold, the sun by the edge hot, and the wall's foot cold next to the floor.
+  std::vector<gpu::VoxelRecord> v;
+  for (int z = 0; z < 60; ++z)
+    for (int x = 0; x < 80; ++x) {
+      const bool sun = x >= 45;  // not on a cell boundary
+      v.push_back(voxel({x, 0, z}, sun ? 35.0 : 20.0, 10, sun ? 9 : 0));
+    }
+  for (int y = -40; y < 0; ++y)
+    for (int x = 0; x < 80; ++x) v.push_back(voxel({x, y, -1}, 38.0, 10, 9));
+  EXPECT_TRUE(findAnomalies(v, kVoxel, AnomalyConfig{}).empty());
+  // A damp patch 3 K below the shaded wall right at the edge is still found.
+  for (gpu::VoxelRecord& r : v) {
+    const glm::ivec3 c = gpu::unpackVoxelKey(r.key);
+    if (c.y == 0 && c.x >= 30 && c.x < 38 && c.z >= 2 && c.z < 10) r = voxel(c, 17.0, 10, 0);
+  }
+  const std::vector<Anomaly> found = findAnomalies(v, kVoxel, AnomalyConfig{});
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_EQ(found[0].kind, "cold");
+  EXPECT_EQ(found[0].voxels, 64);
+  EXPECT_NEAR(found[0].surroundingC, 20.0, 1e-6);
 }
 
 TEST(Anomalies, JsonAndCsvRoundTrip) {

@@ -113,7 +113,7 @@ TEST(RecordCli, BadInputIsOneClearLine) {
   const Case cases[] = {
       {"--camera gige:10.0.0.1 --out " + out.string(), "--camera: expected aravis:ADDRESS_OR_SERIAL, got 'gige:10.0.0.1'", 1},
       {"--out " + out.string(), "give --rig RIG.yaml or one or more --camera", 2},
-      {"--rig " + rig.string() + " --out " + out.string(), "no live camera: set rgb.device or thermal.device", 1},
+      {"--rig " + rig.string() + " --out " + out.string(), "no live sensor: set lidar.ouster (metadata, ports), rgb.device or thermal.device", 1},
       {"--camera aravis:127.0.0.1 --pixel-format yuv422 --out " + out.string(), "yuv422", 1},
   };
   for (const Case& c : cases) {

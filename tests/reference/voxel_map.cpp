@@ -1,8 +1,10 @@
 #include "reference/voxel_map.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <bit>
 #include <cmath>
+#include <thread>
 
 #include "reference/projection.hpp"
 
@@ -36,15 +38,38 @@ void VoxelMapReference::insert(const std::vector<glm::vec4>& points, std::uint32
 void VoxelMapReference::colourise(const std::vector<glm::vec4>& points, const gpu::GpuCamera& camera,
                                   const ColouriseImagesCpu& images, std::uint32_t timeMs,
                                   const gpu::ColouriseSettings& settings) {
-  std::vector<std::uint64_t> depth;
-  std::vector<glm::vec2> pixels;
-  gpu::ProjectionCounts counts;
-  projectDepthInto(points, camera, 1, depth, pixels, counts);
+  std::vector<std::uint32_t> depth;
+  nearestDepth(points, camera, 1, depth);
   accumulate(points, &camera, &depth, images, timeMs, settings);
 }
 
+void nearestDepth(const std::vector<glm::vec4>& points, const gpu::GpuCamera& camera, unsigned threads,
+                  std::vector<std::uint32_t>& depth) {
+  depth.assign(std::size_t(camera.size.x) * camera.size.y, 0xffffffffu);
+  auto work = [&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
+      glm::vec2 uv;
+      float d;
+      std::uint32_t pixel;
+      if (projectPoint(camera, points[i], uv, d, pixel) != Outcome::Projected) continue;
+      const std::uint32_t bits = std::bit_cast<std::uint32_t>(d);
+      std::atomic_ref<std::uint32_t> slot(depth[pixel]);
+      std::uint32_t seen = slot.load(std::memory_order_relaxed);
+      while (bits < seen && !slot.compare_exchange_weak(seen, bits, std::memory_order_relaxed)) {
+      }
+    }
+  };
+  const std::size_t n = points.size();
+  threads = std::max(1u, threads);
+  std::vector<std::thread> pool;
+  const std::size_t chunk = (n + threads - 1) / threads;
+  for (unsigned t = 1; t < threads; ++t) pool.emplace_back(work, std::min(n, t * chunk), std::min(n, (t + 1) * chunk));
+  work(0, std::min(n, chunk));
+  for (auto& t : pool) t.join();
+}
+
 // Mirrors the per-point part of main() in shaders/voxel_accumulate.glsl.
-PointSample samplePoint(const glm::vec4& p, float inv, const gpu::GpuCamera* cam, const std::uint64_t* depthBuffer,
+PointSample samplePoint(const glm::vec4& p, float inv, const gpu::GpuCamera* cam, const std::uint32_t* depthBuffer,
                         const ColouriseImagesCpu& images, const gpu::ColouriseSettings& st) {
   PointSample r;
   glm::ivec3 c;
@@ -66,13 +91,13 @@ PointSample samplePoint(const glm::vec4& p, float inv, const gpu::GpuCamera* cam
       const int W = int(cam->size.x), H = int(cam->size.y);
       const int px = int(pixel % cam->size.x), py = int(pixel / cam->size.x), m = st.borderMargin;
       if (range >= st.minRange && range <= st.maxRange && px >= m && py >= m && px + m < W && py + m < H) {
-        std::uint32_t nearest = static_cast<std::uint32_t>(depthBuffer[pixel] >> 32);
+        std::uint32_t nearest = depthBuffer[pixel];
         if (depth <= std::bit_cast<float>(nearest) * (1.0f + st.depthTolerance)) {  // else occluded already
           for (int dy = -st.neighbourhood; dy <= st.neighbourhood; ++dy)
             for (int dx = -st.neighbourhood; dx <= st.neighbourhood; ++dx) {
               const int x = px + dx, y = py + dy;
               if (x >= 0 && y >= 0 && x < W && y < H)
-                nearest = std::min(nearest, static_cast<std::uint32_t>(depthBuffer[std::size_t(y) * W + x] >> 32));
+                nearest = std::min(nearest, depthBuffer[std::size_t(y) * W + x]);
             }
         }
         const float limit = std::bit_cast<float>(nearest) * (1.0f + st.depthTolerance);
@@ -118,24 +143,26 @@ PointSample samplePoint(const glm::vec4& p, float inv, const gpu::GpuCamera* cam
 }
 
 void addSample(gpu::VoxelRecord& v, const PointSample& s, std::uint32_t timeMs, bool insertGeometry) {
-  if (insertGeometry) v.geo += glm::uvec4(1u, s.q.x, s.q.y, s.q.z);
+  if (insertGeometry) gpu::addPairs64(v.geo, glm::uvec4(1u, s.q.x, s.q.y, s.q.z));
   v.time.x = std::min(v.time.x, timeMs);
   v.time.y = std::min(v.time.y, ~timeMs);
   if (!s.visible) return;
-  ++v.extra.w;
-  if (s.hasRgb) v.colour += glm::uvec4(s.w * s.rgb.x, s.w * s.rgb.y, s.w * s.rgb.z, s.w);
+  if (s.hasRgb) gpu::addPairs64(v.colour, glm::uvec4(s.w * s.rgb.x, s.w * s.rgb.y, s.w * s.rgb.z, s.w));
+  bool hot = false;
   if (s.hasTemperature) {
     const std::uint64_t mag = static_cast<std::uint32_t>(std::abs(s.tq));
-    const std::uint64_t sq = ((std::uint64_t(v.temp.w) << 32) | v.temp.z) + mag * mag;
-    v.temp.x += 1;
-    v.temp.y += static_cast<std::uint32_t>(s.tq);
-    v.temp.z = static_cast<std::uint32_t>(sq);
-    v.temp.w = static_cast<std::uint32_t>(sq >> 32);
+    const std::uint64_t sq = mag * mag;
+    gpu::addPairs64(v.temp, glm::uvec4(1u, static_cast<std::uint32_t>(s.tq), static_cast<std::uint32_t>(sq),
+                                       static_cast<std::uint32_t>(sq >> 32)));
     const std::uint32_t ordered = static_cast<std::uint32_t>(s.tq) ^ 0x80000000u;
     v.extra.x = std::max(v.extra.x, ~ordered);
     v.extra.y = std::max(v.extra.y, ordered);
-    if (s.hot) ++v.extra.z;
+    hot = s.hot;
   }
+  glm::uvec4 counts(0u, 0u, v.extra.z, v.extra.w);  // hot | observations
+  gpu::addPairs64(counts, glm::uvec4(0u, 0u, hot ? 1u : 0u, 1u));
+  v.extra.z = counts.z;
+  v.extra.w = counts.w;
 }
 
 void count(gpu::VoxelMapCounters& n, const PointSample& s, bool touched, bool fresh) {
@@ -154,7 +181,7 @@ void count(gpu::VoxelMapCounters& n, const PointSample& s, bool touched, bool fr
 }
 
 void VoxelMapReference::accumulate(const std::vector<glm::vec4>& points, const gpu::GpuCamera* cam,
-                                   const std::vector<std::uint64_t>* depthBuffer, const ColouriseImagesCpu& images,
+                                   const std::vector<std::uint32_t>* depthBuffer, const ColouriseImagesCpu& images,
                                    std::uint32_t timeMs, const gpu::ColouriseSettings& st) {
   for (const glm::vec4& p : points) {
     const PointSample s = samplePoint(p, inv_, cam, depthBuffer ? depthBuffer->data() : nullptr, images, st);

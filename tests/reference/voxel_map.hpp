@@ -30,7 +30,11 @@ struct PointSample {
   glm::uvec3 rgb{0};
   int tq = 0;
 };
-PointSample samplePoint(const glm::vec4& p, float invVoxel, const gpu::GpuCamera* camera, const std::uint64_t* depth,
+// The colouriser's depth pass (shaders/project_depth_nearest32.comp): per pixel the float bits of
+// the nearest depth, all ones = empty; on `threads` threads, by compare-and-swap as the GPU.
+void nearestDepth(const std::vector<glm::vec4>& points, const gpu::GpuCamera& camera, unsigned threads,
+                  std::vector<std::uint32_t>& depth);
+PointSample samplePoint(const glm::vec4& p, float invVoxel, const gpu::GpuCamera* camera, const std::uint32_t* depth,
                         const ColouriseImagesCpu& images, const gpu::ColouriseSettings& settings);
 void addSample(gpu::VoxelRecord& voxel, const PointSample& s, std::uint32_t timeMs, bool insertGeometry);
 void count(gpu::VoxelMapCounters& counters, const PointSample& s, bool touched, bool fresh);
@@ -48,7 +52,7 @@ class VoxelMapReference {
   const gpu::VoxelMapCounters& counters() const { return counters_; }
 
  private:
-  void accumulate(const std::vector<glm::vec4>& points, const gpu::GpuCamera* camera, const std::vector<std::uint64_t>* depth,
+  void accumulate(const std::vector<glm::vec4>& points, const gpu::GpuCamera* camera, const std::vector<std::uint32_t>* depth,
                   const ColouriseImagesCpu& images, std::uint32_t timeMs, const gpu::ColouriseSettings& settings);
   float voxelSize_, inv_;
   std::map<std::uint64_t, gpu::VoxelRecord> voxels_;

@@ -22,8 +22,8 @@ std::uint32_t hashKey(std::uint64_t key) {  // shaders/voxel_table.glsl: hashKey
   return h;
 }
 
-void add(std::uint32_t& word, std::uint32_t v) {
-  if (v) std::atomic_ref<std::uint32_t>(word).fetch_add(v, std::memory_order_relaxed);
+void add64(std::uint64_t& word, std::uint32_t lo, std::uint32_t hi) {
+  std::atomic_ref<std::uint64_t>(word).fetch_add(lo | (std::uint64_t(hi) << 32), std::memory_order_relaxed);
 }
 
 void min(std::uint32_t& word, std::uint32_t v) {
@@ -43,15 +43,14 @@ void max(std::uint32_t& word, std::uint32_t v) {
 }  // namespace
 
 ThreadedVoxelTable::ThreadedVoxelTable(std::size_t capacity, float voxelSize)
-    : capacity_(capacity), inv_(1.0f / voxelSize), keys_(capacity, ~0ull), fields_(capacity) {
+    : capacity_(capacity), inv_(1.0f / voxelSize), slots_(capacity), camera_(capacity) {
   if (!std::has_single_bit(capacity)) throw std::invalid_argument("ThreadedVoxelTable: capacity must be a power of two");
 }
 
 void ThreadedVoxelTable::colourise(const std::vector<glm::vec4>& points, const gpu::GpuCamera& camera,
                                    const ColouriseImagesCpu& images, std::uint32_t timeMs,
                                    const gpu::ColouriseSettings& st, unsigned threads) {
-  gpu::ProjectionCounts counts;
-  projectDepthInto(points, camera, threads, depth_, pixels_, counts);
+  nearestDepth(points, camera, threads, depth_);
   const std::size_t mask = capacity_ - 1;
   auto work = [&](std::size_t begin, std::size_t end) {
     std::size_t created = 0;
@@ -60,7 +59,7 @@ void ThreadedVoxelTable::colourise(const std::vector<glm::vec4>& points, const g
       if (s.dropped || (!st.insertGeometry && !s.visible)) continue;
       std::size_t slot = hashKey(s.key) & mask;
       for (std::size_t probe = 0; probe < capacity_; ++probe, slot = (slot + 1) & mask) {
-        std::atomic_ref<std::uint64_t> key(keys_[slot]);
+        std::atomic_ref<std::uint64_t> key(slots_[slot].key);
         std::uint64_t expected = key.load(std::memory_order_relaxed);  // as the GPU: CAS only on empty slots
         if (expected == ~0ull && key.compare_exchange_strong(expected, s.key, std::memory_order_relaxed)) {
           ++created;
@@ -68,36 +67,30 @@ void ThreadedVoxelTable::colourise(const std::vector<glm::vec4>& points, const g
         }
         if (expected == s.key) break;
       }
-      gpu::VoxelRecord& v = fields_[slot];
+      Slot& g = slots_[slot];
       if (st.insertGeometry) {
-        add(v.geo.x, 1);
-        add(v.geo.y, s.q.x);
-        add(v.geo.z, s.q.y);
-        add(v.geo.w, s.q.z);
+        add64(g.geoA, 1u, s.q.x);
+        if (s.q.y || s.q.z) add64(g.geoB, s.q.y, s.q.z);
       }
-      min(v.time.x, timeMs);
-      min(v.time.y, ~timeMs);
+      min(g.first, timeMs);
+      min(g.notLast, ~timeMs);
       if (!s.visible) continue;
-      add(v.extra.w, 1);
+      Camera& v = camera_[slot];
       if (s.hasRgb) {
-        add(v.colour.x, s.w * s.rgb.x);
-        add(v.colour.y, s.w * s.rgb.y);
-        add(v.colour.z, s.w * s.rgb.z);
-        add(v.colour.w, s.w);
+        add64(v.rg, s.w * s.rgb.x, s.w * s.rgb.y);
+        add64(v.bw, s.w * s.rgb.z, s.w);
       }
+      bool hot = false;
       if (s.hasTemperature) {
         const std::uint64_t mag = static_cast<std::uint32_t>(std::abs(s.tq));
-        const std::uint64_t sq = mag * mag;
-        add(v.temp.x, 1);
-        add(v.temp.y, static_cast<std::uint32_t>(s.tq));
-        const std::uint32_t lo = static_cast<std::uint32_t>(sq);
-        const std::uint32_t old = std::atomic_ref<std::uint32_t>(v.temp.z).fetch_add(lo, std::memory_order_relaxed);
-        add(v.temp.w, static_cast<std::uint32_t>(sq >> 32) + (old + lo < old ? 1u : 0u));
+        add64(v.countSum, 1u, static_cast<std::uint32_t>(s.tq));
+        std::atomic_ref<std::uint64_t>(v.squares).fetch_add(mag * mag, std::memory_order_relaxed);
         const std::uint32_t ordered = static_cast<std::uint32_t>(s.tq) ^ 0x80000000u;
-        max(v.extra.x, ~ordered);
-        max(v.extra.y, ordered);
-        if (s.hot) add(v.extra.z, 1);
+        max(v.notMin, ~ordered);
+        max(v.maxT, ordered);
+        hot = s.hot;
       }
+      add64(v.hotObs, hot ? 1u : 0u, 1u);
     }
     size_ += created;
   };
@@ -111,11 +104,19 @@ void ThreadedVoxelTable::colourise(const std::vector<glm::vec4>& points, const g
 
 std::vector<gpu::VoxelRecord> ThreadedVoxelTable::records() const {
   std::vector<gpu::VoxelRecord> out;
-  for (std::size_t i = 0; i < capacity_; ++i)
-    if (keys_[i] != ~0ull) {
-      out.push_back(fields_[i]);
-      out.back().key = keys_[i];
-    }
+  for (std::size_t i = 0; i < capacity_; ++i) {
+    const Slot& g = slots_[i];
+    if (g.key == ~0ull) continue;
+    const Camera& c = camera_[i];
+    const auto lo = [](std::uint64_t w) { return static_cast<std::uint32_t>(w); };
+    const auto hi = [](std::uint64_t w) { return static_cast<std::uint32_t>(w >> 32); };
+    out.push_back({g.key,
+                   {lo(g.geoA), hi(g.geoA), lo(g.geoB), hi(g.geoB)},
+                   {lo(c.rg), hi(c.rg), lo(c.bw), hi(c.bw)},
+                   {lo(c.countSum), hi(c.countSum), lo(c.squares), hi(c.squares)},
+                   {c.notMin, c.maxT, lo(c.hotObs), hi(c.hotObs)},
+                   {g.first, g.notLast}});
+  }
   std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.key < b.key; });
   return out;
 }

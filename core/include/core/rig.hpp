@@ -25,6 +25,14 @@ struct RigImu {
   double accelBiasWalk = 3.0e-3;  // m/s^3/sqrt(Hz)
 };
 
+// A live Ouster sensor for `thermomap record --rig` (rig YAML lidar.ouster); empty metadata:
+// recorded data only.
+struct RigOuster {
+  std::string metadata;                 // sensor metadata JSON; relative: to the rig file's folder
+  std::string bindAddress = "0.0.0.0";  // IPv4 address the UDP ports are bound on
+  int lidarPort = -1, imuPort = -1;     // -1: the metadata's udp_port_lidar, udp_port_imu
+};
+
 struct RigLidar {
   LidarModel model = LidarModel::Avia;
   std::string topic = "/livox/lidar";
@@ -35,6 +43,7 @@ struct RigLidar {
   double maxRange = 200.0;            // m
   Nanoseconds timeOffset = 0;         // recorded stamp = true time + timeOffset
   Eigen::Isometry3d T_I_L = Eigen::Isometry3d::Identity();
+  RigOuster ouster;
 };
 
 struct RigCamera {

@@ -1,5 +1,6 @@
 #include "drivers/aravis_camera.hpp"
 
+#include <arpa/inet.h>
 #include <arv.h>
 
 #include <algorithm>
@@ -117,6 +118,45 @@ std::string takeMessage(GError*& error) {
   return text;
 }
 
+// Aravis' device list and interfaces are global state: discovery and opening, also from the
+// reconnecting grab threads of several cameras, go one at a time.
+std::mutex& aravisDiscoveryMutex() {
+  static std::mutex m;
+  return m;
+}
+
+std::string text(const char* s) { return s ? s : "?"; }
+
+// Aravis opens a camera by IP address, device id ("Vendor-Model-Serial"), "Vendor-Serial", user
+// id or MAC address, but not by the bare serial number printed on the camera: that one is
+// looked up in the devices discovery finds. Throws InputError naming the devices found.
+ArvCamera* openCamera(const std::string& device, const std::string& name) {
+  std::lock_guard lock(aravisDiscoveryMutex());
+  GError* error = nullptr;
+  if (ArvCamera* cam = arv_camera_new(device.c_str(), &error)) return cam;
+  const std::string why = takeMessage(error);
+  in_addr ip{};
+  if (::inet_pton(AF_INET, device.c_str(), &ip) == 1) throw InputError(name + ": cannot open camera: " + why);
+  arv_update_device_list();
+  const unsigned n = arv_get_n_devices();
+  std::string found;
+  for (unsigned i = 0; i < n; ++i) {
+    const char* serial = arv_get_device_serial_nbr(i);
+    const char* id = arv_get_device_id(i);
+    if (serial && id && device == serial) {
+      if (ArvCamera* cam = arv_camera_new(id, &error)) return cam;
+      throw InputError(name + ": cannot open camera " + id + " (serial " + serial + "): " + takeMessage(error));
+    }
+    found += std::string(found.empty() ? "" : "; ") + text(id) + " (serial " + text(serial) + ", " +
+             text(arv_get_device_protocol(i)) + " at " + text(arv_get_device_address(i)) + ")";
+  }
+  throw InputError(name + ": cannot open camera: " + why + "; no camera has the address, serial number or device id '" +
+                   device + "'; discovery found " +
+                   (n == 0 ? std::string("none (GigE Vision discovery broadcasts on each network interface and "
+                                         "USB3 Vision lists the USB bus)")
+                           : std::to_string(n) + ": " + found));
+}
+
 }  // namespace
 
 const char* genicamPixelFormat(PixelFormat format) {
@@ -168,8 +208,7 @@ struct AravisCamera::Impl {
   // leaves nothing open.
   void open() {
     GError* error = nullptr;
-    ArvCamera* cam = arv_camera_new(opt.device.c_str(), &error);
-    if (!cam) throw InputError(name + ": cannot open camera: " + takeMessage(error));
+    ArvCamera* cam = openCamera(opt.device, name);
     ArvStream* str = nullptr;
     try {
       if (opt.pixelFormat) {

@@ -8,6 +8,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <ctime>
 #include <vector>
 
 #include "core/error.hpp"
@@ -19,9 +20,13 @@ namespace {
 int bindUdp(const std::string& address, int port, int bufferBytes) {
   const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
   if (fd < 0) throw InputError(std::string("cannot create a UDP socket: ") + std::strerror(errno));
+  // No SO_REUSEADDR: a second receiver on the same port would silently take half the packets.
   const int one = 1;
-  ::setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
   ::setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &bufferBytes, sizeof bufferBytes);
+  // Kernel receive times (so a batch drained at once keeps its true arrival times) and the
+  // count of datagrams dropped on a full buffer.
+  ::setsockopt(fd, SOL_SOCKET, SO_TIMESTAMPNS, &one, sizeof one);
+  ::setsockopt(fd, SOL_SOCKET, SO_RXQ_OVFL, &one, sizeof one);
   sockaddr_in a{};
   a.sin_family = AF_INET;
   a.sin_port = htons(static_cast<std::uint16_t>(port));
@@ -50,6 +55,38 @@ struct UdpSource::Impl {
   Router router;
   int lidarFd = -1, imuFd = -1;
   std::vector<std::uint8_t> buffer = std::vector<std::uint8_t>(65536);
+  Nanoseconds arrival = 0;
+  std::uint32_t overflow[2] = {0, 0};  // SO_RXQ_OVFL: the kernel's running drop count per socket
+
+  // One datagram into `buffer`, with its receive time and the socket's drop count; -1 if none.
+  ssize_t receive(int fd, int index) {
+    iovec io{buffer.data(), buffer.size()};
+    alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timespec)) + CMSG_SPACE(sizeof(std::uint32_t))];
+    msghdr msg{};
+    msg.msg_iov = &io;
+    msg.msg_iovlen = 1;
+    msg.msg_control = control;
+    msg.msg_controllen = sizeof control;
+    const ssize_t n = ::recvmsg(fd, &msg, MSG_DONTWAIT);
+    if (n < 0) return n;
+    arrival = 0;
+    for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c; c = CMSG_NXTHDR(&msg, c)) {
+      if (c->cmsg_level != SOL_SOCKET) continue;
+      if (c->cmsg_type == SCM_TIMESTAMPNS) {
+        timespec t{};
+        std::memcpy(&t, CMSG_DATA(c), sizeof t);
+        arrival = static_cast<Nanoseconds>(t.tv_sec) * 1'000'000'000 + t.tv_nsec;
+      } else if (c->cmsg_type == SO_RXQ_OVFL) {
+        std::memcpy(&overflow[index], CMSG_DATA(c), sizeof(std::uint32_t));
+      }
+    }
+    if (arrival == 0) {
+      timespec t{};
+      ::clock_gettime(CLOCK_REALTIME, &t);
+      arrival = static_cast<Nanoseconds>(t.tv_sec) * 1'000'000'000 + t.tv_nsec;
+    }
+    return n;
+  }
 
   Impl(const Metadata& m, const UdpOptions& o) : router(m, o.topics) {}
   ~Impl() {
@@ -78,8 +115,8 @@ std::size_t UdpSource::poll(std::chrono::milliseconds timeout, const std::functi
   // between sockets does not matter.
   for (bool any = true; any;) {
     any = false;
-    for (int fd : {impl_->lidarFd, impl_->imuFd}) {
-      const ssize_t n = ::recv(fd, impl_->buffer.data(), impl_->buffer.size(), MSG_DONTWAIT);
+    for (int index : {0, 1}) {
+      const ssize_t n = impl_->receive(index == 0 ? impl_->lidarFd : impl_->imuFd, index);
       if (n < 0) continue;  // EAGAIN: nothing queued
       any = true;
       ++taken;
@@ -91,5 +128,9 @@ std::size_t UdpSource::poll(std::chrono::milliseconds timeout, const std::functi
 
 void UdpSource::flush(const std::function<bool(const SensorMessage&)>& sink) { impl_->router.flush(sink); }
 RecordedStats UdpSource::stats() const { return impl_->router.stats(); }
+Nanoseconds UdpSource::arrival() const { return impl_->arrival; }
+std::uint64_t UdpSource::droppedDatagrams() const {
+  return std::uint64_t{impl_->overflow[0]} + impl_->overflow[1];
+}
 
 }  // namespace thermomap::drivers::ouster

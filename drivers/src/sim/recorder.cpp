@@ -119,11 +119,27 @@ void writeScenePly(const Simulator& sim, const std::string& path) {
         for (int c = 0; c < 3; ++c) put(body, static_cast<std::uint8_t>(std::lround(std::clamp(seen[c], 0.0, 255.0))));
       }
   }
+  // Only the cells a camera can see: a face cell whose centre lies inside another box (the far
+  // asphalt's top a centimetre under the paving) would otherwise be the "truth" nearest to a voxel.
+  const auto hidden = [&](const FaceGrid& f, int i, int j) {
+    Eigen::Vector3d c = f.origin;
+    c[f.uAxis] += (i + 0.5) * f.du;
+    c[f.vAxis] += (j + 0.5) * f.dv;
+    for (std::size_t b = 0; b < scene.boxes().size(); ++b) {
+      if (static_cast<int>(b) == f.box) continue;
+      const Box& box = scene.boxes()[b];
+      if ((c.array() > box.lo.array() + 1e-4).all() && (c.array() < box.hi.array() - 1e-4).all()) return true;
+    }
+    return false;
+  };
+  faces = 0;
   std::int32_t base = 0;
   for (const FaceGrid& f : scene.faces()) {
     const std::int32_t row = f.nu + 1;
     for (std::int32_t j = 0; j < f.nv; ++j)
       for (std::int32_t i = 0; i < f.nu; ++i) {
+        if (hidden(f, i, j)) continue;
+        faces += 2;
         const std::int32_t v00 = base + i + j * row, v10 = v00 + 1, v01 = v00 + row, v11 = v01 + 1;
         // The same diagonal split Scene::interpolate uses.
         const std::array<std::int32_t, 3> tris[2] = {{v00, v10, v01}, {v10, v11, v01}};

@@ -1,6 +1,9 @@
 #include "drivers/sim/scenes.hpp"
 
+#include <map>
+
 #include "core/error.hpp"
+#include "drivers/sim/scene_registry.hpp"
 #include "sim/scene_builder.hpp"
 
 namespace thermomap::drivers::sim {
@@ -164,9 +167,22 @@ SceneSetup hall() {
 
 }  // namespace
 
+namespace {
+std::map<std::string, std::function<SceneSetup()>>& registeredScenes() {
+  static std::map<std::string, std::function<SceneSetup()>> scenes;
+  return scenes;
+}
+}  // namespace
+
+void registerScene(const std::string& name, std::function<SceneSetup()> make) {
+  if (name == "plaza" || name == "hall") throw UsageError("registerScene: '" + name + "' is a built-in scene");
+  registeredScenes()[name] = std::move(make);
+}
+
 SceneSetup buildScene(const std::string& name) {
   if (name == "plaza") return plaza();
   if (name == "hall") return hall();
+  if (const auto it = registeredScenes().find(name); it != registeredScenes().end()) return it->second();
   if (name.size() > 5 && (name.ends_with(".yaml") || name.ends_with(".yml"))) return readSceneYaml(name);
   throw InputError("scene: unknown scene '" + name + "' (known: plaza, hall, or a scene .yaml file)");
 }

@@ -1,7 +1,8 @@
 // Image edges: Canny on the grey (visible) or percentile-normalised, equalised temperature
-// (thermal) image,
-// connected edge chains shorter than minContourPx removed (texture and noise).
+// (thermal) image, with thresholds from the image's own gradient statistics by default; connected
+// edge chains shorter than minContourPx removed (texture and noise).
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <opencv2/imgproc.hpp>
 
@@ -49,8 +50,26 @@ cv::Mat greyForEdges(const Image& image, bool thermal) {
 Image extractImageEdges(const Image& image, bool thermal, const ImageEdgeOptions& o) {
   cv::Mat grey = greyForEdges(image, thermal);
   if (o.blurSigma > 0) cv::GaussianBlur(grey, grey, cv::Size(0, 0), o.blurSigma);
+  double low = o.cannyLow, high = o.cannyHigh;
+  if (o.autoThresholds) {
+    // Fixed thresholds find nothing in a hazy photo and every grain in a sharp one: take the
+    // strongest strongFraction of the gradient magnitudes as edges, the weaker Canny threshold
+    // at 40% of that (the same L2 Sobel magnitude Canny uses).
+    cv::Mat gx, gy, mag;
+    cv::Sobel(grey, gx, CV_32F, 1, 0, 3);
+    cv::Sobel(grey, gy, CV_32F, 0, 1, 3);
+    cv::magnitude(gx, gy, mag);
+    std::vector<float> v(mag.begin<float>(), mag.end<float>());
+    const auto k = v.begin() + std::ptrdiff_t(double(v.size() - 1) * (1 - std::clamp(o.strongFraction, 1e-4, 0.5)));
+    std::nth_element(v.begin(), k, v.end());
+    // Capped at half the strongest gradient: in a clean image with many edges the percentile
+    // falls on the edge crests themselves and would keep none of them.
+    const double peak = double(*std::max_element(v.begin(), v.end()));
+    high = std::max(std::min(double(*k), 0.5 * peak), 8.0);  // a flat image has no edges, not noise edges
+    low = 0.4 * high;
+  }
   cv::Mat edges;
-  cv::Canny(grey, edges, o.cannyLow, o.cannyHigh, 3, true);
+  cv::Canny(grey, edges, low, high, 3, true);
   cv::Mat labels, stats, centroids;
   const int n = cv::connectedComponentsWithStats(edges, labels, stats, centroids, 8, CV_32S);
   std::vector<char> keep(std::size_t(n), 0);

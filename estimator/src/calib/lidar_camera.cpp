@@ -172,7 +172,8 @@ std::vector<Match> associate(const std::vector<PreparedView>& views, const Camer
   return matches;
 }
 
-Eigen::Isometry3d solve(const std::vector<Match>& matches, const CameraModel& c, const Eigen::Isometry3d& T0) {
+Eigen::Isometry3d solve(const std::vector<Match>& matches, const CameraModel& c, const Eigen::Isometry3d& T0,
+                        bool fixTranslation) {
   Eigen::Quaterniond q(T0.linear());
   Eigen::Vector3d t = T0.translation();
   ceres::Problem problem;
@@ -180,6 +181,7 @@ Eigen::Isometry3d solve(const std::vector<Match>& matches, const CameraModel& c,
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<EdgeCost, 1, 4, 3>(new EdgeCost(m, c)),
                              new ceres::HuberLoss(2.0), q.coeffs().data(), t.data());
   problem.SetManifold(q.coeffs().data(), new ceres::EigenQuaternionManifold);
+  if (fixTranslation) problem.SetParameterBlockConstant(t.data());
   ceres::Solver::Options opt;
   opt.minimizer_type = ceres::TRUST_REGION;
   opt.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
@@ -195,12 +197,13 @@ Eigen::Isometry3d solve(const std::vector<Match>& matches, const CameraModel& c,
   return T;
 }
 
-// Mean edge score of the LiDAR edges under T (a Gaussian of the distance to the nearest image edge).
+// Mean edge score of the LiDAR edges under T: a Gaussian of the distance to the nearest image
+// edge (from the distance transform), smooth at the scale sigma (px).
 double edgeScore(const std::vector<PreparedView>& views, const CameraModel& c, const Eigen::Isometry3d& T, double sigma) {
   const double r2max = c.maxNormalizedRadius2();
   double score = 0;
   for (const auto& v : views) {
-    const std::size_t stride = std::max<std::size_t>(1, v.edges.size() / 3000);
+    const std::size_t stride = std::max<std::size_t>(1, v.edges.size() / 4000);
     for (std::size_t i = 0; i < v.edges.size(); i += stride) {
       Eigen::Vector2d uv;
       if (!projectVisible(c, T * v.edges[i].point, r2max, uv)) continue;
@@ -211,28 +214,72 @@ double edgeScore(const std::vector<PreparedView>& views, const CameraModel& c, c
   return score;
 }
 
+Eigen::Isometry3d leftPerturb(const Eigen::Vector3d& w, const Eigen::Vector3d& t, const Eigen::Isometry3d& T) {
+  Eigen::Isometry3d P = Eigen::Isometry3d::Identity();
+  if (w.norm() > 0) P.linear() = Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix();
+  P.translation() = t;
+  return P * T;
+}
+
+// Coarse rotation grid (poor initial guesses), scored at the grid's own scale in pixels.
 Eigen::Isometry3d rotationSearch(const std::vector<PreparedView>& views, const CameraModel& c, Eigen::Isometry3d T,
                                  const LidarCameraOptions& o) {
+  const double f = std::max(c.fx, c.fy);
   double range = o.searchRangeDeg, step = std::max(o.searchStepDeg, 0.1) * 2;
   for (int level = 0; level < 3; ++level, range = step, step /= 2) {
     const int n = int(std::round(range / step));
+    const double sigma = std::max(2.0, 0.5 * step * M_PI / 180 * f);
     Eigen::Isometry3d best = T;
-    double bestScore = edgeScore(views, c, T, 4 * step);
+    double bestScore = edgeScore(views, c, T, sigma);
     const Eigen::Isometry3d base = T;
     for (int i = -n; i <= n; ++i)
       for (int j = -n; j <= n; ++j)
         for (int k = -n; k <= n; ++k) {
-          const Eigen::Vector3d w = Eigen::Vector3d(i, j, k) * step * M_PI / 180;
-          Eigen::Isometry3d cand = Eigen::Isometry3d::Identity();
-          if (w.norm() > 0) cand.linear() = Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix();
-          cand = cand * base;
-          const double s = edgeScore(views, c, cand, 4 * step);
+          const Eigen::Isometry3d cand = leftPerturb(Eigen::Vector3d(i, j, k) * step * M_PI / 180, Eigen::Vector3d::Zero(), base);
+          const double s = edgeScore(views, c, cand, sigma);
           if (s > bestScore) {
             bestScore = s;
             best = cand;
           }
         }
     T = best;
+  }
+  return T;
+}
+
+// Compass (pattern) search over all six pose parameters on the smoothed edge score: steps along
+// each axis, both signs; the best improvement is taken, the steps halve when none improves. The
+// score's smoothing follows the rotation step in pixels, so early steps see far edges and late
+// ones align finely: it reaches the basin LM needs from several degrees and centimetres away.
+Eigen::Isometry3d compassSearch(const std::vector<PreparedView>& views, const CameraModel& c, Eigen::Isometry3d T,
+                                const LidarCameraOptions& o) {
+  const double f = std::max(c.fx, c.fy);
+  double rot = o.searchStartRotationDeg * M_PI / 180, tr = o.searchStartTranslation;
+  while (rot > o.searchEndRotationDeg * M_PI / 180) {
+    const double sigma = std::max(1.5, 0.7 * rot * f);
+    double best = edgeScore(views, c, T, sigma);
+    for (int it = 0; it < 30; ++it) {
+      Eigen::Isometry3d bestT = T;
+      double bestS = best;
+      for (int axis = 0; axis < 6; ++axis)
+        for (int sign : {-1, 1}) {
+          Eigen::Vector3d w = Eigen::Vector3d::Zero(), t = Eigen::Vector3d::Zero();
+          if (axis < 3) w[axis] = sign * rot;
+          else if (o.searchTranslation) t[axis - 3] = sign * tr;
+          else continue;
+          const Eigen::Isometry3d cand = leftPerturb(w, t, T);
+          const double sc = edgeScore(views, c, cand, sigma);
+          if (sc > bestS * (1 + 1e-9)) {
+            bestS = sc;
+            bestT = cand;
+          }
+        }
+      if (bestS <= best) break;
+      best = bestS;
+      T = bestT;
+    }
+    rot /= 2;
+    tr /= 2;
   }
   return T;
 }
@@ -316,24 +363,49 @@ LidarCameraResult calibrateLidarCamera(const std::vector<LidarCameraView>& views
     p.tree = std::make_unique<KdTree>(2, p.pixels, nanoflann::KDTreeSingleIndexAdaptorParams(10));
     p.tree->buildIndex();
     cv::Mat inverted = 255 - asMat(mask);
-    cv::distanceTransform(inverted, p.distance, cv::DIST_L2, 3);
+    cv::distanceTransform(inverted, p.distance, cv::DIST_L2, cv::DIST_MASK_PRECISE);
     result.lidarEdgePoints += int(p.edges.size());
     result.imageEdgePixels += int(p.pixels.pts.size());
   }
-  Eigen::Isometry3d T = T_init;
-  if (o.rotationSearch) T = rotationSearch(prepared, camera, T, o);
+  Eigen::Isometry3d T0 = T_init;
+  if (o.rotationSearch) T0 = rotationSearch(prepared, camera, T0, o);
+  if (o.coarseSearch) T0 = compassSearch(prepared, camera, T0, o);
+  // Coarse-to-fine LM from a start; far edges leave long shallow valleys along the translation,
+  // so a few starts offset in translation are refined too and the one that explains the most
+  // LiDAR edges at the finest radius wins.
+  auto refine = [&](Eigen::Isometry3d T) {
+    for (double radius : o.thresholdsPx) {
+      for (int rep = 0; rep < 3; ++rep) {
+        const std::vector<Match> m = associate(prepared, camera, T, radius, o);
+        if (int(m.size()) < 6) break;
+        const Eigen::Isometry3d next = solve(m, camera, T, radius > o.fixTranslationAbovePx);
+        const Eigen::Isometry3d d = next * T.inverse();
+        T = next;
+        if (Eigen::AngleAxisd(d.linear()).angle() < 1e-5 && d.translation().norm() < 1e-5) break;
+      }
+    }
+    return T;
+  };
+  std::vector<Eigen::Isometry3d> starts{T0};
+  if (o.multiStartTranslation > 0)
+    for (int axis = 0; axis < 3; ++axis)
+      for (int sign : {-1, 1}) {
+        Eigen::Vector3d t = Eigen::Vector3d::Zero();
+        t[axis] = sign * o.multiStartTranslation;
+        starts.push_back(leftPerturb(Eigen::Vector3d::Zero(), t, T0));
+      }
+  Eigen::Isometry3d T = T0;
   std::vector<Match> matches;
-  for (double radius : o.thresholdsPx) {
-    for (int rep = 0; rep < 3; ++rep) {
-      matches = associate(prepared, camera, T, radius, o);
-      if (int(matches.size()) < 6) break;
-      const Eigen::Isometry3d next = solve(matches, camera, T);
-      const Eigen::Isometry3d d = next * T.inverse();
-      T = next;
-      if (Eigen::AngleAxisd(d.linear()).angle() < 1e-5 && d.translation().norm() < 1e-5) break;
+  std::size_t best = 0;
+  for (const Eigen::Isometry3d& start : starts) {
+    const Eigen::Isometry3d cand = refine(start);
+    std::vector<Match> m = associate(prepared, camera, cand, o.thresholdsPx.back(), o);
+    if (m.size() > best || matches.empty()) {
+      best = m.size();
+      T = cand;
+      matches = std::move(m);
     }
   }
-  matches = associate(prepared, camera, T, o.thresholdsPx.back(), o);
   result.T_camera_lidar = T;
   finish(matches, camera, T, o, result);
   return result;

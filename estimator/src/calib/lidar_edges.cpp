@@ -1,7 +1,8 @@
 // LiDAR edges where planes meet: per voxel, RANSAC planes (checked to be 2D patches, not one
 // scan line), then every pair of planes in a voxel at a clear angle gives an intersection line,
 // sampled where both planes have points close to it (depth-continuous edges: no foreground
-// bleeding). Optionally, depth-discontinuity edges along the rings of a spinning LiDAR.
+// bleeding), in runs of at least minEdgeLength. Optionally, depth-discontinuity edges from a
+// range image.
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
@@ -121,81 +122,100 @@ void intersect(const Plane& a, const Plane& b, const LidarEdgeOptions& o, std::v
   if (t1 <= t0) return;
   const int bins = int(std::ceil((t1 - t0) / o.edgeStep)) + 1;
   const auto ca = coverage(ta, t0, bins, o.edgeStep, o.supportGap), cb = coverage(tb, t0, bins, o.edgeStep, o.supportGap);
-  for (int i = 0; i < bins; ++i)
-    if (ca[std::size_t(i)] && cb[std::size_t(i)]) out.push_back({x0 + (t0 + i * o.edgeStep) * d, d});
+  // Short runs are chance intersections (foliage, clutter): keep runs of minEdgeLength or more.
+  const int minRun = std::max(1, int(std::ceil(o.minEdgeLength / o.edgeStep)));
+  for (int i = 0; i < bins;) {
+    if (!(ca[std::size_t(i)] && cb[std::size_t(i)])) {
+      ++i;
+      continue;
+    }
+    int j = i;
+    while (j < bins && ca[std::size_t(j)] && cb[std::size_t(j)]) ++j;
+    if (j - i >= minRun)
+      for (int k = i; k < j; ++k) out.push_back({x0 + (t0 + k * o.edgeStep) * d, d});
+    i = j;
+  }
 }
 
-// Depth-discontinuity edges of a spinning LiDAR: points are grouped into rings by elevation (each
-// beam has a fixed elevation), sorted by azimuth, and where neighbouring returns jump in range the
-// nearer one marks the foreground outline (conservative: the true edge lies between the two).
-// Jumps that line up across neighbouring rings form an outline; its direction comes from the
-// line through them. Non-repetitive scanners have no rings: nothing is added.
+// Depth-discontinuity edges from a range image around the LiDAR origin (spherical cells, the
+// nearest return per cell): where the next filled cell along azimuth or elevation lies much
+// further, the nearer point marks an object's outline. Works for single spinning scans (rings
+// leave empty rows: the next filled cell may be a few cells away) and for dense accumulated
+// clouds of any scan pattern. Edge points whose neighbouring edge points form a line keep its
+// direction; scattered jumps (foliage) are dropped.
 void depthEdges(const std::vector<Eigen::Vector3d>& pts, const LidarEdgeOptions& o, std::vector<EdgePoint>& out) {
-  struct Polar {
-    double el, az, r;
-    int i;
+  const double cell = o.depthCellDeg * M_PI / 180;
+  struct Cell {
+    double r = 0;
+    int i = -1;
   };
-  std::vector<Polar> polar;
-  polar.reserve(pts.size());
+  const int W = int(std::ceil(2 * M_PI / cell)), H = int(std::ceil(M_PI / cell));
+  std::unordered_map<long long, Cell> grid;
+  grid.reserve(pts.size());
   for (std::size_t i = 0; i < pts.size(); ++i) {
     const Eigen::Vector3d& p = pts[i];
-    polar.push_back({std::atan2(p.z(), std::hypot(p.x(), p.y())), std::atan2(p.y(), p.x()), p.norm(), int(i)});
+    const double r = p.norm();
+    if (r > o.maxDepthEdgeRange) continue;
+    const int col = std::clamp(int((std::atan2(p.y(), p.x()) + M_PI) / cell), 0, W - 1);
+    const int row = std::clamp(int((std::atan2(p.z(), std::hypot(p.x(), p.y())) + M_PI / 2) / cell), 0, H - 1);
+    Cell& c = grid[static_cast<long long>(row) * W + col];
+    if (c.i < 0 || r < c.r) c = {r, int(i)};
   }
-  std::sort(polar.begin(), polar.end(), [](const Polar& a, const Polar& b) { return a.el < b.el; });
-  const double ringGap = 0.04 * M_PI / 180, azGap = o.maxNeighbourAzimuthDeg * M_PI / 180;
-  std::vector<std::pair<std::size_t, std::size_t>> rings;
-  for (std::size_t a = 0; a < polar.size();) {
-    std::size_t b = a + 1;
-    while (b < polar.size() && polar[b].el - polar[b - 1].el < ringGap) ++b;
-    rings.emplace_back(a, b);
-    a = b;
-  }
-  if (rings.size() < 4 || rings.size() > 512) return;
-  struct Jump {
-    Eigen::Vector3d p;
-    int ring;
-  };
-  std::vector<Jump> jumps;
-  for (std::size_t ring = 0; ring < rings.size(); ++ring) {
-    const auto [a, b] = rings[ring];
-    if (b - a < 100) continue;  // not a ring
-    std::sort(polar.begin() + std::ptrdiff_t(a), polar.begin() + std::ptrdiff_t(b),
-              [](const Polar& x, const Polar& y) { return x.az < y.az; });
-    for (std::size_t k = a; k + 1 < b; ++k) {
-      const Polar &p = polar[k], &q = polar[k + 1];
-      if (q.az - p.az > azGap) continue;
-      const double near = std::min(p.r, q.r), jump = std::abs(p.r - q.r);
-      if (jump < std::max(o.minDepthJump, 0.1 * near) || near > o.maxDepthEdgeRange) continue;
-      jumps.push_back({pts[std::size_t(p.r < q.r ? p.i : q.i)], int(ring)});
+  // The next filled cell from (row, col) along an axis and direction, within the gap.
+  auto next = [&](int row, int col, int axis, int dir) -> const Cell* {
+    for (int k = 1; k <= o.depthMaxGapCells; ++k) {
+      const int r2 = row + (axis ? dir * k : 0), c2 = ((col + (axis ? 0 : dir * k)) % W + W) % W;
+      if (r2 < 0 || r2 >= H) return nullptr;
+      const auto it = grid.find(static_cast<long long>(r2) * W + c2);
+      if (it != grid.end()) return &it->second;
     }
+    return nullptr;
+  };
+  std::vector<int> jumps;  // point indices
+  std::vector<char> marked(pts.size(), 0);
+  for (const auto& [key, c] : grid) {
+    const int row = int(key / W), col = int(key % W);
+    for (int axis = 0; axis < 2; ++axis)
+      for (int dir : {-1, 1}) {
+        // c is the foreground side: the neighbour beyond is much further, and the surface
+        // continues smoothly on c's other side (a surface seen at a grazing angle, like the
+        // ground between sparse rings, changes range steadily and is no outline).
+        const Cell* n = next(row, col, axis, dir);
+        if (!n || n->r - c.r < std::max(o.minDepthJump, o.minRelativeDepthJump * c.r)) continue;
+        const Cell* b = next(row, col, axis, -dir);
+        if (!b || std::abs(b->r - c.r) > 0.3 * (n->r - c.r)) continue;
+        if (!marked[std::size_t(c.i)]) jumps.push_back(c.i);
+        marked[std::size_t(c.i)] = 1;
+      }
   }
-  // Keep jumps that line up with jumps on other rings nearby (an object's outline, not foliage
-  // noise); the line through them gives the edge direction.
-  const double link = o.depthLinkRadius;
+  // Line check among the jumps: neighbours within a radius that grows with the range.
+  const double link = o.depthLinkCells * cell;
   std::unordered_map<Eigen::Vector3i, std::vector<int>, KeyHash> cells;
-  for (std::size_t i = 0; i < jumps.size(); ++i)
-    cells[(jumps[i].p / link).array().floor().cast<int>().matrix()].push_back(int(i));
-  for (const Jump& j : jumps) {
-    const Eigen::Vector3i c = (j.p / link).array().floor().cast<int>().matrix();
-    std::vector<Eigen::Vector3d> near{j.p};
-    for (int dx = -1; dx <= 1; ++dx)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dz = -1; dz <= 1; ++dz) {
+  const double bin = 0.1;
+  for (int j : jumps) cells[(pts[std::size_t(j)] / bin).array().floor().cast<int>().matrix()].push_back(j);
+  for (int j : jumps) {
+    const Eigen::Vector3d& p = pts[std::size_t(j)];
+    const double radius = std::max(0.05, link * p.norm());
+    const int reach = int(std::ceil(radius / bin));
+    const Eigen::Vector3i c = (p / bin).array().floor().cast<int>().matrix();
+    std::vector<Eigen::Vector3d> near;
+    for (int dx = -reach; dx <= reach; ++dx)
+      for (int dy = -reach; dy <= reach; ++dy)
+        for (int dz = -reach; dz <= reach; ++dz) {
           const auto it = cells.find(c + Eigen::Vector3i(dx, dy, dz));
           if (it == cells.end()) continue;
           for (int n : it->second)
-            if (jumps[std::size_t(n)].ring != j.ring && (jumps[std::size_t(n)].p - j.p).norm() < link)
-              near.push_back(jumps[std::size_t(n)].p);
+            if ((pts[std::size_t(n)] - p).norm() < radius) near.push_back(pts[std::size_t(n)]);
         }
-    if (near.size() < 3) continue;
+    if (int(near.size()) < o.depthMinNeighbours) continue;
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    for (const auto& p : near) mean += p;
+    for (const auto& q : near) mean += q;
     mean /= double(near.size());
     Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-    for (const auto& p : near) cov += (p - mean) * (p - mean).transpose();
+    for (const auto& q : near) cov += (q - mean) * (q - mean).transpose();
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
     if (es.eigenvalues()(1) > 0.05 * es.eigenvalues()(2)) continue;  // not a line
-    out.push_back({j.p, es.eigenvectors().col(2).normalized()});
+    out.push_back({p, es.eigenvectors().col(2).normalized()});
   }
 }
 

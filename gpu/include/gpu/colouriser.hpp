@@ -1,6 +1,7 @@
 #pragma once
 // Projective colourisation: points in the world frame seen by a camera at pose T_W_C colour the
-// voxels they fall into. A depth pass (DepthProjector: z-buffer by atomicMin) comes first; a
+// voxels they fall into. A depth pass comes first (nearest depth per pixel by a 32-bit atomicMin,
+// shaders/project_depth_nearest32.comp; it needs no 64-bit atomics on any device); a
 // point is visible when its depth is within (1 + depthTolerance) of the nearest depth in a
 // (2 * neighbourhood + 1)^2 pixel window, its range within [minRange, maxRange] and its pixel at
 // least borderMargin pixels inside the image. Visible points sample RGB (bilinear) and, where
@@ -15,10 +16,10 @@
 #include "core/camera_model.hpp"
 #include "core/time.hpp"
 #include "gpu/buffer.hpp"
-#include "gpu/depth_projector.hpp"
 
 namespace thermomap::gpu {
 
+class Context;
 class GpuVoxelMap;
 class Stream;
 
@@ -28,6 +29,11 @@ struct ColouriseSettings {
   int neighbourhood = 2;                     // window radius, pixels
   int borderMargin = 2;                      // pixels
   float rangeWeightScale = 10.0f;            // colour weight 1 / (1 + (range/scale)^2) * cos(angle)
+  // How the window minimum is found (the result is the same): per point over its window, or by
+  // two passes over the depth image first (cheaper when points are dense in the image; only for
+  // image widths that are a multiple of 4 and neighbourhood <= 4, else per point). Auto: the
+  // image passes when there are at least half as many points as pixels.
+  enum class Window { Auto, PerPoint, ImagePasses } window = Window::Auto;
   // Off: only camera samples of visible points are added (a second camera colouring a scan
   // whose geometry is already in the map). A voxel created that way has no points and is not
   // exported.
@@ -43,17 +49,16 @@ struct ColouriseImages {
 
 class Colouriser {
  public:
-  Colouriser(Context& context, const CameraModel& camera, std::size_t maxPoints,
-             DepthProjector::AtomicPath path = DepthProjector::AtomicPath::Auto);
+  Colouriser(Context& context, const CameraModel& camera, std::size_t maxPoints);
   ~Colouriser();
 
-  // Stages "project" (depth pass) and "colourise" (visibility, sampling, accumulation).
+  // Stages "project" (depth pass), "depth window" (the neighbourhood minimum, when neighbourhood > 0)
+  // and "colourise" (visibility, sampling, accumulation).
   void record(Stream& stream, GpuVoxelMap& map, const Buffer<glm::vec4>& points, std::size_t count,
               const Eigen::Isometry3d& T_W_C, const ColouriseImages& images, Nanoseconds stamp,
               const ColouriseSettings& settings = {});
 
   const CameraModel& camera() const;
-  const DepthProjector& depthPass() const;
 
  private:
   struct Impl;

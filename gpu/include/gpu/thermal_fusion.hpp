@@ -40,6 +40,12 @@ struct FusionConfig {
   std::int64_t resetGapNs = 1'000'000'000;  // smoothing restarts after a longer gap between frames
   bool perPixelWeight = true;         // w_hot inside hot regions, w_base elsewhere; else w_global
   bool blend = true;                  // off: no colour map, fused image or hot labels (the mapper uses the thermal-grid products)
+  // Off (the mapper's mapping mode): no registration and nothing in the visible grid. mu, sigma
+  // and the percentiles come from the valid pixels of the thermal grid, and a frame runs only
+  // decode, radiometric, statistics, histogram, threshold and the thermal-grid mask. The
+  // visible-grid accessors (temperature() ... visibleGpu(), regions()) then throw
+  // std::logic_error; visibleDecodedGpu(), the thermal-grid products and threshold() remain.
+  bool visibleGridProducts = true;
   float wHot = 0.7f, wBase = 0.3f, wGlobal = 0.5f;
   std::uint32_t minRegionArea = 20;   // pixels
   std::uint32_t maxRegions = 4096;    // components beyond this are counted, not labelled
@@ -72,16 +78,18 @@ struct FusionThreshold {
 
 class ThermalFusion {
  public:
-  // Sizes of the frames to come; throws InputError for zero sizes, a bad config, or registered
-  // images (no geometry) of different sizes.
+  // Sizes of the frames to come; throws InputError for zero sizes, a bad config, registered
+  // images (no geometry) of different sizes, and, with geometry, a thermal image of more than
+  // 2044 pixels a side or a visible distortion that moves a pixel by more than 1023 pixels (the
+  // limits of the packed registration maps).
   ThermalFusion(Context& context, int visibleWidth, int visibleHeight, int thermalWidth, int thermalHeight,
                 const FusionConfig& config, std::optional<FusionGeometry> geometry = std::nullopt);
   ~ThermalFusion();
 
   // Uploads the frames and records the whole chain into `stream` (a named stage per step).
   // visible: mono8, rgb8, bgr8 or bayer_rggb8; thermal: mono16 counts or mono8 display values;
-  // depth (optional): Float32 metres in the undistorted visible grid. Throws InputError on a
-  // wrong size or encoding. Do not call again before the stream's previous submission completed.
+  // depth (optional, not in mapping mode): Float32 metres in the undistorted visible grid. Throws
+  // InputError on a wrong size or encoding. Do not call again before the stream's previous submission completed.
   void record(Stream& stream, const Image& visible, const Image& thermal, const Image* depth = nullptr);
   void requestReset();  // e.g. after a large pose jump: the next frame restarts the smoothing
 
@@ -100,7 +108,9 @@ class ThermalFusion {
   Image thermalTemperature() const;
   std::vector<std::uint32_t> thermalHotMask() const;
 
-  // GPU products in the visible grid, for the colouriser.
+  // GPU products, for the colouriser: row-major, width x height values first (the buffers may
+  // hold up to 3 more, as the four-pixel kernels pad them). The visible-grid ones throw
+  // std::logic_error in mapping mode (FusionConfig::visibleGridProducts off).
   const Buffer<float>& temperatureGpu() const;
   const Buffer<std::uint32_t>& hotLabelGpu() const;
   const Buffer<std::uint32_t>& fusedGpu() const;    // packed RGBA8

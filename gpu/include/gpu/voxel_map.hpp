@@ -24,8 +24,9 @@ inline constexpr std::uint64_t kEmptyVoxelKey = ~0ull;
 std::uint64_t packVoxelKey(glm::ivec3 coord);  // 21 bits per axis, coordinates in [-2^20, 2^20)
 glm::ivec3 unpackVoxelKey(std::uint64_t key);
 
-// One voxel as stored (80 bytes on the GPU in five structure-of-arrays buffers: key + times in
-// one 16-byte slot, then geo, colour, temp, extra).
+// One voxel, as the GPU stores it: 80 bytes per slot in five structure-of-arrays buffers of 16-byte
+// elements: what every point touches (key + times, geo), then what only the camera's visible
+// points touch (colour, temp, extra); the 32-bit insertion path adds a 4-byte owner word.
 struct VoxelRecord {
   std::uint64_t key = kEmptyVoxelKey;
   glm::uvec4 geo{};     // points, sums of the offsets in the voxel (x, y, z; 1/1024 of the edge)
@@ -46,6 +47,9 @@ struct VoxelRecord {
   std::uint32_t lastMs() const { return ~time.y; }
 };
 void mergeVoxel(VoxelRecord& into, const VoxelRecord& from);  // as the GPU merge kernel
+// The GPU adds counts and sums in pairs: (x | y << 32) and (z | w << 32) as two 64-bit sums
+// (geo, colour, temp; extra's z, w). The same on the host.
+void addPairs64(glm::uvec4& sums, const glm::uvec4& add);
 
 struct VoxelMapConfig {
   float voxelSize = 0.05f;             // metres
@@ -80,6 +84,7 @@ class GpuVoxelMap {
   std::size_t maxCapacity() const;  // the largest table the device can bind
   std::size_t size() const;         // voxels on the GPU, as of the last sync()
   double loadFactor() const { return double(size()) / double(capacity()); }
+  std::size_t gpuBytes() const;     // GPU memory of the table (all its buffers)
   std::uint32_t timeMs(Nanoseconds stamp) const;  // stamp -> stored time
 
   // Records the accumulation of points[0, count) (geometry and time only).

@@ -1,18 +1,23 @@
 #pragma once
 // The semantic layer: hot and cold anomalies as 3D clusters of voxels. A voxel counts with at
-// least minObservations thermal samples. It is hot when its share of hot samples (the fusion's
-// adaptive threshold, relative to each frame) reaches hotProbability and its mean temperature
-// lies hotDeltaK above the mean of the observed voxels within about coldRadius (so a sunlit
-// floor, the warmest thing in view, is not an anomaly); it is cold when its mean lies coldDeltaK
-// below that mean (seepage, damp). Hot and cold voxels are grouped by 26-connectivity; clusters with
-// fewer than minVoxels voxels are dropped.
+// least minObservations thermal samples. Its surroundings are the observed voxels of the same
+// surface (the normal's dominant axis, and within 0.25-0.5 m along it; at edges and corners:
+// all) in a box of about 3 coldRadius around it. A voxel is hot when its share of hot samples (the fusion's adaptive
+// threshold, relative to each frame) reaches hotProbability and it lies hotDeltaK above the
+// surroundings' upper quartile (a sunlit floor, the warmest thing in view, is not an anomaly,
+// nor is either side of a sun-shade edge); it is cold when it lies coldDeltaK below their lower
+// quartile inside a plain surface (seepage, damp; not edges and corners, which mix faces, nor
+// a surface's rim, whose thermal pixels mix with the background). Hot and
+// cold voxels are grouped by 26-connectivity; clusters with fewer than minVoxels are dropped.
 #include <Eigen/Core>
 #include <filesystem>
 #include <string>
 #include <vector>
 
 #include "gpu/voxel_map.hpp"
+#include "host/map_export.hpp"
 #include "host/pipeline_config.hpp"
+#include "host/surface.hpp"
 
 namespace thermomap::host {
 
@@ -22,12 +27,15 @@ struct Anomaly {
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero(), boxMin = Eigen::Vector3d::Zero(), boxMax = Eigen::Vector3d::Zero();
   double areaM2 = 0;           // voxels x voxel face (a surface one voxel thick)
   double maxC = 0, meanC = 0;  // cold anomalies: maxC is the coldest voxel's mean
-  double surroundingC = 0;     // mean temperature of the surroundings
+  double surroundingC = 0;     // median temperature of the surroundings
   int voxels = 0;
   int views = 0;               // thermal samples of the cluster's most observed voxel
   double firstSeenS = 0, lastSeenS = 0;  // seconds since the map's epoch
 };
 
+std::vector<Anomaly> findAnomalies(const std::vector<MapPoint>& points, const std::vector<LocalSurface>& surfaces,
+                                   double voxelSize, const AnomalyConfig& config);
+// The same on the map's voxel records (their centroids and local surfaces computed here).
 std::vector<Anomaly> findAnomalies(const std::vector<gpu::VoxelRecord>& voxels, double voxelSize,
                                    const AnomalyConfig& config);
 void writeAnomaliesJson(const std::filesystem::path& path, const std::vector<Anomaly>& anomalies);

@@ -2,7 +2,8 @@
 // Accuracy of a mapping run against a simulated sequence's truth (files only, so runs can be
 // judged after the fact: `thermomap eval --run DIR --truth SIMDIR`):
 //   trajectory  ATE RMSE of DIR/trajectory.tum against groundtruth.tum (host/trajectory_eval.hpp)
-//   geometry    distance of every voxel centroid of DIR/map.ply to the scene mesh (scene.ply)
+//   geometry    distance of every voxel centroid of DIR/map.ply to the scene mesh (scene.ply),
+//               after the trajectory's alignment when there is a trajectory
 //   temperature share of observed surface voxels within 1 K of the apparent temperature the
 //               thermal camera sees there (scene.ply apparent_temperature, interpolated)
 //   colour      mean absolute 8-bit difference to the noise-free levels (scene.ply seen_*)
@@ -23,6 +24,7 @@ namespace thermomap::host {
 struct Accuracy {
   std::optional<double> ateRmse;  // m
   double mapMean = 0, mapRms = 0, mapP95 = 0;  // m, voxel centroid to mesh
+  bool mapAligned = false;  // map and anomalies moved by the trajectory's SE(3) alignment first
   std::size_t mapVoxels = 0;
   double temperatureWithin1K = 0;  // share of observed surface voxels, 0..1
   std::size_t temperatureVoxels = 0;
@@ -32,18 +34,26 @@ struct Accuracy {
   std::size_t anomaliesPlanted = 0, anomaliesFound = 0, anomaliesDetected = 0, anomaliesMatched = 0;
 };
 
+// Per voxel of the map, in its order (CloudCompare-style scalar fields for an error map):
+// distance to the mesh (m, capped at 1) and measured minus true temperature (K; NaN where the
+// voxel has no temperature or is farther than surfaceDistance from the mesh).
+struct VoxelErrors {
+  std::vector<float> distance, temperature;
+};
+
 struct EvalOptions {
   double surfaceDistance = 0.05;  // m: voxels this close to the mesh are surface voxels
   double matchMargin = 0.3;       // m
 };
 
 Accuracy evaluate(const std::vector<MapPoint>& map, const std::vector<Anomaly>& anomalies,
-                  const Trajectory* estimate, const std::filesystem::path& truthDir, const EvalOptions& options = {});
+                  const Trajectory* estimate, const std::filesystem::path& truthDir, const EvalOptions& options = {},
+                  VoxelErrors* errors = nullptr);
 // summary.json's "accuracy" object (ate_rmse_m, map_mean_m, map_rms_m, map_p95_m,
 // temperature_within_1k, rgb_mae, anomaly_precision, anomaly_recall, and the counts).
 nlohmann::json accuracyJson(const Accuracy& accuracy);
 
 Accuracy evaluateRun(const std::filesystem::path& runDir, const std::filesystem::path& truthDir,
-                     const EvalOptions& options = {});
+                     const EvalOptions& options = {}, const std::filesystem::path& errorMap = {});
 
 }  // namespace thermomap::host

@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <glm/glm.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "gpu/voxel_map.hpp"
@@ -26,13 +27,18 @@ struct MapPoint {
   float hotProbability = 0;
   std::uint32_t observations = 0;  // camera observations (visible points)
   std::uint32_t points = 0;        // LiDAR points in the voxel
+  // Kept in memory for the semantic layer, not exported:
+  std::uint32_t thermalSamples = 0;
+  std::uint32_t firstMs = 0, lastMs = 0;  // observation times, ms since the map's epoch
 };
 
 // One point per voxel (host store included when given GpuVoxelMap::download()).
 std::vector<MapPoint> compactMap(const std::vector<gpu::VoxelRecord>& voxels, double voxelSize);
 
 void writePly(const std::filesystem::path& path, const std::vector<MapPoint>& points);
-// writePly with one more float vertex property `scalarName` (values: one per point).
+// writePly with more float vertex properties (CloudCompare's scalar fields): name, one value per point.
+using ScalarField = std::pair<std::string, std::vector<float>>;
+void writePly(const std::filesystem::path& path, const std::vector<MapPoint>& points, const std::vector<ScalarField>& scalars);
 void writePly(const std::filesystem::path& path, const std::vector<MapPoint>& points, const std::string& scalarName,
               const std::vector<float>& values);
 void writePcd(const std::filesystem::path& path, const std::vector<MapPoint>& points);

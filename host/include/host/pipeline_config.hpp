@@ -13,11 +13,13 @@ namespace thermomap::host {
 
 struct AnomalyConfig {
   double hotProbability = 0.5;  // a voxel is hot above this share of hot thermal samples...
-  double hotDeltaK = 3.0;       // ...and this far above the mean of its surroundings
+  double hotDeltaK = 3.0;       // ...and this far above its surroundings
   int minObservations = 3;      // thermal samples a voxel needs to count
   int minVoxels = 4;            // smaller clusters are dropped
-  double coldDeltaK = 3.0;      // cold: this far below the mean of the surroundings
-  double coldRadius = 1.0;      // m, the surroundings of a voxel for the cold test
+  double coldDeltaK = 2.0;      // cold: this far below the surroundings
+  double coldRadius = 1.0;      // m, the surroundings of a voxel (cells of this size, 3 x 3 x 3)
+  float coldMaxCurvature = 0.05f;  // cold voxels lie on a plain surface: flat...
+  float coldMinCoherence = 0.94f;  // ...and with neighbours' normals within 20 deg
 };
 
 inline gpu::VoxelMapConfig mapDefaults() {
@@ -37,6 +39,7 @@ struct PipelineConfig {
   gpu::VoxelMapConfig map = mapDefaults();  // voxel_size (0.05 m), initial_capacity (2^20), max_load
   double activeRadius = 60.0;           // m: voxels farther from the sensor go to the host store
   int activeRegionEvery = 50;           // scans between active-region updates (a synchronous transfer)
+  bool refineCentroids = true;          // map.refine_centroids: exported centroids onto their local plane
   gpu::FusionConfig fusion = fusionDefaults();  // fusion.*
   std::string colormap = "ironbow";     // fusion.colormap
   gpu::ColouriseSettings colourise;     // colourise.*

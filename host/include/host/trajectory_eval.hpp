@@ -17,6 +17,8 @@ struct TrajectoryEvaluation {
   double driftPercent = 0;   // |end-point error relative to the first pose| / path length * 100
   double pathLength = 0;     // m, truth over the matched span
   Eigen::Isometry3d T_truth_estimate = Eigen::Isometry3d::Identity();  // the alignment
+  double planarSpread = 0;   // m, the truth positions' second principal standard deviation: a
+                             // path along a line (or a rig at rest) leaves the rotation unfixed
 };
 
 // T minimising sum |to_i - T from_i|^2 over rotations and translations.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "core/error.hpp"
@@ -54,20 +55,52 @@ bool overlaps(const Anomaly& d, const PlantedAnomaly& p, double margin) {
   return (p.centre.array() >= lo.array()).all() && (p.centre.array() <= hi.array()).all();
 }
 
+// The detected anomalies in the truth's frame: centroids moved, boxes around the moved corners.
+std::vector<Anomaly> alignedTo(const Eigen::Isometry3d& T, std::vector<Anomaly> anomalies) {
+  for (Anomaly& a : anomalies) {
+    a.centroid = T * a.centroid;
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = -lo;
+    for (int corner = 0; corner < 8; ++corner) {
+      const Eigen::Vector3d c((corner & 1 ? a.boxMax : a.boxMin).x(), (corner & 2 ? a.boxMax : a.boxMin).y(),
+                              (corner & 4 ? a.boxMax : a.boxMin).z());
+      lo = lo.cwiseMin(T * c);
+      hi = hi.cwiseMax(T * c);
+    }
+    a.boxMin = lo;
+    a.boxMax = hi;
+  }
+  return anomalies;
+}
+
 bool kindMatches(const std::string& detected, const std::string& planted) {
   return detected == (planted == "hot_spot" ? "hot" : "cold");
 }
 
 }  // namespace
 
-Accuracy evaluate(const std::vector<MapPoint>& map, const std::vector<Anomaly>& anomalies, const Trajectory* estimate,
-                  const std::filesystem::path& truthDir, const EvalOptions& options) {
+Accuracy evaluate(const std::vector<MapPoint>& map, const std::vector<Anomaly>& detected, const Trajectory* estimate,
+                  const std::filesystem::path& truthDir, const EvalOptions& options, VoxelErrors* errors) {
   Accuracy acc;
+  if (errors) {
+    errors->distance.assign(map.size(), 1.0f);
+    errors->temperature.assign(map.size(), std::numeric_limits<float>::quiet_NaN());
+  }
+  // The map is judged in the truth's frame after the trajectory alignment (as the ATE is): the
+  // odometry's first gravity estimate tilts the whole map by the accelerometer bias over g, a
+  // few centimetres at 50 m that are the frame's choice, not the map's shape. Only where the
+  // path spans a plane: along a line or at rest the alignment's rotation is noise.
+  constexpr double kMinSpread = 1.0;  // m
+  Eigen::Isometry3d T_truth_map = Eigen::Isometry3d::Identity();
   if (estimate) {
     try {
-      acc.ateRmse = evaluateTrajectory(*estimate, Trajectory::readTum(truthDir / "groundtruth.tum")).ateRmse;
+      const TrajectoryEvaluation ev = evaluateTrajectory(*estimate, Trajectory::readTum(truthDir / "groundtruth.tum"));
+      acc.ateRmse = ev.ateRmse;
+      if (ev.planarSpread >= kMinSpread) {
+        T_truth_map = ev.T_truth_estimate;
+        acc.mapAligned = true;
+      }
     } catch (const InputError&) {
-      // fewer than 3 poses inside the truth's span: no ATE
+      // fewer than 3 poses inside the truth's span: no ATE, the map as it is
     }
   }
   const SceneMesh mesh = readSceneMesh(truthDir / "scene.ply");
@@ -77,10 +110,12 @@ Accuracy evaluate(const std::vector<MapPoint>& map, const std::vector<Anomaly>& 
   distances.reserve(map.size());
   std::size_t within = 0;
   double rgbSum = 0;
-  for (const MapPoint& p : map) {
-    const Eigen::Vector3d x(p.position.x, p.position.y, p.position.z);
+  for (std::size_t i = 0; i < map.size(); ++i) {
+    const MapPoint& p = map[i];
+    const Eigen::Vector3d x = T_truth_map * Eigen::Vector3d(p.position.x, p.position.y, p.position.z);
     const std::optional<SurfaceHit> hit = index.nearest(x, kFar);
     distances.push_back(hit ? hit->distance : kFar);
+    if (errors) errors->distance[i] = float(distances.back());
     if (!hit || hit->distance > options.surfaceDistance) continue;
     const auto& tri = mesh.triangles[std::size_t(hit->triangle)];
     double truthC = 0;
@@ -92,6 +127,7 @@ Accuracy evaluate(const std::vector<MapPoint>& map, const std::vector<Anomaly>& 
     if (std::isfinite(p.temperature)) {
       ++acc.temperatureVoxels;
       within += std::abs(double(p.temperature) - truthC) <= 1.0;
+      if (errors) errors->temperature[i] = float(double(p.temperature) - truthC);
     }
     if (p.observations > 0 && (p.rgb.x | p.rgb.y | p.rgb.z) != 0) {
       ++acc.rgbVoxels;
@@ -115,6 +151,7 @@ Accuracy evaluate(const std::vector<MapPoint>& map, const std::vector<Anomaly>& 
   acc.rgbMae = acc.rgbVoxels ? rgbSum / double(acc.rgbVoxels) : 0;
 
   const std::vector<PlantedAnomaly> planted = readPlanted(truthDir / "anomalies_truth.json");
+  const std::vector<Anomaly> anomalies = alignedTo(T_truth_map, detected);
   acc.anomaliesPlanted = planted.size();
   acc.anomaliesDetected = anomalies.size();
   for (const PlantedAnomaly& p : planted)
@@ -140,6 +177,7 @@ nlohmann::json accuracyJson(const Accuracy& a) {
           {"temperature_voxels", a.temperatureVoxels},
           {"rgb_mae", a.rgbMae},
           {"rgb_voxels", a.rgbVoxels},
+          {"map_aligned_to_truth", a.mapAligned},
           {"anomaly_precision", a.anomalyPrecision},
           {"anomaly_recall", a.anomalyRecall},
           {"anomalies_planted", a.anomaliesPlanted},
@@ -148,12 +186,17 @@ nlohmann::json accuracyJson(const Accuracy& a) {
 }
 
 Accuracy evaluateRun(const std::filesystem::path& runDir, const std::filesystem::path& truthDir,
-                     const EvalOptions& options) {
+                     const EvalOptions& options, const std::filesystem::path& errorMap) {
   const std::vector<MapPoint> map = readMapPly(runDir / "map.ply");
   const std::vector<Anomaly> anomalies = readAnomaliesJson(runDir / "anomalies.json");
   std::optional<Trajectory> estimate;
   if (std::filesystem::exists(runDir / "trajectory.tum")) estimate = Trajectory::readTum(runDir / "trajectory.tum");
-  return evaluate(map, anomalies, estimate ? &*estimate : nullptr, truthDir, options);
+  VoxelErrors errors;
+  const Accuracy a = evaluate(map, anomalies, estimate ? &*estimate : nullptr, truthDir, options,
+                              errorMap.empty() ? nullptr : &errors);
+  if (!errorMap.empty())
+    writePly(errorMap, map, {{"distance_error", errors.distance}, {"temperature_error", errors.temperature}});
+  return a;
 }
 
 }  // namespace thermomap::host

@@ -25,6 +25,9 @@ double msSince(Clock::time_point start) { return std::chrono::duration<double, s
 constexpr Nanoseconds kPartnerTimeout = 500'000'000;
 
 gpu::FusionConfig fusionFor(const Rig& rig, gpu::FusionConfig c) {
+  // The mapper samples only the decoded RGB and the thermal-grid products: no registration into
+  // the visible grid, and the threshold's statistics over the whole thermal view.
+  c.visibleGridProducts = false;
   if (rig.thermal.encoding == PixelFormat::Gray16) {
     c.radiometry.model = gpu::RadiometricModel::Linear;
     c.radiometry.gain = rig.radiometry.gain;

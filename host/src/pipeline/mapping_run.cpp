@@ -13,6 +13,7 @@
 #include "host/map_export.hpp"
 #include "host/mapping_pipeline.hpp"
 #include "host/snapshot.hpp"
+#include "host/surface.hpp"
 #include "pose_sources.hpp"
 
 namespace thermomap::host {
@@ -109,8 +110,10 @@ nlohmann::json runMapping(gpu::Context& context, const MapRunOptions& o) {
   const auto exportStart = Clock::now();
   const std::vector<gpu::VoxelRecord> voxels = pipeline.downloadMap();
   const double voxelSize = o.config.map.voxelSize;
-  const std::vector<MapPoint> points = compactMap(voxels, voxelSize);
-  const std::vector<Anomaly> anomalies = findAnomalies(voxels, voxelSize, o.config.anomalies);
+  std::vector<MapPoint> points = compactMap(voxels, voxelSize);
+  const std::vector<LocalSurface> surfaces = localSurfaces(points, voxelSize);
+  const std::vector<Anomaly> anomalies = findAnomalies(points, surfaces, voxelSize, o.config.anomalies);
+  const std::size_t refined = o.config.refineCentroids ? refineCentroids(points, surfaces) : 0;
 
   nlohmann::json files = nlohmann::json::array();
   std::filesystem::create_directories(o.out);
@@ -165,6 +168,7 @@ nlohmann::json runMapping(gpu::Context& context, const MapRunOptions& o) {
                              {"map_points", mc.points},
                              {"map_dropped_points", mc.dropped},
                              {"evicted_voxels", mc.evicted},
+                             {"refined_centroids", refined},
                              {"restored_voxels", mc.restored},
                              {"map_grows", mc.grows},
                              {"anomalies_hot", std::count_if(anomalies.begin(), anomalies.end(), [](const Anomaly& a) { return a.kind == "hot"; })},

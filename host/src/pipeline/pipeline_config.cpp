@@ -30,6 +30,9 @@ void PipelineConfig::validate() const {
   if (!(anomalies.hotDeltaK >= 0)) fail("anomalies.hot_delta_k", "must not be negative");
   if (!(anomalies.coldDeltaK > 0)) fail("anomalies.cold_delta_k", "must be positive");
   if (!(anomalies.coldRadius > 0)) fail("anomalies.cold_radius", "must be positive");
+  if (!(anomalies.coldMaxCurvature >= 0 && anomalies.coldMaxCurvature <= 1.0f / 3.0f))
+    fail("anomalies.cold_max_curvature", "must be in [0, 1/3]");
+  if (!(anomalies.coldMinCoherence >= 0 && anomalies.coldMinCoherence <= 1)) fail("anomalies.cold_min_coherence", "must be in [0, 1]");
   fusion.validate();
 }
 
@@ -51,6 +54,7 @@ PipelineConfig parsePipelineYaml(const std::string& text, const std::string& sou
     m.read("max_load", c.map.maxLoad);
     m.read("active_radius", c.activeRadius);
     m.read("active_region_every", c.activeRegionEvery);
+    m.read("refine_centroids", c.refineCentroids);
     m.finish();
   }
   if (top.has("fusion")) {
@@ -105,6 +109,8 @@ PipelineConfig parsePipelineYaml(const std::string& text, const std::string& sou
     s.read("min_voxels", c.anomalies.minVoxels);
     s.read("cold_delta_k", c.anomalies.coldDeltaK);
     s.read("cold_radius", c.anomalies.coldRadius);
+    s.read("cold_max_curvature", c.anomalies.coldMaxCurvature);
+    s.read("cold_min_coherence", c.anomalies.coldMinCoherence);
     s.finish();
   }
   top.finish();

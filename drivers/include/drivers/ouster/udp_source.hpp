@@ -6,6 +6,7 @@
 #include <memory>
 #include <string>
 
+#include "core/time.hpp"
 #include "drivers/ouster/metadata.hpp"
 #include "drivers/ouster/recorded.hpp"
 #include "drivers/sensor_message.hpp"
@@ -35,6 +36,11 @@ class UdpSource {
   std::size_t poll(std::chrono::milliseconds timeout, const std::function<bool(const SensorMessage&)>& sink);
   void flush(const std::function<bool(const SensorMessage&)>& sink);  // the scan in progress
   RecordedStats stats() const;
+  // Inside the sink: the kernel's receive time (host clock, ns since the epoch) of the datagram
+  // whose decoding delivered the message (for a scan: the first packet of the next frame).
+  Nanoseconds arrival() const;
+  // Datagrams the kernel dropped because a socket's receive buffer was full (SO_RXQ_OVFL).
+  std::uint64_t droppedDatagrams() const;
 
  private:
   struct Impl;

@@ -24,16 +24,25 @@ struct LidarEdgeOptions {
   double edgeStep = 0.02;          // m between edge samples
   double supportRadius = 0.25;     // m: plane points this close to the line support it
   double supportGap = 0.15;        // m: largest gap along the line still covered by a point
-  // Also range jumps between azimuth neighbours on a ring of a spinning LiDAR (foreground point
-  // kept; needs ring structure, i.e. a single scan; sparse scans need them).
-  bool depthDiscontinuities = false;
-  double minDepthJump = 0.5;            // m (and at least 10% of the nearer range)
+  double minEdgeLength = 0.2;      // m: shorter intersection runs are dropped
+  // Also depth-discontinuity edges (object outlines) from a range image of the cloud around the
+  // LiDAR origin: one cell per depthCellDeg, the nearest return per cell; the next filled cell
+  // within depthMaxGapCells along azimuth or elevation much further away marks an outline.
+  bool depthDiscontinuities = true;
+  double depthCellDeg = 0.2;
+  int depthMaxGapCells = 8;
+  double minDepthJump = 0.3;            // m, and at least minRelativeDepthJump of the nearer range
+  double minRelativeDepthJump = 0.1;
   double maxDepthEdgeRange = 40;        // m
-  double maxNeighbourAzimuthDeg = 1.0;  // larger azimuth gaps are missing returns, not edges
-  double depthLinkRadius = 0.4;         // m: jumps on other rings this close form the outline
+  double depthLinkCells = 4;            // neighbourhood for the line check, in cells at the point's range
+  int depthMinNeighbours = 4;
 };
 
 struct ImageEdgeOptions {
+  // Canny's high threshold at the gradient magnitude that only the strongest strongFraction of
+  // the pixels exceed (low = 0.4 high); autoThresholds = false uses cannyLow/cannyHigh.
+  bool autoThresholds = true;
+  double strongFraction = 0.04;
   double cannyLow = 60, cannyHigh = 150;  // on the 8-bit (normalised, slightly blurred) image
   double blurSigma = 1.5;                 // px, before Canny
   int minContourPx = 60;                 // shorter contours are removed
@@ -51,6 +60,17 @@ struct LidarCameraOptions {
   double pixelNoise = 0.5;     // px, image edge localisation
   bool rotationSearch = false;  // coarse grid search over rotation before the refinement
   double searchRangeDeg = 6, searchStepDeg = 1.0;
+  // Compass search over rotation and translation on the distance-transform edge score (smoothed
+  // at the step's scale in pixels), from these steps down to searchEndRotationDeg, before LM.
+  bool coarseSearch = true;
+  double searchStartRotationDeg = 1.0, searchStartTranslation = 0.04, searchEndRotationDeg = 0.05;
+  bool searchTranslation = false;
+  // Far edges barely feel the translation: at association radii above this it stays at the
+  // initial guess (rotation first), below it both are refined.
+  double fixTranslationAbovePx = 4;
+  // Also refine from starts offset by this much along each camera axis and keep the solution
+  // with the most edge matches at the finest radius (0: the single start only).
+  double multiStartTranslation = 0;
   // Observability: the scene constrains every direction to at least this standard deviation.
   double maxStdRotationDeg = 0.2, maxStdTranslation = 0.02;
   int minMatches = 60;

@@ -1,0 +1,24 @@
+#version 460
+// The colouriser's depth pass: per pixel the nearest depth (float bits; positive floats order like
+// their bits, all ones = empty), by a 32-bit atomicMin that only runs when a plain read says it
+// could win. The visibility test needs no point index, so 32-bit atomics serve every device and
+// the buffer is half the size of DepthProjector's depth|index words.
+#extension GL_GOOGLE_include_directive : require
+#include "camera.glsl"
+
+layout(local_size_x_id = 0) in;
+layout(std430, binding = 0) readonly buffer Points { vec4 points[]; };
+layout(std430, binding = 1) readonly buffer Camera { GpuCamera cam; };
+layout(std430, binding = 2) buffer Depth { uint nearestDepth[]; };
+layout(push_constant) uniform Push { uint count; } pc;
+
+void main() {
+  for (uint i = gl_GlobalInvocationID.x; i < pc.count; i += gridStride()) {
+    vec2 uv;
+    float depth;
+    uint pixel;
+    if (projectPoint(cam, points[i].xyz, uv, depth, pixel) != kProjected) continue;
+    uint bits = floatBitsToUint(depth);
+    if (bits < nearestDepth[pixel]) atomicMin(nearestDepth[pixel], bits);
+  }
+}
