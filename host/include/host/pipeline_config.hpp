@@ -28,19 +28,12 @@ inline gpu::VoxelMapConfig mapDefaults() {
   return c;
 }
 
-// The mapper samples the thermal-grid products; the blended image is for `thermomap fuse`.
-inline gpu::FusionConfig fusionDefaults() {
-  gpu::FusionConfig c;
-  c.blend = false;
-  return c;
-}
-
 struct PipelineConfig {
   gpu::VoxelMapConfig map = mapDefaults();  // voxel_size (0.05 m), initial_capacity (2^20), max_load
   double activeRadius = 60.0;           // m: voxels farther from the sensor go to the host store
   int activeRegionEvery = 50;           // scans between active-region updates (a synchronous transfer)
   bool refineCentroids = true;          // map.refine_centroids: exported centroids onto their local plane
-  gpu::FusionConfig fusion = fusionDefaults();  // fusion.*
+  gpu::FusionConfig fusion;             // fusion.* (the mapper runs its mapping mode: thermal grid only)
   std::string colormap = "ironbow";     // fusion.colormap
   gpu::ColouriseSettings colourise;     // colourise.*
   double pairToleranceS = 0.02;         // RGB and thermal frames closer than this form a pair

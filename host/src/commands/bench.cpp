@@ -2,6 +2,7 @@
 // profile's sensor settings and times the pipeline alone (odometry, fusion, colouring, map; the
 // simulator's rendering is not counted), then prints frames per second, the real-time factor
 // and the per-stage CPU and GPU milliseconds.
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -21,7 +22,8 @@ namespace {
 drivers::sim::SimOptions profileOptions(const std::string& profile, double duration) {
   drivers::sim::SimOptions o;
   o.duration = duration;
-  o.staticStart = std::min(1.5, duration / 3);
+  // At rest for longer than the odometry's 1 s IMU initialisation, even in a short run.
+  o.staticStart = std::clamp(duration / 3, 1.2, 1.5);
   if (profile == "highres") {
     o.rig.lidar.pointsPerSecond = 1e7;
     CameraModel& c = o.rig.rgb.model;

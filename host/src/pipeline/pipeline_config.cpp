@@ -71,7 +71,6 @@ PipelineConfig parsePipelineYaml(const std::string& text, const std::string& sou
     f.read("reset_gap", gap);
     z.resetGapNs = std::int64_t(gap * 1e9);
     f.read("per_pixel_weight", z.perPixelWeight);
-    f.read("blend", z.blend);
     f.read("w_hot", z.wHot);
     f.read("w_base", z.wBase);
     f.read("w_global", z.wGlobal);
