@@ -144,11 +144,12 @@ std::vector<Anomaly> findAnomalies(const std::vector<gpu::VoxelRecord>& voxels, 
 }
 
 std::vector<Anomaly> findAnomalies(const std::vector<MapPoint>& points, const std::vector<LocalSurface>& surfaces,
-                                   double voxelSize, const AnomalyConfig& c) {
+                                   double voxelSize, const AnomalyConfig& c, std::vector<int>* anomalyOf) {
   if (surfaces.size() != points.size())
     throw InputError("anomalies: " + std::to_string(surfaces.size()) + " surfaces for " + std::to_string(points.size()) + " points");
   const Classified k = classify(points, surfaces, c);
   std::vector<Anomaly> out;
+  std::vector<std::vector<std::size_t>> memberLists;  // parallel to out
   for (const char* kind : {"hot", "cold"}) {
     const bool hot = std::string(kind) == "hot";
     for (const std::vector<std::size_t>& members : clusters(points, voxelSize, hot ? k.hot : k.cold)) {
@@ -183,13 +184,24 @@ std::vector<Anomaly> findAnomalies(const std::vector<MapPoint>& points, const st
       a.firstSeenS = first == ~0u ? 0 : first * 1e-3;
       a.lastSeenS = last * 1e-3;
       out.push_back(a);
+      memberLists.push_back(members);
     }
   }
   // Largest first within each kind; ids from 1.
-  std::stable_sort(out.begin(), out.end(), [](const Anomaly& a, const Anomaly& b) {
-    return a.kind != b.kind ? a.kind == "hot" : a.voxels > b.voxels;
+  std::vector<std::size_t> order(out.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return out[a].kind != out[b].kind ? out[a].kind == "hot" : out[a].voxels > out[b].voxels;
   });
-  for (std::size_t i = 0; i < out.size(); ++i) out[i].id = int(i + 1);
+  std::vector<Anomaly> sorted;
+  if (anomalyOf) anomalyOf->assign(points.size(), 0);
+  for (std::size_t rank = 0; rank < order.size(); ++rank) {
+    sorted.push_back(out[order[rank]]);
+    sorted.back().id = int(rank + 1);
+    if (anomalyOf)
+      for (std::size_t i : memberLists[order[rank]]) (*anomalyOf)[i] = int(rank + 1);
+  }
+  out = std::move(sorted);
   return out;
 }
 

@@ -124,9 +124,13 @@ Snapshot renderSnapshot(gpu::Context& context, const std::vector<MapPoint>& poin
     }
     if (!(s.rangeHi > s.rangeLo)) s.rangeHi = s.rangeLo + 1.0f;
   }
+  if (!o.semantic.empty() && o.semantic.size() != points.size())
+    throw InputError("snapshot: " + std::to_string(o.semantic.size()) + " semantic labels for " +
+                     std::to_string(points.size()) + " points");
   std::vector<glm::vec4> splats;
   splats.reserve(points.size());
-  for (const auto& p : points) {
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const MapPoint& p = points[i];
     std::uint32_t c = pack(p.rgb.x, p.rgb.y, p.rgb.z);
     const bool hasT = std::isfinite(p.temperature);
     const auto tc = hasT ? colourMap((p.temperature - s.rangeLo) / (s.rangeHi - s.rangeLo)) : std::array<int, 3>{};
@@ -141,9 +145,11 @@ Snapshot renderSnapshot(gpu::Context& context, const std::vector<MapPoint>& poin
         if (p.observations == 0 && !hasT) c = pack(110, 110, 110);
         else if (hasT) c = pack((p.rgb.x + tc[0]) / 2, (p.rgb.y + tc[1]) / 2, (p.rgb.z + tc[2]) / 2);
         break;
-      case RenderMode::Semantic:
-        c = p.hotProbability >= 0.5f ? pack(230, 30, 30) : pack(160, 160, 160);
+      case RenderMode::Semantic: {
+        const int label = o.semantic.empty() ? (p.hotProbability >= 0.5f ? 1 : 0) : o.semantic[i];
+        c = label > 0 ? pack(230, 30, 30) : label < 0 ? pack(40, 90, 235) : pack(160, 160, 160);
         break;
+      }
     }
     splats.push_back({p.position, gpu::packColour(c)});
   }

@@ -21,7 +21,8 @@ constexpr float kRim = 0.4f;
 
 }  // namespace
 
-std::vector<LocalSurface> localSurfaces(const std::vector<MapPoint>& points, double voxelSize, int radius) {
+std::vector<LocalSurface> localSurfaces(const std::vector<MapPoint>& points, double voxelSize, int radius,
+                                        const std::vector<char>* only) {
   if (!(voxelSize > 0) || radius < 1) throw InputError("local surfaces: voxel size and radius must be positive");
   std::vector<glm::ivec3> cells(points.size());
   std::unordered_map<std::uint64_t, std::size_t> index;
@@ -30,8 +31,10 @@ std::vector<LocalSurface> localSurfaces(const std::vector<MapPoint>& points, dou
     cells[i] = glm::ivec3(glm::floor(glm::dvec3(points[i].position) / voxelSize));
     index.emplace(cellKey(cells[i]), i);
   }
+  if (only && only->size() != points.size()) throw InputError("local surfaces: the subset does not match the points");
   std::vector<LocalSurface> out(points.size());
   for (std::size_t i = 0; i < points.size(); ++i) {
+    if (only && !(*only)[i]) continue;
     // Moments about the voxel's own centroid (small numbers: no cancellation in float maps).
     const Eigen::Vector3d origin(points[i].position.x, points[i].position.y, points[i].position.z);
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
@@ -87,19 +90,37 @@ std::vector<LocalSurface> localSurfaces(const std::vector<MapPoint>& points, dou
   return out;
 }
 
-std::size_t refineCentroids(std::vector<MapPoint>& points, const std::vector<LocalSurface>& surfaces,
+std::size_t refineCentroids(std::vector<MapPoint>& points, const std::vector<LocalSurface>& surfaces, double voxelSize,
                             const CentroidRefinement& settings) {
   if (surfaces.size() != points.size())
     throw InputError("centroid refinement: " + std::to_string(surfaces.size()) + " surfaces for " +
                      std::to_string(points.size()) + " points");
+  const auto enough = [&](const LocalSurface& s, std::size_t i) {
+    return s.support >= std::uint32_t(settings.minSupportFactor) * std::max<std::uint32_t>(points[i].points, 1);
+  };
+  // Decide on the original centroids first: moving some must not change their neighbours' fits.
+  std::vector<glm::vec3> shift(points.size(), glm::vec3(0.0f));
+  std::vector<char> thin(points.size(), 0);
   std::size_t moved = 0;
   for (std::size_t i = 0; i < points.size(); ++i) {
     const LocalSurface& s = surfaces[i];
+    if (!enough(s, i)) {
+      thin[i] = 1;
+      continue;
+    }
     if (!s.planar(settings.maxCurvature, settings.minCoherence)) continue;
-    if (s.support < std::uint32_t(settings.minSupportFactor) * std::max<std::uint32_t>(points[i].points, 1)) continue;
-    points[i].position -= s.offset * s.normal;
+    shift[i] = s.offset * s.normal;
     ++moved;
   }
+  if (settings.wideRadius > 1) {
+    const std::vector<LocalSurface> wide = localSurfaces(points, voxelSize, settings.wideRadius, &thin);
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      if (!thin[i] || !enough(wide[i], i) || !wide[i].planar(settings.maxCurvature, settings.minCoherence)) continue;
+      shift[i] = wide[i].offset * wide[i].normal;
+      ++moved;
+    }
+  }
+  for (std::size_t i = 0; i < points.size(); ++i) points[i].position -= shift[i];
   return moved;
 }
 

@@ -63,6 +63,26 @@ TEST(Anomalies, HotAndColdClustersWithTheirStatistics) {
   EXPECT_NEAR(cold.surroundingC, 20.0, 1e-6);  // the median: the patch does not pull it down
 }
 
+TEST(Anomalies, EveryVoxelKnowsItsAnomaly) {
+  const std::vector<MapPoint> points = compactMap(wall(), kVoxel);
+  std::vector<int> anomalyOf;
+  const std::vector<Anomaly> found = findAnomalies(points, localSurfaces(points, kVoxel), kVoxel, AnomalyConfig{}, &anomalyOf);
+  ASSERT_EQ(found.size(), 2u);
+  ASSERT_EQ(anomalyOf.size(), points.size());
+  std::vector<int> members(3, 0);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    ++members[std::size_t(anomalyOf[i])];
+    if (anomalyOf[i] == 1) {
+      EXPECT_NEAR(points[i].temperature, 45.0f, 1e-4f);  // the hot patch
+    } else if (anomalyOf[i] == 2) {
+      EXPECT_NEAR(points[i].temperature, 15.0f, 1e-4f);  // the cold patch
+    }
+  }
+  EXPECT_EQ(members[1], found[0].voxels);
+  EXPECT_EQ(members[2], found[1].voxels);
+  EXPECT_EQ(members[0], int(points.size()) - 16 - 36);
+}
+
 TEST(Anomalies, ThresholdsDecide) {
   AnomalyConfig c;
   c.minVoxels = 1;

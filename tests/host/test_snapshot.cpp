@@ -45,6 +45,16 @@ TEST_F(SnapshotTest, ModesColourTheWallAsExpected) {
   const Snapshot sem = renderSnapshot(context(), wall(), o, 0.05);
   EXPECT_EQ(at(sem, 130, 100), 0xa0a0a0u) << "left half: grey geometry";
   EXPECT_EQ(at(sem, 190, 100), 0x1e1ee6u) << "right half: hot, red";
+  // With the semantic layer's labels: its anomalies, hot red and cold blue, whatever the hot
+  // probability says.
+  o.semantic.assign(wall().size(), 0);
+  for (std::size_t i = 0; i < o.semantic.size(); ++i) o.semantic[i] = wall()[i].position.x < 0 ? -1 : 0;
+  const Snapshot labelled = renderSnapshot(context(), wall(), o, 0.05);
+  EXPECT_EQ(at(labelled, 130, 100), 0xeb5a28u) << "left half: a cold anomaly, blue";
+  EXPECT_EQ(at(labelled, 190, 100), 0xa0a0a0u) << "right half: in no anomaly, grey";
+  o.semantic.pop_back();
+  EXPECT_THROW(renderSnapshot(context(), wall(), o, 0.05), InputError);
+  o.semantic.clear();
   o.mode = RenderMode::Temperature;
   o.range = std::make_pair(0.0f, 100.0f);
   const Snapshot t = renderSnapshot(context(), wall(), o, 0.05);

@@ -77,9 +77,32 @@ TEST(LocalSurface, NormalsOfANoisyPlaneAndRefinementTowardsIt) {
   const double before = rms(s, s.voxels);
   EXPECT_GT(before, 0.006);  // the centroids of one to four points carry most of the 1 cm noise
   std::vector<MapPoint> refined = s.voxels;
-  const std::size_t moved = refineCentroids(refined, surfaces, {0.2f, 0.9f, 3});
+  const std::size_t moved = refineCentroids(refined, surfaces, kVoxel, {0.2f, 0.9f, 3, 3});
   EXPECT_GT(moved, s.voxels.size() * 8 / 10);
   EXPECT_LT(rms(s, refined), before / 2.0);
+}
+
+TEST(LocalSurface, SparseFarSurfacesUseTheWideNeighbourhood) {
+  // A far wall: single returns 15 cm apart (three voxels), 1.5 cm noise along the normal. No voxel
+  // has a neighbour within one voxel; within three it has eight.
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0.0, 0.015);
+  std::vector<glm::dvec3> raw;
+  for (int i = 0; i < 30; ++i)
+    for (int k = 0; k < 30; ++k) raw.push_back({0.0375 + 0.15 * i, 20.0 + noise(rng), 0.0375 + 0.15 * k});
+  const std::vector<MapPoint> voxels = voxelise(raw);
+  ASSERT_EQ(voxels.size(), raw.size());
+  const auto rms = [](const std::vector<MapPoint>& p) {
+    double sum = 0;
+    for (const MapPoint& m : p) sum += (double(m.position.y) - 20.0) * (double(m.position.y) - 20.0);
+    return std::sqrt(sum / double(p.size()));
+  };
+  const std::vector<LocalSurface> near = localSurfaces(voxels, kVoxel, 1);
+  std::vector<MapPoint> narrow = voxels, wide = voxels;
+  EXPECT_EQ(refineCentroids(narrow, near, kVoxel, {0.05f, 0.94f, 3, 1}), 0u);
+  EXPECT_GT(refineCentroids(wide, near, kVoxel), voxels.size() * 8 / 10);
+  EXPECT_GT(rms(voxels), 0.012);
+  EXPECT_LT(rms(wide), rms(voxels) / 2.0);
 }
 
 TEST(LocalSurface, EdgesOfABoxAreNotFlattened) {
@@ -93,7 +116,7 @@ TEST(LocalSurface, EdgesOfABoxAreNotFlattened) {
   std::vector<MapPoint> voxels = voxelise(raw);
   const std::vector<LocalSurface> surfaces = localSurfaces(voxels, kVoxel, 1);
   std::vector<MapPoint> refined = voxels;
-  refineCentroids(refined, surfaces);
+  refineCentroids(refined, surfaces, kVoxel);
   int edge = 0, flat = 0, kept = 0, rim = 0;
   for (std::size_t i = 0; i < voxels.size(); ++i) {
     const glm::vec3 p = voxels[i].position;
@@ -120,10 +143,10 @@ TEST(LocalSurface, EdgesOfABoxAreNotFlattened) {
 TEST(LocalSurface, BadInput) {
   std::vector<MapPoint> points(3);
   EXPECT_THROW(localSurfaces(points, 0.0), InputError);
-  EXPECT_THROW(refineCentroids(points, std::vector<LocalSurface>(2)), InputError);
+  EXPECT_THROW(refineCentroids(points, std::vector<LocalSurface>(2), kVoxel), InputError);
   // Too few neighbours for a plane: no normal, nothing moved.
   const std::vector<LocalSurface> s = localSurfaces(points, kVoxel);
-  EXPECT_EQ(refineCentroids(points, s), 0u);
+  EXPECT_EQ(refineCentroids(points, s, kVoxel), 0u);
   EXPECT_EQ(s[0].support, 0u);
 }
 

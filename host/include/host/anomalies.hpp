@@ -33,8 +33,9 @@ struct Anomaly {
   double firstSeenS = 0, lastSeenS = 0;  // seconds since the map's epoch
 };
 
+// anomalyOf (optional): per point, the id of the anomaly it belongs to, 0 for none.
 std::vector<Anomaly> findAnomalies(const std::vector<MapPoint>& points, const std::vector<LocalSurface>& surfaces,
-                                   double voxelSize, const AnomalyConfig& config);
+                                   double voxelSize, const AnomalyConfig& config, std::vector<int>* anomalyOf = nullptr);
 // The same on the map's voxel records (their centroids and local surfaces computed here).
 std::vector<Anomaly> findAnomalies(const std::vector<gpu::VoxelRecord>& voxels, double voxelSize,
                                    const AnomalyConfig& config);

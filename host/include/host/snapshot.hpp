@@ -3,11 +3,13 @@
 //   rgb          the voxel's mean colour (uncoloured voxels grey)
 //   temperature  the inferno colour map (host/colormap.hpp) over [range], a colour bar with degree ticks
 //   fused        RGB blended 50/50 with the temperature colour where a temperature exists
-//   semantic     grey geometry, hot voxels (hot probability >= 0.5) red
+//   semantic     grey geometry; with `semantic` labels the voxels of hot anomalies red and of
+//                cold ones blue, without them (a bare PLY) voxels of hot probability >= 0.5 red
 // Views: front (looking +y), side (looking -x), top (looking down -z), iso, or eye/target.
 // front/side/top are orthographic unless perspective is asked for; iso and eye/target are
 // perspective unless orthographic is asked for.
 #include <Eigen/Core>
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -36,6 +38,7 @@ struct SnapshotOptions {
   float edl = 0.3f;
   std::optional<std::pair<float, float>> range;  // temperature colour range; default 2nd..98th percentile
   bool frameObserved = false;  // frame the view on voxels seen by a camera (when there are >= 100)
+  std::vector<std::int8_t> semantic;  // per point: +1 in a hot anomaly, -1 in a cold one, 0 neither
 };
 
 struct Snapshot {

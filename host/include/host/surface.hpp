@@ -26,16 +26,20 @@ struct LocalSurface {
 };
 
 // One per point, in order. The points must be voxel centroids of a map with this voxel size.
-std::vector<LocalSurface> localSurfaces(const std::vector<MapPoint>& points, double voxelSize, int radius = 1);
+// With `only`, surfaces are fitted for the points it flags (the others keep support 0).
+std::vector<LocalSurface> localSurfaces(const std::vector<MapPoint>& points, double voxelSize, int radius = 1,
+                                        const std::vector<char>* only = nullptr);
 
 struct CentroidRefinement {
   float maxCurvature = 0.05f;  // only flat neighbourhoods (not corners, foliage)...
   float minCoherence = 0.94f;  // ...whose neighbours agree on the normal within 20 deg (not edges)
   int minSupportFactor = 3;    // the neighbourhood holds at least this many times the voxel's points
+  int wideRadius = 3;          // voxels whose neighbourhood is too thin (far, sparse surfaces) try this radius
 };
 
-// Moves each centroid onto its local plane where the refinement applies; returns how many moved.
-std::size_t refineCentroids(std::vector<MapPoint>& points, const std::vector<LocalSurface>& surfaces,
+// Moves each centroid onto its local plane where the refinement applies, from `surfaces` (radius
+// 1) or, where their support is too thin, from a fit over settings.wideRadius; returns how many moved.
+std::size_t refineCentroids(std::vector<MapPoint>& points, const std::vector<LocalSurface>& surfaces, double voxelSize,
                             const CentroidRefinement& settings = {});
 
 }  // namespace thermomap::host

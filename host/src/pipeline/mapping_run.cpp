@@ -22,7 +22,8 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 void writeSnapshots(gpu::Context& context, const std::filesystem::path& dir, const std::vector<MapPoint>& points,
-                    double voxelSize, const MapRunOptions& o, nlohmann::json& files) {
+                    const std::vector<std::int8_t>& semantic, double voxelSize, const MapRunOptions& o,
+                    nlohmann::json& files) {
   std::filesystem::create_directories(dir);
   struct Shot {
     const char* name;
@@ -44,6 +45,7 @@ void writeSnapshots(gpu::Context& context, const std::filesystem::path& dir, con
     so.width = o.snapshotWidth;
     so.height = o.snapshotHeight;
     so.frameObserved = true;
+    if (s.mode == RenderMode::Semantic) so.semantic = semantic;
     // The cross section: everything below 1.5 m above the floor, seen from above (a floor plan).
     if (s.section) so.sections.push_back(Eigen::Vector4d(0, 0, -1, zLo + 1.5));
     writePng(dir / s.name, renderSnapshot(context, points, so, voxelSize));
@@ -112,8 +114,12 @@ nlohmann::json runMapping(gpu::Context& context, const MapRunOptions& o) {
   const double voxelSize = o.config.map.voxelSize;
   std::vector<MapPoint> points = compactMap(voxels, voxelSize);
   const std::vector<LocalSurface> surfaces = localSurfaces(points, voxelSize);
-  const std::vector<Anomaly> anomalies = findAnomalies(points, surfaces, voxelSize, o.config.anomalies);
-  const std::size_t refined = o.config.refineCentroids ? refineCentroids(points, surfaces) : 0;
+  std::vector<int> anomalyOf;
+  const std::vector<Anomaly> anomalies = findAnomalies(points, surfaces, voxelSize, o.config.anomalies, &anomalyOf);
+  std::vector<std::int8_t> semantic(points.size(), 0);  // the snapshots mark hot and cold anomalies
+  for (std::size_t i = 0; i < points.size(); ++i)
+    if (anomalyOf[i] > 0) semantic[i] = anomalies[std::size_t(anomalyOf[i] - 1)].kind == "hot" ? 1 : -1;
+  const std::size_t refined = o.config.refineCentroids ? refineCentroids(points, surfaces, voxelSize) : 0;
 
   nlohmann::json files = nlohmann::json::array();
   std::filesystem::create_directories(o.out);
@@ -127,7 +133,7 @@ nlohmann::json runMapping(gpu::Context& context, const MapRunOptions& o) {
     writeAnomaliesCsv(o.out / "anomalies.csv", anomalies);
     for (const char* name : {"trajectory.tum", "anomalies.json", "anomalies.csv"}) files.push_back(name);
   }
-  if (o.snapshots && !points.empty()) writeSnapshots(context, o.out / "snapshots", points, voxelSize, o, files);
+  if (o.snapshots && !points.empty()) writeSnapshots(context, o.out / "snapshots", points, semantic, voxelSize, o, files);
   const double exportSeconds = std::chrono::duration<double>(Clock::now() - exportStart).count();
 
   const PipelineCounters& c = pipeline.counters();
