@@ -96,7 +96,7 @@ TEST(Anomalies, ThresholdsDecide) {
     for (int x = 0; x < 60; ++x) floor.push_back(voxel({x, y, 0}, 38.0, 10, 9));
   EXPECT_TRUE(findAnomalies(floor, kVoxel, AnomalyConfig{}).empty());
   c = AnomalyConfig{};
-  c.hotDeltaK = 30.0;  // the patch is 25 K above its surroundings
+  c.hotDeltaK = c.hotStrongDeltaK = 30.0;  // the patch is 25 K above its surroundings
   EXPECT_EQ(findAnomalies(wall(), kVoxel, c).size(), 1u);
   c = AnomalyConfig{};
   c.coldDeltaK = 6.0;  // the cold patch is only 5 K below
@@ -128,6 +128,24 @@ TEST(Anomalies, SunAndShadeAreNoAnomalies) {
   EXPECT_EQ(found[0].kind, "cold");
   EXPECT_EQ(found[0].voxels, 64);
   EXPECT_NEAR(found[0].surroundingC, 20.0, 1e-6);
+}
+
+TEST(Anomalies, StrongContrastIsHotWithoutTheFrameThreshold) {
+  // A pipe on a shaded wall that no frame labelled hot (sunlit paving set the threshold).
+  const auto wallWithPatch = [](double celsius) {
+    std::vector<gpu::VoxelRecord> v;
+    for (int z = 0; z < 60; ++z)
+      for (int x = 0; x < 60; ++x) {
+        const bool patch = x >= 20 && x < 24 && z >= 10 && z < 40;
+        v.push_back(voxel({x, 0, z}, patch ? celsius : 20.0, 10, 0));
+      }
+    return v;
+  };
+  const std::vector<Anomaly> strong = findAnomalies(wallWithPatch(30.0), kVoxel, AnomalyConfig{});
+  ASSERT_EQ(strong.size(), 1u);
+  EXPECT_EQ(strong[0].kind, "hot");
+  EXPECT_EQ(strong[0].voxels, 120);
+  EXPECT_TRUE(findAnomalies(wallWithPatch(25.0), kVoxel, AnomalyConfig{}).empty());  // 5 K: the frames must agree
 }
 
 TEST(Anomalies, JsonAndCsvRoundTrip) {

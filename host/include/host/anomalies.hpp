@@ -2,13 +2,14 @@
 // The semantic layer: hot and cold anomalies as 3D clusters of voxels. A voxel counts with at
 // least minObservations thermal samples. Its surroundings are the observed voxels of the same
 // surface (the normal's dominant axis, and within 0.25-0.5 m along it; at edges and corners:
-// all) in a box of about 3 coldRadius around it. A voxel is hot when its share of hot samples (the fusion's adaptive
-// threshold, relative to each frame) reaches hotProbability and it lies hotDeltaK above the
-// surroundings' upper quartile (a sunlit floor, the warmest thing in view, is not an anomaly,
-// nor is either side of a sun-shade edge); it is cold when it lies coldDeltaK below their lower
-// quartile inside a plain surface (seepage, damp; not edges and corners, which mix faces, nor
-// a surface's rim, whose thermal pixels mix with the background). Hot and
-// cold voxels are grouped by 26-connectivity; clusters with fewer than minVoxels are dropped.
+// all) in a box of about 3 coldRadius around it. A voxel is hot when its share of hot samples
+// (the fusion's adaptive threshold, relative to each frame) reaches hotProbability and it lies
+// hotDeltaK above the surroundings' upper quartile (a sunlit floor, the warmest thing in view,
+// is not an anomaly, nor is either side of a sun-shade edge), or when it lies hotStrongDeltaK
+// above that quartile whatever the frames said. It is cold when it lies coldDeltaK below their
+// lower quartile inside a plain surface (seepage, damp; not edges and corners, which mix faces,
+// nor a surface's rim, whose thermal pixels mix with the background). Hot and cold voxels are
+// grouped by 26-connectivity; clusters with fewer than minVoxels are dropped.
 #include <Eigen/Core>
 #include <filesystem>
 #include <string>

@@ -14,6 +14,7 @@ namespace thermomap::host {
 struct AnomalyConfig {
   double hotProbability = 0.5;  // a voxel is hot above this share of hot thermal samples...
   double hotDeltaK = 3.0;       // ...and this far above its surroundings
+  double hotStrongDeltaK = 8.0; // this far above them it is hot whatever the frame-relative threshold said
   int minObservations = 3;      // thermal samples a voxel needs to count
   int minVoxels = 4;            // smaller clusters are dropped
   double coldDeltaK = 2.0;      // cold: this far below the surroundings

@@ -25,6 +25,8 @@ void PipelineConfig::validate() const {
   if (!(colourise.depthTolerance > 0)) fail("colourise.depth_tolerance", "must be positive");
   if (colourise.neighbourhood < 0 || colourise.neighbourhood > 8) fail("colourise.neighbourhood", "must be 0..8");
   if (!(anomalies.hotProbability > 0 && anomalies.hotProbability <= 1)) fail("anomalies.hot_probability", "must be in (0, 1]");
+  if (!(anomalies.hotStrongDeltaK >= anomalies.hotDeltaK))
+    fail("anomalies.hot_strong_delta_k", "must not be below anomalies.hot_delta_k");
   if (anomalies.minObservations < 1) fail("anomalies.min_observations", "must be at least 1");
   if (anomalies.minVoxels < 1) fail("anomalies.min_voxels", "must be at least 1");
   if (!(anomalies.hotDeltaK >= 0)) fail("anomalies.hot_delta_k", "must not be negative");
@@ -103,6 +105,7 @@ PipelineConfig parsePipelineYaml(const std::string& text, const std::string& sou
   if (top.has("anomalies")) {
     drivers::Section s = top.child("anomalies");
     s.read("hot_probability", c.anomalies.hotProbability);
+    s.read("hot_strong_delta_k", c.anomalies.hotStrongDeltaK);
     s.read("hot_delta_k", c.anomalies.hotDeltaK);
     s.read("min_observations", c.anomalies.minObservations);
     s.read("min_voxels", c.anomalies.minVoxels);
