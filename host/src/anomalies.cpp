@@ -99,7 +99,7 @@ Classified classify(const std::vector<MapPoint>& points, const std::vector<Local
     // A frame's threshold follows its warmest pixels (sunlit paving), which can hide a hot pipe
     // on a shaded wall; the 3D contrast alone decides when it is strong.
     out.hot[i] = (double(p.hotProbability) >= c.hotProbability && double(p.temperature) >= b->high + c.hotDeltaK) ||
-                 double(p.temperature) >= b->high + c.hotStrongDeltaK;
+                 double(p.temperature) >= b->high + std::max(c.hotStrongDeltaK, c.hotDeltaK);
     // Cold only inside a plain surface: at edges and corners a voxel mixes faces in sun and
     // shade, and on a surface's rim its thermal pixels mix with what lies behind.
     out.cold[i] = !out.hot[i] && double(p.temperature) <= b->low - c.coldDeltaK &&

@@ -96,7 +96,7 @@ TEST(Anomalies, ThresholdsDecide) {
     for (int x = 0; x < 60; ++x) floor.push_back(voxel({x, y, 0}, 38.0, 10, 9));
   EXPECT_TRUE(findAnomalies(floor, kVoxel, AnomalyConfig{}).empty());
   c = AnomalyConfig{};
-  c.hotDeltaK = c.hotStrongDeltaK = 30.0;  // the patch is 25 K above its surroundings
+  c.hotDeltaK = 30.0;  // the patch is 25 K above its surroundings (the strong rule needs as much)
   EXPECT_EQ(findAnomalies(wall(), kVoxel, c).size(), 1u);
   c = AnomalyConfig{};
   c.coldDeltaK = 6.0;  // the cold patch is only 5 K below

@@ -25,8 +25,7 @@ void PipelineConfig::validate() const {
   if (!(colourise.depthTolerance > 0)) fail("colourise.depth_tolerance", "must be positive");
   if (colourise.neighbourhood < 0 || colourise.neighbourhood > 8) fail("colourise.neighbourhood", "must be 0..8");
   if (!(anomalies.hotProbability > 0 && anomalies.hotProbability <= 1)) fail("anomalies.hot_probability", "must be in (0, 1]");
-  if (!(anomalies.hotStrongDeltaK >= anomalies.hotDeltaK))
-    fail("anomalies.hot_strong_delta_k", "must not be below anomalies.hot_delta_k");
+  if (!(anomalies.hotStrongDeltaK > 0)) fail("anomalies.hot_strong_delta_k", "must be positive");
   if (anomalies.minObservations < 1) fail("anomalies.min_observations", "must be at least 1");
   if (anomalies.minVoxels < 1) fail("anomalies.min_voxels", "must be at least 1");
   if (!(anomalies.hotDeltaK >= 0)) fail("anomalies.hot_delta_k", "must not be negative");
