@@ -69,15 +69,7 @@ TEST(RecordCli, RigCamerasUntilCtrlC) {
   const fs::path rig = scratch("rig.yaml"), bag = scratch("rig.bag");
   std::ofstream(rig) << "thermal:\n  device: aravis:127.0.0.1\n  image_width: 512\n  image_height: 512\n"
                         "  rate_hz: 20\n";
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    std::freopen("/dev/null", "w", stderr);
-    ::execl(THERMOMAP_EXE, THERMOMAP_EXE, "record", "--rig", rig.c_str(), "--out", bag.c_str(),
-            static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
-  for (int i = 0; i < 100 && !fs::exists(bag.string() + ".active"); ++i)
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  const pid_t pid = thermomap::test::startRecord(rig, bag);
   EXPECT_TRUE(fs::exists(bag.string() + ".active")) << "record did not start the bag";
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   EXPECT_FALSE(fs::exists(bag)) << "the final name appeared before the bag was closed";

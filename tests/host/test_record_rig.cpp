@@ -377,15 +377,7 @@ TEST(RecordRig, LidarOnlyUntilSigterm) {
   // The metadata path relative to the rig file's folder.
   std::ofstream(rig) << ousterRig(fs::relative(metaPath, rig.parent_path()), lidarPort, imuPort);
   OusterReplay replay(pcap, meta, lidarPort, imuPort);
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    std::freopen("/dev/null", "w", stderr);
-    ::execl(THERMOMAP_EXE, THERMOMAP_EXE, "record", "--rig", rig.c_str(), "--out", bag.c_str(),
-            static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
-  for (int i = 0; i < 100 && !fs::exists(bag.string() + ".active"); ++i)
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  const pid_t pid = thermomap::test::startRecord(rig, bag);
   EXPECT_TRUE(fs::exists(bag.string() + ".active")) << "record did not start the bag";
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   ::kill(pid, SIGTERM);
