@@ -3,6 +3,7 @@
 #include <atomic>
 #include <condition_variable>
 #include <deque>
+#include <limits>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -24,9 +25,14 @@ struct LiveOuster::Impl {
   LiveOusterOptions options;
   ouster::UdpSource source;
 
-  // Receive thread only.
+  // Receive thread only (and stop() after joining it).
+  struct Pending {
+    SensorMessage message;
+    Nanoseconds device;  // the sensor stamp the clock mapping is applied to
+  };
   HostClockMapper clock;
   Nanoseconds lastDevice = 0;
+  std::deque<Pending> pending;  // waiting clockSettle for the offset estimate to settle
 
   mutable std::mutex mutex;  // everything below
   std::condition_variable ready;
@@ -39,37 +45,54 @@ struct LiveOuster::Impl {
 
   Impl(const ouster::Metadata& m, const LiveOusterOptions& o) : options(o), source(m, o.udp) {}
 
-  Nanoseconds toHost(Nanoseconds device, Nanoseconds arrival, std::uint64_t& steps) {
-    if (clock.valid() && device < lastDevice) {
-      if (lastDevice - device <= kClockStep) return device + clock.offset();
-      clock.reset();
-      ++steps;
-    }
-    lastDevice = device;
-    return clock.map(device, arrival);
+  static Nanoseconds deviceStamp(const SensorMessage& m) {
+    if (const auto* cloud = std::get_if<PointCloud>(&m.data)) return cloud->endStamp();
+    return std::get<ImuSample>(m.data).stamp;
   }
 
   bool take(const SensorMessage& m) {
-    SensorMessage copy = m;
-    std::uint64_t steps = 0;
-    if (auto* cloud = std::get_if<PointCloud>(&copy.data)) {
-      const Nanoseconds end = cloud->endStamp();
-      cloud->stamp = toHost(end, source.arrival(), steps) - (end - cloud->stamp);
-    } else if (auto* imu = std::get_if<ImuSample>(&copy.data)) {
-      imu->stamp = toHost(imu->stamp, source.arrival(), steps);
+    if (!std::holds_alternative<PointCloud>(m.data) && !std::holds_alternative<ImuSample>(m.data)) return true;
+    const Nanoseconds device = deviceStamp(m);
+    if (clock.valid() && device < lastDevice && lastDevice - device > kClockStep) {
+      release(std::numeric_limits<Nanoseconds>::max());  // on the old mapping
+      clock.reset();
+      std::lock_guard lock(mutex);
+      ++counts.clockSteps;
     }
-    const bool scan = std::holds_alternative<PointCloud>(copy.data);
+    if (!clock.valid() || device >= lastDevice) {
+      clock.map(device, source.arrival());
+      lastDevice = device;
+    }  // else: the usual small reordering between the streams; it only waits for its stamp
+    pending.push_back({m, device});
+    release(lastDevice - options.clockSettle);
+    return true;
+  }
+
+  // Stamps and queues the pending messages up to the sensor time `upTo`.
+  void release(Nanoseconds upTo) {
+    while (!pending.empty() && pending.front().device <= upTo) {
+      Pending p = std::move(pending.front());
+      pending.pop_front();
+      const Nanoseconds host = p.device + clock.offset();
+      if (auto* cloud = std::get_if<PointCloud>(&p.message.data))
+        cloud->stamp = host - (p.device - cloud->stamp);
+      else
+        std::get<ImuSample>(p.message.data).stamp = host;
+      enqueue(std::move(p.message));
+    }
+  }
+
+  void enqueue(SensorMessage m) {
+    const bool scan = std::holds_alternative<PointCloud>(m.data);
     std::lock_guard lock(mutex);
-    counts.clockSteps += steps;
     std::size_t& queued = scan ? queuedScans : queuedImu;
     if (queued >= (scan ? options.maxQueuedScans : options.maxQueuedImu)) {
       ++counts.droppedQueueFull;
-      return true;
+      return;
     }
     ++queued;
-    queue.push_back(std::move(copy));
+    queue.push_back(std::move(m));
     ready.notify_one();
-    return true;
   }
 
   void snapshot() {
@@ -109,6 +132,7 @@ void LiveOuster::stop() {
   impl_->stopping = true;
   if (!impl_->receiver.joinable()) return;
   impl_->receiver.join();
+  impl_->release(std::numeric_limits<Nanoseconds>::max());
   impl_->snapshot();
 }
 

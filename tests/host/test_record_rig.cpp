@@ -20,6 +20,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -77,9 +78,13 @@ void addTo(std::vector<std::uint8_t>& p, std::size_t offset, T delta) {
 // Sends the capture's datagrams at their captured pace, over and over. Loop k adds k to the
 // lidar frame ids and k frame periods to every lidar column and IMU timestamp, so the decoder
 // sees one continuous sensor. Each loop ends with one 100-byte datagram that is no Ouster packet.
+// With `lateStart`, the datagrams of the first 200 ms leave that much late and the next ones
+// catch up at once: what a host still busy starting up does to the first packets.
 class OusterReplay {
  public:
-  OusterReplay(const fs::path& pcap, const drivers::ouster::Metadata& m, int lidarPort, int imuPort) : meta_(m) {
+  OusterReplay(const fs::path& pcap, const drivers::ouster::Metadata& m, int lidarPort, int imuPort,
+               std::chrono::milliseconds lateStart = std::chrono::milliseconds(0))
+      : meta_(m), lateStart_(lateStart) {
     drivers::PcapReader reader(pcap.string());
     drivers::UdpDatagram d;
     while (reader.next(d)) datagrams_.push_back(d);
@@ -118,7 +123,8 @@ class OusterReplay {
       for (const drivers::UdpDatagram& d : datagrams_) {
         if (stop_) return;
         const std::chrono::nanoseconds sinceFirst(d.captureTime - datagrams_[0].captureTime);
-        std::this_thread::sleep_until(start + period * k + sinceFirst);
+        const bool late = k == 0 && sinceFirst < std::chrono::milliseconds(200);
+        std::this_thread::sleep_until(start + period * k + sinceFirst + (late ? lateStart_ : std::chrono::milliseconds(0)));
         std::vector<std::uint8_t> p = d.payload;
         const bool imu = p.size() == meta_.imuPacketSize();
         if (imu) {
@@ -135,6 +141,7 @@ class OusterReplay {
   }
 
   drivers::ouster::Metadata meta_;
+  std::chrono::milliseconds lateStart_;
   std::vector<drivers::UdpDatagram> datagrams_;
   sockaddr_in to_[2];
   int fd_ = -1;
@@ -396,5 +403,43 @@ TEST(RecordRig, LidarOnlyUntilSigterm) {
   for (const drivers::BagTopic& t : reader.topics())
     if (t.name == "/os/points") scans = t.count;
   EXPECT_EQ(counters["lidar"]["scans_written"].get<std::uint64_t>(), scans);
+  fs::remove_all(bag.parent_path());
+}
+
+// The first packets of a run arrive 40 ms late, the rest on time: the clock mapping waits for
+// the estimate to settle before it stamps, so the scans stay 100 ms apart from the first whole
+// one on, and the IMU samples 10 ms apart, with no step where the late packets end.
+TEST(RecordRig, LateFirstPacketsLeaveNoStepInTheStamps) {
+  const fs::path dir = test::sharedData("ouster");
+  THERMOMAP_REQUIRE_SHARED_DATA(dir);
+  const fs::path pcap = dir / (std::string(kCapture) + ".pcap"), metaPath = dir / (std::string(kCapture) + ".json");
+  const drivers::ouster::Metadata meta = drivers::ouster::loadMetadata(metaPath.string());
+  const int lidarPort = freeUdpPort(), imuPort = freeUdpPort();
+  const fs::path rig = scratch("late_rig.yaml"), bag = scratch("late.bag");
+  std::ofstream(rig) << ousterRig(metaPath, lidarPort, imuPort);
+  const pid_t pid = thermomap::test::startRecord(rig, bag);  // bound and writing from here on
+  ASSERT_TRUE(fs::exists(bag.string() + ".active")) << "record did not start the bag";
+  {
+    OusterReplay replay(pcap, meta, lidarPort, imuPort, std::chrono::milliseconds(40));
+    std::this_thread::sleep_for(std::chrono::milliseconds(2000));
+    ::kill(pid, SIGTERM);
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  }
+  drivers::BagReader reader(bag.string());
+  std::vector<Nanoseconds> scans, imu;
+  reader.play({"/os/points", "/os/imu"}, [&](const drivers::SensorMessage& m) {
+    if (const auto* c = std::get_if<PointCloud>(&m.data)) scans.push_back(c->stamp);
+    if (const auto* i = std::get_if<ImuSample>(&m.data)) imu.push_back(i->stamp);
+    return true;
+  });
+  ASSERT_GE(scans.size(), 10u);
+  ASSERT_GE(imu.size(), 100u);
+  for (std::size_t i = 2; i < scans.size(); ++i)
+    EXPECT_NEAR(static_cast<double>(scans[i] - scans[i - 1]), 1e8, 1e6) << "scan " << i;
+  int off = 0;
+  for (std::size_t i = 1; i < imu.size(); ++i) off += std::abs(static_cast<double>(imu[i] - imu[i - 1]) - 1e7) > 1e6;
+  EXPECT_EQ(off, 0) << "IMU intervals off 10 ms by more than 1 ms, of " << imu.size();
   fs::remove_all(bag.parent_path());
 }

@@ -6,6 +6,9 @@
 // Stamps: the sensor's clock (its internal oscillator or PTP) mapped onto the host clock by one
 // HostClockMapper for both streams, fed with the kernel receive time of each datagram: an IMU
 // sample with its own packet, a scan's last column with the packet that completed the scan.
+// Each message is stamped clockSettle (sensor time) after it arrived, with the estimate that the
+// packets of that interval refined: the first packets of a run are often the late ones (a host
+// busy starting up), and stamping them at once would leave a step in the stamps a moment later.
 #include <chrono>
 #include <cstdint>
 #include <memory>
@@ -19,6 +22,7 @@ struct LiveOusterOptions {
   ouster::UdpOptions udp;
   std::size_t maxQueuedScans = 32;      // more waiting for pop(): dropped and counted
   std::size_t maxQueuedImu = 4096;
+  Nanoseconds clockSettle = 1'000'000'000;  // delay before a message is stamped and queued
 };
 
 struct LiveOusterCounters {
