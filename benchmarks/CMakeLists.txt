@@ -25,3 +25,4 @@ add_executable(bench_calibration bench_calibration.cpp)
 target_link_libraries(bench_calibration PRIVATE thermomap_estimator thermomap_drivers benchmark::benchmark)
 target_include_directories(bench_calibration PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 thermomap_target_defaults(bench_calibration)
+

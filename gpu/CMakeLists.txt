@@ -9,6 +9,7 @@ thermomap_add_library(thermomap_gpu
     src/gpu_types.cpp
     src/depth_projector.cpp
     src/image_stats.cpp
+    src/thermal_deblur.cpp
     src/thermal_fusion.cpp
     src/voxel_map.cpp
     src/colouriser.cpp

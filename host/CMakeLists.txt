@@ -23,6 +23,9 @@ thermomap_add_library(thermomap_host
     src/commands/calibrate.cpp
     src/commands/record.cpp
     src/commands/record_summary.cpp
+    src/commands/live_rig.cpp
+    src/commands/live_map_input.cpp
+    src/pipeline/stamp_merge.cpp
     src/commands/bag_info.cpp
     src/commands/convert.cpp
     src/trajectory.cpp

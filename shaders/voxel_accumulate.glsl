@@ -8,8 +8,8 @@
 // pixel at least `margin` pixels inside the border, and its depth within (1 + tolerance) of the
 // nearest depth of the depth pass in a (2r+1)^2 neighbourhood. A visible
 // point adds an observation, a bilinear RGB sample weighted by w in 1..63 (range and angle to the
-// optical axis), a temperature sample (skipping NaN) and, where the temperature is valid, a hot
-// label sample.
+// optical axis), a temperature sample (the nearest pixel, or the temperature kernel around it;
+// skipping NaN) and, where the temperature is valid, a hot label sample.
 #include "camera.glsl"
 #include "voxel_table.glsl"
 
@@ -21,7 +21,8 @@ struct AccumulateParams {
   uvec4 flags;  // hasCamera hasRgb hasTemperature hasLabel
   uvec4 window; // neighbourhood radius (0: done by the image passes), border margin, time (ms), point count
   vec4 voxel;   // size, 1/size, -, -
-  uvec4 table;  // capacity, insert geometry, -, -
+  uvec4 table;  // capacity, insert geometry, temperature kernel radius (0: the pixel alone), its sum (float bits)
+  vec4 taps[9]; // the temperature kernel's quadrant: tap (dx, dy) at |dy| (radius + 1) + |dx|
 };
 
 layout(std430, binding = 0) readonly buffer Points { vec4 points[]; };
@@ -62,6 +63,48 @@ uint bilinear(uint c00, uint c10, uint c01, uint c11, uint shift, float ax, floa
   return min(uint(v), 255u);
 }
 
+// The temperature sample at pixel (px, py): the pixel alone, or the temperature kernel (the
+// thermal deblur, gpu/thermal_deblur.hpp) around it. Inside the image with every tap valid, the
+// kernel's symmetry groups the taps: per quadrant tap, the sum of its (1, 2 or 4) mirrored
+// pixels, weighted once, divided by the whole kernel's sum (table.w's bits). Otherwise edges are
+// clamped, invalid taps skipped and the weights renormalised. An invalid pixel stays invalid.
+float temperatureAt(int px, int py, int W, int H) {
+  float own = temperature[py * W + px];
+  int R = int(P.table.z);
+  if (R == 0 || !isFiniteBits(own)) return own;
+  if (px >= R && py >= R && px + R < W && py + R < H) {
+    precise float sum = 0.0;
+    for (int dy = 0; dy <= R; ++dy)
+      for (int dx = 0; dx <= R; ++dx) {
+        int up = (py - dy) * W, down = (py + dy) * W;
+        precise float mirrored = temperature[up + px + dx];
+        if (dx > 0) mirrored += temperature[up + px - dx];
+        if (dy > 0) mirrored += temperature[down + px + dx];
+        if (dx > 0 && dy > 0) mirrored += temperature[down + px - dx];
+        int i = dy * (R + 1) + dx;
+        sum += P.taps[i >> 2][i & 3] * mirrored;
+      }
+    if (isFiniteBits(sum)) {
+      precise float t = sum / uintBitsToFloat(P.table.w);
+      return t;
+    }
+  }
+  precise float sum = 0.0, wsum = 0.0;
+  for (int dy = -R; dy <= R; ++dy)
+    for (int dx = -R; dx <= R; ++dx) {
+      float v = temperature[clamp(py + dy, 0, H - 1) * W + clamp(px + dx, 0, W - 1)];
+      if (isFiniteBits(v)) {
+        int i = abs(dy) * (R + 1) + abs(dx);
+        float w = P.taps[i >> 2][i & 3];
+        sum += w * v;
+        wsum += w;
+      }
+    }
+  if (!(wsum > 0.25)) return own;  // only the kernel's negative lobes left: no estimate
+  precise float t = sum / wsum;
+  return t;
+}
+
 void main() {
   if (gl_LocalInvocationIndex < 16u) s_tally[gl_LocalInvocationIndex] = 0u;
   barrier();
@@ -81,6 +124,7 @@ void main() {
     }
     bool visible = false;
     uint pixel = 0u;
+    int px = 0, py = 0;  // the pixel's column and row
     vec2 uv = vec2(0.0);
     uint w = 0u;
     if (P.flags.x != 0u) {
@@ -94,7 +138,9 @@ void main() {
         // The pixel's column and row as projectPoint() rounded them (no integer division: CPU
         // drivers have no vector form of it).
         precise float fu = floor(uv.x + 0.5), fv = floor(uv.y + 0.5);
-        int px = int(fu), py = int(fv), m = int(P.window.y);
+        px = int(fu);
+        py = int(fv);
+        int m = int(P.window.y);
         if (r >= P.range.x && r <= P.range.y && px >= m && py >= m && px + m < int(W) && py + m < int(H)) {
           // window.x = 0: the depth image already holds each pixel's window minimum (the image
           // passes). Else the minimum over the window here, skipped where the point is occluded at
@@ -167,7 +213,7 @@ void main() {
       ++nRgb;
     }
     if (P.flags.z != 0u) {
-      float t = temperature[pixel];
+      float t = temperatureAt(px, py, int(W), int(H));
       if (isFiniteBits(t)) {
         precise float scaled = floor(t * 100.0 + 0.5);
         int tq = int(clamp(scaled, -1048576.0, 1048576.0));

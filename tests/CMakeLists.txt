@@ -29,7 +29,7 @@ thermomap_add_test(test_gpu_runtime
 # One test reaches into the runtime's internals to provoke a validation error on purpose.
 target_include_directories(test_gpu_runtime PRIVATE ${PROJECT_SOURCE_DIR}/gpu/src)
 thermomap_add_test(test_gpu_kernels
-  SOURCES gpu/test_depth_projector.cpp gpu/test_image_stats.cpp
+  SOURCES gpu/test_depth_projector.cpp gpu/test_image_stats.cpp gpu/test_thermal_deblur.cpp
   LIBS thermomap_gpu thermomap_reference)
 thermomap_add_test(test_fusion SOURCES gpu/test_thermal_fusion.cpp LIBS thermomap_host thermomap_reference)
 target_compile_definitions(test_fusion PRIVATE THERMOMAP_SHARED_DATA="${THERMOMAP_SHARED_DATA}")
@@ -136,6 +136,12 @@ target_compile_definitions(test_record_rig PRIVATE THERMOMAP_EXE="$<TARGET_FILE:
   THERMOMAP_RECORD_CHECK="${CMAKE_CURRENT_SOURCE_DIR}/host/record_bag_check.py"
   THERMOMAP_SHARED_DATA="${THERMOMAP_SHARED_DATA}")
 add_dependencies(test_record_rig thermomap)
+# thermomap map --live (issue 9): the replayed Ouster and the fake camera mapped as they arrive.
+thermomap_add_test(test_map_live SOURCES host/test_map_live.cpp
+  LIBS thermomap_host nlohmann_json::nlohmann_json PROPERTIES RESOURCE_LOCK aravis_fake_camera)
+target_compile_definitions(test_map_live PRIVATE THERMOMAP_EXE="$<TARGET_FILE:thermomap>"
+  THERMOMAP_SHARED_DATA="${THERMOMAP_SHARED_DATA}")
+add_dependencies(test_map_live thermomap)
 thermomap_add_test(test_sensor_sync SOURCES drivers/test_sensor_sync.cpp drivers/test_sensor_sync_clock.cpp LIBS thermomap_drivers thermomap_core)
 
 # LiDAR-camera and thermal-visible calibration (issue 7): the simulator's true rig, the real

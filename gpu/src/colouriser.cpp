@@ -1,5 +1,6 @@
 #include "gpu/colouriser.hpp"
 
+#include <bit>
 #include <cmath>
 
 #include "gpu/context.hpp"
@@ -7,6 +8,7 @@
 #include "gpu/gpu_types.hpp"
 #include "gpu/kernel.hpp"
 #include "gpu/stream.hpp"
+#include "gpu/thermal_deblur.hpp"
 #include "gpu/voxel_map.hpp"
 #include "voxel_map_impl.hpp"
 
@@ -62,6 +64,7 @@ void Colouriser::record(Stream& stream, GpuVoxelMap& map, const Buffer<glm::vec4
         settings.rangeWeightScale > 0.0f && settings.neighbourhood >= 0 && settings.neighbourhood <= 8 &&
         settings.borderMargin >= 0))
     throw GpuError("Colouriser: invalid settings (ranges, tolerance >= 0, neighbourhood 0..8, margin >= 0)");
+  if (!settings.temperatureKernel.empty()) deblurKernelRadius(settings.temperatureKernel);  // throws when malformed
   if (count == 0) return;
   const GpuCamera cam = toGpuCamera(c.camera, T_W_C.inverse(), 0.01f, std::max(settings.maxRange * 2.0f, 1.0f));
   const auto n = static_cast<std::uint32_t>(count);
@@ -96,6 +99,12 @@ void Colouriser::record(Stream& stream, GpuVoxelMap& map, const Buffer<glm::vec4
   p.window.x = imagePasses ? 0u : static_cast<std::uint32_t>(settings.neighbourhood);
   p.window.y = static_cast<std::uint32_t>(settings.borderMargin);
   p.table.y = settings.insertGeometry ? 1u : 0u;
+  if (!settings.temperatureKernel.empty()) {
+    const int r = deblurKernelRadius(settings.temperatureKernel);  // throws for a malformed kernel
+    p.table.z = std::uint32_t(r);
+    p.table.w = std::bit_cast<std::uint32_t>(deblurKernelSum(settings.temperatureKernel));
+    for (std::size_t i = 0; i < settings.temperatureKernel.size(); ++i) p.taps[i / 4][int(i % 4)] = settings.temperatureKernel[i];
+  }
   m.recordAccumulate(stream, points, count, p, c.nearestDepth, &images);
 }
 

@@ -17,9 +17,10 @@ struct AccumulateParams {
   glm::uvec4 flags;   // hasCamera hasRgb hasTemperature hasLabel
   glm::uvec4 window;  // neighbourhood, border margin, time (ms), point count
   glm::vec4 voxel;    // size, 1/size
-  glm::uvec4 table;   // capacity, insert geometry
+  glm::uvec4 table;   // capacity, insert geometry, temperature kernel radius
+  glm::vec4 taps[9];  // the temperature kernel's quadrant
 };
-static_assert(sizeof(AccumulateParams) == 208);
+static_assert(sizeof(AccumulateParams) == 352);
 static_assert(offsetof(AccumulateParams, range) == 128);
 static_assert(offsetof(AccumulateParams, flags) == 144);
 static_assert(offsetof(AccumulateParams, window) == 160);

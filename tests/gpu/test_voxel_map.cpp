@@ -12,6 +12,7 @@
 #include "gpu/context.hpp"
 #include "gpu/error.hpp"
 #include "gpu/stream.hpp"
+#include "gpu/thermal_deblur.hpp"
 #include "gpu/voxel_map.hpp"
 #include "reference/voxel_map.hpp"
 #include "reference/voxel_map_threaded.hpp"
@@ -260,7 +261,7 @@ Scene scene(const CameraModel& cam, std::uint32_t seed) {
 
 void colouriseMatchesReference(Context& ctx, bool force32,
                                ColouriseSettings::Window window = ColouriseSettings::Window::Auto,
-                               int neighbourhood = 2, int margin = 2) {
+                               int neighbourhood = 2, int margin = 2, std::vector<float> temperatureKernel = {}) {
   const CameraModel cam = smallCamera();
   const Scene sc = scene(cam, 5);
   const std::size_t n = sc.points.size(), px = sc.rgb.size();
@@ -280,6 +281,7 @@ void colouriseMatchesReference(Context& ctx, bool force32,
   st.window = window;
   st.neighbourhood = neighbourhood;
   st.borderMargin = margin;
+  st.temperatureKernel = std::move(temperatureKernel);
   reference::VoxelMapReference ref(cfg.voxelSize);
   Stream stream(ctx);
   Eigen::Isometry3d T = cameraPose();
@@ -324,6 +326,15 @@ TEST_F(ColouriserTest, PerPointWindowMatchesTheCpuReferenceExactly) {
 TEST_F(ColouriserTest, ImagePassesAtTheBorderAndWideWindowsMatchTheReference) {
   colouriseMatchesReference(context(), false, ColouriseSettings::Window::ImagePasses, 4, 0);
   colouriseMatchesReference(context(), false, ColouriseSettings::Window::ImagePasses, 1, 0);
+}
+// Temperatures sampled through the thermal deblur kernel (taps reaching the border and NaN
+// pixels; margin 0), on both insertion paths.
+TEST_F(ColouriserTest, TemperatureKernelMatchesTheCpuReferenceExactly) {
+  for (int iterations : {2, 8}) {
+    SCOPED_TRACE(iterations);
+    colouriseMatchesReference(context(), false, ColouriseSettings::Window::Auto, 2, 0, thermalDeblurKernel(0.7, iterations));
+    colouriseMatchesReference(context(), true, ColouriseSettings::Window::PerPoint, 2, 0, thermalDeblurKernel(1.2, iterations));
+  }
 }
 TEST_F(ColouriserTest, Fallback32PathMatchesTheCpuReferenceExactly) {
   colouriseMatchesReference(context(), true, ColouriseSettings::Window::PerPoint);
@@ -422,6 +433,9 @@ TEST_F(ColouriserTest, BadInputIsAClearErrorOrCounted) {
   ColouriseSettings bad;
   bad.maxRange = -1;
   EXPECT_THROW(colouriser.record(s, map, points, 16, cameraPose(), {}, 0, bad), GpuError);
+  ColouriseSettings badKernel;
+  badKernel.temperatureKernel = {1.0f, 0.0f, 0.0f};  // no square quadrant
+  EXPECT_THROW(colouriser.record(s, map, points, 16, cameraPose(), {}, 0, badKernel), GpuError);
   colouriser.record(s, map, points, 0, cameraPose(), {}, 0);  // empty cloud: nothing happens
   colouriser.record(s, map, points, 16, cameraPose(), {}, 0);
   s.run();

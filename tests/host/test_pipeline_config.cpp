@@ -21,10 +21,11 @@ TEST(PipelineConfig, DefaultsAndEverySection) {
   EXPECT_FLOAT_EQ(d.map.voxelSize, 0.05f);
   EXPECT_FLOAT_EQ(d.fusion.k, 1.5f);
   EXPECT_FLOAT_EQ(d.fusion.alpha, 0.6f);
+  EXPECT_EQ(d.deblurIterations, 8);
   const PipelineConfig c = parsePipelineYaml(
       "map: {voxel_size: 0.1, active_radius: 30}\n"
       "fusion: {k: 2.0, alpha: 0.5, colormap: inferno, w_hot: 0.8}\n"
-      "colourise: {depth_tolerance: 0.1, neighbourhood: 3}\n"
+      "colourise: {depth_tolerance: 0.1, neighbourhood: 3, deblur_iterations: 0}\n"
       "frames: {pair_tolerance: 0.01}\n"
       "anomalies: {hot_probability: 0.6, min_voxels: 8, cold_delta_k: 2}\n",
       "p.yaml");
@@ -36,6 +37,7 @@ TEST(PipelineConfig, DefaultsAndEverySection) {
   EXPECT_FLOAT_EQ(c.fusion.wHot, 0.8f);
   EXPECT_FLOAT_EQ(c.colourise.depthTolerance, 0.1f);
   EXPECT_EQ(c.colourise.neighbourhood, 3);
+  EXPECT_EQ(c.deblurIterations, 0);
   EXPECT_DOUBLE_EQ(c.pairToleranceS, 0.01);
   EXPECT_DOUBLE_EQ(c.anomalies.hotProbability, 0.6);
   EXPECT_EQ(c.anomalies.minVoxels, 8);
@@ -48,6 +50,8 @@ TEST(PipelineConfig, BadInputNamesTheFileAndField) {
   EXPECT_NE(errorOf("map: {voxel_size: -1}").find("map.voxel_size"), std::string::npos);
   EXPECT_NE(errorOf("fusion: {colormap: rainbow}").find("fusion.colormap"), std::string::npos);
   EXPECT_NE(errorOf("anomalies: {hot_probability: 2}").find("anomalies.hot_probability"), std::string::npos);
+  EXPECT_NE(errorOf("colourise: {deblur_iterations: -1}").find("p.yaml: colourise.deblur_iterations: must be 0..64"),
+            std::string::npos);
   EXPECT_NE(errorOf("map: [1, 2").find("p.yaml: not valid YAML"), std::string::npos);
 }
 

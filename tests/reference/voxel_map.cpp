@@ -6,6 +6,7 @@
 #include <cmath>
 #include <thread>
 
+#include "reference/deblur.hpp"
 #include "reference/projection.hpp"
 
 namespace thermomap::reference {
@@ -131,7 +132,7 @@ PointSample samplePoint(const glm::vec4& p, float inv, const gpu::GpuCamera* cam
     r.hasRgb = true;
   }
   if (images.temperature) {
-    const float t = (*images.temperature)[pixel];
+    const float t = temperatureAt(*images.temperature, int(pixel % W), int(pixel / W), int(W), int(H), st.temperatureKernel);
     if (finiteBits(t)) {
       const float scaled = std::floor(t * 100.0f + 0.5f);
       r.tq = static_cast<int>(std::clamp(scaled, -1048576.0f, 1048576.0f));

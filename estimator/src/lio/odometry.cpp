@@ -113,10 +113,16 @@ void Odometry::initialise() {
   const Eigen::Vector3d meanA = sumA / n, meanW = sumW / n;
   const double stdA = (sumA2 / n - meanA.cwiseAbs2()).cwiseMax(0.0).cwiseSqrt().maxCoeff();
   const double stdW = (sumW2 / n - meanW.cwiseAbs2()).cwiseMax(0.0).cwiseSqrt().maxCoeff();
-  if (stdA > options_.initMaxAccelStd || stdW > options_.initMaxGyroStd || meanA.norm() < 5.0)
+  // A noisy IMU at rest (a LiDAR's built-in one: ~0.25 m/s^2 per sample at 100 Hz) scatters by
+  // its own white noise, sigma = density * sqrt(rate / 2): the limits are at least twice that.
+  const double whiteA = rig_.imu.accelNoise * std::sqrt(rig_.imu.rateHz / 2);
+  const double whiteW = rig_.imu.gyroNoise * std::sqrt(rig_.imu.rateHz / 2);
+  const double limitA = std::max(options_.initMaxAccelStd, 2 * whiteA);
+  const double limitW = std::max(options_.initMaxGyroStd, 2 * whiteW);
+  if (stdA > limitA || stdW > limitW || meanA.norm() < 5.0)
     throw InputError(fmt("rig moved during IMU initialisation: accelerometer std %.3f m/s^2 (limit %.3f), gyroscope std "
                          "%.4f rad/s (limit %.4f) over the first %.2f s; start the recording with the rig at rest",
-                         stdA, options_.initMaxAccelStd, stdW, options_.initMaxGyroStd, options_.initDuration));
+                         stdA, limitA, stdW, limitW, options_.initDuration));
   // Roll and pitch from gravity; yaw zero, so W takes the heading of the first pose.
   const Eigen::Matrix3d tilt = Eigen::Quaterniond::FromTwoVectors(meanA, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   const double yaw = std::atan2(tilt(1, 0), tilt(0, 0));

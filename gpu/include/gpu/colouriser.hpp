@@ -5,13 +5,15 @@
 // point is visible when its depth is within (1 + depthTolerance) of the nearest depth in a
 // (2 * neighbourhood + 1)^2 pixel window, its range within [minRange, maxRange] and its pixel at
 // least borderMargin pixels inside the image. Visible points sample RGB (bilinear) and, where
-// given, temperature and hot label (nearest pixel; NaN temperature = no sample; the label counts
+// given, temperature and hot label (nearest pixel, or for the temperature the settings' kernel
+// around it, the thermal deblur of gpu/thermal_deblur.hpp; NaN temperature = no sample; the label counts
 // only where the temperature is valid, so hot probability = hot / temperature samples). Every finite
 // point also adds its geometry to the map. Everything is recorded into the caller's stream.
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <glm/vec4.hpp>
 #include <memory>
+#include <vector>
 
 #include "core/camera_model.hpp"
 #include "core/time.hpp"
@@ -38,6 +40,9 @@ struct ColouriseSettings {
   // whose geometry is already in the map). A voxel created that way has no points and is not
   // exported.
   bool insertGeometry = true;
+  // A kernel quadrant (gpu/thermal_deblur.hpp: thermalDeblurKernel) applied around the pixel of
+  // each temperature sample; empty or {1}: the pixel alone.
+  std::vector<float> temperatureKernel;
 };
 
 // Images in the camera's pixel grid (width * height, row-major); each may be absent.

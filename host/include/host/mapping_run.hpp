@@ -1,6 +1,7 @@
 #pragma once
 // One mapping job from input to output folder, shared by `thermomap map` and `thermomap bench`:
-// messages from a bag or from the simulator (in memory), the pipeline, then the outputs in DIR:
+// messages from a bag, from the simulator (in memory) or from another input (the live rig), the
+// pipeline, then the outputs in DIR:
 // map.ply/.pcd/.vtp, trajectory.tum, anomalies.json/.csv, snapshots/*.png, summary.json (and,
 // with truth, its accuracy object).
 #include <filesystem>
@@ -9,6 +10,8 @@
 #include <optional>
 #include <string>
 
+#include "core/rig.hpp"
+#include "drivers/sensor_message.hpp"
 #include "drivers/sim/simulator.hpp"
 #include "host/pipeline_config.hpp"
 
@@ -18,11 +21,21 @@ class Context;
 
 namespace thermomap::host {
 
+// An input other than a bag or the simulator (the live rig, see live_map_input.hpp): play() hands
+// its messages to feed in time order and returns at the input's end; then describe() is
+// summary.json's "input", and counters() adds the input's own counters to summary.json's.
+struct MapRunInput {
+  Rig rig;
+  std::function<void(const std::function<void(drivers::SensorMessage)>& feed)> play;
+  std::function<nlohmann::json()> describe, counters;
+};
+
 struct MapRunOptions {
   std::filesystem::path out = "thermomap-out";
   std::filesystem::path bag;          // recorded input (with rig)
   std::filesystem::path rig;          // rig YAML; default: rig.yaml beside the bag
   std::optional<drivers::sim::SimOptions> simulate;  // in-memory simulated input instead of a bag
+  std::optional<MapRunInput> input;                  // or this input
   std::filesystem::path poses;        // a TUM trajectory (T_W_I) instead of the odometry
   std::filesystem::path truth;        // simulated sequence folder: accuracy in the summary
   PipelineConfig config;
@@ -30,6 +43,8 @@ struct MapRunOptions {
   int snapshotWidth = 1280, snapshotHeight = 800;
   bool exports = true;                // map files, trajectory, anomalies
   std::function<void(double fraction, double framesPerSecond)> progress;
+  // An input with no known end: called about every 0.25 s with what is mapped so far.
+  std::function<void(std::size_t frames, std::uint64_t scansMapped)> openProgress;
 };
 
 // Runs the job, writes the outputs and returns summary.json's content.

@@ -37,6 +37,7 @@ struct PipelineConfig {
   gpu::FusionConfig fusion;             // fusion.* (the mapper runs its mapping mode: thermal grid only)
   std::string colormap = "ironbow";     // fusion.colormap
   gpu::ColouriseSettings colourise;     // colourise.*
+  int deblurIterations = 8;             // colourise.deblur_iterations: against the thermal lens blur; 0: off
   double pairToleranceS = 0.02;         // RGB and thermal frames closer than this form a pair
   AnomalyConfig anomalies;
 

@@ -39,7 +39,7 @@ drivers::sim::SimOptions profileOptions(const std::string& profile, double durat
 
 Command addBenchCommand(CLI::App& app, const GlobalOptions& options) {
   struct Args {
-    std::string profile = "default", json, out;
+    std::string profile = "default", json, out, config;
     double duration = 10;
   };
   auto args = std::make_shared<Args>();
@@ -50,8 +50,10 @@ Command addBenchCommand(CLI::App& app, const GlobalOptions& options) {
   c.app->add_option("--duration", args->duration, "Seconds of simulated data")->capture_default_str();
   c.app->add_option("--json", args->json, "Write the summary (summary.json's keys) to this file");
   c.app->add_option("--out", args->out, "Keep the run's outputs here (default: a temporary folder, removed)");
+  c.app->add_option("--config", args->config, "Pipeline YAML, as for thermomap map (e.g. to time a setting against the default)");
   c.run = [args, &options] {
     MapRunOptions o;
+    if (!args->config.empty()) o.config = readPipelineYaml(args->config);
     o.simulate = profileOptions(args->profile, args->duration);
     const bool keep = !args->out.empty();
     o.out = keep ? std::filesystem::path(args->out)

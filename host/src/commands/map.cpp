@@ -1,11 +1,13 @@
-// thermomap map: the whole pipeline from a bag (or, with no input, a simulated and cached
-// sequence) to the thermal voxel map, anomalies, snapshots and summary.json.
+// thermomap map: the whole pipeline from a bag, the live sensors of a rig (--live) or, with no
+// input, a simulated and cached sequence, to the thermal voxel map, anomalies, snapshots and
+// summary.json.
 #include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
+#include <optional>
 
 #include "core/error.hpp"
 #include "drivers/sim/recorder.hpp"
@@ -13,13 +15,15 @@
 #include "host/commands.hpp"
 #include "host/mapping_run.hpp"
 #include "host/sim_cli.hpp"
+#include "live_map_input.hpp"
+#include "live_rig.hpp"
 
 namespace thermomap::host {
 namespace {
 
 struct MapArgs {
   std::string bag, rig, config, out = "thermomap-out", poses, truth, cache;
-  bool inMemory = false, noSnapshots = false;
+  bool inMemory = false, noSnapshots = false, live = false;
   SimArgs sim;
 };
 
@@ -82,6 +86,43 @@ class Progress {
   double nextLog_ = 0;
 };
 
+// With no known end (live): elapsed seconds, frames and the recent frame rate.
+class LiveProgress {
+ public:
+  LiveProgress() : tty_(isatty(STDERR_FILENO) != 0) {}
+  ~LiveProgress() {
+    if (tty_ && printed_) std::fprintf(stderr, "\n");
+  }
+  LiveProgress(const LiveProgress&) = delete;
+  LiveProgress& operator=(const LiveProgress&) = delete;
+  void operator()(std::size_t frames, std::uint64_t scans) {
+    const auto now = std::chrono::steady_clock::now();
+    if (!printed_) start_ = rateStart_ = now;
+    const double elapsed = std::chrono::duration<double>(now - start_).count();
+    const double window = std::chrono::duration<double>(now - rateStart_).count();
+    if (window >= 2) {
+      rate_ = double(frames - rateFrames_) / window;
+      rateStart_ = now;
+      rateFrames_ = frames;
+    }
+    if (tty_) {
+      std::fprintf(stderr, "\rmap: live %6.1f s  %zu frames  %5.1f frames/s  %llu scans mapped", elapsed, frames, rate_,
+                   static_cast<unsigned long long>(scans));
+    } else if (!printed_ || elapsed >= nextLog_) {
+      std::fprintf(stderr, "map: live %.0f s, %zu frames (%.1f frames/s), %llu scans mapped\n", elapsed, frames, rate_,
+                   static_cast<unsigned long long>(scans));
+      nextLog_ = elapsed + 5;
+    }
+    printed_ = true;
+  }
+
+ private:
+  bool tty_, printed_ = false;
+  std::chrono::steady_clock::time_point start_, rateStart_;
+  std::size_t rateFrames_ = 0;
+  double rate_ = 0, nextLog_ = 0;
+};
+
 void printSummary(const nlohmann::json& s, const std::filesystem::path& out) {
   std::printf("map: outputs in %s\n", out.string().c_str());
   for (const auto& f : s["outputs"]) std::printf("  %s\n", (out / f.get<std::string>()).string().c_str());
@@ -110,8 +151,11 @@ Command addMapCommand(CLI::App& app, const GlobalOptions& options) {
   auto args = std::make_shared<MapArgs>();
   args->sim.duration = 30;
   Command c;
-  c.app = app.add_subcommand("map", "Map a recorded sequence (or, with no --bag, a simulated one) into a 3D thermal voxel map");
+  c.app = app.add_subcommand("map", "Map a recorded sequence, a rig's live sensors (--live) or, with neither, a simulated "
+                                    "sequence into a 3D thermal voxel map");
   c.app->add_option("--bag", args->bag, "ROS1 bag to map (IMU, LiDAR, RGB and thermal topics of the rig)");
+  c.app->add_flag("--live", args->live, "Map the live sensors of --rig (lidar.ouster, rgb.device, thermal.device) for "
+                                        "--duration seconds (default: until Ctrl-C or SIGTERM)");
   c.app->add_option("--rig", args->rig, "Rig YAML (default: rig.yaml beside the bag; with no bag: the rig to simulate)");
   c.app->add_option("--config", args->config, "Pipeline YAML (voxel size, fusion, colouriser, anomalies)");
   c.app->add_option("--out", args->out, "Output directory")->capture_default_str();
@@ -121,14 +165,27 @@ Command addMapCommand(CLI::App& app, const GlobalOptions& options) {
   c.app->add_flag("--in-memory", args->inMemory, "With no --bag: map the simulation directly, without writing a bag");
   c.app->add_flag("--no-snapshots", args->noSnapshots, "Skip the PNG snapshots");
   addSimOptions(*c.app, args->sim);
-  c.run = [args, &options] {
+  CLI::App* sub = c.app;
+  c.run = [args, &options, sub] {
+    if (args->live) {  // before anything is read or opened
+      if (args->rig.empty()) throw UsageError("map: --live needs --rig RIG.yaml (with lidar.ouster and the cameras' device:)");
+      if (!args->bag.empty()) throw UsageError("map: --live and --bag exclude each other");
+      if (args->inMemory) throw UsageError("map: --live and --in-memory exclude each other");
+      if (!args->poses.empty()) throw UsageError("map: --live maps with the odometry; --poses is for a bag");
+      if (sub->get_option("--duration")->count() > 0 && args->sim.duration <= 0)
+        throw UsageError("map: --duration must be positive");
+    }
     MapRunOptions o;
     o.out = args->out;
     if (!args->config.empty()) o.config = readPipelineYaml(args->config);
     o.poses = args->poses;
     o.truth = args->truth;
     o.snapshots = !args->noSnapshots;
-    if (!args->bag.empty()) {
+    if (args->live) {
+      LiveMapOptions live;
+      if (sub->get_option("--duration")->count() > 0) live.duration = args->sim.duration;
+      o.input = liveMapInput(args->rig, live);
+    } else if (!args->bag.empty()) {
       o.bag = args->bag;
       o.rig = args->rig;
     } else {
@@ -143,11 +200,21 @@ Command addMapCommand(CLI::App& app, const GlobalOptions& options) {
         if (o.truth.empty()) o.truth = dir;
       }
     }
+    // Live: Ctrl-C or SIGTERM from here on ends the run with all its outputs (no input before
+    // the sensors are open: an empty map).
+    std::optional<InterruptGuard> signals;
+    if (o.input) signals.emplace();
     gpu::Context context(options.gpu);
     std::cerr << "map: device " << context.device().name << "\n";
     Progress progress;
     o.progress = [&](double f, double fps) { progress(f, fps); };
-    const nlohmann::json summary = runMapping(context, o);
+    std::optional<LiveProgress> liveProgress;
+    if (o.input) {
+      liveProgress.emplace();
+      o.openProgress = [&](std::size_t frames, std::uint64_t scans) { (*liveProgress)(frames, scans); };
+    }
+    nlohmann::json summary = runMapping(context, o);
+    liveProgress.reset();
     printSummary(summary, o.out);
     return 0;
   };

@@ -11,6 +11,34 @@ double rate(std::uint64_t n, double seconds) { return seconds > 0 ? static_cast<
 
 }  // namespace
 
+nlohmann::json ousterCountersJson(const drivers::LiveOusterCounters& c) {
+  return {{"scans", c.stream.scans},
+          {"incomplete_scans", c.stream.incompleteScans},
+          {"lidar_packets", c.stream.lidarPackets},
+          {"imu_packets", c.stream.imuPackets},
+          {"imu_samples", c.stream.imuSamples},
+          {"bad_packets", c.badPackets},
+          {"skipped", c.stream.skipped},
+          {"dropped_datagrams", c.droppedDatagrams},
+          {"dropped_queue_full", c.droppedQueueFull},
+          {"clock_offset_ns", c.clockOffset},
+          {"clock_steps", c.clockSteps}};
+}
+
+nlohmann::json cameraCountersJson(const drivers::AravisCameraCounters& k) {
+  return {{"received", k.received},
+          {"ok", k.ok},
+          {"incomplete", k.incomplete},
+          {"dropped", k.dropped},
+          {"dropped_no_buffer", k.droppedNoBuffer},
+          {"dropped_queue_full", k.droppedQueueFull},
+          {"repeated", k.repeated},
+          {"resend_requests", k.resendRequests},
+          {"resent_packets", k.resentPackets},
+          {"missing_packets", k.missingPackets},
+          {"reconnects", k.reconnects}};
+}
+
 nlohmann::json toJson(const RecordSummary& s) {
   nlohmann::json j;
   j["bag"] = s.bag;
@@ -18,39 +46,15 @@ nlohmann::json toJson(const RecordSummary& s) {
   j["interrupted"] = s.interrupted;
   if (s.lidar) {
     const RecordedLidar& l = *s.lidar;
-    const drivers::LiveOusterCounters& c = l.counters;
-    j["lidar"] = {{"topic", l.topic},
-                  {"source", l.source},
-                  {"scans_written", l.scansWritten},
-                  {"scans", c.stream.scans},
-                  {"incomplete_scans", c.stream.incompleteScans},
-                  {"lidar_packets", c.stream.lidarPackets},
-                  {"imu_packets", c.stream.imuPackets},
-                  {"bad_packets", c.badPackets},
-                  {"skipped", c.stream.skipped},
-                  {"dropped_datagrams", c.droppedDatagrams},
-                  {"dropped_queue_full", c.droppedQueueFull},
-                  {"clock_offset_ns", c.clockOffset},
-                  {"clock_steps", c.clockSteps}};
-    j["imu"] = {{"topic", l.imuTopic}, {"samples_written", l.imuWritten}, {"samples", c.stream.imuSamples}};
+    j["lidar"] = ousterCountersJson(l.counters);
+    j["lidar"].update({{"topic", l.topic}, {"source", l.source}, {"scans_written", l.scansWritten}});
+    j["imu"] = {{"topic", l.imuTopic}, {"samples_written", l.imuWritten}, {"samples", l.counters.stream.imuSamples}};
   }
   j["cameras"] = nlohmann::json::array();
   for (const RecordedCamera& cam : s.cameras) {
-    const drivers::AravisCameraCounters& k = cam.counters;
-    j["cameras"].push_back({{"topic", cam.topic},
-                            {"device", cam.device},
-                            {"frames_written", cam.framesWritten},
-                            {"received", k.received},
-                            {"ok", k.ok},
-                            {"incomplete", k.incomplete},
-                            {"dropped", k.dropped},
-                            {"dropped_no_buffer", k.droppedNoBuffer},
-                            {"dropped_queue_full", k.droppedQueueFull},
-                            {"repeated", k.repeated},
-                            {"resend_requests", k.resendRequests},
-                            {"resent_packets", k.resentPackets},
-                            {"missing_packets", k.missingPackets},
-                            {"reconnects", k.reconnects}});
+    nlohmann::json c = cameraCountersJson(cam.counters);
+    c.update({{"topic", cam.topic}, {"device", cam.device}, {"frames_written", cam.framesWritten}});
+    j["cameras"].push_back(c);
   }
   return j;
 }

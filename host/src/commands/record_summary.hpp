@@ -32,6 +32,9 @@ struct RecordSummary {
 };
 
 nlohmann::json toJson(const RecordSummary& summary);
+// The live sensors' own counters, one set of keys for B.bag.json and map --live's summary.json.
+nlohmann::json ousterCountersJson(const drivers::LiveOusterCounters& counters);
+nlohmann::json cameraCountersJson(const drivers::AravisCameraCounters& counters);
 void printSummary(const RecordSummary& summary);  // to stderr, one line per stream
 
 }  // namespace thermomap::host

@@ -11,6 +11,7 @@
 #include "gpu/colouriser.hpp"
 #include "gpu/context.hpp"
 #include "gpu/stream.hpp"
+#include "gpu/thermal_deblur.hpp"
 #include "gpu/thermal_fusion.hpp"
 #include "drivers/sensor_sync.hpp"
 
@@ -71,6 +72,7 @@ struct MappingPipeline::Impl {
   std::optional<gpu::GpuVoxelMap> mapStorage;  // made at the first message: its epoch is that stamp
   gpu::Stream stream;
   gpu::ThermalFusion fusion;
+  std::vector<float> deblurKernel;  // the thermal colouriser samples through it: the lens blur undone
   std::size_t maxPoints;
   std::optional<gpu::Colouriser> visibleCol, thermalCol;
   std::optional<gpu::Buffer<glm::vec4>> scanBuf;
@@ -100,6 +102,7 @@ struct MappingPipeline::Impl {
         fusion(c, r.rgb.model.width, r.rgb.model.height, r.thermal.model.width, r.thermal.model.height,
                fusionFor(r, config.fusion),
                gpu::FusionGeometry{r.rgb.model, r.thermal.model, r.thermal.T_cam_L * r.rgb.T_cam_L.inverse()}),
+        deblurKernel(gpu::thermalDeblurKernel(r.thermal.blurSigmaPx, config.deblurIterations)),
         maxPoints(0),
         rgbOnly(c, std::size_t(r.rgb.model.width) * r.rgb.model.height, "rgb-only frame"),
         thermalOnly(c, std::size_t(r.thermal.model.width) * r.thermal.model.height, "thermal-only frame") {
@@ -256,7 +259,11 @@ struct MappingPipeline::Impl {
       ++counters.thermalOnlyFrames;
     }
     if (rgb) visibleCol->record(stream, map(), *scanBuf, scanCount, *T_W_I * T_I_C, visible, t, samples);
-    if (thermal) thermalCol->record(stream, map(), *scanBuf, scanCount, *T_W_I * T_I_T, thermalImages, t, samples);
+    if (thermal) {
+      gpu::ColouriseSettings thermalSamples = samples;
+      thermalSamples.temperatureKernel = deblurKernel;
+      thermalCol->record(stream, map(), *scanBuf, scanCount, *T_W_I * T_I_T, thermalImages, t, thermalSamples);
+    }
     stream.run();
     map().sync();
     ++frames;

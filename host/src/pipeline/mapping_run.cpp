@@ -56,10 +56,13 @@ void writeSnapshots(gpu::Context& context, const std::filesystem::path& dir, con
 }  // namespace
 
 nlohmann::json runMapping(gpu::Context& context, const MapRunOptions& o) {
-  if (o.bag.empty() == !o.simulate) throw UsageError("map: give either a bag or a simulated sequence");
+  if (int(!o.bag.empty()) + int(o.simulate.has_value()) + int(o.input.has_value()) != 1)
+    throw UsageError("map: give one input: a bag, a simulated sequence or a live rig");
   std::optional<drivers::sim::Simulator> sim;
   Rig rig;
-  if (o.simulate) {
+  if (o.input) {
+    rig = o.input->rig;
+  } else if (o.simulate) {
     sim.emplace(*o.simulate);
     rig = sim->rig();
   } else {
@@ -80,22 +83,33 @@ nlohmann::json runMapping(gpu::Context& context, const MapRunOptions& o) {
   double pipelineSeconds = 0;
   std::size_t messages = 0;
   Nanoseconds firstStamp = 0, lastStamp = 0;
-  const auto feed = [&](const drivers::SensorMessage& m) {
+  auto nextProgress = Clock::now();
+  const auto feed = [&](drivers::SensorMessage m) {
     const Nanoseconds s = drivers::stampOf(m);
     if (messages++ == 0) firstStamp = s;
     lastStamp = std::max(lastStamp, s);
     const auto start = Clock::now();
-    pipeline.push(m);
-    pipelineSeconds += std::chrono::duration<double>(Clock::now() - start).count();
+    pipeline.push(std::move(m));
+    const auto end = Clock::now();
+    pipelineSeconds += std::chrono::duration<double>(end - start).count();
+    if (o.openProgress && end >= nextProgress) {
+      o.openProgress(pipeline.framesProcessed(), pipeline.counters().scansMapped);
+      nextProgress = end + std::chrono::milliseconds(250);
+    }
+  };
+  const auto feedCopy = [&](const drivers::SensorMessage& m) {
+    feed(m);
     return true;
   };
   const auto wallStart = Clock::now();
-  if (sim) {
-    drivers::sim::playSequence(*sim, feed, [&](double f) {
+  if (o.input) {
+    o.input->play(feed);
+  } else if (sim) {
+    drivers::sim::playSequence(*sim, feedCopy, [&](double f) {
       if (o.progress) o.progress(f, pipelineSeconds > 0 ? double(pipeline.framesProcessed()) / pipelineSeconds : 0);
     });
   } else {
-    playBag(o.bag, rig, feed, [&](double f) {
+    playBag(o.bag, rig, feedCopy, [&](double f) {
       if (o.progress) o.progress(f, pipelineSeconds > 0 ? double(pipeline.framesProcessed()) / pipelineSeconds : 0);
     });
   }
@@ -140,14 +154,16 @@ nlohmann::json runMapping(gpu::Context& context, const MapRunOptions& o) {
   const gpu::VoxelMapCounters mc = pipeline.mapCounters();
   const double dataSeconds = toSeconds(lastStamp - firstStamp);
   nlohmann::json summary;
-  summary["input"] = sim ? nlohmann::json{{"simulated", sim->setup().name}, {"duration_s", o.simulate->duration}}
-                         : nlohmann::json{{"bag", o.bag.string()}};
+  summary["input"] = o.input ? o.input->describe()
+                   : sim   ? nlohmann::json{{"simulated", sim->setup().name}, {"duration_s", o.simulate->duration}}
+                           : nlohmann::json{{"bag", o.bag.string()}};
   summary["pose_source"] = pipeline.poseSourceName();
   summary["frames"] = pipeline.framesProcessed();
   summary["frames_per_second"] = runSeconds > 0 ? double(pipeline.framesProcessed()) / runSeconds : 0.0;
   summary["scans_per_second"] = runSeconds > 0 ? double(c.scansMapped) / runSeconds : 0.0;
   summary["data_seconds"] = dataSeconds;
   summary["run_seconds"] = runSeconds;
+  summary["pipeline_seconds"] = pipelineSeconds;  // of run_seconds: in the pipeline (the rest: reading, waiting)
   summary["realtime_factor"] = runSeconds > 0 ? dataSeconds / runSeconds : 0.0;
   summary["export_seconds"] = exportSeconds;
   nlohmann::json stages = nlohmann::json::object();
@@ -187,6 +203,10 @@ nlohmann::json runMapping(gpu::Context& context, const MapRunOptions& o) {
   }
   counters["skipped_samples"] = skippedTotal;
   counters["skipped"] = skipped;
+  if (o.input) {
+    const nlohmann::json inputCounters = o.input->counters();
+    for (const auto& [key, value] : inputCounters.items()) counters[key] = value;
+  }
   summary["counters"] = counters;
   summary["outputs"] = files;
 

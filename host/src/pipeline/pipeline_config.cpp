@@ -24,6 +24,7 @@ void PipelineConfig::validate() const {
     fail("colourise.max_range", "must be above colourise.min_range >= 0");
   if (!(colourise.depthTolerance > 0)) fail("colourise.depth_tolerance", "must be positive");
   if (colourise.neighbourhood < 0 || colourise.neighbourhood > 8) fail("colourise.neighbourhood", "must be 0..8");
+  if (deblurIterations < 0 || deblurIterations > 64) fail("colourise.deblur_iterations", "must be 0..64");
   if (!(anomalies.hotProbability > 0 && anomalies.hotProbability <= 1)) fail("anomalies.hot_probability", "must be in (0, 1]");
   if (!(anomalies.hotStrongDeltaK > 0)) fail("anomalies.hot_strong_delta_k", "must be positive");
   if (anomalies.minObservations < 1) fail("anomalies.min_observations", "must be at least 1");
@@ -94,6 +95,7 @@ PipelineConfig parsePipelineYaml(const std::string& text, const std::string& sou
     s.read("neighbourhood", z.neighbourhood);
     s.read("border_margin", z.borderMargin);
     s.read("range_weight_scale", z.rangeWeightScale);
+    s.read("deblur_iterations", c.deblurIterations);
     s.finish();
   }
   if (top.has("frames")) {
