@@ -2,7 +2,8 @@
 // Fusion stage 0: the visible frame's raw bytes (mono8, rgb8, bgr8, bayer_rggb8) to packed RGBA8.
 // mono8, rgb8 and bgr8 rows are decoded four pixels per invocation from whole words when the row
 // stride allows it. Bayer: bilinear demosaic (averages of the 2 or 4 nearest samples of each
-// missing colour, as OpenCV's default); the outermost pixels replicate the raw image.
+// missing colour, as OpenCV's default); the outermost pixels replicate the raw image; four pixels
+// per invocation away from the border when width and stride are multiples of 4.
 #extension GL_GOOGLE_include_directive : require
 #include "fusion.glsl"
 
@@ -23,20 +24,50 @@ uint bayerAt(int x, int y) {
   return byteAt(uint(y) * pc.stride + uint(x));
 }
 
-uvec3 demosaicRggb(int x, int y) {
-  uint c = bayerAt(x, y);
-  uint cross4 = (bayerAt(x - 1, y) + bayerAt(x + 1, y) + bayerAt(x, y - 1) + bayerAt(x, y + 1) + 2u) >> 2;
-  uint diag4 = (bayerAt(x - 1, y - 1) + bayerAt(x + 1, y - 1) + bayerAt(x - 1, y + 1) + bayerAt(x + 1, y + 1) + 2u) >> 2;
-  uint horiz = (bayerAt(x - 1, y) + bayerAt(x + 1, y) + 1u) >> 1;
-  uint vert = (bayerAt(x, y - 1) + bayerAt(x, y + 1) + 1u) >> 1;
-  bool evenRow = (y & 1) == 0, evenCol = (x & 1) == 0;
-  if (evenRow && evenCol) return uvec3(c, cross4, diag4);   // R
-  if (!evenRow && !evenCol) return uvec3(diag4, cross4, c); // B
-  if (evenRow) return uvec3(horiz, c, vert);                // G in an R row
-  return uvec3(vert, c, horiz);                             // G in a B row
+uint pack(uvec3 c) { return c.r | (c.g << 8) | (c.b << 16) | (255u << 24); }
+
+// The same demosaic from the 3 x 3 neighbourhood n (row-major, the pixel at n[4]).
+uvec3 demosaicFrom(uint n0, uint n1, uint n2, uint n3, uint n4, uint n5, uint n6, uint n7, uint n8, bool evenRow,
+                   bool evenCol) {
+  uint cross4 = (n3 + n5 + n1 + n7 + 2u) >> 2;
+  uint diag4 = (n0 + n2 + n6 + n8 + 2u) >> 2;
+  uint horiz = (n3 + n5 + 1u) >> 1;
+  uint vert = (n1 + n7 + 1u) >> 1;
+  if (evenRow && evenCol) return uvec3(n4, cross4, diag4);
+  if (!evenRow && !evenCol) return uvec3(diag4, cross4, n4);
+  if (evenRow) return uvec3(horiz, n4, vert);
+  return uvec3(vert, n4, horiz);
 }
 
-uint pack(uvec3 c) { return c.r | (c.g << 8) | (c.b << 16) | (255u << 24); }
+uvec3 demosaicRggb(int x, int y) {
+  return demosaicFrom(bayerAt(x - 1, y - 1), bayerAt(x, y - 1), bayerAt(x + 1, y - 1), bayerAt(x - 1, y), bayerAt(x, y),
+                      bayerAt(x + 1, y), bayerAt(x - 1, y + 1), bayerAt(x, y + 1), bayerAt(x + 1, y + 1), (y & 1) == 0,
+                      (x & 1) == 0);
+}
+
+// Bytes x0-1 .. x0+4 of a row from three words (x0 a multiple of 4, inside the row).
+void rowBytes(uint rowStart, uint x0, out uint b[6]) {
+  uint a = raw[(rowStart + x0 - 4u) >> 2], m = raw[(rowStart + x0) >> 2], c = raw[(rowStart + x0 + 4u) >> 2];
+  b[0] = a >> 24;
+  b[1] = m & 255u;
+  b[2] = (m >> 8) & 255u;
+  b[3] = (m >> 16) & 255u;
+  b[4] = m >> 24;
+  b[5] = c & 255u;
+}
+
+// Four Bayer pixels of a row away from the image border: nine word reads instead of 52 bytes.
+void demosaicQuad(uint x0, uint y) {
+  uint up[6], mid[6], down[6];
+  rowBytes((y - 1u) * pc.stride, x0, up);
+  rowBytes(y * pc.stride, x0, mid);
+  rowBytes((y + 1u) * pc.stride, x0, down);
+  bool evenRow = (y & 1u) == 0u;
+  uint out0 = y * pc.width + x0;
+  for (int i = 0; i < 4; ++i)
+    rgba[out0 + uint(i)] = pack(demosaicFrom(up[i], up[i + 1], up[i + 2], mid[i], mid[i + 1], mid[i + 2], down[i],
+                                             down[i + 1], down[i + 2], evenRow, (i & 1) == 0));
+}
 
 void decodePixel(uint x, uint y) {
   uvec3 c;
@@ -53,6 +84,18 @@ void decodePixel(uint x, uint y) {
 }
 
 void main() {
+  if (pc.format == kFormatBayerRggb8 && (pc.stride & 3u) == 0u && (pc.width & 3u) == 0u) {
+    uint quadsPerRow = pc.width / 4u, total = quadsPerRow * pc.height;
+    for (uint q = gl_GlobalInvocationID.x; q < total; q += gridStride()) {
+      uint y = q / quadsPerRow, x0 = (q - y * quadsPerRow) * 4u;
+      if (x0 >= 4u && x0 + 4u < pc.width && y >= 1u && y + 1u < pc.height) {
+        demosaicQuad(x0, y);
+      } else {
+        for (uint x = x0; x < x0 + 4u; ++x) decodePixel(x, y);
+      }
+    }
+    return;
+  }
   bool quads = pc.format != kFormatBayerRggb8 && (pc.stride & 3u) == 0u;
   if (!quads) {
     uint total = pc.width * pc.height;

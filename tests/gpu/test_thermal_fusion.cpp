@@ -154,6 +154,15 @@ TEST_F(ThermalFusionTest, VisibleDecodingMatchesCvtColor) {
     const cv::Rect inner = fmt == PixelFormat::BayerRggb8 ? cv::Rect(1, 1, vw - 2, vh - 2) : cv::Rect(0, 0, vw, vh);
     EXPECT_LE(maxAbsDiff(gpu(inner), ref(inner)), 0.0);
   }
+  // A Bayer width that is no multiple of 4 takes the per-pixel path everywhere.
+  const int w = vw - 2;
+  const Frames f = syntheticFrames(w, vh, w, vh, 0, PixelFormat::BayerRggb8);
+  Frames registered = f;
+  registered.thermal = syntheticFrames(w, vh, w, vh, 0).thermal;
+  ThermalFusion fusion(context(), w, vh, w, vh, testConfig());
+  run(fusion, registered);
+  const cv::Rect inner(1, 1, w - 2, vh - 2);
+  EXPECT_LE(maxAbsDiff(asMat(fusion.visibleUndistorted())(inner), reference::decodeVisible(f.visible)(inner)), 0.0);
 }
 
 TEST_F(ThermalFusionTest, RadiometricModelsMatchTheReference) {
