@@ -39,6 +39,12 @@ gpu::FusionConfig fusionFor(const Rig& rig, gpu::FusionConfig c) {
   return c;
 }
 
+gpu::ColouriseSettings samplesOnly(gpu::ColouriseSettings s, std::vector<float> temperatureKernel) {
+  s.insertGeometry = false;
+  s.temperatureKernel = std::move(temperatureKernel);
+  return s;
+}
+
 // RGBA8 (R in the low byte) of a visible frame, for frames without a thermal partner.
 void decodeVisible(const Image& image, std::vector<std::uint32_t>& out) {
   const int type = bytesPerPixel(image.format) == 3 ? CV_8UC3 : CV_8UC1;
@@ -72,7 +78,9 @@ struct MappingPipeline::Impl {
   std::optional<gpu::GpuVoxelMap> mapStorage;  // made at the first message: its epoch is that stamp
   gpu::Stream stream;
   gpu::ThermalFusion fusion;
-  std::vector<float> deblurKernel;  // the thermal colouriser samples through it: the lens blur undone
+  // The cameras' sample settings (set once: no allocation per frame): no geometry (the scan's is
+  // inserted on its own), and the thermal samples through the deblur kernel.
+  gpu::ColouriseSettings visibleSamples, thermalSamples;
   std::size_t maxPoints;
   std::optional<gpu::Colouriser> visibleCol, thermalCol;
   std::optional<gpu::Buffer<glm::vec4>> scanBuf;
@@ -102,7 +110,8 @@ struct MappingPipeline::Impl {
         fusion(c, r.rgb.model.width, r.rgb.model.height, r.thermal.model.width, r.thermal.model.height,
                fusionFor(r, config.fusion),
                gpu::FusionGeometry{r.rgb.model, r.thermal.model, r.thermal.T_cam_L * r.rgb.T_cam_L.inverse()}),
-        deblurKernel(gpu::thermalDeblurKernel(r.thermal.blurSigmaPx, config.deblurIterations)),
+        visibleSamples(samplesOnly(config.colourise, {})),
+        thermalSamples(samplesOnly(config.colourise, gpu::thermalDeblurKernel(r.thermal.blurSigmaPx, config.deblurIterations))),
         maxPoints(0),
         rgbOnly(c, std::size_t(r.rgb.model.width) * r.rgb.model.height, "rgb-only frame"),
         thermalOnly(c, std::size_t(r.thermal.model.width) * r.thermal.model.height, "thermal-only frame") {
@@ -229,8 +238,6 @@ struct MappingPipeline::Impl {
       return;
     }
     const auto start = Clock::now();
-    gpu::ColouriseSettings samples = cfg.colourise;
-    samples.insertGeometry = false;
     stream.begin();
     recordPendingInsert();
     gpu::ColouriseImages visible, thermalImages;
@@ -258,12 +265,8 @@ struct MappingPipeline::Impl {
       thermalImages.temperature = &thermalOnly;
       ++counters.thermalOnlyFrames;
     }
-    if (rgb) visibleCol->record(stream, map(), *scanBuf, scanCount, *T_W_I * T_I_C, visible, t, samples);
-    if (thermal) {
-      gpu::ColouriseSettings thermalSamples = samples;
-      thermalSamples.temperatureKernel = deblurKernel;
-      thermalCol->record(stream, map(), *scanBuf, scanCount, *T_W_I * T_I_T, thermalImages, t, thermalSamples);
-    }
+    if (rgb) visibleCol->record(stream, map(), *scanBuf, scanCount, *T_W_I * T_I_C, visible, t, visibleSamples);
+    if (thermal) thermalCol->record(stream, map(), *scanBuf, scanCount, *T_W_I * T_I_T, thermalImages, t, thermalSamples);
     stream.run();
     map().sync();
     ++frames;
