@@ -21,16 +21,23 @@ layout(std430, binding = 3) writeonly buffer Temperature4 { vec4 temperature4[];
 
 uint byteAt(uint i) { return (raw[i >> 2] >> ((i & 3u) * 8u)) & 255u; }
 
-float toCelsius(uint count) {
+// The model and its constants, read once per invocation (a write to the output could alias the
+// parameter buffer as far as the compiler knows, so reads inside the loop would repeat per pixel).
+struct Model {
+  uint kind;
+  vec4 a;  // linear: gain, offset; Planck: R1, R2, B, F
+  vec4 b;  // Planck: O, emissivity, reflected signal
+};
+
+float toCelsius(uint count, Model m) {
   float s = float(count);
-  uint model = params.mode.x;
-  if (model == kRadiometricLinear) {
-    precise float lin = params.radiometric.x * s + params.radiometric.y;
+  if (m.kind == kRadiometricLinear) {
+    precise float lin = m.a.x * s + m.a.y;
     return lin;
   }
-  if (model == kRadiometricPlanck) {
-    float R1 = params.radiometric.x, R2 = params.radiometric.y, B = params.radiometric.z, F = params.radiometric.w;
-    float O = params.radiometric2.x, e = params.radiometric2.y, reflected = params.radiometric2.z;
+  if (m.kind == kRadiometricPlanck) {
+    float R1 = m.a.x, R2 = m.a.y, B = m.a.z, F = m.a.w;
+    float O = m.b.x, e = m.b.y, reflected = m.b.z;
     float object = (s - (1.0 - e) * reflected) / e;
     float arg = R1 / (R2 * (object + O)) + F;
     return (object + O > 0.0 && arg > 1.0) ? B / log(arg) - 273.15 : kNaN;
@@ -39,6 +46,7 @@ float toCelsius(uint count) {
 }
 
 void main() {
+  Model m = Model(params.mode.x, params.radiometric, params.radiometric2);
   // 16-bit rows whose stride and width allow it: four pixels from two words, one 16-byte store.
   if (pc.bytes_per_pixel == 2u && (pc.stride & 7u) == 0u && (pc.width & 3u) == 0u) {
     uint quadsPerRow = pc.width / 4u, strideWords = pc.stride / 4u;
@@ -47,7 +55,7 @@ void main() {
       uint y = q / quadsPerRow, x0 = (q - y * quadsPerRow) * 4u;
       uint w = y * strideWords + x0 / 2u;
       uint a = raw[w], b = raw[w + 1u];
-      temperature4[q] = vec4(toCelsius(a & 0xffffu), toCelsius(a >> 16), toCelsius(b & 0xffffu), toCelsius(b >> 16));
+      temperature4[q] = vec4(toCelsius(a & 0xffffu, m), toCelsius(a >> 16, m), toCelsius(b & 0xffffu, m), toCelsius(b >> 16, m));
     }
     return;
   }
@@ -56,6 +64,6 @@ void main() {
     uint y = p / pc.width, x = p - y * pc.width;
     uint b = y * pc.stride + x * pc.bytes_per_pixel;
     uint count = pc.bytes_per_pixel == 2u ? (byteAt(b) | (byteAt(b + 1u) << 8)) : byteAt(b);
-    temperature[p] = toCelsius(count);
+    temperature[p] = toCelsius(count, m);
   }
 }
