@@ -20,6 +20,9 @@ layout(std430, binding = 9) writeonly buffer HotLabel { uint hot_label[]; };
 
 void main() {
   uint total = params.visible.size.x * params.visible.size.y;
+  // Read once: the stores below could alias the parameter buffer as far as the compiler knows.
+  bool perPixel = params.mode.z == 1u;
+  vec3 weights = params.blend.xyz;
   for (uint p = gl_GlobalInvocationID.x; p < total; p += gridStride()) {
     uint id = 0u;
     uint root = labels[p];
@@ -35,7 +38,7 @@ void main() {
     }
     uint level = uint(roundEven(clamp(smoothed[p], 0.0, 1.0) * 255.0));
     vec3 thermal = unpackRgb(lut[level]);
-    float w = params.mode.z == 1u ? (id != 0u ? params.blend.x : params.blend.y) : params.blend.z;
+    float w = perPixel ? (id != 0u ? weights.x : weights.y) : weights.z;
     precise float wv = 1.0 - w;
     precise vec3 c = thermal * w + unpackRgb(visible) * wv;
     fused[p] = packRgba(c);

@@ -67,11 +67,12 @@ void main() {
   uvec2 tsize = params.thermal.size.xy;
   uint total = vsize.x * vsize.y;
   uint quads = (total + 3u) / 4u;
+  bool identity = params.mode.w == 0u;  // read once: the stores could alias params for the compiler
   for (uint q = gl_GlobalInvocationID.x; q < quads; q += gridStride()) {
     uint p0 = 4u * q;
     uvec4 rgb = uvec4(0u);
     vec4 t = vec4(kNaN);
-    if (params.mode.w == 0u) {
+    if (identity) {
       // Already registered: a copy (the tail quad of an odd-sized image reads only real pixels).
       uint last = total - 1u;
       rgb = uvec4(rgba[p0], rgba[min(p0 + 1u, last)], rgba[min(p0 + 2u, last)], rgba[min(p0 + 3u, last)]);
