@@ -246,14 +246,7 @@ TEST(MapLive, SigtermMidRunWritesEveryOutput) {
   const fs::path rig = scratch("lidar_rig.yaml"), out = scratch("sigterm_out"), log = scratch("sigterm.log");
   std::ofstream(rig) << liveRig(meta, lidarPort, imuPort, false);
   test::OusterReplay replay(pcap, drivers::ouster::loadMetadata(meta.string()), lidarPort, imuPort);
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    std::freopen(log.c_str(), "w", stderr);
-    std::freopen("/dev/null", "w", stdout);
-    ::execl(THERMOMAP_EXE, THERMOMAP_EXE, "map", "--live", "--rig", rig.c_str(), "--out", out.c_str(), "--no-snapshots",
-            static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
+  const pid_t pid = test::startThermomap({"map", "--live", "--rig", rig.string(), "--out", out.string(), "--no-snapshots"}, log);
   // Until the sensors are open and the run maps, then 2.5 s (the LiDAR stream starts 1 s in).
   const auto mapping = [&] {
     std::ifstream in(log);
@@ -263,13 +256,11 @@ TEST(MapLive, SigtermMidRunWritesEveryOutput) {
   EXPECT_TRUE(mapping()) << "the live run did not start within 15 s";
   std::this_thread::sleep_for(std::chrono::milliseconds(2500));
   EXPECT_FALSE(fs::exists(out / "summary.json")) << "finished before the signal";
-  ::kill(pid, SIGTERM);
-  int status = 0;
-  ::waitpid(pid, &status, 0);
+  const int code = test::stopChild(pid, SIGTERM);
   std::ifstream in(log);
   const std::string output(std::istreambuf_iterator<char>(in), {});
-  ASSERT_TRUE(WIFEXITED(status)) << output;
-  EXPECT_EQ(WEXITSTATUS(status), 0) << output;
+  ASSERT_GE(code, 0) << "ended by a signal\n" << output;
+  EXPECT_EQ(code, 0) << output;
   expectEveryOutput(out);
   const nlohmann::json s = readJson(out / "summary.json");
   ASSERT_TRUE(s.is_object()) << output;

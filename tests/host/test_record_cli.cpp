@@ -73,11 +73,9 @@ TEST(RecordCli, RigCamerasUntilCtrlC) {
   EXPECT_TRUE(fs::exists(bag.string() + ".active")) << "record did not start the bag";
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   EXPECT_FALSE(fs::exists(bag)) << "the final name appeared before the bag was closed";
-  ::kill(pid, SIGINT);
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 0);
+  const int code = thermomap::test::stopChild(pid, SIGINT);
+  ASSERT_GE(code, 0) << "ended by a signal";
+  EXPECT_EQ(code, 0);
   EXPECT_FALSE(fs::exists(bag.string() + ".active"));
   const nlohmann::json s = bagSummary(bag);
   ASSERT_TRUE(s.contains("/camera/thermal/image_raw")) << s.dump();

@@ -288,11 +288,9 @@ TEST(RecordRig, LidarOnlyUntilSigterm) {
   const pid_t pid = thermomap::test::startRecord(rig, bag);
   EXPECT_TRUE(fs::exists(bag.string() + ".active")) << "record did not start the bag";
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
-  ::kill(pid, SIGTERM);
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 0);
+  const int code = thermomap::test::stopChild(pid, SIGTERM);
+  ASSERT_GE(code, 0) << "ended by a signal";
+  EXPECT_EQ(code, 0);
   EXPECT_FALSE(fs::exists(bag.string() + ".active"));
   nlohmann::json counters;
   std::ifstream(bag.string() + ".json") >> counters;
@@ -323,10 +321,7 @@ TEST(RecordRig, LateFirstPacketsLeaveNoStepInTheStamps) {
   {
     OusterReplay replay(pcap, meta, lidarPort, imuPort, std::chrono::milliseconds(40));
     std::this_thread::sleep_for(std::chrono::milliseconds(2000));
-    ::kill(pid, SIGTERM);
-    int status = 0;
-    ::waitpid(pid, &status, 0);
-    ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+    ASSERT_EQ(thermomap::test::stopChild(pid, SIGTERM), 0);
   }
   drivers::BagReader reader(bag.string());
   std::vector<Nanoseconds> scans, imu;

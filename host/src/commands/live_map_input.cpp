@@ -14,18 +14,12 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-struct CameraReport {
-  std::string topic, device;
-  std::uint64_t frames = 0;
-  drivers::AravisCameraCounters counters;
-};
-
 // What play() leaves for describe() and counters().
 struct LiveReport {
   std::string lidarSource;
   std::uint64_t scans = 0, imu = 0;
   drivers::LiveOusterCounters lidar;
-  std::vector<CameraReport> cameras;
+  std::vector<LiveCameraReport> cameras;
   std::vector<StampMergeStream> streams;
   std::uint64_t released = 0, forced = 0;
   double seconds = 0;
@@ -109,7 +103,7 @@ struct Live {
   nlohmann::json describe() const {
     nlohmann::json sensors = nlohmann::json::array();
     sensors.push_back({{"topics", {rig.lidar.topic, rig.imu.topic}}, {"source", report.lidarSource}});
-    for (const CameraReport& c : report.cameras) sensors.push_back({{"topics", {c.topic}}, {"source", c.device}});
+    for (const LiveCameraReport& c : report.cameras) sensors.push_back({{"topics", {c.topic}}, {"source", c.device}});
     return {{"live", rigPath},
             {"sensors", sensors},
             {"seconds", report.seconds},
@@ -123,7 +117,7 @@ struct Live {
     live["lidar"] = ousterCountersJson(l);
     live["lidar"].update({{"topic", rig.lidar.topic}, {"scans_delivered", report.scans}, {"imu_delivered", report.imu}});
     live["cameras"] = nlohmann::json::array();
-    for (const CameraReport& c : report.cameras) {
+    for (const LiveCameraReport& c : report.cameras) {
       nlohmann::json cam = cameraCountersJson(c.counters);
       cam.update({{"topic", c.topic}, {"device", c.device}, {"frames_delivered", c.frames}});
       live["cameras"].push_back(cam);

@@ -51,9 +51,9 @@ nlohmann::json toJson(const RecordSummary& s) {
     j["imu"] = {{"topic", l.imuTopic}, {"samples_written", l.imuWritten}, {"samples", l.counters.stream.imuSamples}};
   }
   j["cameras"] = nlohmann::json::array();
-  for (const RecordedCamera& cam : s.cameras) {
+  for (const LiveCameraReport& cam : s.cameras) {
     nlohmann::json c = cameraCountersJson(cam.counters);
-    c.update({{"topic", cam.topic}, {"device", cam.device}, {"frames_written", cam.framesWritten}});
+    c.update({{"topic", cam.topic}, {"device", cam.device}, {"frames_written", cam.frames}});
     j["cameras"].push_back(c);
   }
   return j;
@@ -79,14 +79,14 @@ void printSummary(const RecordSummary& s) {
     for (const auto& [reason, n] : c.stream.skipped)
       std::fprintf(stderr, "record: skipped %llu: %s\n", static_cast<ull>(n), reason.c_str());
   }
-  for (const RecordedCamera& cam : s.cameras) {
+  for (const LiveCameraReport& cam : s.cameras) {
     const drivers::AravisCameraCounters& k = cam.counters;
-    total += cam.framesWritten;
+    total += cam.frames;
     std::fprintf(stderr,
                  "record: %s: %llu frames written (%.1f/s); camera: received %llu, ok %llu, incomplete %llu, dropped "
                  "%llu (no buffer %llu, queue full %llu), repeated %llu, resend requests %llu, resent packets %llu, "
                  "reconnects %llu\n",
-                 cam.topic.c_str(), static_cast<ull>(cam.framesWritten), rate(cam.framesWritten, s.seconds),
+                 cam.topic.c_str(), static_cast<ull>(cam.frames), rate(cam.frames, s.seconds),
                  static_cast<ull>(k.received), static_cast<ull>(k.ok), static_cast<ull>(k.incomplete),
                  static_cast<ull>(k.dropped), static_cast<ull>(k.droppedNoBuffer),
                  static_cast<ull>(k.droppedQueueFull), static_cast<ull>(k.repeated),

@@ -17,9 +17,10 @@ struct RecordedLidar {
   drivers::LiveOusterCounters counters;
 };
 
-struct RecordedCamera {
+// A live camera's run: record writes its frames into the bag, map --live hands them to the mapper.
+struct LiveCameraReport {
   std::string topic, device;
-  std::uint64_t framesWritten = 0;
+  std::uint64_t frames = 0;  // passed on (written or delivered)
   drivers::AravisCameraCounters counters;
 };
 
@@ -28,7 +29,7 @@ struct RecordSummary {
   double seconds = 0;
   bool interrupted = false;
   std::optional<RecordedLidar> lidar;
-  std::vector<RecordedCamera> cameras;
+  std::vector<LiveCameraReport> cameras;
 };
 
 nlohmann::json toJson(const RecordSummary& summary);
