@@ -11,8 +11,11 @@
 
 layout(local_size_x_id = 0) in;
 layout(std430, binding = 0) readonly buffer Params { FusionParams params; };
-layout(std430, binding = 1) readonly buffer Rgba { uint rgba[]; };
-layout(std430, binding = 2) readonly buffer ThermalT { float thermal_t[]; };
+// The gathered images as texel buffers (gpu/kernel.hpp, Access::ReadTexels).
+layout(binding = 1) uniform usamplerBuffer rgbaTexels;
+layout(binding = 2) uniform usamplerBuffer thermalTexels;
+uint rgbaAt(uint i) { return texelFetch(rgbaTexels, int(i)).x; }
+float thermalAt(uint i) { return uintBitsToFloat(texelFetch(thermalTexels, int(i)).x); }
 layout(std430, binding = 3) readonly buffer RgbMap { uvec4 rgb_map[]; };
 layout(std430, binding = 4) readonly buffer ThermalMap { uvec4 t_map[]; };
 layout(std430, binding = 5) writeonly buffer RgbOut { uvec4 rgb_out[]; };
@@ -20,14 +23,14 @@ layout(std430, binding = 6) writeonly buffer TOut { vec4 t_out[]; };
 
 vec3 tapRgb(ivec2 q, uvec2 size) {
   if (q.x < 0 || q.y < 0 || q.x >= int(size.x) || q.y >= int(size.y)) return vec3(0.0);
-  return unpackRgb(rgba[uint(q.y) * size.x + uint(q.x)]);
+  return unpackRgb(rgbaAt(uint(q.y) * size.x + uint(q.x)));
 }
 
 // Replicated border for the value; validity requires every tap with a non-zero weight inside.
 float tapT(ivec2 q, uvec2 size, float w, inout bool valid) {
   bool inside = q.x >= 0 && q.y >= 0 && q.x < int(size.x) && q.y < int(size.y);
   ivec2 c = clamp(q, ivec2(0), ivec2(size) - 1);
-  float v = thermal_t[uint(c.y) * size.x + uint(c.x)];
+  float v = thermalAt(uint(c.y) * size.x + uint(c.x));
   if (w != 0.0 && (!inside || !isFiniteBits(v))) valid = false;
   return isFiniteBits(v) ? v : 0.0;
 }
@@ -75,8 +78,8 @@ void main() {
     if (identity) {
       // Already registered: a copy (the tail quad of an odd-sized image reads only real pixels).
       uint last = total - 1u;
-      rgb = uvec4(rgba[p0], rgba[min(p0 + 1u, last)], rgba[min(p0 + 2u, last)], rgba[min(p0 + 3u, last)]);
-      t = vec4(thermal_t[p0], thermal_t[min(p0 + 1u, last)], thermal_t[min(p0 + 2u, last)], thermal_t[min(p0 + 3u, last)]);
+      rgb = uvec4(rgbaAt(p0), rgbaAt(min(p0 + 1u, last)), rgbaAt(min(p0 + 2u, last)), rgbaAt(min(p0 + 3u, last)));
+      t = vec4(thermalAt(p0), thermalAt(min(p0 + 1u, last)), thermalAt(min(p0 + 2u, last)), thermalAt(min(p0 + 3u, last)));
       t = mix(vec4(kNaN), t, bvec4(isFiniteBits(t.x), isFiniteBits(t.y), isFiniteBits(t.z), isFiniteBits(t.w)));
     } else {
       // Components written out (no dynamic vector indexing); tail pixels beyond the image are

@@ -55,6 +55,22 @@ void RawBuffer::Impl::allocate(Context::Impl& ctx, std::size_t bytes, VkBufferUs
   throw VulkanError("vkAllocateMemory", last, "buffer '" + label + "', " + mib(bytes));
 }
 
+VkBufferView RawBuffer::Impl::texelView(std::size_t bytes) const {
+  if (view) return view;
+  const std::uint64_t words = std::max<std::size_t>(bytes, 16) / 4;
+  const std::uint64_t limit = context->info.limits.maxTexelBufferElements;
+  if (words > limit)
+    throw GpuError("buffer '" + label + "': " + std::to_string(words) + " words, above this device's maxTexelBufferElements of " +
+                   std::to_string(limit) + " for a texel-buffer binding");
+  VkBufferViewCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
+  info.buffer = buffer;
+  info.format = VK_FORMAT_R32_UINT;
+  info.offset = 0;
+  info.range = words * 4;
+  check(vkCreateBufferView(context->device, &info, nullptr, &view), "vkCreateBufferView", "buffer '" + label + "'");
+  return view;
+}
+
 std::unique_ptr<RawBuffer::Impl> RawBuffer::Impl::staging(Context::Impl& ctx, std::size_t bytes, const std::string& label) {
   auto impl = std::make_unique<Impl>();
   impl->label = label + " (staging)";
@@ -71,7 +87,8 @@ RawBuffer::RawBuffer(Context& context, std::size_t bytes, std::string label)
     throw GpuError("buffer '" + impl_->label + "': " + mib(bytes) + " requested, above this device's maxStorageBufferRange of " +
                    mib(limit) + "; use a ChunkedBuffer or smaller batches");
   impl_->allocate(ctx, bytes,
-                  VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                  VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT |
+                      VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                   !ctx.options.forceStaging);
 }
 

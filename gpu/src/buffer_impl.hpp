@@ -16,9 +16,11 @@ struct RawBuffer::Impl {
   VkBuffer buffer = VK_NULL_HANDLE;
   VkDeviceMemory memory = VK_NULL_HANDLE;
   void* mapped = nullptr;
+  mutable VkBufferView view = VK_NULL_HANDLE;  // R32_UINT over the whole buffer, made on first use
 
   ~Impl() {
     if (!context) return;
+    if (view) vkDestroyBufferView(context->device, view, nullptr);
     if (buffer) vkDestroyBuffer(context->device, buffer, nullptr);
     if (memory) vkFreeMemory(context->device, memory, nullptr);
   }
@@ -26,6 +28,7 @@ struct RawBuffer::Impl {
   // A temporary host-visible buffer for staging copies.
   static std::unique_ptr<Impl> staging(Context::Impl& ctx, std::size_t bytes, const std::string& label);
   void allocate(Context::Impl& ctx, std::size_t bytes, VkBufferUsageFlags usage, bool preferMapped);
+  VkBufferView texelView(std::size_t bytes) const;  // throws GpuError beyond maxTexelBufferElements words
 };
 
 }  // namespace thermomap::gpu

@@ -100,6 +100,7 @@ DeviceInfo queryDevice(VkPhysicalDevice physical, std::uint32_t index) {
   }
   const VkPhysicalDeviceLimits& l = base.limits;
   info.limits.maxStorageBufferRange = l.maxStorageBufferRange;
+  info.limits.maxTexelBufferElements = l.maxTexelBufferElements;
   info.limits.maxPushConstantsSize = l.maxPushConstantsSize;
   std::copy(std::begin(l.maxComputeWorkGroupCount), std::end(l.maxComputeWorkGroupCount),
             info.limits.maxComputeWorkGroupCount.begin());

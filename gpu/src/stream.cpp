@@ -92,11 +92,12 @@ struct Stream::Impl {
   VkDescriptorSet allocateSet(VkDescriptorSetLayout layout) {
     while (true) {
       if (currentPool == descriptorPools.size()) {
-        VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, kDescriptorsPerPool};
+        const VkDescriptorPoolSize sizes[] = {{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, kDescriptorsPerPool},
+                                              {VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, kDescriptorsPerPool / 2}};
         VkDescriptorPoolCreateInfo info{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
         info.maxSets = kSetsPerPool;
-        info.poolSizeCount = 1;
-        info.pPoolSizes = &size;
+        info.poolSizeCount = 2;
+        info.pPoolSizes = sizes;
         VkDescriptorPool p = VK_NULL_HANDLE;
         TM_VK(vkCreateDescriptorPool(ctx->device, &info, nullptr, &p));
         descriptorPools.push_back(p);
@@ -238,6 +239,7 @@ void Stream::dispatch(const Kernel& kernel, std::uint32_t groups, std::initializ
   VkDescriptorSet set = s.allocateSet(p.setLayout);
   // Fixed-size arrays: recording a dispatch allocates nothing once the stream is warm.
   std::array<VkDescriptorBufferInfo, kMaxBindings> infos{};
+  std::array<VkBufferView, kMaxBindings> views{};
   std::array<VkWriteDescriptorSet, kMaxBindings> writes{};
   std::array<VkBuffer, kMaxBindings> readSet{}, writeSet{};
   std::size_t i = 0, nRead = 0, nWrite = 0;
@@ -249,8 +251,14 @@ void Stream::dispatch(const Kernel& kernel, std::uint32_t groups, std::initializ
     writes[i].dstSet = set;
     writes[i].dstBinding = static_cast<std::uint32_t>(i);
     writes[i].descriptorCount = 1;
-    writes[i].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-    writes[i].pBufferInfo = &infos[i];
+    if (d.bindings[i] == Access::ReadTexels) {
+      views[i] = b->impl().texelView(b->bytes());
+      writes[i].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+      writes[i].pTexelBufferView = &views[i];
+    } else {
+      writes[i].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+      writes[i].pBufferInfo = &infos[i];
+    }
     if (d.bindings[i] != Access::Write) readSet[nRead++] = vb;
     if (d.bindings[i] != Access::Read) writeSet[nWrite++] = vb;
     ++i;

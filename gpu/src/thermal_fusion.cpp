@@ -154,7 +154,7 @@ struct ThermalFusion::Impl {
                             sizeof(RadiometricPush))),
         maps(c, desc("fusion_maps", {Access::Read, Access::Read, Access::Write}, sizeof(FlagPush))),
         registerK(c, desc("fusion_register",
-                          {Access::Read, Access::Read, Access::Read, Access::Read, Access::Read, Access::Write,
+                          {Access::Read, Access::ReadTexels, Access::ReadTexels, Access::Read, Access::Read, Access::Write,
                            Access::Write},
                           0)),
         histogram(c, desc("fusion_histogram", {Access::Read, Access::Read, Access::Read, Access::ReadWrite},

@@ -13,6 +13,7 @@ const char* toString(DeviceType type);
 
 struct DeviceLimits {
   std::uint64_t maxStorageBufferRange = 0;
+  std::uint32_t maxTexelBufferElements = 0;
   std::uint32_t maxPushConstantsSize = 0;
   std::array<std::uint32_t, 3> maxComputeWorkGroupCount{};
   std::array<std::uint32_t, 3> maxComputeWorkGroupSize{};

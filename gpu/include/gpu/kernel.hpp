@@ -11,8 +11,11 @@ namespace thermomap::gpu {
 
 class Context;
 
-// How a kernel uses each binding; the Stream places barriers from this.
-enum class Access { Read, Write, ReadWrite };
+// How a kernel uses each binding; the Stream places barriers from this. ReadTexels binds the
+// buffer as a uniform texel buffer of 32-bit words (GLSL `uniform usamplerBuffer`, texelFetch):
+// for scattered reads, which CPU drivers turn into vector gathers, where a storage-buffer read
+// at a per-lane address is a loop over the lanes.
+enum class Access { Read, Write, ReadWrite, ReadTexels };
 
 struct KernelDesc {
   std::string shader;
