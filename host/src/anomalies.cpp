@@ -139,6 +139,63 @@ std::vector<std::vector<std::size_t>> clusters(const std::vector<MapPoint>& poin
   return out;
 }
 
+double luminance(const MapPoint& p) { return 0.299 * p.rgb.x + 0.587 * p.rgb.y + 0.114 * p.rgb.z; }
+bool hasRgb(const MapPoint& p) { return p.observations > 0 && (p.rgb.x | p.rgb.y | p.rgb.z) != 0; }
+
+double median(std::vector<double>& v) {
+  const auto mid = v.begin() + std::ptrdiff_t(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+
+// The cluster's own ring (AnomalyConfig::ringM): does it stand out against it? Without enough
+// ring (fewer than 20 observed voxels) the cluster keeps the benefit of the doubt.
+bool standsOutOfItsRing(const std::vector<MapPoint>& points, const std::vector<LocalSurface>& surfaces,
+                        const std::vector<std::size_t>& members, bool hot, const AnomalyConfig& c) {
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero(), normal = Eigen::Vector3d::Zero();
+  for (std::size_t i : members) {
+    centroid += Eigen::Vector3d(points[i].position.x, points[i].position.y, points[i].position.z);
+    const glm::vec3 n = surfaces[i].normal;
+    // Normals of one plane may point either way: align them with the first.
+    const Eigen::Vector3d ni(n.x, n.y, n.z);
+    normal += normal.dot(ni) < 0 ? -ni : ni;
+  }
+  centroid /= double(members.size());
+  if (normal.norm() == 0) return true;
+  normal.normalize();
+  double radius = 0;
+  for (std::size_t i : members)
+    radius = std::max(radius, (Eigen::Vector3d(points[i].position.x, points[i].position.y, points[i].position.z) - centroid).norm());
+  const double reach = radius + c.ringM;
+  std::vector<char> member(points.size(), 0);
+  for (std::size_t i : members) member[i] = 1;
+  std::vector<double> ringT, ringL, ownL;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const MapPoint& p = points[i];
+    const Eigen::Vector3d d = Eigen::Vector3d(p.position.x, p.position.y, p.position.z) - centroid;
+    if (d.squaredNorm() > reach * reach || std::abs(d.dot(normal)) > 0.15) continue;
+    if (member[i]) {
+      if (hasRgb(p)) ownL.push_back(luminance(p));
+      continue;
+    }
+    if (p.thermalSamples < std::uint32_t(c.minObservations) || !std::isfinite(p.temperature)) continue;
+    ringT.push_back(p.temperature);
+    if (hasRgb(p)) ringL.push_back(luminance(p));
+  }
+  if (ringT.size() < 20) return true;
+  double meanT = 0;
+  for (std::size_t i : members) meanT += double(points[i].temperature);
+  meanT /= double(members.size());
+  const double ringMedian = median(ringT);
+  if (hot) return meanT >= ringMedian + c.hotRingDeltaK;
+  if (meanT > ringMedian - c.coldRingDeltaK) return false;
+  if (c.coldMaxLuminanceRatio > 0 && ownL.size() >= members.size() / 2 && ringL.size() >= 20) {
+    const double ring = median(ringL);
+    if (ring > 0 && median(ownL) > c.coldMaxLuminanceRatio * ring) return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 std::vector<Anomaly> findAnomalies(const std::vector<gpu::VoxelRecord>& voxels, double voxelSize, const AnomalyConfig& c) {
@@ -157,6 +214,7 @@ std::vector<Anomaly> findAnomalies(const std::vector<MapPoint>& points, const st
     const bool hot = std::string(kind) == "hot";
     for (const std::vector<std::size_t>& members : clusters(points, voxelSize, hot ? k.hot : k.cold)) {
       if (int(members.size()) < c.minVoxels) continue;
+      if (!standsOutOfItsRing(points, surfaces, members, hot, c)) continue;
       Anomaly a;
       a.kind = kind;
       a.voxels = int(members.size());

@@ -1,6 +1,7 @@
 // The semantic layer on hand-made voxel maps: clusters, their statistics, the filters.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 
@@ -128,6 +129,55 @@ TEST(Anomalies, SunAndShadeAreNoAnomalies) {
   EXPECT_EQ(found[0].kind, "cold");
   EXPECT_EQ(found[0].voxels, 64);
   EXPECT_NEAR(found[0].surroundingC, 20.0, 1e-6);
+}
+
+// Grey RGB of this value (one sample of weight 1).
+gpu::VoxelRecord grey(gpu::VoxelRecord v, std::uint32_t value) {
+  v.colour = glm::uvec4(value, value, value, 1);
+  return v;
+}
+
+TEST(Anomalies, AColdPatchMustStandOutOfItsRingAndNotBeBrighterThanIt) {
+  // The wall's cold patch, darker than the wall (as wet plaster is): found.
+  const auto painted = [](std::uint32_t patch) {
+    std::vector<gpu::VoxelRecord> v = wall();
+    for (gpu::VoxelRecord& r : v) {
+      const glm::ivec3 c = gpu::unpackVoxelKey(r.key);
+      const bool inPatch = c.x >= 30 && c.x < 36 && c.z >= 20 && c.z < 26;
+      r = grey(r, inPatch ? patch : 100);
+    }
+    return v;
+  };
+  const auto cold = [](const std::vector<Anomaly>& found) {
+    return std::count_if(found.begin(), found.end(), [](const Anomaly& a) { return a.kind == "cold"; });
+  };
+  AnomalyConfig c;
+  EXPECT_EQ(cold(findAnomalies(painted(80), kVoxel, c)), 1);
+  EXPECT_EQ(cold(findAnomalies(painted(100), kVoxel, c)), 1);  // as bright as its ring: still
+  // Brighter than its ring: a shadow that has moved on (or the cold sky reflected), not damp.
+  EXPECT_EQ(cold(findAnomalies(painted(110), kVoxel, c)), 0);
+  c.coldMaxLuminanceRatio = 1.2;
+  EXPECT_EQ(cold(findAnomalies(painted(110), kVoxel, c)), 1);
+  c.coldMaxLuminanceRatio = 0;  // no RGB test
+  EXPECT_EQ(cold(findAnomalies(painted(200), kVoxel, c)), 1);
+  // The patch is 5 K below its ring: a ring contrast of 6 K rejects it.
+  c = AnomalyConfig{};
+  c.coldRingDeltaK = 6.0;
+  EXPECT_EQ(cold(findAnomalies(painted(80), kVoxel, c)), 0);
+  c.coldRingDeltaK = 4.0;
+  EXPECT_EQ(cold(findAnomalies(painted(80), kVoxel, c)), 1);
+}
+
+TEST(Anomalies, AHotPatchMustStandOutOfItsRing) {
+  const auto hot = [](const std::vector<Anomaly>& found) {
+    return std::count_if(found.begin(), found.end(), [](const Anomaly& a) { return a.kind == "hot"; });
+  };
+  AnomalyConfig c;
+  EXPECT_EQ(hot(findAnomalies(wall(), kVoxel, c)), 1);
+  c.hotRingDeltaK = 30.0;  // the patch is 25 K above its ring
+  EXPECT_EQ(hot(findAnomalies(wall(), kVoxel, c)), 0);
+  c.hotRingDeltaK = 20.0;
+  EXPECT_EQ(hot(findAnomalies(wall(), kVoxel, c)), 1);
 }
 
 TEST(Anomalies, StrongContrastIsHotWithoutTheFrameThreshold) {

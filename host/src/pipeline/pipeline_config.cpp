@@ -35,6 +35,10 @@ void PipelineConfig::validate() const {
   if (!(anomalies.coldMaxCurvature >= 0 && anomalies.coldMaxCurvature <= 1.0f / 3.0f))
     fail("anomalies.cold_max_curvature", "must be in [0, 1/3]");
   if (!(anomalies.coldMinCoherence >= 0 && anomalies.coldMinCoherence <= 1)) fail("anomalies.cold_min_coherence", "must be in [0, 1]");
+  if (!(anomalies.ringM > 0)) fail("anomalies.ring_m", "must be positive");
+  if (!(anomalies.hotRingDeltaK >= 0)) fail("anomalies.hot_ring_delta_k", "must not be negative");
+  if (!(anomalies.coldRingDeltaK >= 0)) fail("anomalies.cold_ring_delta_k", "must not be negative");
+  if (!(anomalies.coldMaxLuminanceRatio >= 0)) fail("anomalies.cold_max_luminance_ratio", "must not be negative (0: off)");
   fusion.validate();
 }
 
@@ -114,6 +118,10 @@ PipelineConfig parsePipelineYaml(const std::string& text, const std::string& sou
     s.read("cold_radius", c.anomalies.coldRadius);
     s.read("cold_max_curvature", c.anomalies.coldMaxCurvature);
     s.read("cold_min_coherence", c.anomalies.coldMinCoherence);
+    s.read("ring_m", c.anomalies.ringM);
+    s.read("hot_ring_delta_k", c.anomalies.hotRingDeltaK);
+    s.read("cold_ring_delta_k", c.anomalies.coldRingDeltaK);
+    s.read("cold_max_luminance_ratio", c.anomalies.coldMaxLuminanceRatio);
     s.finish();
   }
   top.finish();
