@@ -137,8 +137,9 @@ target_compile_definitions(test_record_rig PRIVATE THERMOMAP_EXE="$<TARGET_FILE:
   THERMOMAP_SHARED_DATA="${THERMOMAP_SHARED_DATA}")
 add_dependencies(test_record_rig thermomap)
 # thermomap map --live (issue 9): the replayed Ouster and the fake camera mapped as they arrive.
-thermomap_add_test(test_map_live SOURCES host/test_map_live.cpp
+thermomap_add_test(test_map_live SOURCES host/test_map_live.cpp host/test_interrupt_guard.cpp
   LIBS thermomap_host nlohmann_json::nlohmann_json PROPERTIES RESOURCE_LOCK aravis_fake_camera)
+target_include_directories(test_map_live PRIVATE ${PROJECT_SOURCE_DIR}/host/src)
 target_compile_definitions(test_map_live PRIVATE THERMOMAP_EXE="$<TARGET_FILE:thermomap>"
   THERMOMAP_SHARED_DATA="${THERMOMAP_SHARED_DATA}")
 add_dependencies(test_map_live thermomap)

@@ -113,6 +113,7 @@ InterruptGuard::InterruptGuard() {
   gInterrupted = 0;
   struct sigaction action {};
   action.sa_handler = onInterrupt;
+  action.sa_flags = SA_RESETHAND;  // a second Ctrl-C ends the process at once (outputs stay atomic)
   sigemptyset(&action.sa_mask);
   sigaction(SIGINT, &action, &int_);
   sigaction(SIGTERM, &action, &term_);

@@ -51,7 +51,8 @@ std::vector<LiveCamera> openCameras(const std::vector<std::string>& devices, con
 std::optional<LiveLidar> openRigLidar(const std::string& rigPath, const Rig& rig,
                                       const drivers::LiveOusterOptions& base = {});
 
-// While alive, SIGINT and SIGTERM set interrupted() instead of ending the process. Guards nest
+// While alive, SIGINT and SIGTERM set interrupted() instead of ending the process; a second one
+// ends it as usual (what was being written stays under its temporary name). Guards nest
 // (the outermost one resets the flag and restores the handlers); make them on the main thread.
 class InterruptGuard {
  public:
