@@ -1,6 +1,7 @@
-// Validation of the LiDAR-camera calibration on the simulator (true rig known). Targetless: two
-// camera frames of the plain scene with LiDAR scans accumulated +-0.5 s around them (moved into
-// the LiDAR frame at the image time with the true trajectory). Target-based baseline: the same
+// Validation of the LiDAR-camera calibration on the simulator (true rig known). Targetless: eight
+// camera frames spread over one loop of the walk (t = 1, 7, 12, ..., 37 s: views from different
+// places, so near and far edges pin the translation) with LiDAR scans accumulated +-0.5 s around
+// each (moved into the LiDAR frame at the image time with the true trajectory). Target-based baseline: the same
 // scene with three chessboard boards 3-4 m ahead (tests/estimator/test_lidar_camera_target.hpp),
 // three frames. Both from initial errors of 3 deg and 10 cm in random directions (3 seeds).
 // Prints one row per method x scene x camera x seed: rotation error (deg), camera-centre error
@@ -32,12 +33,16 @@ Case makeCase(const drivers::sim::Simulator& sim, Sensor camera, const std::vect
   return c;
 }
 
-drivers::sim::SimOptions options(const std::string& scene) {
+drivers::sim::SimOptions options(const std::string& scene, double duration = 6) {
   drivers::sim::SimOptions o;
   o.scene = scene;
-  o.duration = 6;
+  o.duration = duration;
   return o;
 }
+
+// One walk loop takes about 40 s; frames every 5 s from the static start on.
+const std::vector<int> kTargetlessFrames{10, 70, 120, 170, 220, 270, 320, 370};
+constexpr double kTargetlessDuration = 40;
 
 struct Row {
   double rot = 0, trans = 0, residual = 0, secs = 0;
@@ -54,10 +59,10 @@ void printTable() {
   std::vector<Summary> summary;
   for (const std::string scene : {"plaza", "hall"}) {
     for (const bool target : {false, true}) {
-      const drivers::sim::Simulator sim(options(target ? test::boardScene(scene) : scene));
+      const drivers::sim::Simulator sim(target ? options(test::boardScene(scene)) : options(scene, kTargetlessDuration));
       for (Sensor camera : {Sensor::Rgb, Sensor::Thermal}) {
         const bool thermal = camera == Sensor::Thermal;
-        const Case c = makeCase(sim, camera, target ? std::vector<int>{10, 30, 50} : std::vector<int>{10, 50});
+        const Case c = makeCase(sim, camera, target ? std::vector<int>{10, 30, 50} : kTargetlessFrames);
         estimator::LidarCameraOptions o;
         o.thermal = thermal;
         Row worst;
@@ -104,8 +109,8 @@ void printTable() {
 }
 
 void BM_TargetlessPlazaVisible(benchmark::State& state) {
-  static const drivers::sim::Simulator sim(options("plaza"));
-  static const Case c = makeCase(sim, Sensor::Rgb, {10, 50});
+  static const drivers::sim::Simulator sim(options("plaza", kTargetlessDuration));
+  static const Case c = makeCase(sim, Sensor::Rgb, kTargetlessFrames);
   const Eigen::Isometry3d init = test::perturbed(c.camera.T_cam_L, 3.0, 0.10, 1);
   for (auto _ : state) benchmark::DoNotOptimize(estimator::calibrateLidarCamera(c.views, c.camera.model, init, {}));
 }

@@ -63,7 +63,10 @@ int run(LidarCameraArgs& a) {
   if (a.fixedCanny) a.options.image.autoThresholds = false;
   std::vector<estimator::LidarCameraView> views(a.clouds.size());
   for (std::size_t i = 0; i < views.size(); ++i) {
-    for (const auto& p : readCloud(a.clouds[i])) views[i].cloud.emplace_back(p.x, p.y, p.z);
+    for (const auto& p : readCloud(a.clouds[i])) {
+      views[i].cloud.emplace_back(p.x, p.y, p.z);
+      views[i].intensity.push_back(p.w);  // 0 where the file has none: no reflectivity edges
+    }
     if (views[i].cloud.empty()) throw InputError(a.clouds[i] + ": the cloud has no points");
     views[i].image = a.thermal ? readThermalImage(a.images[i]) : readVisibleImage(a.images[i]);
     const Image& im = views[i].image;
@@ -105,11 +108,17 @@ void addLidarCameraSubcommand(CLI::App& calibrate, std::function<int()>& runFn) 
   s->add_option("--out", a->out, "Result YAML to write")->required();
   s->add_option("--overlay", a->overlay, "Overlay PNG (default <out stem>_overlay.png beside --out)");
   s->add_flag("--thermal", a->thermal, "Thermal camera: temperature edges on the normalised image");
-  s->add_flag("--rotation-search", o.rotationSearch, "Coarse rotation grid search first (poor initial guesses)");
+  s->add_flag("--rotation-search,!--no-rotation-search", o.rotationSearch,
+              "Also refine from the best of a coarse rotation grid around --init and keep the better (default on)");
   s->add_option("--search-range", o.searchRangeDeg, "Rotation search half range, degrees")->capture_default_str();
   s->add_option("--voxel", o.lidar.voxelSize, "Voxel size for the plane fits, metres")->capture_default_str();
   s->add_flag("--depth-edges,!--no-depth-edges", o.lidar.depthDiscontinuities,
               "Depth-discontinuity edges (object outlines) besides plane intersections (default on)");
+  s->add_flag("--intensity-edges,!--no-intensity-edges", o.lidar.intensityEdges,
+              "Reflectivity edges from the cloud's intensities (default on)");
+  s->add_option("--thresholds", o.thresholdsPx, "Coarse-to-fine association radii, pixels (e.g. 10,5,3,2,1.5,1)")
+      ->delimiter(',')
+      ->capture_default_str();
   s->add_flag("--coarse-search,!--no-coarse-search", o.coarseSearch,
               "Compass search on the edge distance transform before LM (default on)");
   s->add_option("--edge-fraction", o.image.strongFraction,
@@ -118,7 +127,9 @@ void addLidarCameraSubcommand(CLI::App& calibrate, std::function<int()>& runFn) 
   s->add_option("--canny-low", o.image.cannyLow, "Fixed Canny low threshold (with --canny-high: no automatic thresholds)");
   s->add_option("--canny-high", o.image.cannyHigh, "Fixed Canny high threshold");
   s->add_option("--min-contour", o.image.minContourPx, "Shortest image edge kept, pixels")->capture_default_str();
-  s->add_option("--blur", o.image.blurSigma, "Gaussian blur before Canny, pixels")->capture_default_str();
+  s->add_option("--blur", o.image.blurSigma, "Gaussian blur before Canny, pixels (visible)")->capture_default_str();
+  s->add_option("--thermal-blur", o.image.thermalBlurSigma, "Gaussian blur before Canny, pixels (with --thermal)")
+      ->capture_default_str();
   runFn = [a, s] {
     a->fixedCanny = s->count("--canny-low") + s->count("--canny-high") > 0;
     return run(*a);

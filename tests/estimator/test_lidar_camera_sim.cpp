@@ -2,9 +2,12 @@
 // (accumulated Avia scans around a camera frame of the plaza) projected with the true extrinsic
 // land on the image edges of the visible and the thermal camera, and not with a wrong one; scenes
 // with too few edges (one plane, one wall-floor corner) are reported not observable with the weak
-// directions.
+// directions; from 3 deg / 10 cm off, eight views of one walk loop bring the visible extrinsic
+// back within 0.1 deg / 1 cm on both scenes, the thermal one within 0.2 deg / 2-3 cm.
 #include <gtest/gtest.h>
 
+#include <map>
+#include <memory>
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.hpp"
@@ -60,32 +63,73 @@ TEST_P(SimulatedRig, LidarEdgesLandOnImageEdgesWithTheTrueExtrinsicOnly) {
   std::cout << "on edges within 2 px: " << atTruth << " of " << n << " at the truth, " << atWrong << " of " << nWrong
             << " 3 deg / 10 cm off\n";
   EXPECT_GT(n, 300);
-  // Measured: visible 0.72 vs 0.09, thermal 0.76 vs 0.30 (with depth-discontinuity edges and
-  // gradient-percentile Canny thresholds; before them 0.56 vs 0.06 and 0.32 vs 0.18).
+  // Measured: visible 0.75 vs 0.09 (Canny on a 0.7 px blur; 0.72 vs 0.09 on 1.5 px, but the wider
+  // blur pulls neighbouring edges apart, a bias), thermal 0.76 vs 0.30 (1.5 px).
   EXPECT_GT(atTruth, 0.6);
   EXPECT_GT(atTruth, (camera == Sensor::Rgb ? 5 : 2) * atWrong);
 }
 
-// What the targetless method reaches today (the targets, 0.1 deg / 1 cm from 3 deg / 10
-// cm, are not met: see the README): started at the truth it stays close, i.e. the truth is a
-// minimum of the edge cost; started 3 deg / 10 cm off it gets the rotation within about 1 deg but
-// the translation only within tens of centimetres (bench_calibration).
-TEST(TargetlessCalibration, TheTrueExtrinsicIsAMinimumOfTheEdgeCost) {
-  const auto& sim = plaza();
-  const RigCamera& cam = sim.rig().rgb;
-  const LidarCameraView v = test::simulatedView(sim, Sensor::Rgb, 10, 0.5);
-  const LidarCameraResult r = calibrateLidarCamera({v}, cam.model, cam.T_cam_L, {});
-  const double rot = test::rotationErrorDeg(r.T_camera_lidar, cam.T_cam_L);
-  const double trans = test::translationError(r.T_camera_lidar, cam.T_cam_L);
-  std::cout << "from the truth: " << rot << " deg, " << trans * 100 << " cm, " << r.matches << " matches, "
-            << r.meanResidualPx << " px\n";
-  // Measured with this one static frame: 0.31 deg, 5.5 cm, 1343 matches, 0.30 px (with the two
-  // frames of bench_calibration: 0.11 deg, 1.7 cm): even at the truth the fit drifts, mostly in
-  // translation, which the far edges barely constrain.
-  EXPECT_TRUE(r.observable);
-  EXPECT_LT(rot, 0.4);
-  EXPECT_LT(trans, 0.07);
-  EXPECT_LT(r.meanResidualPx, 0.5);
+// One loop of the walk (about 40 s) and eight views spread over it: from different places near
+// and far edges differ in parallax, which is what pins the translation (one static view leaves it
+// drifting by centimetres even started at the truth).
+const drivers::sim::Simulator& walkLoop(const std::string& scene) {
+  static std::map<std::string, std::unique_ptr<drivers::sim::Simulator>> sims;
+  auto& sim = sims[scene];
+  if (!sim) {
+    drivers::sim::SimOptions o;
+    o.scene = scene;
+    o.duration = 40;
+    sim = std::make_unique<drivers::sim::Simulator>(o);
+  }
+  return *sim;
+}
+
+std::vector<LidarCameraView> loopViews(const std::string& scene, Sensor camera) {
+  std::vector<LidarCameraView> views;
+  for (int frame : {10, 70, 120, 170, 220, 270, 320, 370})
+    views.push_back(test::simulatedView(walkLoop(scene), camera, frame, 0.5));
+  return views;
+}
+
+// The targets for the visible camera: 0.1 deg and 1 cm from 3 deg / 10 cm off. Measured
+// (bench_calibration, seeds 1-3): plaza 0.025-0.038 deg, 0.45-0.73 cm; hall 0.038 deg, 0.23 cm.
+TEST(TargetlessCalibration, VisibleConvergesFromThreeDegreesAndTenCentimetres) {
+  for (const auto& [scene, seeds] : {std::pair<std::string, std::vector<unsigned>>{"plaza", {1, 2}}, {"hall", {1}}}) {
+    const RigCamera& cam = walkLoop(scene).rig().rgb;
+    const std::vector<LidarCameraView> views = loopViews(scene, Sensor::Rgb);
+    for (unsigned seed : seeds) {
+      const LidarCameraResult r = calibrateLidarCamera(views, cam.model, test::perturbed(cam.T_cam_L, 3.0, 0.10, seed), {});
+      const double rot = test::rotationErrorDeg(r.T_camera_lidar, cam.T_cam_L);
+      const double trans = test::translationError(r.T_camera_lidar, cam.T_cam_L);
+      std::cout << scene << " seed " << seed << ": " << rot << " deg, " << trans * 100 << " cm, " << r.matches
+                << " matches, " << r.meanResidualPx << " px\n";
+      EXPECT_TRUE(r.observable) << scene << " seed " << seed;
+      EXPECT_LE(rot, 0.1) << scene << " seed " << seed;
+      EXPECT_LE(trans, 0.01) << scene << " seed " << seed;
+      EXPECT_LT(r.meanResidualPx, 0.5) << scene << " seed " << seed;
+    }
+  }
+}
+
+// The thermal camera meets the rotation target (0.2 deg) but not quite its 2 cm: measured
+// (seeds 1-3 alike) plaza 0.19 deg, 3.0 cm (the same started at the truth: the simulated
+// temperature edges at the far wall-roof corner sit a few tenths of a pixel off the geometric
+// edge), hall 0.12 deg, 2.0 cm (only with reflectivity edges: in the thermal camera's narrower
+// view the hall's geometric edges are almost all horizontal; without them 0.26-0.85 deg, 5-10 cm).
+TEST(TargetlessCalibration, ThermalRotationWithinTwoTenthsOfADegree) {
+  for (const auto& [scene, maxTrans] : {std::pair<std::string, double>{"plaza", 0.04}, {"hall", 0.025}}) {
+    const RigCamera& cam = walkLoop(scene).rig().thermal;
+    LidarCameraOptions o;
+    o.thermal = true;
+    const LidarCameraResult r = calibrateLidarCamera(loopViews(scene, Sensor::Thermal), cam.model,
+                                                     test::perturbed(cam.T_cam_L, 3.0, 0.10, 1), o);
+    const double rot = test::rotationErrorDeg(r.T_camera_lidar, cam.T_cam_L);
+    const double trans = test::translationError(r.T_camera_lidar, cam.T_cam_L);
+    std::cout << scene << " thermal: " << rot << " deg, " << trans * 100 << " cm, " << r.matches << " matches\n";
+    EXPECT_TRUE(r.observable) << scene;
+    EXPECT_LT(rot, 0.2) << scene;
+    EXPECT_LT(trans, maxTrans) << scene;
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Plaza, SimulatedRig, ::testing::Values(Sensor::Rgb, Sensor::Thermal),

@@ -25,6 +25,7 @@ inline estimator::LidarCameraView simulatedView(const drivers::sim::Simulator& s
       const double t = t0 + double(scan.timeOffset[i]) * 1e-9;
       const Eigen::Vector3d p = T_Lc_S * (sim.T_S_sensor(Sensor::Lidar, t) * scan.points[i].cast<double>());
       view.cloud.push_back(p.cast<float>());
+      view.intensity.push_back(scan.intensity[i]);
     }
   }
   view.image = camera == Sensor::Rgb ? sim.rgbFrame(frame) : sim.thermalFrame(frame);

@@ -13,6 +13,7 @@
 #include "host/map_export.hpp"
 #include "reference/voxel_map.hpp"
 #include "support/gpu_test.hpp"
+#include "support/lidar_camera_pair.hpp"
 #include "support/shared_data.hpp"
 
 namespace thermomap::host {
@@ -30,18 +31,7 @@ PairFiles pairFiles() {
   PairFiles f;
   f.dir = std::filesystem::temp_directory_path() / ("thermomap_colourise_" + std::to_string(::getpid()));
   std::filesystem::create_directories(f.dir);
-  std::ifstream calib(kPair / "calib.txt");
-  std::map<std::string, std::vector<double>> v;
-  std::string line;
-  while (std::getline(calib, line)) {
-    std::istringstream ls(line);
-    std::string key;
-    ls >> key;
-    double x;
-    while (ls >> x) v[key.substr(0, key.size() - 1)].push_back(x);
-  }
-  if (v["K"].size() != 9u || v["D"].size() != 4u || v["T"].size() != 12u)
-    throw std::runtime_error((kPair / "calib.txt").string() + ": expected K (9), D (4) and T (12 numbers)");
+  std::map<std::string, std::vector<double>> v = thermomap::test::readPairCalib(kPair / "calib.txt");
   f.camera = f.dir / "camera.yaml";
   std::ofstream cam(f.camera);
   cam.precision(17);

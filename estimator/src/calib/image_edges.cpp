@@ -47,8 +47,26 @@ cv::Mat greyForEdges(const Image& image, bool thermal) {
   return out;
 }
 
-Image extractImageEdges(const Image& image, bool thermal, const ImageEdgeOptions& o) {
+namespace {
+
+// Canny mask, and the blurred float grey for the sub-pixel refinement. For a thermal image that
+// is the raw temperature (or count) image, not the equalised one Canny runs on: equalisation is
+// nonlinear, and a nonlinear map of an optically blurred step moves its gradient peak towards
+// the steeper side of the map by a good part of a pixel.
+cv::Mat cannyMask(const Image& image, bool thermal, const ImageEdgeOptions& options, cv::Mat* blurredFloat) {
+  ImageEdgeOptions o = options;
+  if (thermal) o.blurSigma = options.thermalBlurSigma;
   cv::Mat grey = greyForEdges(image, thermal);
+  if (blurredFloat) {
+    const cv::Mat raw = asMat(image);
+    if (thermal && raw.channels() == 1) {
+      raw.convertTo(*blurredFloat, CV_32F);
+      cv::patchNaNs(*blurredFloat, 0);
+    } else {
+      grey.convertTo(*blurredFloat, CV_32F);
+    }
+    if (o.blurSigma > 0) cv::GaussianBlur(*blurredFloat, *blurredFloat, cv::Size(0, 0), o.blurSigma);
+  }
   if (o.blurSigma > 0) cv::GaussianBlur(grey, grey, cv::Size(0, 0), o.blurSigma);
   double low = o.cannyLow, high = o.cannyHigh;
   if (o.autoThresholds) {
@@ -74,13 +92,59 @@ Image extractImageEdges(const Image& image, bool thermal, const ImageEdgeOptions
   const int n = cv::connectedComponentsWithStats(edges, labels, stats, centroids, 8, CV_32S);
   std::vector<char> keep(std::size_t(n), 0);
   for (int i = 1; i < n; ++i) keep[std::size_t(i)] = stats.at<int>(i, cv::CC_STAT_AREA) >= o.minContourPx;
-  Image out(image.width, image.height, PixelFormat::Gray8, image.stamp);
+  cv::Mat mask(edges.size(), CV_8UC1);
   for (int y = 0; y < edges.rows; ++y) {
     const int* l = labels.ptr<int>(y);
-    std::uint8_t* r = out.row<std::uint8_t>(y);
+    std::uint8_t* r = mask.ptr<std::uint8_t>(y);
     for (int x = 0; x < edges.cols; ++x) r[x] = keep[std::size_t(l[x])] ? 255 : 0;
   }
+  return mask;
+}
+
+}  // namespace
+
+Image extractImageEdges(const Image& image, bool thermal, const ImageEdgeOptions& o) {
+  const cv::Mat mask = cannyMask(image, thermal, o, nullptr);
+  Image out(image.width, image.height, PixelFormat::Gray8, image.stamp);
+  for (int y = 0; y < mask.rows; ++y) std::memcpy(out.row<std::uint8_t>(y), mask.ptr(y), std::size_t(mask.cols));
   return out;
+}
+
+// Canny keeps whole pixels, and on a step between two pixels its tie-break picks the same side
+// everywhere: a bias of up to half a pixel that a sub-pixel calibration cannot average out. The
+// gradient-magnitude peak along the gradient (a parabola through three samples) puts each edge
+// pixel where the blurred step really is.
+std::vector<Eigen::Vector2d> extractImageEdgePoints(const Image& image, bool thermal, const ImageEdgeOptions& o) {
+  cv::Mat f;
+  const cv::Mat mask = cannyMask(image, thermal, o, &f);
+  cv::Mat gx, gy, mag;
+  cv::Sobel(f, gx, CV_32F, 1, 0, 3);
+  cv::Sobel(f, gy, CV_32F, 0, 1, 3);
+  cv::magnitude(gx, gy, mag);
+  auto at = [&](double x, double y) {  // bilinear, clamped to the image
+    x = std::clamp(x, 0.0, double(mag.cols - 1) - 1e-9);
+    y = std::clamp(y, 0.0, double(mag.rows - 1) - 1e-9);
+    const int x0 = int(x), y0 = int(y);
+    const int x1 = std::min(x0 + 1, mag.cols - 1), y1 = std::min(y0 + 1, mag.rows - 1);
+    const double ax = x - x0, ay = y - y0;
+    return (1 - ay) * ((1 - ax) * double(mag.at<float>(y0, x0)) + ax * double(mag.at<float>(y0, x1))) +
+           ay * ((1 - ax) * double(mag.at<float>(y1, x0)) + ax * double(mag.at<float>(y1, x1)));
+  };
+  std::vector<Eigen::Vector2d> pts;
+  for (int y = 0; y < mask.rows; ++y)
+    for (int x = 0; x < mask.cols; ++x) {
+      if (!mask.at<std::uint8_t>(y, x)) continue;
+      Eigen::Vector2d p(x, y);
+      const Eigen::Vector2d g(double(gx.at<float>(y, x)), double(gy.at<float>(y, x)));
+      if (g.norm() > 1e-9) {
+        const Eigen::Vector2d n = g.normalized();
+        const double m0 = double(mag.at<float>(y, x)), mm = at(x - n.x(), y - n.y()), mp = at(x + n.x(), y + n.y());
+        const double den = mm - 2 * m0 + mp;
+        if (den < -1e-9) p += std::clamp(0.5 * (mm - mp) / den, -0.5, 0.5) * n;
+      }
+      pts.push_back(p);
+    }
+  return pts;
 }
 
 }  // namespace thermomap::estimator

@@ -1,7 +1,9 @@
 // Targetless LiDAR-camera extrinsics: association of projected LiDAR edge points with local
-// image edge lines (k nearest edge pixels, nanoflann), weighted point-to-line residuals solved by
-// Ceres Levenberg-Marquardt on SE(3) (Eigen quaternion manifold + translation), coarse-to-fine
-// association radii with re-association, observability from the information matrix.
+// image edge lines (k nearest sub-pixel edge points, nanoflann), weighted point-to-line residuals
+// solved by Ceres Levenberg-Marquardt on SE(3) (Eigen quaternion manifold + translation),
+// coarse-to-fine association radii with re-association, from two start hypotheses (the initial
+// guess and a coarse rotation grid's best, each through a compass search), observability from
+// the information matrix.
 #include <ceres/ceres.h>
 
 #include <Eigen/Eigenvalues>
@@ -355,11 +357,12 @@ LidarCameraResult calibrateLidarCamera(const std::vector<LidarCameraView>& views
       throw InputError(name + ": the image is " + std::to_string(v.image.width) + "x" + std::to_string(v.image.height) +
                        ", the camera model is " + std::to_string(camera.width) + "x" + std::to_string(camera.height));
     PreparedView& p = prepared[i];
-    p.edges = extractLidarEdges(v.cloud, o.lidar);
+    if (!v.intensity.empty() && v.intensity.size() != v.cloud.size())
+      throw InputError(name + ": " + std::to_string(v.intensity.size()) + " intensities for " +
+                       std::to_string(v.cloud.size()) + " points");
+    p.edges = extractLidarEdges(v.cloud, v.intensity, o.lidar);
     const Image mask = extractImageEdges(v.image, o.thermal, o.image);
-    for (int y = 0; y < mask.height; ++y)
-      for (int x = 0; x < mask.width; ++x)
-        if (mask.row<std::uint8_t>(y)[x]) p.pixels.pts.emplace_back(x, y);
+    p.pixels.pts = extractImageEdgePoints(v.image, o.thermal, o.image);
     p.tree = std::make_unique<KdTree>(2, p.pixels, nanoflann::KDTreeSingleIndexAdaptorParams(10));
     p.tree->buildIndex();
     cv::Mat inverted = 255 - asMat(mask);
@@ -367,9 +370,14 @@ LidarCameraResult calibrateLidarCamera(const std::vector<LidarCameraView>& views
     result.lidarEdgePoints += int(p.edges.size());
     result.imageEdgePixels += int(p.pixels.pts.size());
   }
-  Eigen::Isometry3d T0 = T_init;
-  if (o.rotationSearch) T0 = rotationSearch(prepared, camera, T0, o);
-  if (o.coarseSearch) T0 = compassSearch(prepared, camera, T0, o);
+  // Hypotheses: the initial guess, and (with rotationSearch) the best of a coarse rotation grid
+  // around it. Repeated structure (a facade's windows) gives the grid false optima several
+  // degrees off and the compass search alone can stall in one, so both are refined and the one
+  // that explains the most LiDAR edges at the finest radius wins.
+  std::vector<Eigen::Isometry3d> hypotheses{T_init};
+  if (o.rotationSearch) hypotheses.push_back(rotationSearch(prepared, camera, T_init, o));
+  if (o.coarseSearch)
+    for (Eigen::Isometry3d& h : hypotheses) h = compassSearch(prepared, camera, h, o);
   // Coarse-to-fine LM from a start; far edges leave long shallow valleys along the translation,
   // so a few starts offset in translation are refined too and the one that explains the most
   // LiDAR edges at the finest radius wins.
@@ -386,15 +394,18 @@ LidarCameraResult calibrateLidarCamera(const std::vector<LidarCameraView>& views
     }
     return T;
   };
-  std::vector<Eigen::Isometry3d> starts{T0};
-  if (o.multiStartTranslation > 0)
-    for (int axis = 0; axis < 3; ++axis)
-      for (int sign : {-1, 1}) {
-        Eigen::Vector3d t = Eigen::Vector3d::Zero();
-        t[axis] = sign * o.multiStartTranslation;
-        starts.push_back(leftPerturb(Eigen::Vector3d::Zero(), t, T0));
-      }
-  Eigen::Isometry3d T = T0;
+  std::vector<Eigen::Isometry3d> starts;
+  for (const Eigen::Isometry3d& T0 : hypotheses) {
+    starts.push_back(T0);
+    if (o.multiStartTranslation > 0)
+      for (int axis = 0; axis < 3; ++axis)
+        for (int sign : {-1, 1}) {
+          Eigen::Vector3d t = Eigen::Vector3d::Zero();
+          t[axis] = sign * o.multiStartTranslation;
+          starts.push_back(leftPerturb(Eigen::Vector3d::Zero(), t, T0));
+        }
+  }
+  Eigen::Isometry3d T = T_init;
   std::vector<Match> matches;
   std::size_t best = 0;
   for (const Eigen::Isometry3d& start : starts) {
@@ -427,7 +438,7 @@ Image renderEdgeOverlay(const LidarCameraView& view, const CameraModel& camera, 
     cv::Vec3b& px = bgr.at<cv::Vec3b>(int(std::lround(uv.y())), int(std::lround(uv.x())));
     px = cv::Vec3b(px[0] / 2, std::uint8_t(128 + px[1] / 2), px[2] / 2);
   }
-  const std::vector<EdgePoint> edges = extractLidarEdges(view.cloud, o.lidar);
+  const std::vector<EdgePoint> edges = extractLidarEdges(view.cloud, view.intensity, o.lidar);
   for (const EdgePoint& e : edges) {
     const Eigen::Vector3d pc = T * e.point;
     Eigen::Vector2d uv;

@@ -6,6 +6,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <random>
 #include <unordered_map>
 
@@ -25,6 +26,83 @@ struct KeyHash {
   std::size_t operator()(const Eigen::Vector3i& k) const {
     return std::size_t(k.x()) * 73856093u ^ std::size_t(k.y()) * 19349663u ^ std::size_t(k.z()) * 83492791u;
   }
+};
+
+// A spherical range image around the LiDAR origin (one cell per depthCellDeg, the nearest return
+// per cell, up to maxDepthEdgeRange), which both range-image edge kinds read.
+struct RangeImage {
+  struct Cell {
+    double r = 0;
+    int i = -1;  // point index
+  };
+  double cell = 0;
+  int W = 0, H = 0;
+  std::unordered_map<long long, Cell> cells;
+
+  RangeImage(const std::vector<Eigen::Vector3d>& pts, const LidarEdgeOptions& o)
+      : cell(o.depthCellDeg * M_PI / 180), W(int(std::ceil(2 * M_PI / cell))), H(int(std::ceil(M_PI / cell))) {
+    cells.reserve(pts.size());
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      const Eigen::Vector3d& p = pts[i];
+      const double r = p.norm();
+      if (r > o.maxDepthEdgeRange) continue;
+      const int col = std::clamp(int((std::atan2(p.y(), p.x()) + M_PI) / cell), 0, W - 1);
+      const int row = std::clamp(int((std::atan2(p.z(), std::hypot(p.x(), p.y())) + M_PI / 2) / cell), 0, H - 1);
+      Cell& c = cells[static_cast<long long>(row) * W + col];
+      if (c.i < 0 || r < c.r) c = {r, int(i)};
+    }
+  }
+
+  // The next filled cell from (row, col) along an axis (0 azimuth, wrapping; 1 elevation) and
+  // direction, within maxGap cells.
+  const Cell* next(int row, int col, int axis, int dir, int maxGap) const {
+    for (int k = 1; k <= maxGap; ++k) {
+      const int r2 = row + (axis ? dir * k : 0), c2 = ((col + (axis ? 0 : dir * k)) % W + W) % W;
+      if (r2 < 0 || r2 >= H) return nullptr;
+      const auto it = cells.find(static_cast<long long>(r2) * W + c2);
+      if (it != cells.end()) return &it->second;
+    }
+    return nullptr;
+  }
+};
+
+// Edge samples on a 10 cm grid, for the line check both range-image edge kinds make: the
+// samples within a range-dependent radius of a sample, and the line through them.
+class SampleGrid {
+ public:
+  explicit SampleGrid(std::vector<Eigen::Vector3d> samples) : samples_(std::move(samples)) {
+    for (int j = 0; j < int(samples_.size()); ++j) cells_[cellOf(samples_[std::size_t(j)])].push_back(j);
+  }
+  // Direction of the line through the samples within radius of p: nullopt with fewer than
+  // minNeighbours of them; zero for a blob (the spread across it above 5 % of that along it).
+  std::optional<Eigen::Vector3d> lineAt(const Eigen::Vector3d& p, double radius, int minNeighbours) const {
+    const int reach = int(std::ceil(radius / kBin));
+    const Eigen::Vector3i c = cellOf(p);
+    std::vector<Eigen::Vector3d> near;
+    for (int dx = -reach; dx <= reach; ++dx)
+      for (int dy = -reach; dy <= reach; ++dy)
+        for (int dz = -reach; dz <= reach; ++dz) {
+          const auto it = cells_.find(c + Eigen::Vector3i(dx, dy, dz));
+          if (it == cells_.end()) continue;
+          for (int n : it->second)
+            if ((samples_[std::size_t(n)] - p).norm() < radius) near.push_back(samples_[std::size_t(n)]);
+        }
+    if (int(near.size()) < minNeighbours) return std::nullopt;
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (const auto& q : near) mean += q;
+    mean /= double(near.size());
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (const auto& q : near) cov += (q - mean) * (q - mean).transpose();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+    if (es.eigenvalues()(1) > 0.05 * es.eigenvalues()(2)) return Eigen::Vector3d::Zero();
+    return es.eigenvectors().col(2).normalized();
+  }
+
+ private:
+  static constexpr double kBin = 0.1;
+  static Eigen::Vector3i cellOf(const Eigen::Vector3d& p) { return (p / kBin).array().floor().cast<int>().matrix(); }
+  std::vector<Eigen::Vector3d> samples_;
+  std::unordered_map<Eigen::Vector3i, std::vector<int>, KeyHash> cells_;
 };
 
 // PCA plane of points; false when they do not span a 2D patch.
@@ -144,45 +222,20 @@ void intersect(const Plane& a, const Plane& b, const LidarEdgeOptions& o, std::v
 // clouds of any scan pattern. Edge points whose neighbouring edge points form a line keep its
 // direction; scattered jumps (foliage) are dropped.
 void depthEdges(const std::vector<Eigen::Vector3d>& pts, const LidarEdgeOptions& o, std::vector<EdgePoint>& out) {
-  const double cell = o.depthCellDeg * M_PI / 180;
-  struct Cell {
-    double r = 0;
-    int i = -1;
-  };
-  const int W = int(std::ceil(2 * M_PI / cell)), H = int(std::ceil(M_PI / cell));
-  std::unordered_map<long long, Cell> grid;
-  grid.reserve(pts.size());
-  for (std::size_t i = 0; i < pts.size(); ++i) {
-    const Eigen::Vector3d& p = pts[i];
-    const double r = p.norm();
-    if (r > o.maxDepthEdgeRange) continue;
-    const int col = std::clamp(int((std::atan2(p.y(), p.x()) + M_PI) / cell), 0, W - 1);
-    const int row = std::clamp(int((std::atan2(p.z(), std::hypot(p.x(), p.y())) + M_PI / 2) / cell), 0, H - 1);
-    Cell& c = grid[static_cast<long long>(row) * W + col];
-    if (c.i < 0 || r < c.r) c = {r, int(i)};
-  }
-  // The next filled cell from (row, col) along an axis and direction, within the gap.
-  auto next = [&](int row, int col, int axis, int dir) -> const Cell* {
-    for (int k = 1; k <= o.depthMaxGapCells; ++k) {
-      const int r2 = row + (axis ? dir * k : 0), c2 = ((col + (axis ? 0 : dir * k)) % W + W) % W;
-      if (r2 < 0 || r2 >= H) return nullptr;
-      const auto it = grid.find(static_cast<long long>(r2) * W + c2);
-      if (it != grid.end()) return &it->second;
-    }
-    return nullptr;
-  };
+  const RangeImage image(pts, o);
+  const double cell = image.cell;
   std::vector<int> jumps;  // point indices
   std::vector<char> marked(pts.size(), 0);
-  for (const auto& [key, c] : grid) {
-    const int row = int(key / W), col = int(key % W);
+  for (const auto& [key, c] : image.cells) {
+    const int row = int(key / image.W), col = int(key % image.W);
     for (int axis = 0; axis < 2; ++axis)
       for (int dir : {-1, 1}) {
         // c is the foreground side: the neighbour beyond is much further, and the surface
         // continues smoothly on c's other side (a surface seen at a grazing angle, like the
         // ground between sparse rings, changes range steadily and is no outline).
-        const Cell* n = next(row, col, axis, dir);
+        const RangeImage::Cell* n = image.next(row, col, axis, dir, o.depthMaxGapCells);
         if (!n || n->r - c.r < std::max(o.minDepthJump, o.minRelativeDepthJump * c.r)) continue;
-        const Cell* b = next(row, col, axis, -dir);
+        const RangeImage::Cell* b = image.next(row, col, axis, -dir, o.depthMaxGapCells);
         if (!b || std::abs(b->r - c.r) > 0.3 * (n->r - c.r)) continue;
         if (!marked[std::size_t(c.i)]) jumps.push_back(c.i);
         marked[std::size_t(c.i)] = 1;
@@ -190,38 +243,55 @@ void depthEdges(const std::vector<Eigen::Vector3d>& pts, const LidarEdgeOptions&
   }
   // Line check among the jumps: neighbours within a radius that grows with the range.
   const double link = o.depthLinkCells * cell;
-  std::unordered_map<Eigen::Vector3i, std::vector<int>, KeyHash> cells;
-  const double bin = 0.1;
-  for (int j : jumps) cells[(pts[std::size_t(j)] / bin).array().floor().cast<int>().matrix()].push_back(j);
-  for (int j : jumps) {
-    const Eigen::Vector3d& p = pts[std::size_t(j)];
-    const double radius = std::max(0.05, link * p.norm());
-    const int reach = int(std::ceil(radius / bin));
-    const Eigen::Vector3i c = (p / bin).array().floor().cast<int>().matrix();
-    std::vector<Eigen::Vector3d> near;
-    for (int dx = -reach; dx <= reach; ++dx)
-      for (int dy = -reach; dy <= reach; ++dy)
-        for (int dz = -reach; dz <= reach; ++dz) {
-          const auto it = cells.find(c + Eigen::Vector3i(dx, dy, dz));
-          if (it == cells.end()) continue;
-          for (int n : it->second)
-            if ((pts[std::size_t(n)] - p).norm() < radius) near.push_back(pts[std::size_t(n)]);
-        }
-    if (int(near.size()) < o.depthMinNeighbours) continue;
-    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    for (const auto& q : near) mean += q;
-    mean /= double(near.size());
-    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-    for (const auto& q : near) cov += (q - mean) * (q - mean).transpose();
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
-    if (es.eigenvalues()(1) > 0.05 * es.eigenvalues()(2)) continue;  // not a line
-    out.push_back({p, es.eigenvectors().col(2).normalized()});
+  std::vector<Eigen::Vector3d> jumpPoints;
+  for (int j : jumps) jumpPoints.push_back(pts[std::size_t(j)]);
+  const SampleGrid lines(jumpPoints);
+  for (const Eigen::Vector3d& p : jumpPoints) {
+    const std::optional<Eigen::Vector3d> dir = lines.lineAt(p, std::max(0.05, link * p.norm()), o.depthMinNeighbours);
+    if (dir && !dir->isZero()) out.push_back({p, *dir});  // not a line: no edge
+  }
+}
+
+// Reflectivity edges: in the same spherical range image as depthEdges, two neighbouring cells
+// (the next filled one along azimuth or elevation) on one surface whose intensities differ
+// clearly; the sample is their midpoint. Samples with enough neighbours on a line take its
+// direction, the others stay undirected (a spinning scan crosses a lane line once per ring).
+void intensityEdges(const std::vector<Eigen::Vector3d>& pts, const std::vector<float>& intensity,
+                    const LidarEdgeOptions& o, std::vector<EdgePoint>& out) {
+  const RangeImage image(pts, o);
+  const double cell = image.cell;
+  std::vector<Eigen::Vector3d> samples;
+  for (const auto& [key, c] : image.cells) {
+    const int row = int(key / image.W), col = int(key % image.W);
+    for (int axis = 0; axis < 2; ++axis) {
+      const RangeImage::Cell* n = image.next(row, col, axis, 1, o.depthMaxGapCells);  // only the next filled cell
+      if (!n) continue;
+      const double a = double(intensity[std::size_t(c.i)]), b = double(intensity[std::size_t(n->i)]);
+      const double hi = std::max(a, b), lo = std::min(a, b);
+      if (std::abs(n->r - c.r) < o.intensitySameSurface + 0.03 * c.r && hi - lo >= o.minIntensityJump &&
+          hi >= o.minIntensityRatio * std::max(lo, 1.0))
+        samples.push_back(0.5 * (pts[std::size_t(c.i)] + pts[std::size_t(n->i)]));
+    }
+  }
+  const double link = o.depthLinkCells * cell;
+  const SampleGrid lines(samples);
+  for (const Eigen::Vector3d& p : samples) {
+    const std::optional<Eigen::Vector3d> dir = lines.lineAt(p, std::max(0.05, link * p.norm()), o.depthMinNeighbours);
+    if (dir && dir->isZero()) continue;  // a blob (texture, foliage): no edge
+    out.push_back({p, dir.value_or(Eigen::Vector3d::Zero())});  // few neighbours: undirected
   }
 }
 
 }  // namespace
 
 std::vector<EdgePoint> extractLidarEdges(const std::vector<Eigen::Vector3f>& cloud, const LidarEdgeOptions& o) {
+  return extractLidarEdges(cloud, {}, o);
+}
+
+std::vector<EdgePoint> extractLidarEdges(const std::vector<Eigen::Vector3f>& cloud, const std::vector<float>& intensity,
+                                         const LidarEdgeOptions& o) {
+  const bool withIntensity = o.intensityEdges && intensity.size() == cloud.size();
+  std::vector<float> validIntensity;
   std::unordered_map<Eigen::Vector3i, std::vector<Eigen::Vector3d>, KeyHash> voxels;
   std::vector<Eigen::Vector3d> valid;
   for (const auto& pf : cloud) {
@@ -229,7 +299,8 @@ std::vector<EdgePoint> extractLidarEdges(const std::vector<Eigen::Vector3f>& clo
     const Eigen::Vector3d p = pf.cast<double>();
     if (p.squaredNorm() < 1e-6) continue;  // "no return" placeholders
     voxels[(p / o.voxelSize).array().floor().cast<int>().matrix()].push_back(p);
-    if (o.depthDiscontinuities) valid.push_back(p);
+    if (o.depthDiscontinuities || withIntensity) valid.push_back(p);
+    if (withIntensity) validIntensity.push_back(intensity[std::size_t(&pf - cloud.data())]);
   }
   std::vector<Eigen::Vector3i> keys;
   for (const auto& [k, pts] : voxels)
@@ -245,6 +316,7 @@ std::vector<EdgePoint> extractLidarEdges(const std::vector<Eigen::Vector3f>& clo
       for (std::size_t j = i + 1; j < planes.size(); ++j) intersect(planes[i], planes[j], o, edges);
   }
   if (o.depthDiscontinuities) depthEdges(valid, o, edges);
+  if (withIntensity) intensityEdges(valid, validIntensity, o, edges);
   return edges;
 }
 

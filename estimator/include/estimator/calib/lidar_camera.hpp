@@ -1,9 +1,10 @@
 #pragma once
 // Targetless LiDAR-camera extrinsics by edge alignment (after Yuan et al., "Pixel-level extrinsic
 // self calibration of high resolution LiDAR and camera in targetless environments"): LiDAR edges
-// where neighbouring voxel planes meet at a clear angle, image edges by Canny, each projected
-// LiDAR edge point against the image edge line through its nearest edge pixels, weighted by the
-// LiDAR noise model propagated to pixels, Levenberg-Marquardt over SE(3) with coarse-to-fine
+// where neighbouring voxel planes meet at a clear angle (plus depth-discontinuity and
+// reflectivity edges), image edges by Canny refined to sub-pixel positions, each projected LiDAR
+// edge point against the image edge line through its nearest edge points, weighted by the LiDAR
+// noise model propagated to pixels, Levenberg-Marquardt over SE(3) with coarse-to-fine
 // association thresholds. Works for visible and thermal cameras (temperature edges).
 #include <Eigen/Geometry>
 #include <string>
@@ -36,6 +37,16 @@ struct LidarEdgeOptions {
   double maxDepthEdgeRange = 40;        // m
   double depthLinkCells = 4;            // neighbourhood for the line check, in cells at the point's range
   int depthMinNeighbours = 4;
+  // Reflectivity edges (lane paint, painted trunks, signs; printed or textured surfaces) where
+  // the cloud has intensities: neighbouring cells of the same range image on one surface (range
+  // within intensitySameSurface + 3%) whose intensities differ by at least minIntensityRatio and
+  // minIntensityJump; the edge sample is their midpoint. A sparse spinning scan crosses a lane
+  // line once per ring, so samples without neighbours on a line are kept, undirected. Used for
+  // thermal cameras too: a change of material (glass in concrete) usually changes emissivity and
+  // temperature as well (simulated hall, thermal: 0.85 deg / 10 cm without, 0.12 deg / 2.0 cm with).
+  bool intensityEdges = true;
+  double minIntensityRatio = 2.0, minIntensityJump = 25;
+  double intensitySameSurface = 0.05;   // m
 };
 
 struct ImageEdgeOptions {
@@ -44,7 +55,9 @@ struct ImageEdgeOptions {
   bool autoThresholds = true;
   double strongFraction = 0.04;
   double cannyLow = 60, cannyHigh = 150;  // on the 8-bit (normalised, slightly blurred) image
-  double blurSigma = 1.5;                 // px, before Canny
+  // px, before Canny: visible (more pulls nearby edges apart, a bias) and thermal (the sub-pixel
+  // peak is found on the raw temperatures; there a wider blur steadies it: simulator, 1.2-1.6 best)
+  double blurSigma = 0.7, thermalBlurSigma = 1.5;
   int minContourPx = 60;                 // shorter contours are removed
 };
 
@@ -52,14 +65,17 @@ struct LidarCameraOptions {
   LidarEdgeOptions lidar;
   ImageEdgeOptions image;
   bool thermal = false;  // temperature edges: 16-bit or float images normalised by percentiles
-  std::vector<double> thresholdsPx = {10, 5, 3, 2, 1};  // (rounds; the first runs at the initial guess)  // coarse-to-fine association radius
+  // Coarse-to-fine association radii (px), one round of re-association and LM each.
+  std::vector<double> thresholdsPx = {10, 5, 3, 2, 1.5, 1};
   int neighbours = 5;          // image edge pixels per local line
   double maxLineAngleDeg = 30;  // projected LiDAR edge vs image edge line
   double rangeNoise = 0.02;    // m (xi_d)
   double bearingNoiseDeg = 0.1;  // (xi_r)
   double pixelNoise = 0.5;     // px, image edge localisation
-  bool rotationSearch = false;  // coarse grid search over rotation before the refinement
-  double searchRangeDeg = 6, searchStepDeg = 1.0;
+  // Coarse grid search over rotation (+-searchRangeDeg) as a second hypothesis beside the initial
+  // guess; both are refined, the one with the most edge matches at the finest radius is kept.
+  bool rotationSearch = true;
+  double searchRangeDeg = 4, searchStepDeg = 1.0;
   // Compass search over rotation and translation on the distance-transform edge score (smoothed
   // at the step's scale in pixels), from these steps down to searchEndRotationDeg, before LM.
   bool coarseSearch = true;
@@ -79,10 +95,11 @@ struct LidarCameraOptions {
 // One cloud (LiDAR frame, ideally accumulated and deskewed to the image time) and its image.
 struct LidarCameraView {
   std::vector<Eigen::Vector3f> cloud;
+  std::vector<float> intensity;  // per cloud point, or empty
   Image image;  // Gray8, Bgr8, Rgb8, BayerRggb8 (visible); Gray8, Gray16, Float32 (thermal)
 };
 
-// A 3D edge sample with its line direction.
+// A 3D edge sample with its line direction (zero: undirected, e.g. an isolated reflectivity edge).
 struct EdgePoint {
   Eigen::Vector3d point;
   Eigen::Vector3d direction;
@@ -101,8 +118,13 @@ struct LidarCameraResult {
 };
 
 std::vector<EdgePoint> extractLidarEdges(const std::vector<Eigen::Vector3f>& cloud, const LidarEdgeOptions& options);
+// With reflectivity edges too (intensity per cloud point; empty: none).
+std::vector<EdgePoint> extractLidarEdges(const std::vector<Eigen::Vector3f>& cloud, const std::vector<float>& intensity,
+                                         const LidarEdgeOptions& options);
 // Gray8 mask (255 on edges) of the same size as the image.
 Image extractImageEdges(const Image& image, bool thermal, const ImageEdgeOptions& options);
+// The same edge pixels at sub-pixel positions (gradient-magnitude peak across the edge).
+std::vector<Eigen::Vector2d> extractImageEdgePoints(const Image& image, bool thermal, const ImageEdgeOptions& options);
 
 // Throws InputError when there are no views, a cloud is empty or an image's size differs from the camera's.
 LidarCameraResult calibrateLidarCamera(const std::vector<LidarCameraView>& views, const CameraModel& camera,
