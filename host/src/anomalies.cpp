@@ -148,10 +148,36 @@ double median(std::vector<double>& v) {
   return *mid;
 }
 
+// The points by cell of a fixed size: the candidates for a ring around a cluster.
+class PointCells {
+ public:
+  PointCells(const std::vector<MapPoint>& points, double size) : size_(size) {
+    for (std::size_t i = 0; i < points.size(); ++i) cells_[cellOf(points[i].position)].push_back(i);
+  }
+  // f(i) for every point in the cells that the box around centre +- reach touches.
+  template <class F>
+  void near(const Eigen::Vector3d& centre, double reach, F f) const {
+    const glm::vec3 c(centre.x(), centre.y(), centre.z());
+    const glm::ivec3 lo = cellOf(c - glm::vec3(float(reach))), hi = cellOf(c + glm::vec3(float(reach)));
+    for (int z = lo.z; z <= hi.z; ++z)
+      for (int y = lo.y; y <= hi.y; ++y)
+        for (int x = lo.x; x <= hi.x; ++x) {
+          const auto it = cells_.find(glm::ivec3(x, y, z));
+          if (it != cells_.end())
+            for (std::size_t i : it->second) f(i);
+        }
+  }
+
+ private:
+  glm::ivec3 cellOf(const glm::vec3& p) const { return glm::ivec3(glm::floor(glm::dvec3(p) / size_)); }
+  double size_;
+  std::unordered_map<glm::ivec3, std::vector<std::size_t>, CellHash> cells_;
+};
+
 // The cluster's own ring (AnomalyConfig::ringM): does it stand out against it? Without enough
 // ring (fewer than 20 observed voxels) the cluster keeps the benefit of the doubt.
 bool standsOutOfItsRing(const std::vector<MapPoint>& points, const std::vector<LocalSurface>& surfaces,
-                        const std::vector<std::size_t>& members, bool hot, const AnomalyConfig& c) {
+                        const PointCells& cells, std::vector<std::size_t> members, bool hot, const AnomalyConfig& c) {
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero(), normal = Eigen::Vector3d::Zero();
   for (std::size_t i : members) {
     centroid += Eigen::Vector3d(points[i].position.x, points[i].position.y, points[i].position.z);
@@ -167,21 +193,20 @@ bool standsOutOfItsRing(const std::vector<MapPoint>& points, const std::vector<L
   for (std::size_t i : members)
     radius = std::max(radius, (Eigen::Vector3d(points[i].position.x, points[i].position.y, points[i].position.z) - centroid).norm());
   const double reach = radius + c.ringM;
-  std::vector<char> member(points.size(), 0);
-  for (std::size_t i : members) member[i] = 1;
+  std::sort(members.begin(), members.end());
   std::vector<double> ringT, ringL, ownL;
-  for (std::size_t i = 0; i < points.size(); ++i) {
+  cells.near(centroid, reach, [&](std::size_t i) {
     const MapPoint& p = points[i];
     const Eigen::Vector3d d = Eigen::Vector3d(p.position.x, p.position.y, p.position.z) - centroid;
-    if (d.squaredNorm() > reach * reach || std::abs(d.dot(normal)) > 0.15) continue;
-    if (member[i]) {
+    if (d.squaredNorm() > reach * reach || std::abs(d.dot(normal)) > 0.15) return;
+    if (std::binary_search(members.begin(), members.end(), i)) {
       if (hasRgb(p)) ownL.push_back(luminance(p));
-      continue;
+      return;
     }
-    if (p.thermalSamples < std::uint32_t(c.minObservations) || !std::isfinite(p.temperature)) continue;
+    if (p.thermalSamples < std::uint32_t(c.minObservations) || !std::isfinite(p.temperature)) return;
     ringT.push_back(p.temperature);
     if (hasRgb(p)) ringL.push_back(luminance(p));
-  }
+  });
   if (ringT.size() < 20) return true;
   double meanT = 0;
   for (std::size_t i : members) meanT += double(points[i].temperature);
@@ -208,13 +233,14 @@ std::vector<Anomaly> findAnomalies(const std::vector<MapPoint>& points, const st
   if (surfaces.size() != points.size())
     throw InputError("anomalies: " + std::to_string(surfaces.size()) + " surfaces for " + std::to_string(points.size()) + " points");
   const Classified k = classify(points, surfaces, c);
+  const PointCells cells(points, c.ringM);
   std::vector<Anomaly> out;
   std::vector<std::vector<std::size_t>> memberLists;  // parallel to out
   for (const char* kind : {"hot", "cold"}) {
     const bool hot = std::string(kind) == "hot";
     for (const std::vector<std::size_t>& members : clusters(points, voxelSize, hot ? k.hot : k.cold)) {
       if (int(members.size()) < c.minVoxels) continue;
-      if (!standsOutOfItsRing(points, surfaces, members, hot, c)) continue;
+      if (!standsOutOfItsRing(points, surfaces, cells, members, hot, c)) continue;
       Anomaly a;
       a.kind = kind;
       a.voxels = int(members.size());
