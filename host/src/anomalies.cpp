@@ -108,8 +108,10 @@ Classified classify(const std::vector<MapPoint>& points, const std::vector<Local
   return out;
 }
 
-// 26-connected components over the points flagged in `flag`, as lists of point indices.
-std::vector<std::vector<std::size_t>> clusters(const std::vector<MapPoint>& points, double voxelSize, const std::vector<char>& flag) {
+// Connected components over the points flagged in `flag`, linking voxels up to `reach` cells
+// apart (1: 26-connectivity), as lists of point indices.
+std::vector<std::vector<std::size_t>> clusters(const std::vector<MapPoint>& points, double voxelSize, const std::vector<char>& flag,
+                                               int reach) {
   std::unordered_map<glm::ivec3, std::size_t, CellHash> index;
   std::vector<glm::ivec3> cells(points.size());
   for (std::size_t i = 0; i < points.size(); ++i) {
@@ -124,9 +126,9 @@ std::vector<std::vector<std::size_t>> clusters(const std::vector<MapPoint>& poin
     seen[i] = 1;
     for (std::size_t head = 0; head < members.size(); ++head) {
       const glm::ivec3 k = cells[members[head]];
-      for (int dz = -1; dz <= 1; ++dz)
-        for (int dy = -1; dy <= 1; ++dy)
-          for (int dx = -1; dx <= 1; ++dx) {
+      for (int dz = -reach; dz <= reach; ++dz)
+        for (int dy = -reach; dy <= reach; ++dy)
+          for (int dx = -reach; dx <= reach; ++dx) {
             const auto it = index.find(k + glm::ivec3(dx, dy, dz));
             if (it != index.end() && !seen[it->second]) {
               seen[it->second] = 1;
@@ -238,8 +240,14 @@ std::vector<Anomaly> findAnomalies(const std::vector<MapPoint>& points, const st
   std::vector<std::vector<std::size_t>> memberLists;  // parallel to out
   for (const char* kind : {"hot", "cold"}) {
     const bool hot = std::string(kind) == "hot";
-    for (const std::vector<std::size_t>& members : clusters(points, voxelSize, hot ? k.hot : k.cold)) {
-      if (int(members.size()) < c.minVoxels) continue;
+    // Touching voxels first, dropping clusters below minVoxels; then the fragments of one region
+    // (split by a voxel or two that missed a threshold) join into one anomaly.
+    std::vector<char> kept(points.size(), 0);
+    for (const std::vector<std::size_t>& members : clusters(points, voxelSize, hot ? k.hot : k.cold, 1))
+      if (int(members.size()) >= c.minVoxels)
+        for (std::size_t i : members) kept[i] = 1;
+    const int reach = 1 + int(std::floor(c.mergeGap / voxelSize + 1e-9));
+    for (const std::vector<std::size_t>& members : clusters(points, voxelSize, kept, reach)) {
       if (!standsOutOfItsRing(points, surfaces, cells, members, hot, c)) continue;
       Anomaly a;
       a.kind = kind;

@@ -180,6 +180,28 @@ TEST(Anomalies, AHotPatchMustStandOutOfItsRing) {
   EXPECT_EQ(hot(findAnomalies(wall(), kVoxel, c)), 1);
 }
 
+TEST(Anomalies, FragmentsOfOneRegionAreOneAnomaly) {
+  // The wall's cold patch split by two columns that missed the threshold (19 C, above the 18 C
+  // limit), two cold voxels beside it (below min_voxels on their own: noise, not joined), and a
+  // second patch 0.5 m away.
+  std::vector<gpu::VoxelRecord> v;
+  for (int z = 0; z < 60; ++z)
+    for (int x = 0; x < 60; ++x) {
+      const bool patch = x >= 20 && x < 32 && z >= 20 && z < 26;
+      const bool seam = x == 25 || x == 26;
+      const bool speck = x == 20 && (z == 28 || z == 29);
+      const bool far = x >= 42 && x < 46 && z >= 20 && z < 26;
+      v.push_back(voxel({x, 0, z}, patch ? (seam ? 19.0 : 15.0) : far || speck ? 15.0 : 20.0, 10, 0));
+    }
+  AnomalyConfig c;
+  std::vector<Anomaly> found = findAnomalies(v, kVoxel, c);
+  ASSERT_EQ(found.size(), 2u);
+  EXPECT_EQ(found[0].voxels, 60);  // the two halves of the split patch, without the speck
+  EXPECT_EQ(found[1].voxels, 24);  // the far patch stays apart
+  c.mergeGap = 0;
+  EXPECT_EQ(findAnomalies(v, kVoxel, c).size(), 3u);
+}
+
 TEST(Anomalies, StrongContrastIsHotWithoutTheFrameThreshold) {
   // A pipe on a shaded wall that no frame labelled hot (sunlit paving set the threshold).
   const auto wallWithPatch = [](double celsius) {

@@ -27,7 +27,7 @@ TEST(PipelineConfig, DefaultsAndEverySection) {
       "fusion: {k: 2.0, alpha: 0.5, colormap: inferno, w_hot: 0.8}\n"
       "colourise: {depth_tolerance: 0.1, neighbourhood: 3, deblur_iterations: 0}\n"
       "frames: {pair_tolerance: 0.01}\n"
-      "anomalies: {hot_probability: 0.6, min_voxels: 8, cold_delta_k: 2, cold_ring_delta_k: 1.5, cold_max_luminance_ratio: 0}\n",
+      "anomalies: {hot_probability: 0.6, min_voxels: 8, cold_delta_k: 2, cold_ring_delta_k: 1.5, cold_max_luminance_ratio: 0, merge_gap: 0.1}\n",
       "p.yaml");
   EXPECT_FLOAT_EQ(c.map.voxelSize, 0.1f);
   EXPECT_DOUBLE_EQ(c.activeRadius, 30);
@@ -42,6 +42,7 @@ TEST(PipelineConfig, DefaultsAndEverySection) {
   EXPECT_DOUBLE_EQ(c.anomalies.hotProbability, 0.6);
   EXPECT_EQ(c.anomalies.minVoxels, 8);
   EXPECT_DOUBLE_EQ(c.anomalies.coldRingDeltaK, 1.5);
+  EXPECT_DOUBLE_EQ(c.anomalies.mergeGap, 0.1);
   EXPECT_DOUBLE_EQ(c.anomalies.coldMaxLuminanceRatio, 0.0);
   EXPECT_DOUBLE_EQ(c.anomalies.ringM, 0.5);
   EXPECT_DOUBLE_EQ(c.anomalies.hotRingDeltaK, 2.0);

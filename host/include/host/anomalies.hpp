@@ -9,7 +9,8 @@
 // above that quartile whatever the frames said. It is cold when it lies coldDeltaK below their
 // lower quartile inside a plain surface (seepage, damp; not edges and corners, which mix faces,
 // nor a surface's rim, whose thermal pixels mix with the background). Hot and cold voxels are
-// grouped by 26-connectivity; clusters with fewer than minVoxels are dropped, and so are those
+// grouped by 26-connectivity; clusters with fewer than minVoxels are dropped, those at most
+// mergeGap apart are joined into one, and dropped are those
 // that do not stand out against their own ring (AnomalyConfig::ringM: warmer or colder than
 // its median by hotRingDeltaK or coldRingDeltaK; a cold one also no brighter in RGB).
 #include <Eigen/Core>

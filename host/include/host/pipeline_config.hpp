@@ -17,6 +17,7 @@ struct AnomalyConfig {
   double hotStrongDeltaK = 8.0; // this far above them it is hot whatever the frame-relative threshold said
   int minObservations = 3;      // thermal samples a voxel needs to count
   int minVoxels = 4;            // smaller clusters are dropped
+  double mergeGap = 0.15;       // m: clusters (each of minVoxels) at most this far apart are one anomaly (0: none joined)
   double coldDeltaK = 2.0;      // cold: this far below the surroundings
   double coldRadius = 1.0;      // m, the surroundings of a voxel (cells of this size, 3 x 3 x 3)
   float coldMaxCurvature = 0.05f;  // cold voxels lie on a plain surface: flat...

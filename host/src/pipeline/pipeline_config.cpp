@@ -29,6 +29,7 @@ void PipelineConfig::validate() const {
   if (!(anomalies.hotStrongDeltaK > 0)) fail("anomalies.hot_strong_delta_k", "must be positive");
   if (anomalies.minObservations < 1) fail("anomalies.min_observations", "must be at least 1");
   if (anomalies.minVoxels < 1) fail("anomalies.min_voxels", "must be at least 1");
+  if (!(anomalies.mergeGap >= 0 && anomalies.mergeGap <= 2)) fail("anomalies.merge_gap", "must be in [0, 2] m");
   if (!(anomalies.hotDeltaK >= 0)) fail("anomalies.hot_delta_k", "must not be negative");
   if (!(anomalies.coldDeltaK > 0)) fail("anomalies.cold_delta_k", "must be positive");
   if (!(anomalies.coldRadius > 0)) fail("anomalies.cold_radius", "must be positive");
@@ -114,6 +115,7 @@ PipelineConfig parsePipelineYaml(const std::string& text, const std::string& sou
     s.read("hot_delta_k", c.anomalies.hotDeltaK);
     s.read("min_observations", c.anomalies.minObservations);
     s.read("min_voxels", c.anomalies.minVoxels);
+    s.read("merge_gap", c.anomalies.mergeGap);
     s.read("cold_delta_k", c.anomalies.coldDeltaK);
     s.read("cold_radius", c.anomalies.coldRadius);
     s.read("cold_max_curvature", c.anomalies.coldMaxCurvature);
