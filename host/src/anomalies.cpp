@@ -144,11 +144,12 @@ std::vector<std::vector<std::size_t>> clusters(const std::vector<MapPoint>& poin
 double luminance(const MapPoint& p) { return 0.299 * p.rgb.x + 0.587 * p.rgb.y + 0.114 * p.rgb.z; }
 bool hasRgb(const MapPoint& p) { return p.observations > 0 && (p.rgb.x | p.rgb.y | p.rgb.z) != 0; }
 
-double median(std::vector<double>& v) {
-  const auto mid = v.begin() + std::ptrdiff_t(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  return *mid;
+double quantile(std::vector<double>& v, double q) {
+  const auto at = v.begin() + std::ptrdiff_t(q * double(v.size() - 1));
+  std::nth_element(v.begin(), at, v.end());
+  return *at;
 }
+double median(std::vector<double>& v) { return quantile(v, 0.5); }
 
 // The points by cell of a fixed size: the candidates for a ring around a cluster.
 class PointCells {
@@ -213,9 +214,10 @@ bool standsOutOfItsRing(const std::vector<MapPoint>& points, const std::vector<L
   double meanT = 0;
   for (std::size_t i : members) meanT += double(points[i].temperature);
   meanT /= double(members.size());
-  const double ringMedian = median(ringT);
-  if (hot) return meanT >= ringMedian + c.hotRingDeltaK;
-  if (meanT > ringMedian - c.coldRingDeltaK) return false;
+  // Beyond the ring's quartiles, as the voxels beyond their surroundings': a strip of sunlit
+  // ground along a shadow's edge has as much sun as shade in its ring, and is no anomaly.
+  if (hot) return meanT >= quantile(ringT, 0.75) + c.hotRingDeltaK;
+  if (meanT > quantile(ringT, 0.25) - c.coldRingDeltaK) return false;
   if (c.coldMaxLuminanceRatio > 0 && ownL.size() >= members.size() / 2 && ringL.size() >= 20) {
     const double ring = median(ringL);
     if (ring > 0 && median(ownL) > c.coldMaxLuminanceRatio * ring) return false;

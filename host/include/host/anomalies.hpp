@@ -11,8 +11,8 @@
 // nor a surface's rim, whose thermal pixels mix with the background). Hot and cold voxels are
 // grouped by 26-connectivity; clusters with fewer than minVoxels are dropped, those at most
 // mergeGap apart are joined into one, and dropped are those
-// that do not stand out against their own ring (AnomalyConfig::ringM: warmer or colder than
-// its median by hotRingDeltaK or coldRingDeltaK; a cold one also no brighter in RGB).
+// that do not stand out against their own ring (AnomalyConfig::ringM: beyond its quartiles by
+// hotRingDeltaK or coldRingDeltaK; a cold one also no brighter in RGB).
 #include <Eigen/Core>
 #include <filesystem>
 #include <string>

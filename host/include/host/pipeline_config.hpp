@@ -24,10 +24,10 @@ struct AnomalyConfig {
   float coldMinCoherence = 0.94f;  // ...and with neighbours' normals within 20 deg
   // A cluster must also stand out against its own ring: the surface within ringM of it (same
   // plane, within 0.15 m of it along its normal), which a broad gradient or a sun patch on
-  // partly shaded ground does not. Hot: at least hotRingDeltaK above the ring's median; cold: at
-  // least coldRingDeltaK below it, and in RGB no brighter than coldMaxLuminanceRatio times the
-  // ring (wet materials darken; a cold patch brighter than its ring is a shadow that has moved
-  // on, or a reflection of the cold sky).
+  // partly shaded ground does not. Hot: at least hotRingDeltaK above the ring's upper quartile;
+  // cold: at least coldRingDeltaK below its lower one, and in RGB no brighter than
+  // coldMaxLuminanceRatio times the ring (wet materials darken; a cold patch brighter than its
+  // ring is a shadow that has moved on, or a reflection of the cold sky).
   double ringM = 0.5;
   double hotRingDeltaK = 2.0, coldRingDeltaK = 1.0;
   double coldMaxLuminanceRatio = 1.0;  // 0: no RGB test
