@@ -42,6 +42,14 @@ int surfaceClassOf(const MapPoint& p, const LocalSurface& s, const AnomalyConfig
   return axis + 3 * int(std::floor(double(p.position[axis]) / kPlaneStep));
 }
 
+// The q-quantile of v (reordered): the element at q (n - 1).
+template <class T>
+double quantile(std::vector<T>& v, double q) {
+  const auto at = v.begin() + std::ptrdiff_t(q * double(v.size() - 1));
+  std::nth_element(v.begin(), at, v.end());
+  return double(*at);
+}
+
 struct Background {
   double low = 0, median = 0, high = 0;  // quartiles of the surroundings' temperatures
 };
@@ -83,12 +91,7 @@ Classified classify(const std::vector<MapPoint>& points, const std::vector<Local
           }
     std::optional<Background>& b = background[key];
     if (around.size() < 27) continue;
-    const auto quantile = [&](double q) {
-      const auto at = around.begin() + std::ptrdiff_t(q * double(around.size() - 1));
-      std::nth_element(around.begin(), at, around.end());
-      return double(*at);
-    };
-    b = Background{quantile(0.25), quantile(0.5), quantile(0.75)};
+    b = Background{quantile(around, 0.25), quantile(around, 0.5), quantile(around, 0.75)};
   }
   for (std::size_t i = 0; i < points.size(); ++i) {
     const MapPoint& p = points[i];
@@ -142,14 +145,6 @@ std::vector<std::vector<std::size_t>> clusters(const std::vector<MapPoint>& poin
 }
 
 double luminance(const MapPoint& p) { return 0.299 * p.rgb.x + 0.587 * p.rgb.y + 0.114 * p.rgb.z; }
-bool hasRgb(const MapPoint& p) { return p.observations > 0 && (p.rgb.x | p.rgb.y | p.rgb.z) != 0; }
-
-double quantile(std::vector<double>& v, double q) {
-  const auto at = v.begin() + std::ptrdiff_t(q * double(v.size() - 1));
-  std::nth_element(v.begin(), at, v.end());
-  return *at;
-}
-double median(std::vector<double>& v) { return quantile(v, 0.5); }
 
 // The points by cell of a fixed size: the candidates for a ring around a cluster.
 class PointCells {
@@ -203,12 +198,12 @@ bool standsOutOfItsRing(const std::vector<MapPoint>& points, const std::vector<L
     const Eigen::Vector3d d = Eigen::Vector3d(p.position.x, p.position.y, p.position.z) - centroid;
     if (d.squaredNorm() > reach * reach || std::abs(d.dot(normal)) > 0.15) return;
     if (std::binary_search(members.begin(), members.end(), i)) {
-      if (hasRgb(p)) ownL.push_back(luminance(p));
+      if (p.coloured()) ownL.push_back(luminance(p));
       return;
     }
     if (p.thermalSamples < std::uint32_t(c.minObservations) || !std::isfinite(p.temperature)) return;
     ringT.push_back(p.temperature);
-    if (hasRgb(p)) ringL.push_back(luminance(p));
+    if (p.coloured()) ringL.push_back(luminance(p));
   });
   if (ringT.size() < 20) return true;
   double meanT = 0;
@@ -219,8 +214,8 @@ bool standsOutOfItsRing(const std::vector<MapPoint>& points, const std::vector<L
   if (hot) return meanT >= quantile(ringT, 0.75) + c.hotRingDeltaK;
   if (meanT > quantile(ringT, 0.25) - c.coldRingDeltaK) return false;
   if (c.coldMaxLuminanceRatio > 0 && ownL.size() >= members.size() / 2 && ringL.size() >= 20) {
-    const double ring = median(ringL);
-    if (ring > 0 && median(ownL) > c.coldMaxLuminanceRatio * ring) return false;
+    const double ring = quantile(ringL, 0.5);
+    if (ring > 0 && quantile(ownL, 0.5) > c.coldMaxLuminanceRatio * ring) return false;
   }
   return true;
 }

@@ -23,21 +23,17 @@
 #include "host/stamp_merge.hpp"
 #include "support/ouster_replay.hpp"
 #include "support/run_cli.hpp"
+#include "support/scratch.hpp"
 #include "support/shared_data.hpp"
 
 namespace fs = std::filesystem;
 using namespace thermomap;
+using thermomap::test::kOusterCapture;
 using thermomap::test::runThermomap;
 
 namespace {
 
-constexpr const char* kCapture = "OS-0-128-U1_v2.3.0_1024x10";
-
-fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("thermomap_map_live_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir / name;
-}
+fs::path scratch(const std::string& name) { return thermomap::test::scratchFile("map_live", name); }
 
 // The Ouster as the odometry needs it: points come in the sensor frame, the IMU samples in the
 // sensor frame's axes at the IMU's place (the metadata's imu_to_sensor_transform: a translation),
@@ -177,7 +173,7 @@ TEST(MapLive, OusterAndThermalCameraIntoOneMap) {
   const fs::path dir = test::sharedData("ouster");
   THERMOMAP_REQUIRE_SHARED_DATA(dir);
   THERMOMAP_REQUIRE_FAKE_GV_CAMERA();
-  const fs::path pcap = dir / (std::string(kCapture) + ".pcap"), meta = dir / (std::string(kCapture) + ".json");
+  const fs::path pcap = dir / (std::string(kOusterCapture) + ".pcap"), meta = dir / (std::string(kOusterCapture) + ".json");
   test::FakeGvCamera fake;
   const int lidarPort = test::freeUdpPort(), imuPort = test::freeUdpPort();
   const fs::path rig = scratch("live_rig.yaml"), out = scratch("live_out");
@@ -241,7 +237,7 @@ TEST(MapLive, OusterAndThermalCameraIntoOneMap) {
 TEST(MapLive, SigtermMidRunWritesEveryOutput) {
   const fs::path dir = test::sharedData("ouster");
   THERMOMAP_REQUIRE_SHARED_DATA(dir);
-  const fs::path pcap = dir / (std::string(kCapture) + ".pcap"), meta = dir / (std::string(kCapture) + ".json");
+  const fs::path pcap = dir / (std::string(kOusterCapture) + ".pcap"), meta = dir / (std::string(kOusterCapture) + ".json");
   const int lidarPort = test::freeUdpPort(), imuPort = test::freeUdpPort();
   const fs::path rig = scratch("lidar_rig.yaml"), out = scratch("sigterm_out"), log = scratch("sigterm.log");
   std::ofstream(rig) << liveRig(meta, lidarPort, imuPort, false);

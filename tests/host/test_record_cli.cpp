@@ -15,17 +15,14 @@
 
 #include "drivers/test_aravis_fake_camera.hpp"
 #include "support/run_cli.hpp"
+#include "support/scratch.hpp"
 
 namespace fs = std::filesystem;
 using thermomap::test::runThermomap;
 
 namespace {
 
-fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("thermomap_record_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir / name;
-}
+fs::path scratch(const std::string& name) { return thermomap::test::scratchFile("record", name); }
 
 nlohmann::json bagSummary(const fs::path& bag) {
   FILE* pipe = popen(("/usr/bin/python3 " THERMOMAP_BAG_SUMMARY " " + bag.string()).c_str(), "r");

@@ -32,23 +32,19 @@
 #include "drivers/test_aravis_fake_camera.hpp"
 #include "support/ouster_replay.hpp"
 #include "support/run_cli.hpp"
+#include "support/scratch.hpp"
 #include "support/shared_data.hpp"
 
 namespace fs = std::filesystem;
 using namespace thermomap;
 using thermomap::test::freeUdpPort;
 using thermomap::test::OusterReplay;
+using thermomap::test::kOusterCapture;
 using thermomap::test::runThermomap;
 
 namespace {
 
-constexpr const char* kCapture = "OS-0-128-U1_v2.3.0_1024x10";
-
-fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("thermomap_record_rig_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir / name;
-}
+fs::path scratch(const std::string& name) { return thermomap::test::scratchFile("record_rig", name); }
 
 nlohmann::json readJson(const std::string& command) {
   FILE* pipe = popen(command.c_str(), "r");
@@ -78,7 +74,7 @@ TEST(RecordRig, OusterAndCameraIntoOneBag) {
   const fs::path dir = test::sharedData("ouster");
   THERMOMAP_REQUIRE_SHARED_DATA(dir);
   THERMOMAP_REQUIRE_FAKE_GV_CAMERA();
-  const fs::path pcap = dir / (std::string(kCapture) + ".pcap"), metaPath = dir / (std::string(kCapture) + ".json");
+  const fs::path pcap = dir / (std::string(kOusterCapture) + ".pcap"), metaPath = dir / (std::string(kOusterCapture) + ".json");
   const drivers::ouster::Metadata meta = drivers::ouster::loadMetadata(metaPath.string());
   ASSERT_EQ(meta.lidarProfileName, "RNG15_RFL8_NIR8");  // the replay patches this profile's layout
   // The reference scan: the capture's one frame through the pcap reader.
@@ -211,7 +207,7 @@ TEST(RecordRig, OusterAndCameraIntoOneBag) {
 TEST(RecordRig, BadLiveLidarIsOneClearError) {
   const fs::path dir = test::sharedData("ouster");
   THERMOMAP_REQUIRE_SHARED_DATA(dir);
-  const fs::path meta = dir / (std::string(kCapture) + ".json"), out = scratch("never.bag");
+  const fs::path meta = dir / (std::string(kOusterCapture) + ".json"), out = scratch("never.bag");
   const int free1 = freeUdpPort(), free2 = freeUdpPort();
   // A port that is taken.
   const int taken = ::socket(AF_INET, SOCK_DGRAM, 0);
@@ -228,7 +224,7 @@ TEST(RecordRig, BadLiveLidarIsOneClearError) {
   const Case cases[] = {
       {"missing metadata", ousterRig(dir / "no_such_sensor.json", free1, free2),
        "lidar.ouster.metadata: no sensor metadata file '" + (dir / "no_such_sensor.json").string() + "'"},
-      {"metadata that is no metadata", ousterRig(dir / (std::string(kCapture) + ".pcap"), free1, free2),
+      {"metadata that is no metadata", ousterRig(dir / (std::string(kOusterCapture) + ".pcap"), free1, free2),
        "lidar.ouster.metadata: "},
       {"port in use", ousterRig(meta, takenPort, free2),
        "lidar.ouster: Ouster UDP: cannot bind 127.0.0.1:" + std::to_string(takenPort) + ": Address already in use"},
@@ -278,7 +274,7 @@ TEST(RecordRig, LiveOusterSectionSurvivesTheRigRoundTrip) {
 TEST(RecordRig, LidarOnlyUntilSigterm) {
   const fs::path dir = test::sharedData("ouster");
   THERMOMAP_REQUIRE_SHARED_DATA(dir);
-  const fs::path pcap = dir / (std::string(kCapture) + ".pcap"), metaPath = dir / (std::string(kCapture) + ".json");
+  const fs::path pcap = dir / (std::string(kOusterCapture) + ".pcap"), metaPath = dir / (std::string(kOusterCapture) + ".json");
   const drivers::ouster::Metadata meta = drivers::ouster::loadMetadata(metaPath.string());
   const int lidarPort = freeUdpPort(), imuPort = freeUdpPort();
   const fs::path rig = scratch("lidar_rig.yaml"), bag = scratch("lidar.bag");
@@ -311,7 +307,7 @@ TEST(RecordRig, LidarOnlyUntilSigterm) {
 TEST(RecordRig, LateFirstPacketsLeaveNoStepInTheStamps) {
   const fs::path dir = test::sharedData("ouster");
   THERMOMAP_REQUIRE_SHARED_DATA(dir);
-  const fs::path pcap = dir / (std::string(kCapture) + ".pcap"), metaPath = dir / (std::string(kCapture) + ".json");
+  const fs::path pcap = dir / (std::string(kOusterCapture) + ".pcap"), metaPath = dir / (std::string(kOusterCapture) + ".json");
   const drivers::ouster::Metadata meta = drivers::ouster::loadMetadata(metaPath.string());
   const int lidarPort = freeUdpPort(), imuPort = freeUdpPort();
   const fs::path rig = scratch("late_rig.yaml"), bag = scratch("late.bag");

@@ -20,6 +20,9 @@
 
 namespace thermomap::test {
 
+// The real capture the live tests replay (shared/data/ouster: its .pcap and .json).
+inline constexpr const char* kOusterCapture = "OS-0-128-U1_v2.3.0_1024x10";
+
 // A UDP port on 127.0.0.1 that nothing holds now, below the kernel's ephemeral range (32768 and
 // up): an ephemeral port, once released, may be handed to Aravis' stream socket, which would
 // then receive the replayed Ouster packets as GVSP.

@@ -101,22 +101,27 @@ cv::Mat cannyMask(const Image& image, bool thermal, const ImageEdgeOptions& opti
   return mask;
 }
 
+Image toImage(const cv::Mat& mask, const Image& like) {
+  Image out(like.width, like.height, PixelFormat::Gray8, like.stamp);
+  for (int y = 0; y < mask.rows; ++y) std::memcpy(out.row<std::uint8_t>(y), mask.ptr(y), std::size_t(mask.cols));
+  return out;
+}
+
 }  // namespace
 
 Image extractImageEdges(const Image& image, bool thermal, const ImageEdgeOptions& o) {
-  const cv::Mat mask = cannyMask(image, thermal, o, nullptr);
-  Image out(image.width, image.height, PixelFormat::Gray8, image.stamp);
-  for (int y = 0; y < mask.rows; ++y) std::memcpy(out.row<std::uint8_t>(y), mask.ptr(y), std::size_t(mask.cols));
-  return out;
+  return toImage(cannyMask(image, thermal, o, nullptr), image);
 }
 
 // Canny keeps whole pixels, and on a step between two pixels its tie-break picks the same side
 // everywhere: a bias of up to half a pixel that a sub-pixel calibration cannot average out. The
 // gradient-magnitude peak along the gradient (a parabola through three samples) puts each edge
 // pixel where the blurred step really is.
-std::vector<Eigen::Vector2d> extractImageEdgePoints(const Image& image, bool thermal, const ImageEdgeOptions& o) {
+std::vector<Eigen::Vector2d> extractImageEdgePoints(const Image& image, bool thermal, const ImageEdgeOptions& o,
+                                                    Image* maskOut) {
   cv::Mat f;
   const cv::Mat mask = cannyMask(image, thermal, o, &f);
+  if (maskOut) *maskOut = toImage(mask, image);
   cv::Mat gx, gy, mag;
   cv::Sobel(f, gx, CV_32F, 1, 0, 3);
   cv::Sobel(f, gy, CV_32F, 0, 1, 3);

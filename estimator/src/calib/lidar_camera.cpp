@@ -361,8 +361,8 @@ LidarCameraResult calibrateLidarCamera(const std::vector<LidarCameraView>& views
       throw InputError(name + ": " + std::to_string(v.intensity.size()) + " intensities for " +
                        std::to_string(v.cloud.size()) + " points");
     p.edges = extractLidarEdges(v.cloud, v.intensity, o.lidar);
-    const Image mask = extractImageEdges(v.image, o.thermal, o.image);
-    p.pixels.pts = extractImageEdgePoints(v.image, o.thermal, o.image);
+    Image mask;
+    p.pixels.pts = extractImageEdgePoints(v.image, o.thermal, o.image, &mask);
     p.tree = std::make_unique<KdTree>(2, p.pixels, nanoflann::KDTreeSingleIndexAdaptorParams(10));
     p.tree->buildIndex();
     cv::Mat inverted = 255 - asMat(mask);

@@ -30,6 +30,8 @@ struct MapPoint {
   // Kept in memory for the semantic layer, not exported:
   std::uint32_t thermalSamples = 0;
   std::uint32_t firstMs = 0, lastMs = 0;  // observation times, ms since the map's epoch
+
+  bool coloured() const { return observations > 0 && (rgb.x | rgb.y | rgb.z) != 0; }  // has an RGB sample
 };
 
 // One point per voxel (host store included when given GpuVoxelMap::download()).

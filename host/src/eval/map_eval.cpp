@@ -129,7 +129,7 @@ Accuracy evaluate(const std::vector<MapPoint>& map, const std::vector<Anomaly>& 
       within += std::abs(double(p.temperature) - truthC) <= 1.0;
       if (errors) errors->temperature[i] = float(double(p.temperature) - truthC);
     }
-    if (p.observations > 0 && (p.rgb.x | p.rgb.y | p.rgb.z) != 0) {
+    if (p.coloured()) {
       ++acc.rgbVoxels;
       rgbSum += (Eigen::Vector3d(p.rgb.x, p.rgb.y, p.rgb.z) - truthRgb).cwiseAbs().mean();
     }

@@ -124,7 +124,8 @@ std::vector<EdgePoint> extractLidarEdges(const std::vector<Eigen::Vector3f>& clo
 // Gray8 mask (255 on edges) of the same size as the image.
 Image extractImageEdges(const Image& image, bool thermal, const ImageEdgeOptions& options);
 // The same edge pixels at sub-pixel positions (gradient-magnitude peak across the edge).
-std::vector<Eigen::Vector2d> extractImageEdgePoints(const Image& image, bool thermal, const ImageEdgeOptions& options);
+std::vector<Eigen::Vector2d> extractImageEdgePoints(const Image& image, bool thermal, const ImageEdgeOptions& options,
+                                                    Image* mask = nullptr);  // also the mask of extractImageEdges
 
 // Throws InputError when there are no views, a cloud is empty or an image's size differs from the camera's.
 LidarCameraResult calibrateLidarCamera(const std::vector<LidarCameraView>& views, const CameraModel& camera,
