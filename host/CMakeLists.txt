@@ -38,6 +38,7 @@ thermomap_add_library(thermomap_host
     src/pipeline/mapping_run.cpp
     src/pipeline/odometry_poses.cpp
     src/anomalies.cpp
+    src/cold_lines.cpp
     src/surface.cpp
     src/eval/scene_mesh.cpp
     src/eval/map_eval.cpp

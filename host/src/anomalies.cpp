@@ -11,21 +11,16 @@
 
 #include "core/error.hpp"
 #include "drivers/atomic_file.hpp"
+#include "cold_lines.hpp"
+#include "voxel_neighbourhood.hpp"
 
 namespace thermomap::host {
 namespace {
 
-struct CellHash {
-  std::size_t operator()(const glm::ivec3& c) const {
-    return std::size_t(c.x) * 73856093u ^ std::size_t(c.y) * 19349663u ^ std::size_t(c.z) * 83492791u;
-  }
-  std::size_t operator()(const glm::ivec4& c) const { return (*this)(glm::ivec3(c)) ^ std::size_t(c.w) * 2654435761u; }
-};
-
 // Per point: hot, cold, or neither; plus the surroundings' temperature.
 struct Classified {
   std::vector<char> hot, cold;
-  std::vector<double> surrounding;
+  std::vector<double> surrounding;  // median of the surroundings; NaN: too little context
 };
 
 // A surface class: the normal's dominant axis and the position along it in steps of
@@ -42,21 +37,13 @@ int surfaceClassOf(const MapPoint& p, const LocalSurface& s, const AnomalyConfig
   return axis + 3 * int(std::floor(double(p.position[axis]) / kPlaneStep));
 }
 
-// The q-quantile of v (reordered): the element at q (n - 1).
-template <class T>
-double quantile(std::vector<T>& v, double q) {
-  const auto at = v.begin() + std::ptrdiff_t(q * double(v.size() - 1));
-  std::nth_element(v.begin(), at, v.end());
-  return double(*at);
-}
-
 struct Background {
   double low = 0, median = 0, high = 0;  // quartiles of the surroundings' temperatures
 };
 
 Classified classify(const std::vector<MapPoint>& points, const std::vector<LocalSurface>& surfaces, const AnomalyConfig& c) {
   Classified out{std::vector<char>(points.size(), 0), std::vector<char>(points.size(), 0),
-                 std::vector<double>(points.size(), 0.0)};
+                 std::vector<double>(points.size(), std::numeric_limits<double>::quiet_NaN())};
   // The surroundings of a point: the observed points of its surface class in the box of 3
   // cells of coldRadius around its cell. Hot means above their upper quartile, cold below their
   // lower quartile: at a sun-shade edge both plateaus and the blurred band between them lie
@@ -144,34 +131,6 @@ std::vector<std::vector<std::size_t>> clusters(const std::vector<MapPoint>& poin
   return out;
 }
 
-double luminance(const MapPoint& p) { return 0.299 * p.rgb.x + 0.587 * p.rgb.y + 0.114 * p.rgb.z; }
-
-// The points by cell of a fixed size: the candidates for a ring around a cluster.
-class PointCells {
- public:
-  PointCells(const std::vector<MapPoint>& points, double size) : size_(size) {
-    for (std::size_t i = 0; i < points.size(); ++i) cells_[cellOf(points[i].position)].push_back(i);
-  }
-  // f(i) for every point in the cells that the box around centre +- reach touches.
-  template <class F>
-  void near(const Eigen::Vector3d& centre, double reach, F f) const {
-    const glm::vec3 c(centre.x(), centre.y(), centre.z());
-    const glm::ivec3 lo = cellOf(c - glm::vec3(float(reach))), hi = cellOf(c + glm::vec3(float(reach)));
-    for (int z = lo.z; z <= hi.z; ++z)
-      for (int y = lo.y; y <= hi.y; ++y)
-        for (int x = lo.x; x <= hi.x; ++x) {
-          const auto it = cells_.find(glm::ivec3(x, y, z));
-          if (it != cells_.end())
-            for (std::size_t i : it->second) f(i);
-        }
-  }
-
- private:
-  glm::ivec3 cellOf(const glm::vec3& p) const { return glm::ivec3(glm::floor(glm::dvec3(p) / size_)); }
-  double size_;
-  std::unordered_map<glm::ivec3, std::vector<std::size_t>, CellHash> cells_;
-};
-
 // The cluster's own ring (AnomalyConfig::ringM): does it stand out against it? Without enough
 // ring (fewer than 20 observed voxels) the cluster keeps the benefit of the doubt.
 bool standsOutOfItsRing(const std::vector<MapPoint>& points, const std::vector<LocalSurface>& surfaces,
@@ -235,50 +194,76 @@ std::vector<Anomaly> findAnomalies(const std::vector<MapPoint>& points, const st
   const PointCells cells(points, c.ringM);
   std::vector<Anomaly> out;
   std::vector<std::vector<std::size_t>> memberLists;  // parallel to out
-  for (const char* kind : {"hot", "cold"}) {
+  const auto add = [&](const std::vector<std::size_t>& members, const char* kind, const char* shape) {
     const bool hot = std::string(kind) == "hot";
-    // Touching voxels first, dropping clusters below minVoxels; then the fragments of one region
-    // (split by a voxel or two that missed a threshold) join into one anomaly.
+    Anomaly a;
+    a.kind = kind;
+    a.shape = shape;
+    a.voxels = int(members.size());
+    a.boxMin = Eigen::Vector3d::Constant(1e300);
+    a.boxMax = Eigen::Vector3d::Constant(-1e300);
+    a.maxC = hot ? -1e300 : 1e300;
+    double sumT = 0, sumSurround = 0;
+    std::uint32_t first = ~0u, last = 0;
+    for (std::size_t i : members) {
+      const MapPoint& v = points[i];
+      const Eigen::Vector3d p = position(v);
+      a.centroid += p;
+      a.boxMin = a.boxMin.cwiseMin(p);
+      a.boxMax = a.boxMax.cwiseMax(p);
+      const double t = v.temperature;
+      sumT += t;
+      sumSurround += k.surrounding[i];
+      a.maxC = hot ? std::max(a.maxC, double(v.temperatureMax)) : std::min(a.maxC, t);
+      a.views = std::max(a.views, int(v.thermalSamples));
+      first = std::min(first, v.firstMs);
+      last = std::max(last, v.lastMs);
+    }
+    const double n = double(members.size());
+    a.centroid /= n;
+    a.meanC = sumT / n;
+    a.surroundingC = sumSurround / n;
+    a.areaM2 = n * voxelSize * voxelSize;
+    a.firstSeenS = first == ~0u ? 0 : first * 1e-3;
+    a.lastSeenS = last * 1e-3;
+    out.push_back(a);
+    memberLists.push_back(members);
+  };
+  // Touching voxels first, dropping clusters below minVoxels; then the fragments of one region
+  // (split by a voxel or two that missed a threshold) join into one anomaly.
+  const int reach = 1 + int(std::floor(c.mergeGap / voxelSize + 1e-9));
+  const auto merged = [&](const std::vector<char>& flag) {
     std::vector<char> kept(points.size(), 0);
-    for (const std::vector<std::size_t>& members : clusters(points, voxelSize, hot ? k.hot : k.cold, 1))
+    for (const std::vector<std::size_t>& members : clusters(points, voxelSize, flag, 1))
       if (int(members.size()) >= c.minVoxels)
         for (std::size_t i : members) kept[i] = 1;
-    const int reach = 1 + int(std::floor(c.mergeGap / voxelSize + 1e-9));
-    for (const std::vector<std::size_t>& members : clusters(points, voxelSize, kept, reach)) {
-      if (!standsOutOfItsRing(points, surfaces, cells, members, hot, c)) continue;
-      Anomaly a;
-      a.kind = kind;
-      a.voxels = int(members.size());
-      a.boxMin = Eigen::Vector3d::Constant(1e300);
-      a.boxMax = Eigen::Vector3d::Constant(-1e300);
-      a.maxC = hot ? -1e300 : 1e300;
-      double sumT = 0, sumSurround = 0;
-      std::uint32_t first = ~0u, last = 0;
-      for (std::size_t i : members) {
-        const MapPoint& v = points[i];
-        const Eigen::Vector3d p(v.position.x, v.position.y, v.position.z);
-        a.centroid += p;
-        a.boxMin = a.boxMin.cwiseMin(p);
-        a.boxMax = a.boxMax.cwiseMax(p);
-        const double t = v.temperature;
-        sumT += t;
-        sumSurround += k.surrounding[i];
-        a.maxC = hot ? std::max(a.maxC, double(v.temperatureMax)) : std::min(a.maxC, t);
-        a.views = std::max(a.views, int(v.thermalSamples));
-        first = std::min(first, v.firstMs);
-        last = std::max(last, v.lastMs);
-      }
-      const double n = double(members.size());
-      a.centroid /= n;
-      a.meanC = sumT / n;
-      a.surroundingC = sumSurround / n;
-      a.areaM2 = n * voxelSize * voxelSize;
-      a.firstSeenS = first == ~0u ? 0 : first * 1e-3;
-      a.lastSeenS = last * 1e-3;
-      out.push_back(a);
-      memberLists.push_back(members);
-    }
+    return clusters(points, voxelSize, kept, reach);
+  };
+  for (const char* kind : {"hot", "cold"}) {
+    const bool hot = std::string(kind) == "hot";
+    for (const std::vector<std::size_t>& members : merged(hot ? k.hot : k.cold))
+      if (standsOutOfItsRing(points, surfaces, cells, members, hot, c)) add(members, kind, "region");
   }
+  // Cold lines among the rest; one that touches a cold region (within the merge gap) is part of
+  // it, already reported.
+  std::vector<char> taken(points.size(), 0);
+  for (std::size_t i = 0; i < points.size(); ++i) taken[i] = k.hot[i] || k.cold[i];
+  std::unordered_map<glm::ivec3, char, CellHash> coldRegion;
+  for (std::size_t a = 0; a < out.size(); ++a)
+    if (out[a].kind == "cold")
+      for (std::size_t i : memberLists[a]) coldRegion[glm::ivec3(glm::floor(glm::dvec3(points[i].position) / voxelSize))] = 1;
+  const auto touchesColdRegion = [&](const std::vector<std::size_t>& members) {
+    for (std::size_t i : members) {
+      const glm::ivec3 cell(glm::floor(glm::dvec3(points[i].position) / voxelSize));
+      for (int dz = -reach; dz <= reach; ++dz)
+        for (int dy = -reach; dy <= reach; ++dy)
+          for (int dx = -reach; dx <= reach; ++dx)
+            if (coldRegion.count(cell + glm::ivec3(dx, dy, dz))) return true;
+    }
+    return false;
+  };
+  for (const std::vector<std::size_t>& members : merged(coldLineVoxels(points, surfaces, voxelSize, c, k.surrounding, taken)))
+    if (isLine(points, members, c) && !touchesColdRegion(members)) add(members, "cold", "line");
   // Largest first within each kind; ids from 1.
   std::vector<std::size_t> order(out.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
@@ -308,7 +293,7 @@ nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : 
 void writeAnomaliesJson(const std::filesystem::path& path, const std::vector<Anomaly>& anomalies) {
   nlohmann::json list = nlohmann::json::array();
   for (const Anomaly& a : anomalies)
-    list.push_back({{"id", a.id}, {"kind", a.kind}, {"centroid", vec(a.centroid)}, {"bbox_min", vec(a.boxMin)},
+    list.push_back({{"id", a.id}, {"kind", a.kind}, {"shape", a.shape}, {"centroid", vec(a.centroid)}, {"bbox_min", vec(a.boxMin)},
                     {"bbox_max", vec(a.boxMax)}, {"area_m2", a.areaM2}, {"max_temperature_C", number(a.maxC)},
                     {"mean_temperature_C", number(a.meanC)}, {"surrounding_temperature_C", number(a.surroundingC)},
                     {"voxels", a.voxels}, {"views", a.views}, {"first_seen_s", a.firstSeenS},
@@ -320,14 +305,14 @@ void writeAnomaliesJson(const std::filesystem::path& path, const std::vector<Ano
 void writeAnomaliesCsv(const std::filesystem::path& path, const std::vector<Anomaly>& anomalies) {
   drivers::writeFileAtomically(path.string(), [&](std::ostream& out) {
     out << "id,kind,x,y,z,min_x,min_y,min_z,max_x,max_y,max_z,area_m2,max_temperature_C,mean_temperature_C,"
-           "surrounding_temperature_C,voxels,views,first_seen_s,last_seen_s\n"
+           "surrounding_temperature_C,voxels,views,first_seen_s,last_seen_s,shape\n"
         << std::setprecision(6) << std::fixed;
     for (const Anomaly& a : anomalies) {
       out << a.id << "," << a.kind;
       for (const Eigen::Vector3d* v : {&a.centroid, &a.boxMin, &a.boxMax}) out << "," << v->x() << "," << v->y() << "," << v->z();
       out << "," << a.areaM2 << "," << a.maxC << "," << a.meanC << ",";
       if (std::isfinite(a.surroundingC)) out << a.surroundingC;
-      out << "," << a.voxels << "," << a.views << "," << a.firstSeenS << "," << a.lastSeenS << "\n";
+      out << "," << a.voxels << "," << a.views << "," << a.firstSeenS << "," << a.lastSeenS << "," << a.shape << "\n";
     }
   });
 }
@@ -342,6 +327,7 @@ std::vector<Anomaly> readAnomaliesJson(const std::filesystem::path& path) {
       Anomaly a;
       a.id = j.at("id").get<int>();
       a.kind = j.at("kind").get<std::string>();
+      a.shape = j.value("shape", std::string("region"));  // files from before lines were found
       a.centroid = vec(j.at("centroid"));
       a.boxMin = vec(j.at("bbox_min"));
       a.boxMax = vec(j.at("bbox_max"));

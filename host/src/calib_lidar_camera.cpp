@@ -130,6 +130,11 @@ void addLidarCameraSubcommand(CLI::App& calibrate, std::function<int()>& runFn) 
   s->add_option("--blur", o.image.blurSigma, "Gaussian blur before Canny, pixels (visible)")->capture_default_str();
   s->add_option("--thermal-blur", o.image.thermalBlurSigma, "Gaussian blur before Canny, pixels (with --thermal)")
       ->capture_default_str();
+  s->add_option("--peak-blur", o.image.peakBlurSigma, "Gaussian blur before the sub-pixel edge peak, pixels (visible)")
+      ->capture_default_str();
+  s->add_option("--thermal-peak-blur", o.image.thermalPeakBlurSigma,
+                "Gaussian blur of the raw temperatures before the sub-pixel edge peak, pixels (with --thermal)")
+      ->capture_default_str();
   runFn = [a, s] {
     a->fixedCanny = s->count("--canny-low") + s->count("--canny-high") > 0;
     return run(*a);

@@ -3,9 +3,11 @@
 // land on the image edges of the visible and the thermal camera, and not with a wrong one; scenes
 // with too few edges (one plane, one wall-floor corner) are reported not observable with the weak
 // directions; from 3 deg / 10 cm off, eight views of one walk loop bring the visible extrinsic
-// back within 0.1 deg / 1 cm on both scenes, the thermal one within 0.2 deg / 2-3 cm.
+// back within 0.1 deg / 1 cm on both scenes, the thermal one within 0.2 deg / 2 cm.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <map>
 #include <memory>
 #include <opencv2/imgproc.hpp>
@@ -111,13 +113,12 @@ TEST(TargetlessCalibration, VisibleConvergesFromThreeDegreesAndTenCentimetres) {
   }
 }
 
-// The thermal camera meets the rotation target (0.2 deg) but not quite its 2 cm: measured
-// (seeds 1-3 alike) plaza 0.19 deg, 3.0 cm (the same started at the truth: the simulated
-// temperature edges at the far wall-roof corner sit a few tenths of a pixel off the geometric
-// edge), hall 0.12 deg, 2.0 cm (only with reflectivity edges: in the thermal camera's narrower
-// view the hall's geometric edges are almost all horizontal; without them 0.26-0.85 deg, 5-10 cm).
-TEST(TargetlessCalibration, ThermalRotationWithinTwoTenthsOfADegree) {
-  for (const auto& [scene, maxTrans] : {std::pair<std::string, double>{"plaza", 0.04}, {"hall", 0.025}}) {
+// The targets for the thermal camera: 0.2 deg and 2 cm from 3 deg / 10 cm off. Measured
+// (bench_calibration, seeds 1-3 alike): plaza 0.015 deg, 0.22 cm; hall 0.018 deg, 0.42 cm. It
+// takes the sub-pixel peak on the raw temperatures with little blur (the edge test below): with
+// the Canny image's 1.5 px, plaza 0.19 deg / 3.0 cm, the same started at the truth.
+TEST(TargetlessCalibration, ThermalConvergesFromThreeDegreesAndTenCentimetres) {
+  for (const std::string scene : {"plaza", "hall"}) {
     const RigCamera& cam = walkLoop(scene).rig().thermal;
     LidarCameraOptions o;
     o.thermal = true;
@@ -127,8 +128,54 @@ TEST(TargetlessCalibration, ThermalRotationWithinTwoTenthsOfADegree) {
     const double trans = test::translationError(r.T_camera_lidar, cam.T_cam_L);
     std::cout << scene << " thermal: " << rot << " deg, " << trans * 100 << " cm, " << r.matches << " matches\n";
     EXPECT_TRUE(r.observable) << scene;
-    EXPECT_LT(rot, 0.2) << scene;
-    EXPECT_LT(trans, maxTrans) << scene;
+    EXPECT_LE(rot, 0.2) << scene;
+    EXPECT_LE(trans, 0.02) << scene;
+    EXPECT_LT(r.meanResidualPx, 0.5) << scene;
+  }
+}
+
+// A thermal edge as the simulator draws a wall top against the sky: a 4 K step (counts of 0.01 K)
+// at x0 with the wall cooling by 0.6 K per pixel away from it over 4 px, area-sampled, lens blur
+// 0.7 px. The slope beside the step pulls the gradient peak towards the sky by about
+// slope / step * sigma^2: the sub-pixel points lie within 0.25 px of x0 with the default little
+// blur on the raw temperatures (measured 0.17-0.19 px), about half a pixel off with the Canny
+// image's 1.5 px (measured 0.46-0.51 px).
+TEST(ImageEdges, ThermalSubPixelEdgeBesideATemperatureSlope) {
+  for (const double x0 : {100.0, 100.3, 100.5, 100.8}) {
+    const int W = 200, H = 120;
+    cv::Mat f(H, W, CV_32F);
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x) {
+        double acc = 0;
+        for (int k = 0; k < 16; ++k) {
+          const double u = x - 0.5 + (k + 0.5) / 16;
+          acc += u < x0 ? 20000 : 20400 - 60 * std::min(u - x0, 4.0);
+        }
+        f.at<float>(y, x) = float(acc / 16);
+      }
+    cv::GaussianBlur(f, f, cv::Size(0, 0), 0.7);
+    Image image(W, H, PixelFormat::Gray16);
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x) image.row<std::uint16_t>(y)[x] = std::uint16_t(std::lround(f.at<float>(y, x)));
+    auto meanOffset = [&](const ImageEdgeOptions& o) {
+      double sum = 0;
+      int n = 0;
+      for (const Eigen::Vector2d& p : extractImageEdgePoints(image, true, o)) {
+        if (p.y() < 10 || p.y() > H - 10) continue;  // the image border
+        EXPECT_LT(std::abs(p.x() - x0), 3.0) << "an edge point away from the step";
+        sum += p.x() - x0;
+        ++n;
+      }
+      EXPECT_GT(n, 90);
+      return n ? sum / n : 1e9;
+    };
+    const double now = meanOffset({});
+    ImageEdgeOptions wide;
+    wide.thermalPeakBlurSigma = 1.5;
+    const double withWideBlur = meanOffset(wide);
+    std::cout << "x0 " << x0 << ": mean offset " << now << " px, with a 1.5 px blur " << withWideBlur << " px\n";
+    EXPECT_LT(std::abs(now), 0.25) << x0;
+    EXPECT_LT(withWideBlur, -0.4) << x0 << ": the slope's pull on a wide blur";
   }
 }
 

@@ -231,15 +231,105 @@ TEST(Anomalies, JsonAndCsvRoundTrip) {
   for (std::size_t i = 0; i < back.size(); ++i) {
     EXPECT_EQ(back[i].kind, found[i].kind);
     EXPECT_EQ(back[i].voxels, found[i].voxels);
+    EXPECT_EQ(back[i].shape, found[i].shape);
     EXPECT_LT((back[i].centroid - found[i].centroid).norm(), 1e-9);
   }
   std::ifstream csv(dir / "anomalies.csv");
   std::string header, line;
   std::getline(csv, header);
   EXPECT_EQ(header.rfind("id,kind,x,y,z,", 0), 0u);
+  EXPECT_EQ(header.substr(header.size() - 6), ",shape");
   int rows = 0;
   while (std::getline(csv, line)) ++rows;
   EXPECT_EQ(rows, 2);
+}
+
+
+// A grey wall (the plane y = 0, 20 C, luminance 150) with a profile across x = 30 painted on it
+// over z in [z0, z1): `cold` (K below the wall) and `grey` per column offset |x - 30| = 0, 1, ...
+// (a crack: the gap is dark, the band either side of it cools a little).
+std::vector<gpu::VoxelRecord> wallWithLine(const std::vector<double>& cold, const std::vector<std::uint32_t>& greyLevel,
+                                           int z0 = 10, int z1 = 40) {
+  std::vector<gpu::VoxelRecord> v;
+  for (int z = 0; z < 60; ++z)
+    for (int x = 0; x < 60; ++x) {
+      const std::size_t off = std::size_t(std::abs(x - 30));
+      const bool on = z >= z0 && z < z1;
+      const double t = 20.0 - (on && off < cold.size() ? cold[off] : 0.0);
+      v.push_back(grey(voxel({x, 0, z}, t, 10, 0), on && off < greyLevel.size() ? greyLevel[off] : 150));
+    }
+  return v;
+}
+
+TEST(Anomalies, ACrackIsAColdLine) {
+  const std::vector<Anomaly> found = findAnomalies(wallWithLine({0.4, 0.2}, {120}), kVoxel, AnomalyConfig{});
+  ASSERT_EQ(found.size(), 1u);  // far too faint for the cold-region rule (2 K)
+  EXPECT_EQ(found[0].kind, "cold");
+  EXPECT_EQ(found[0].shape, "line");
+  // The dark column only (its neighbours are no darker than the wall), without the last two
+  // voxels at either end, where the wall along the line is warm on one side.
+  EXPECT_EQ(found[0].voxels, 26);
+  EXPECT_NEAR(found[0].boxMin.z(), 12.5 * kVoxel, 1e-4);  // voxel centres
+  EXPECT_NEAR(found[0].boxMax.z(), 37.5 * kVoxel, 1e-4);
+  EXPECT_NEAR(found[0].meanC, 19.6, 1e-6);
+  EXPECT_NEAR(found[0].surroundingC, 20.0, 1e-6);
+  AnomalyConfig off;
+  off.lineMinLengthM = 0;
+  EXPECT_TRUE(findAnomalies(wallWithLine({0.4, 0.2}, {120}), kVoxel, off).empty());
+}
+
+TEST(Anomalies, ASlantedCrackIsAColdLine) {
+  // x = 10 + z / 2 for z in [10, 50): 63 deg from the horizontal, between the profile's directions.
+  std::vector<gpu::VoxelRecord> v;
+  int onLine = 0;
+  for (int z = 0; z < 60; ++z)
+    for (int x = 0; x < 60; ++x) {
+      const double off = std::abs(x - (10 + 0.5 * z)) / std::sqrt(1.25);  // voxels from the line
+      const bool on = z >= 10 && z < 50 && off < 0.45, band = z >= 10 && z < 50 && off < 1.5;
+      onLine += on;
+      v.push_back(grey(voxel({x, 0, z}, on ? 19.6 : band ? 19.8 : 20.0, 10, 0), on ? 120 : 150));
+    }
+  const std::vector<Anomaly> found = findAnomalies(v, kVoxel, AnomalyConfig{});
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_EQ(found[0].shape, "line");
+  EXPECT_GE(found[0].voxels, onLine * 3 / 4);
+  EXPECT_LE(found[0].voxels, onLine);
+}
+
+TEST(Anomalies, WhatIsNotACrack) {
+  const AnomalyConfig c;
+  // Cold but not darker (a cool seam of the structure, a thermal bridge: not a crack)...
+  EXPECT_TRUE(findAnomalies(wallWithLine({0.4, 0.2}, {}), kVoxel, c).empty());
+  // ...dark but not colder (a painted line, a joint)...
+  EXPECT_TRUE(findAnomalies(wallWithLine({}, {120}), kVoxel, c).empty());
+  // ...too short (0.2 m)...
+  EXPECT_TRUE(findAnomalies(wallWithLine({0.4, 0.2}, {120}, 20, 24), kVoxel, c).empty());
+  // ...a band as wide as the profile's sides (a shadow 0.3 m wide), dark and 0.4 K cooler...
+  EXPECT_TRUE(findAnomalies(wallWithLine(std::vector<double>(4, 0.4), std::vector<std::uint32_t>(4, 120)), kVoxel, c).empty());
+  // ...or a step: the wall 0.4 K cooler and darker from x = 30 on (a shade line).
+  std::vector<gpu::VoxelRecord> step;
+  for (int z = 0; z < 60; ++z)
+    for (int x = 0; x < 60; ++x) step.push_back(grey(voxel({x, 0, z}, x >= 30 ? 19.6 : 20.0, 10, 0), x >= 30 ? 120 : 150));
+  EXPECT_TRUE(findAnomalies(step, kVoxel, c).empty());
+  // The thresholds decide: the crack is 0.4 K below the wall, 0.2 K below its sides' band.
+  AnomalyConfig deep;
+  deep.lineDeltaK = 0.5;
+  EXPECT_TRUE(findAnomalies(wallWithLine({0.4, 0.2}, {120}), kVoxel, deep).empty());
+  AnomalyConfig bright;
+  bright.lineMaxLuminanceRatio = 0.75;  // the crack is 0.8 of the wall's luminance
+  EXPECT_TRUE(findAnomalies(wallWithLine({0.4, 0.2}, {120}), kVoxel, bright).empty());
+}
+
+TEST(Anomalies, ALineThroughAColdRegionIsPartOfIt) {
+  std::vector<gpu::VoxelRecord> v = wallWithLine({0.4, 0.2}, {120});
+  for (gpu::VoxelRecord& r : v) {
+    const glm::ivec3 c = gpu::unpackVoxelKey(r.key);
+    if (c.x >= 31 && c.x < 37 && c.z >= 38 && c.z < 44) r = grey(voxel(c, 15.0, 10, 0), 100);  // damp at the line's end
+  }
+  const std::vector<Anomaly> found = findAnomalies(v, kVoxel, AnomalyConfig{});
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_EQ(found[0].shape, "region");
+  EXPECT_EQ(found[0].voxels, 36);
 }
 
 }  // namespace

@@ -27,7 +27,8 @@ TEST(PipelineConfig, DefaultsAndEverySection) {
       "fusion: {k: 2.0, alpha: 0.5, colormap: inferno, w_hot: 0.8}\n"
       "colourise: {depth_tolerance: 0.1, neighbourhood: 3, deblur_iterations: 0}\n"
       "frames: {pair_tolerance: 0.01}\n"
-      "anomalies: {hot_probability: 0.6, min_voxels: 8, cold_delta_k: 2, cold_ring_delta_k: 1.5, cold_max_luminance_ratio: 0, merge_gap: 0.1}\n",
+      "anomalies: {hot_probability: 0.6, min_voxels: 8, cold_delta_k: 2, cold_ring_delta_k: 1.5, cold_max_luminance_ratio: 0, merge_gap: 0.1,\n"
+      "            line_delta_k: 0.3, line_below_k: 0.1, line_max_luminance_ratio: 0.9, line_min_length_m: 0.5}\n",
       "p.yaml");
   EXPECT_FLOAT_EQ(c.map.voxelSize, 0.1f);
   EXPECT_DOUBLE_EQ(c.activeRadius, 30);
@@ -46,6 +47,11 @@ TEST(PipelineConfig, DefaultsAndEverySection) {
   EXPECT_DOUBLE_EQ(c.anomalies.coldMaxLuminanceRatio, 0.0);
   EXPECT_DOUBLE_EQ(c.anomalies.ringM, 0.5);
   EXPECT_DOUBLE_EQ(c.anomalies.hotRingDeltaK, 2.0);
+  EXPECT_DOUBLE_EQ(c.anomalies.lineDeltaK, 0.3);
+  EXPECT_DOUBLE_EQ(c.anomalies.lineBelowK, 0.1);
+  EXPECT_DOUBLE_EQ(c.anomalies.lineMaxLuminanceRatio, 0.9);
+  EXPECT_DOUBLE_EQ(c.anomalies.lineMinLengthM, 0.5);
+  EXPECT_DOUBLE_EQ(d.anomalies.lineMinLengthM, 0.3);
 }
 
 TEST(PipelineConfig, BadInputNamesTheFileAndField) {
@@ -56,6 +62,8 @@ TEST(PipelineConfig, BadInputNamesTheFileAndField) {
   EXPECT_NE(errorOf("fusion: {colormap: rainbow}").find("fusion.colormap"), std::string::npos);
   EXPECT_NE(errorOf("anomalies: {hot_probability: 2}").find("anomalies.hot_probability"), std::string::npos);
   EXPECT_NE(errorOf("anomalies: {ring_m: 0}").find("anomalies.ring_m"), std::string::npos);
+  EXPECT_NE(errorOf("anomalies: {line_max_luminance_ratio: 0}").find("anomalies.line_max_luminance_ratio"), std::string::npos);
+  EXPECT_NE(errorOf("anomalies: {line_min_length_m: -1}").find("anomalies.line_min_length_m"), std::string::npos);
   EXPECT_NE(errorOf("colourise: {deblur_iterations: -1}").find("p.yaml: colourise.deblur_iterations: must be 0..64"),
             std::string::npos);
   EXPECT_NE(errorOf("map: [1, 2").find("p.yaml: not valid YAML"), std::string::npos);

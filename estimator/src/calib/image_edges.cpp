@@ -65,7 +65,8 @@ cv::Mat cannyMask(const Image& image, bool thermal, const ImageEdgeOptions& opti
     } else {
       grey.convertTo(*blurredFloat, CV_32F);
     }
-    if (o.blurSigma > 0) cv::GaussianBlur(*blurredFloat, *blurredFloat, cv::Size(0, 0), o.blurSigma);
+    const double peakBlur = thermal ? o.thermalPeakBlurSigma : o.peakBlurSigma;
+    if (peakBlur > 0) cv::GaussianBlur(*blurredFloat, *blurredFloat, cv::Size(0, 0), peakBlur);
   }
   if (o.blurSigma > 0) cv::GaussianBlur(grey, grey, cv::Size(0, 0), o.blurSigma);
   double low = o.cannyLow, high = o.cannyHigh;
@@ -115,8 +116,8 @@ Image extractImageEdges(const Image& image, bool thermal, const ImageEdgeOptions
 
 // Canny keeps whole pixels, and on a step between two pixels its tie-break picks the same side
 // everywhere: a bias of up to half a pixel that a sub-pixel calibration cannot average out. The
-// gradient-magnitude peak along the gradient (a parabola through three samples) puts each edge
-// pixel where the blurred step really is.
+// gradient-magnitude peak along the gradient (a climb to the crest, then a parabola through three
+// samples) puts each edge pixel where the blurred step really is.
 std::vector<Eigen::Vector2d> extractImageEdgePoints(const Image& image, bool thermal, const ImageEdgeOptions& o,
                                                     Image* maskOut) {
   cv::Mat f;
@@ -143,9 +144,17 @@ std::vector<Eigen::Vector2d> extractImageEdgePoints(const Image& image, bool the
       const Eigen::Vector2d g(double(gx.at<float>(y, x)), double(gy.at<float>(y, x)));
       if (g.norm() > 1e-9) {
         const Eigen::Vector2d n = g.normalized();
-        const double m0 = double(mag.at<float>(y, x)), mm = at(x - n.x(), y - n.y()), mp = at(x + n.x(), y + n.y());
+        auto m = [&](double s) { return at(x + s * n.x(), y + s * n.y()); };
+        double s = 0;  // along n: to the crest in whole pixels, then the parabola
+        for (int k = 0; k < o.maxPeakClimbPx; ++k) {
+          if (m(s + 1) > m(s) && m(s + 1) >= m(s - 1)) s += 1;
+          else if (m(s - 1) > m(s)) s -= 1;
+          else break;
+        }
+        const double m0 = m(s), mm = m(s - 1), mp = m(s + 1);
         const double den = mm - 2 * m0 + mp;
-        if (den < -1e-9) p += std::clamp(0.5 * (mm - mp) / den, -0.5, 0.5) * n;
+        if (den < -1e-9) s += std::clamp(0.5 * (mm - mp) / den, -0.5, 0.5);
+        p += s * n;
       }
       pts.push_back(p);
     }

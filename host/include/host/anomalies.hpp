@@ -12,7 +12,13 @@
 // grouped by 26-connectivity; clusters with fewer than minVoxels are dropped, those at most
 // mergeGap apart are joined into one, and dropped are those
 // that do not stand out against their own ring (AnomalyConfig::ringM: beyond its quartiles by
-// hotRingDeltaK or coldRingDeltaK; a cold one also no brighter in RGB).
+// hotRingDeltaK or coldRingDeltaK; a cold one also no brighter in RGB). Then cold lines (cracks,
+// shape "line"): among the other voxels of plain surfaces, those at least lineDeltaK cooler than
+// the surface on both sides across them and no brighter than lineMaxLuminanceRatio of the darker
+// side in RGB, lineBelowK below the lower quartile of the surface within 0.5 m, and clear of
+// structures standing off the surface; clustered
+// and joined as above, a cluster is a line when it reaches lineMinLengthM along its main axis
+// and touches no cold region (which already reports it).
 #include <Eigen/Core>
 #include <filesystem>
 #include <string>
@@ -28,6 +34,7 @@ namespace thermomap::host {
 struct Anomaly {
   int id = 0;
   std::string kind;  // "hot" or "cold"
+  std::string shape = "region";  // "region", or "line": a thin cold line (a crack)
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero(), boxMin = Eigen::Vector3d::Zero(), boxMax = Eigen::Vector3d::Zero();
   double areaM2 = 0;           // voxels x voxel face (a surface one voxel thick)
   double maxC = 0, meanC = 0;  // cold anomalies: maxC is the coldest voxel's mean

@@ -31,6 +31,10 @@ struct AnomalyConfig {
   double ringM = 0.5;
   double hotRingDeltaK = 2.0, coldRingDeltaK = 1.0;
   double coldMaxLuminanceRatio = 1.0;  // 0: no RGB test
+  // Thin cold lines (cracks, host/src/cold_lines.hpp): lineDeltaK cooler than the surface on both
+  // sides across the line, in RGB no brighter than lineMaxLuminanceRatio of the darker side, and
+  // lineBelowK below the lower quartile of the surface around; at least lineMinLengthM long (0: none).
+  double lineDeltaK = 0.15, lineBelowK = 0.2, lineMaxLuminanceRatio = 0.95, lineMinLengthM = 0.3;
 };
 
 inline gpu::VoxelMapConfig mapDefaults() {

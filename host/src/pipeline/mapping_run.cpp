@@ -128,12 +128,14 @@ nlohmann::json runMapping(gpu::Context& context, const MapRunOptions& o) {
   const double voxelSize = o.config.map.voxelSize;
   std::vector<MapPoint> points = compactMap(voxels, voxelSize);
   const std::vector<LocalSurface> surfaces = localSurfaces(points, voxelSize);
+  // The semantic layer looks at the refined centroids (a thin line's profile is measured in its
+  // plane, which the range noise of one-point voxels blurs), the surfaces stay those of the raw ones.
+  const std::size_t refined = o.config.refineCentroids ? refineCentroids(points, surfaces, voxelSize) : 0;
   std::vector<int> anomalyOf;
   const std::vector<Anomaly> anomalies = findAnomalies(points, surfaces, voxelSize, o.config.anomalies, &anomalyOf);
   std::vector<std::int8_t> semantic(points.size(), 0);  // the snapshots mark hot and cold anomalies
   for (std::size_t i = 0; i < points.size(); ++i)
     if (anomalyOf[i] > 0) semantic[i] = anomalies[std::size_t(anomalyOf[i] - 1)].kind == "hot" ? 1 : -1;
-  const std::size_t refined = o.config.refineCentroids ? refineCentroids(points, surfaces, voxelSize) : 0;
 
   nlohmann::json files = nlohmann::json::array();
   std::filesystem::create_directories(o.out);

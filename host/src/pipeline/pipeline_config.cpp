@@ -40,6 +40,10 @@ void PipelineConfig::validate() const {
   if (!(anomalies.hotRingDeltaK >= 0)) fail("anomalies.hot_ring_delta_k", "must not be negative");
   if (!(anomalies.coldRingDeltaK >= 0)) fail("anomalies.cold_ring_delta_k", "must not be negative");
   if (!(anomalies.coldMaxLuminanceRatio >= 0)) fail("anomalies.cold_max_luminance_ratio", "must not be negative (0: off)");
+  if (!(anomalies.lineDeltaK >= 0)) fail("anomalies.line_delta_k", "must not be negative");
+  if (!(anomalies.lineBelowK >= 0)) fail("anomalies.line_below_k", "must not be negative");
+  if (!(anomalies.lineMaxLuminanceRatio > 0)) fail("anomalies.line_max_luminance_ratio", "must be positive");
+  if (!(anomalies.lineMinLengthM >= 0)) fail("anomalies.line_min_length_m", "must not be negative (0: no lines)");
   fusion.validate();
 }
 
@@ -124,6 +128,10 @@ PipelineConfig parsePipelineYaml(const std::string& text, const std::string& sou
     s.read("hot_ring_delta_k", c.anomalies.hotRingDeltaK);
     s.read("cold_ring_delta_k", c.anomalies.coldRingDeltaK);
     s.read("cold_max_luminance_ratio", c.anomalies.coldMaxLuminanceRatio);
+    s.read("line_delta_k", c.anomalies.lineDeltaK);
+    s.read("line_below_k", c.anomalies.lineBelowK);
+    s.read("line_max_luminance_ratio", c.anomalies.lineMaxLuminanceRatio);
+    s.read("line_min_length_m", c.anomalies.lineMinLengthM);
     s.finish();
   }
   top.finish();

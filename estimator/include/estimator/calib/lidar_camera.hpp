@@ -43,7 +43,7 @@ struct LidarEdgeOptions {
   // minIntensityJump; the edge sample is their midpoint. A sparse spinning scan crosses a lane
   // line once per ring, so samples without neighbours on a line are kept, undirected. Used for
   // thermal cameras too: a change of material (glass in concrete) usually changes emissivity and
-  // temperature as well (simulated hall, thermal: 0.85 deg / 10 cm without, 0.12 deg / 2.0 cm with).
+  // temperature as well (simulated hall, thermal: 0.025 deg / 1.7 cm without, 0.018 deg / 0.42 cm with).
   bool intensityEdges = true;
   double minIntensityRatio = 2.0, minIntensityJump = 25;
   double intensitySameSurface = 0.05;   // m
@@ -55,9 +55,18 @@ struct ImageEdgeOptions {
   bool autoThresholds = true;
   double strongFraction = 0.04;
   double cannyLow = 60, cannyHigh = 150;  // on the 8-bit (normalised, slightly blurred) image
-  // px, before Canny: visible (more pulls nearby edges apart, a bias) and thermal (the sub-pixel
-  // peak is found on the raw temperatures; there a wider blur steadies it: simulator, 1.2-1.6 best)
+  // px, before Canny: visible (more pulls nearby edges apart, a bias) and thermal (on the
+  // equalised grey; a wider blur keeps weak building outlines in one chain).
   double blurSigma = 0.7, thermalBlurSigma = 1.5;
+  // px, before the sub-pixel peak (visible: on the grey Canny saw; thermal: on the raw
+  // temperatures). Thermal: a temperature slope beside a step (a wall warmest at its top, cooling
+  // downwards) moves the gradient peak off the step by about slope / step * sigma^2 (there:
+  // towards the sky), and the lens has blurred enough already (simulator, plaza at the true
+  // extrinsic: far edges 0.50 px towards the cold side with 1.5, 0.12 px with 0.3).
+  double peakBlurSigma = 0.7, thermalPeakBlurSigma = 0.3;
+  // Whole pixels the sub-pixel peak may climb along the gradient from Canny's pixel: Canny on
+  // the equalised thermal grey can sit a pixel or more off the raw temperatures' crest.
+  int maxPeakClimbPx = 2;
   int minContourPx = 60;                 // shorter contours are removed
 };
 
