@@ -148,7 +148,7 @@ thermomap_add_test(test_sensor_sync SOURCES drivers/test_sensor_sync.cpp drivers
 # LiDAR-camera and thermal-visible calibration (issue 7): the simulator's true rig, the real
 # LiDAR/photo pair, and the calibrate CLI's bad-input errors.
 thermomap_add_test(test_lidar_camera SOURCES estimator/test_lidar_camera_sim.cpp estimator/test_thermal_visible.cpp
-  estimator/test_lidar_camera_target.cpp estimator/test_lidar_camera_real.cpp
+  estimator/test_lidar_camera_target.cpp estimator/test_lidar_camera_real.cpp estimator/test_lidar_camera_rings.cpp
   LIBS thermomap_estimator thermomap_drivers thermomap_host ${OpenCV_LIBS})
 target_include_directories(test_lidar_camera SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(test_lidar_camera PRIVATE THERMOMAP_SHARED_DATA="${THERMOMAP_SHARED_DATA}")

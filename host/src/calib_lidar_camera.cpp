@@ -114,6 +114,9 @@ void addLidarCameraSubcommand(CLI::App& calibrate, std::function<int()>& runFn) 
   s->add_option("--voxel", o.lidar.voxelSize, "Voxel size for the plane fits, metres")->capture_default_str();
   s->add_flag("--depth-edges,!--no-depth-edges", o.lidar.depthDiscontinuities,
               "Depth-discontinuity edges (object outlines) besides plane intersections (default on)");
+  s->add_flag("--ring-edges,!--no-ring-edges", o.lidar.ringEdges,
+              "For a single spinning scan (rings detected by elevation): depth edges along each ring, placed "
+              "half-way to the background return (default on)");
   s->add_flag("--intensity-edges,!--no-intensity-edges", o.lidar.intensityEdges,
               "Reflectivity edges from the cloud's intensities (default on)");
   s->add_option("--thresholds", o.thresholdsPx, "Coarse-to-fine association radii, pixels (e.g. 10,5,3,2,1.5,1)")

@@ -40,14 +40,13 @@ Trajectory truthTrajectory(const drivers::sim::Simulator& sim) {
 
 class MappingPipelineTest : public test::GpuTest {
  protected:
-  MappedRun map(drivers::sim::SimOptions o, const std::string& name) {
+  MappedRun map(drivers::sim::SimOptions o, const std::string& name, const PipelineConfig& config = {}) {
     const drivers::sim::Simulator sim(o);
     const fs::path truth = fs::path(::testing::TempDir()) / ("thermomap_pipeline_" + name);
     fs::create_directories(truth);
     drivers::sim::writeGroundTruthTum(sim, (truth / "groundtruth.tum").string());
     drivers::sim::writeScenePly(sim, (truth / "scene.ply").string());
     drivers::sim::writeAnomaliesJson(sim, (truth / "anomalies_truth.json").string());
-    PipelineConfig config;
     MappingPipeline pipeline(context(), sim.rig(), config, makeGivenPoses(truthTrajectory(sim), sim.rig()));
     drivers::sim::playSequence(sim, [&](const drivers::SensorMessage& m) {
       pipeline.push(m);
@@ -91,6 +90,25 @@ TEST_F(MappingPipelineTest, MapsGeometryColourAndTemperatureOfAShortWalk) {
   EXPECT_LT(r.accuracy.rgbMae, 20.0);
   ASSERT_TRUE(r.accuracy.ateRmse.has_value());
   EXPECT_LT(*r.accuracy.ateRmse, 1e-6);  // the poses are the truth
+}
+
+TEST_F(MappingPipelineTest, MapVoxelsInViewAreColouredToo) {
+  // The Avia's rosette covers part of the view per scan: with the map's voxels coloured as well,
+  // voxels scanned earlier get samples from later frames.
+  PipelineConfig every;
+  every.mapVoxelsEvery = 1;
+  const MappedRun scanOnly = map(shortWalk(2.0), "scan_only"), withMap = map(shortWalk(2.0), "with_map", every);
+  EXPECT_EQ(scanOnly.counters.mapVoxelPasses, 0u);
+  EXPECT_EQ(withMap.counters.mapVoxelPasses, withMap.frames);
+  EXPECT_GT(withMap.counters.mapVoxelsColoured, withMap.frames * 1000);
+  EXPECT_EQ(withMap.voxels.size(), scanOnly.voxels.size());  // centroids add no voxels
+  std::uint64_t samplesScan = 0, samplesMap = 0;
+  for (const gpu::VoxelRecord& v : scanOnly.voxels) samplesScan += v.extra.w;
+  for (const gpu::VoxelRecord& v : withMap.voxels) samplesMap += v.extra.w;
+  EXPECT_GT(double(samplesMap), 1.5 * double(samplesScan));
+  EXPECT_GT(withMap.accuracy.temperatureVoxels, scanOnly.accuracy.temperatureVoxels);
+  EXPECT_GT(withMap.accuracy.temperatureWithin1K, 0.9);
+  EXPECT_LT(withMap.accuracy.rgbMae, 20.0);
 }
 
 TEST_F(MappingPipelineTest, ThermalCameraFailingMidRunLeavesRgbAndGeometry) {

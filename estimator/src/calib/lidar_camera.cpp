@@ -407,18 +407,33 @@ LidarCameraResult calibrateLidarCamera(const std::vector<LidarCameraView>& views
   }
   Eigen::Isometry3d T = T_init;
   std::vector<Match> matches;
-  std::size_t best = 0;
+  std::vector<std::pair<Eigen::Isometry3d, std::size_t>> solutions;  // every start's, with its matches
   for (const Eigen::Isometry3d& start : starts) {
     const Eigen::Isometry3d cand = refine(start);
     std::vector<Match> m = associate(prepared, camera, cand, o.thresholdsPx.back(), o);
-    if (m.size() > best || matches.empty()) {
-      best = m.size();
+    solutions.emplace_back(cand, m.size());
+    if (m.size() > matches.size() || solutions.size() == 1) {
       T = cand;
       matches = std::move(m);
     }
   }
   result.T_camera_lidar = T;
   finish(matches, camera, T, o, result);
+  // The information matrix only sees the basin the winner lies in. A second solution far outside
+  // it that explains nearly as many edges means the scene does not decide between them (a sparse
+  // scene fits either well, with small residuals and an overconfident covariance).
+  for (const auto& [other, count] : solutions) {
+    const double rotDeg = Eigen::AngleAxisd(other.linear() * T.linear().transpose()).angle() * 180 / M_PI;
+    const double shift = (other.inverse().translation() - T.inverse().translation()).norm();
+    if (double(count) < o.ambiguousMatchRatio * double(matches.size()) ||
+        (rotDeg <= 3 * o.maxStdRotationDeg && shift <= 3 * o.maxStdTranslation))
+      continue;
+    std::ostringstream w;
+    w << std::fixed << std::setprecision(2) << "ambiguous: another start converged " << rotDeg << " deg and " << shift
+      << " m away with " << count << " edge matches (this solution: " << matches.size() << ")";
+    result.weakDirections.push_back(w.str());
+    result.observable = false;
+  }
   return result;
 }
 

@@ -2,9 +2,10 @@
 // scan line), then every pair of planes in a voxel at a clear angle gives an intersection line,
 // sampled where both planes have points close to it (depth-continuous edges: no foreground
 // bleeding), in runs of at least minEdgeLength. Optionally, depth-discontinuity edges from a
-// range image.
+// range image, along the rings themselves for a single spinning scan.
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <optional>
 #include <random>
@@ -215,6 +216,87 @@ void intersect(const Plane& a, const Plane& b, const LidarEdgeOptions& o, std::v
   }
 }
 
+// Rings of a single spinning scan: each laser has a fixed elevation, so the points' elevations
+// fall into narrow, well separated clusters. Returns one ring index per point (-1: not in a
+// ring), or nothing when the cloud shows no such structure (accumulated or non-repetitive scans).
+std::optional<std::vector<int>> ringsByElevation(const std::vector<Eigen::Vector3d>& pts) {
+  constexpr double kBinDeg = 0.02;
+  constexpr int kMinGapBins = 2;  // an empty 0.04 deg between rings
+  std::unordered_map<int, int> counts;
+  std::vector<int> bin(pts.size());
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const Eigen::Vector3d& p = pts[i];
+    bin[i] = int(std::floor(std::atan2(p.z(), std::hypot(p.x(), p.y())) * 180 / M_PI / kBinDeg));
+    ++counts[bin[i]];
+  }
+  std::vector<int> bins;
+  for (const auto& [b, n] : counts)
+    if (n >= 20) bins.push_back(b);  // a few stray points between rings leave the gaps empty
+  std::sort(bins.begin(), bins.end());
+  std::unordered_map<int, int> ringOf;
+  int rings = 0;
+  for (std::size_t k = 0; k < bins.size(); ++k) {
+    if (k > 0 && bins[k] - bins[k - 1] > kMinGapBins) ++rings;
+    ringOf[bins[k]] = rings;
+  }
+  ++rings;
+  std::vector<int> ring(pts.size(), -1);
+  std::size_t inRing = 0;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const auto it = ringOf.find(bin[i]);
+    if (it == ringOf.end()) continue;
+    ring[i] = it->second;
+    ++inRing;
+  }
+  // A ring spans a few bins at most; a continuum of elevations merges into few wide "rings".
+  const bool rich = rings >= 8 && rings <= 256 && double(inRing) > 0.95 * double(pts.size()) &&
+                    double(bins.size()) < 6.0 * rings;
+  if (!rich) return std::nullopt;
+  return ring;
+}
+
+// Depth-discontinuity edges along the rings of a single spinning scan: between azimuth
+// neighbours of one ring, a jump to a much further range marks an outline; the sample is on the
+// near (foreground) surface, at the range of the near point but half-way to the far neighbour's
+// azimuth, where the outline lies on average (the near point itself sits inside the object by
+// up to one azimuth step, a bias of several pixels at 0.2 deg steps).
+std::array<std::vector<Eigen::Vector3d>, 2> ringJumps(const std::vector<Eigen::Vector3d>& pts,
+                                                      const std::vector<int>& ring, const LidarEdgeOptions& o) {
+  std::unordered_map<int, std::vector<std::pair<double, int>>> byRing;
+  for (std::size_t i = 0; i < pts.size(); ++i)
+    if (ring[i] >= 0)  // far returns too: the background behind an outline is often beyond maxDepthEdgeRange
+      byRing[ring[i]].emplace_back(std::atan2(pts[i].y(), pts[i].x()), int(i));
+  const double maxStep = o.depthMaxGapCells * o.depthCellDeg * M_PI / 180;
+  std::array<std::vector<Eigen::Vector3d>, 2> out;  // by the side the background lies on
+  for (auto& [r, v] : byRing) {
+    std::sort(v.begin(), v.end());
+    const int n = int(v.size());
+    if (n < 3) continue;
+    auto at = [&](int k) { return v[std::size_t(((k % n) + n) % n)]; };
+    for (int k = 0; k < n; ++k) {
+      const auto [az, i] = at(k);
+      const double ri = pts[std::size_t(i)].norm();
+      if (ri > o.maxDepthEdgeRange) continue;
+      for (int dir : {-1, 1}) {
+        const auto [azn, j] = at(k + dir);
+        const auto [azb, b] = at(k - dir);
+        double step = std::abs(azn - az), back = std::abs(az - azb);
+        if (step > M_PI) step = 2 * M_PI - step;
+        if (back > M_PI) back = 2 * M_PI - back;
+        if (step > maxStep || back > maxStep) continue;
+        const double rn = pts[std::size_t(j)].norm(), rb = pts[std::size_t(b)].norm();
+        const double jump = rn - ri;
+        if (jump < std::max(o.minDepthJump, o.minRelativeDepthJump * ri)) continue;
+        if (std::abs(rb - ri) > 0.3 * jump) continue;  // the near surface continues on the other side
+        // Rotate the near point about the LiDAR's z axis by half the step towards the far one.
+        const double half = 0.5 * dir * step;
+        out[dir > 0].push_back(Eigen::AngleAxisd(half, Eigen::Vector3d::UnitZ()) * pts[std::size_t(i)]);
+      }
+    }
+  }
+  return out;
+}
+
 // Depth-discontinuity edges from a range image around the LiDAR origin (spherical cells, the
 // nearest return per cell): where the next filled cell along azimuth or elevation lies much
 // further, the nearer point marks an object's outline. Works for single spinning scans (rings
@@ -224,11 +306,17 @@ void intersect(const Plane& a, const Plane& b, const LidarEdgeOptions& o, std::v
 void depthEdges(const std::vector<Eigen::Vector3d>& pts, const LidarEdgeOptions& o, std::vector<EdgePoint>& out) {
   const RangeImage image(pts, o);
   const double cell = image.cell;
+  // A single spinning scan: along azimuth per ring, across rings in the range image, both at
+  // sub-step positions; otherwise both axes in the range image at the near return.
+  const std::optional<std::vector<int>> rings = o.ringEdges ? ringsByElevation(pts) : std::nullopt;
   std::vector<int> jumps;  // point indices
   std::vector<char> marked(pts.size(), 0);
+  // Across the rings of a single scan, by the side the background lies on: half-way in elevation
+  // to the far neighbour's ring (rings lie up to a degree apart), as along them.
+  std::array<std::vector<Eigen::Vector3d>, 2> acrossRings;
   for (const auto& [key, c] : image.cells) {
     const int row = int(key / image.W), col = int(key % image.W);
-    for (int axis = 0; axis < 2; ++axis)
+    for (int axis = rings ? 1 : 0; axis < 2; ++axis)
       for (int dir : {-1, 1}) {
         // c is the foreground side: the neighbour beyond is much further, and the surface
         // continues smoothly on c's other side (a surface seen at a grazing angle, like the
@@ -237,6 +325,16 @@ void depthEdges(const std::vector<Eigen::Vector3d>& pts, const LidarEdgeOptions&
         if (!n || n->r - c.r < std::max(o.minDepthJump, o.minRelativeDepthJump * c.r)) continue;
         const RangeImage::Cell* b = image.next(row, col, axis, -dir, o.depthMaxGapCells);
         if (!b || std::abs(b->r - c.r) > 0.3 * (n->r - c.r)) continue;
+        if (rings) {
+          const Eigen::Vector3d& p = pts[std::size_t(c.i)];
+          const Eigen::Vector3d& q = pts[std::size_t(n->i)];
+          const double az = std::atan2(p.y(), p.x());
+          const double el =
+              0.5 * (std::atan2(p.z(), std::hypot(p.x(), p.y())) + std::atan2(q.z(), std::hypot(q.x(), q.y())));
+          acrossRings[dir > 0].push_back(
+              c.r * Eigen::Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el)));
+          continue;
+        }
         if (!marked[std::size_t(c.i)]) jumps.push_back(c.i);
         marked[std::size_t(c.i)] = 1;
       }
@@ -245,10 +343,19 @@ void depthEdges(const std::vector<Eigen::Vector3d>& pts, const LidarEdgeOptions&
   const double link = o.depthLinkCells * cell;
   std::vector<Eigen::Vector3d> jumpPoints;
   for (int j : jumps) jumpPoints.push_back(pts[std::size_t(j)]);
-  const SampleGrid lines(jumpPoints);
-  for (const Eigen::Vector3d& p : jumpPoints) {
-    const std::optional<Eigen::Vector3d> dir = lines.lineAt(p, std::max(0.05, link * p.norm()), o.depthMinNeighbours);
-    if (dir && !dir->isZero()) out.push_back({p, *dir});  // not a line: no edge
+  // Each side of an outline checked on its own: the two sides of a thin trunk or pole lie
+  // within one link radius and together look like a blob.
+  std::vector<std::vector<Eigen::Vector3d>> sets{std::move(jumpPoints)};
+  if (rings) {
+    for (std::vector<Eigen::Vector3d>& side : ringJumps(pts, *rings, o)) sets.push_back(std::move(side));
+    for (std::vector<Eigen::Vector3d>& side : acrossRings) sets.push_back(std::move(side));
+  }
+  for (const std::vector<Eigen::Vector3d>& set : sets) {
+    const SampleGrid lines(set);
+    for (const Eigen::Vector3d& p : set) {
+      const std::optional<Eigen::Vector3d> dir = lines.lineAt(p, std::max(0.05, link * p.norm()), o.depthMinNeighbours);
+      if (dir && !dir->isZero()) out.push_back({p, *dir});  // not a line: no edge
+    }
   }
 }
 

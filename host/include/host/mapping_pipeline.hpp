@@ -35,6 +35,7 @@ struct PipelineCounters {
   std::uint64_t rgbFrames = 0, thermalFrames = 0;            // received
   std::uint64_t fusedPairs = 0, rgbOnlyFrames = 0, thermalOnlyFrames = 0;
   std::uint64_t framesWithoutPose = 0, framesWithoutScan = 0;  // dropped, counted
+  std::uint64_t mapVoxelPasses = 0, mapVoxelsColoured = 0;     // colourise.map_voxels_every: passes, centroids sent
   std::map<std::string, std::uint64_t> skipped;                // reason -> count (sources included)
 };
 

@@ -52,6 +52,10 @@ struct PipelineConfig {
   std::string colormap = "ironbow";     // fusion.colormap
   gpu::ColouriseSettings colourise;     // colourise.*
   int deblurIterations = 8;             // colourise.deblur_iterations: against the thermal lens blur; 0: off
+  // colourise.map_voxels_every: every n-th camera frame also colours the map's voxels (their
+  // centroids) that the camera sees, not just the current scan; 0: never (the default: on
+  // lavapipe a pass over the whole map costs more than the frames in between).
+  int mapVoxelsEvery = 0;
   double pairToleranceS = 0.02;         // RGB and thermal frames closer than this form a pair
   AnomalyConfig anomalies;
 

@@ -83,6 +83,9 @@ struct MappingPipeline::Impl {
   gpu::ColouriseSettings visibleSamples, thermalSamples;
   std::size_t maxPoints;
   std::optional<gpu::Colouriser> visibleCol, thermalCol;
+  // colourise.map_voxels_every: the map's centroids and colourisers of their capacity (grown with the map).
+  std::optional<gpu::Buffer<glm::vec4>> centresBuf;
+  std::optional<gpu::Colouriser> visibleMapCol, thermalMapCol;
   std::optional<gpu::Buffer<glm::vec4>> scanBuf;
   std::size_t scanCount = 0;
   Nanoseconds scanStamp = 0;
@@ -238,6 +241,7 @@ struct MappingPipeline::Impl {
       return;
     }
     const auto start = Clock::now();
+    const std::size_t centres = cfg.mapVoxelsEvery > 0 && frames % std::size_t(cfg.mapVoxelsEvery) == 0 ? mapCentres() : 0;
     stream.begin();
     recordPendingInsert();
     gpu::ColouriseImages visible, thermalImages;
@@ -267,10 +271,37 @@ struct MappingPipeline::Impl {
     }
     if (rgb) visibleCol->record(stream, map(), *scanBuf, scanCount, *T_W_I * T_I_C, visible, t, visibleSamples);
     if (thermal) thermalCol->record(stream, map(), *scanBuf, scanCount, *T_W_I * T_I_T, thermalImages, t, thermalSamples);
+    if (centres > 0) {
+      if (rgb) visibleMapCol->record(stream, map(), *centresBuf, centres, *T_W_I * T_I_C, visible, t, visibleSamples);
+      if (thermal) thermalMapCol->record(stream, map(), *centresBuf, centres, *T_W_I * T_I_T, thermalImages, t, thermalSamples);
+    }
     stream.run();
     map().sync();
     ++frames;
     addStageTimes(msSince(start), rgb && thermal ? "frame_fused" : "frame_single_camera");
+  }
+
+  // The map's centroids into centresBuf (its own submission: the colourisers need the count);
+  // the buffer and its colourisers grow with the map, so they are made again only when it has
+  // doubled.
+  std::size_t mapCentres() {
+    flushInsert();
+    const std::size_t need = std::max<std::size_t>(map().size(), 1);
+    if (!centresBuf || centresBuf->size() < need) {
+      const std::size_t n = std::max(need * 2, centresBuf ? centresBuf->size() * 2 : std::size_t(1) << 16);
+      centresBuf.emplace(ctx, n, "map centroids");
+      visibleMapCol.emplace(ctx, rig.rgb.model, n);
+      thermalMapCol.emplace(ctx, rig.thermal.model, n);
+    }
+    const auto start = Clock::now();
+    stream.begin();
+    map().recordCentres(stream, *centresBuf);
+    stream.run();
+    const std::size_t n = map().centreCount();
+    addStageTimes(msSince(start), "map_centroids");
+    ++counters.mapVoxelPasses;
+    counters.mapVoxelsColoured += n;
+    return n;
   }
 
   bool checkFrame(const Image& image, const RigCamera& cam, const std::string& topic) {

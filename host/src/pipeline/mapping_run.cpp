@@ -182,6 +182,8 @@ nlohmann::json runMapping(gpu::Context& context, const MapRunOptions& o) {
                              {"thermal_frames", c.thermalFrames},
                              {"fused_pairs", c.fusedPairs},
                              {"rgb_only_frames", c.rgbOnlyFrames},
+                             {"map_voxel_passes", c.mapVoxelPasses},
+                             {"map_voxels_coloured", c.mapVoxelsColoured},
                              {"thermal_only_frames", c.thermalOnlyFrames},
                              {"frames_without_pose", c.framesWithoutPose},
                              {"frames_without_scan", c.framesWithoutScan},

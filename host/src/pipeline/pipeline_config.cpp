@@ -25,6 +25,7 @@ void PipelineConfig::validate() const {
   if (!(colourise.depthTolerance > 0)) fail("colourise.depth_tolerance", "must be positive");
   if (colourise.neighbourhood < 0 || colourise.neighbourhood > 8) fail("colourise.neighbourhood", "must be 0..8");
   if (deblurIterations < 0 || deblurIterations > 64) fail("colourise.deblur_iterations", "must be 0..64");
+  if (mapVoxelsEvery < 0) fail("colourise.map_voxels_every", "must not be negative (0: never)");
   if (!(anomalies.hotProbability > 0 && anomalies.hotProbability <= 1)) fail("anomalies.hot_probability", "must be in (0, 1]");
   if (!(anomalies.hotStrongDeltaK > 0)) fail("anomalies.hot_strong_delta_k", "must be positive");
   if (anomalies.minObservations < 1) fail("anomalies.min_observations", "must be at least 1");
@@ -105,6 +106,7 @@ PipelineConfig parsePipelineYaml(const std::string& text, const std::string& sou
     s.read("border_margin", z.borderMargin);
     s.read("range_weight_scale", z.rangeWeightScale);
     s.read("deblur_iterations", c.deblurIterations);
+    s.read("map_voxels_every", c.mapVoxelsEvery);
     s.finish();
   }
   if (top.has("frames")) {

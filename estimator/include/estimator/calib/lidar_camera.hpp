@@ -37,6 +37,12 @@ struct LidarEdgeOptions {
   double maxDepthEdgeRange = 40;        // m
   double depthLinkCells = 4;            // neighbourhood for the line check, in cells at the point's range
   int depthMinNeighbours = 4;
+  // A single spinning scan (its points' elevations fall into separated rings): azimuth jumps are
+  // found per ring between neighbouring returns, far ones beyond maxDepthEdgeRange included, and
+  // every jump is placed half-way to the far neighbour (along the ring or to the next ring), the
+  // outline's expected position, not at the near return up to one step inside the object; each
+  // side of an outline gets its own line check (a thin trunk's two sides are no blob).
+  bool ringEdges = true;
   // Reflectivity edges (lane paint, painted trunks, signs; printed or textured surfaces) where
   // the cloud has intensities: neighbouring cells of the same range image on one surface (range
   // within intensitySameSurface + 3%) whose intensities differ by at least minIntensityRatio and
@@ -99,6 +105,9 @@ struct LidarCameraOptions {
   // Observability: the scene constrains every direction to at least this standard deviation.
   double maxStdRotationDeg = 0.2, maxStdTranslation = 0.02;
   int minMatches = 60;
+  // Not observable either when another start's solution lies outside 3 allowed stds of the
+  // winner and explains at least this fraction of its edge matches.
+  double ambiguousMatchRatio = 0.8;
 };
 
 // One cloud (LiDAR frame, ideally accumulated and deskewed to the image time) and its image.
