@@ -53,12 +53,9 @@ Classified classify(const std::vector<MapPoint>& points, const std::vector<Local
   auto cellOf = [&](const glm::vec3& p) {
     return glm::ivec3(glm::floor(glm::dvec3(p) / cell));
   };
-  const auto observed = [&](const MapPoint& p) {
-    return p.thermalSamples >= std::uint32_t(c.minObservations) && std::isfinite(p.temperature);
-  };
   std::unordered_map<glm::ivec4, std::vector<float>, CellHash> members;  // (cell, surface class) -> temperatures
   for (std::size_t i = 0; i < points.size(); ++i) {
-    if (!observed(points[i])) continue;
+    if (!observed(points[i], c)) continue;
     const glm::ivec3 k = cellOf(points[i].position);
     const int o = surfaceClassOf(points[i], surfaces[i], c);
     members[glm::ivec4(k, o)].push_back(points[i].temperature);
@@ -82,7 +79,7 @@ Classified classify(const std::vector<MapPoint>& points, const std::vector<Local
   }
   for (std::size_t i = 0; i < points.size(); ++i) {
     const MapPoint& p = points[i];
-    if (!observed(p)) continue;
+    if (!observed(p, c)) continue;
     const std::optional<Background>& b = background.at(glm::ivec4(cellOf(p.position), surfaceClassOf(p, surfaces[i], c)));
     if (!b) continue;
     out.surrounding[i] = b->median;
@@ -160,7 +157,7 @@ bool standsOutOfItsRing(const std::vector<MapPoint>& points, const std::vector<L
       if (p.coloured()) ownL.push_back(luminance(p));
       return;
     }
-    if (p.thermalSamples < std::uint32_t(c.minObservations) || !std::isfinite(p.temperature)) return;
+    if (!observed(p, c)) return;
     ringT.push_back(p.temperature);
     if (p.coloured()) ringL.push_back(luminance(p));
   });

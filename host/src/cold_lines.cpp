@@ -38,10 +38,6 @@ struct Side {
   }
 };
 
-bool observed(const MapPoint& p, const AnomalyConfig& c) {
-  return p.thermalSamples >= std::uint32_t(c.minObservations) && std::isfinite(p.temperature);
-}
-
 }  // namespace
 
 std::vector<char> coldLineVoxels(const std::vector<MapPoint>& points, const std::vector<LocalSurface>& surfaces,

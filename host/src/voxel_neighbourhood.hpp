@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "host/map_export.hpp"
+#include "host/pipeline_config.hpp"
 
 namespace thermomap::host {
 
@@ -26,6 +27,11 @@ double quantile(std::vector<T>& v, double q) {
   const auto at = v.begin() + std::ptrdiff_t(q * double(v.size() - 1));
   std::nth_element(v.begin(), at, v.end());
   return double(*at);
+}
+
+// Enough thermal samples to count (AnomalyConfig::minObservations) and a temperature.
+inline bool observed(const MapPoint& p, const AnomalyConfig& c) {
+  return p.thermalSamples >= std::uint32_t(c.minObservations) && std::isfinite(p.temperature);
 }
 
 inline double luminance(const MapPoint& p) { return 0.299 * p.rgb.x + 0.587 * p.rgb.y + 0.114 * p.rgb.z; }
