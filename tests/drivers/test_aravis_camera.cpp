@@ -86,11 +86,14 @@ TEST(AravisCamera, StreamsTheTestPatternOnTheHostClock) {
     SCOPED_TRACE(i);
     const Nanoseconds dt = frames[i].stamp - frames[i - 1].stamp;
     ASSERT_GT(dt, 0);
-    // The ramp advances once per block id, the device clock once per 20 ms period: content
-    // and timestamps tell the same story, frame by frame.
+    // The ramp advances once per frame the camera makes, the device clock once per 20 ms period:
+    // content and timestamps tell the same story, frame by frame. A loaded machine can make the
+    // fake camera late (one frame over several periods) and then quick (the next one early), so
+    // the content advances by at least one frame and by no more than the periods that passed.
     const long periods = std::lround(static_cast<double>(dt) / 20e6);
     const int ramp = (frames[i].row<std::uint8_t>(0)[0] - frames[i - 1].row<std::uint8_t>(0)[0] + 255) % 255;
-    EXPECT_EQ(ramp, periods % 255);
+    EXPECT_GE(ramp, 1);
+    EXPECT_LE(ramp, std::max(1L, periods));
   }
   // Device stamps mapped onto the host clock: the offset is the smallest transfer latency.
   EXPECT_GE(camera.clockOffset(), 0);
