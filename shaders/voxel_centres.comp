@@ -12,6 +12,9 @@ layout(push_constant) uniform Push {
   uint capacity;
   uint maxOut;
   float voxelSize;
+  float cosHalfAngle;  // keep centroids within this angle of the axis...
+  vec4 apex;           // ...seen from apex.xyz, at most apex.w away (gpu::ViewCone)
+  vec4 axis;
 } pc;
 
 void main() {
@@ -21,6 +24,9 @@ void main() {
     if (k == kEmptyKey || g.x == 0u) continue;
     precise vec3 offset = (vec3(g.yzw) / float(g.x) + 0.5) / 1024.0;
     precise vec3 c = (vec3(unpackKey(k)) + offset) * pc.voxelSize;
+    vec3 d = c - pc.apex.xyz;
+    float r = length(d);
+    if (r > pc.apex.w || dot(d, pc.axis.xyz) < pc.cosHalfAngle * r) continue;
     uint i = atomicAdd(outCount[0], 1u);
     if (i < pc.maxOut) centres[i] = vec4(c, 1.0);
     else atomicAdd(outCount[1], 1u);

@@ -220,6 +220,45 @@ TEST_F(VoxelMapTest, CentroidsRecolourTheMap) {
   EXPECT_EQ(map.centresLeftOut(), map.size() - 100);
 }
 
+// Only the centroids a camera may see: those in a cone, as the CPU finds them among all of them.
+TEST_F(VoxelMapTest, CentroidsInAViewCone) {
+  GpuVoxelMap map(context());
+  const auto p = cloud(30000, 9, 3.0f, false);
+  Buffer<glm::vec4> b(context(), p.size(), "points");
+  b.upload(p);
+  Stream s(context());
+  s.begin();
+  map.recordInsert(s, b, p.size(), 0);
+  s.run();
+  map.sync();
+  Buffer<glm::vec4> all(context(), map.size(), "all"), seen(context(), map.size(), "seen");
+  ViewCone cone;
+  cone.apex = Eigen::Vector3d(-1, 0.5, 0);
+  cone.axis = Eigen::Vector3d(1, 1, 0).normalized();
+  cone.halfAngleRad = M_PI / 6;
+  cone.maxRange = 2.5;
+  s.begin();
+  map.recordCentres(s, all);
+  s.run();
+  ASSERT_EQ(map.centreCount(), map.size());
+  const std::vector<glm::vec4> c = all.download();
+  s.begin();
+  map.recordCentres(s, seen, cone);
+  s.run();
+  const std::size_t n = map.centreCount();
+  EXPECT_EQ(map.centresLeftOut(), 0u);
+  const auto inCone = [&](const glm::vec4& q, double slack) {
+    const Eigen::Vector3d d = Eigen::Vector3d(q.x, q.y, q.z) - cone.apex;
+    return d.norm() <= cone.maxRange + slack && d.dot(cone.axis) >= std::cos(cone.halfAngleRad) * d.norm() - slack;
+  };
+  const std::size_t expected = std::size_t(std::count_if(c.begin(), c.end(), [&](const glm::vec4& q) { return inCone(q, 0); }));
+  EXPECT_GT(expected, 500u);
+  EXPECT_LT(expected, c.size() / 4);
+  EXPECT_NEAR(double(n), double(expected), 2.0);  // float rounding on the boundary
+  const std::vector<glm::vec4> got = seen.download();
+  for (std::size_t i = 0; i < n; ++i) EXPECT_TRUE(inCone(got[i], 1e-4)) << got[i].x << " " << got[i].y << " " << got[i].z;
+}
+
 // ---- colouriser -------------------------------------------------------------------------
 
 CameraModel smallCamera() { return {160, 120, 150, 150, 79.5, 59.5, -0.05, 0.01, 0.001, -0.001, 0.0}; }

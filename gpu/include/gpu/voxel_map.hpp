@@ -7,8 +7,10 @@
 // The map grows (a GPU rehash into twice the capacity) before the load factor could pass
 // maxLoad, and streams voxels outside a sphere to a host store and back (updateActiveRegion).
 #include <Eigen/Core>
+#include <cmath>
 #include <cstdint>
 #include <glm/glm.hpp>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -73,6 +75,13 @@ struct VoxelMapCounters {
   std::uint64_t rgbSamples = 0, temperatureSamples = 0, hotSamples = 0;
 };
 
+// The voxels a camera may see: centroids within halfAngleRad of the axis (unit) as seen from
+// apex, at most maxRange away. The default holds everything.
+struct ViewCone {
+  Eigen::Vector3d apex = Eigen::Vector3d::Zero(), axis = Eigen::Vector3d::UnitZ();
+  double halfAngleRad = M_PI, maxRange = std::numeric_limits<double>::infinity();
+};
+
 class GpuVoxelMap {
  public:
   GpuVoxelMap(Context& context, VoxelMapConfig config = {});
@@ -95,11 +104,12 @@ class GpuVoxelMap {
   void sync();
   VoxelMapCounters counters() const;  // totals up to the last sync()
 
-  // Records the centroids of the GPU's voxels into out[0, n) (w = 1; any order), n = centreCount()
-  // once the stream has completed; voxels beyond out.size() are left out and counted in
-  // centresLeftOut(). Colourise them with insertGeometry off to re-colour the map from a new image.
-  // (Centroids are computed in float: exact voxel membership for |coordinates| < 2^13 voxels.)
-  void recordCentres(Stream& stream, Buffer<glm::vec4>& out);
+  // Records the centroids of the GPU's voxels inside `cone` (default: all) into out[0, n) (w = 1;
+  // any order), n = centreCount() once the stream has completed; voxels beyond out.size() are left
+  // out and counted in centresLeftOut(). Colourise them with insertGeometry off to re-colour the
+  // map from a new image. (Centroids are computed in float: exact voxel membership for
+  // |coordinates| < 2^13 voxels.)
+  void recordCentres(Stream& stream, Buffer<glm::vec4>& out, const ViewCone& cone = {});
   std::size_t centreCount() const;
   std::size_t centresLeftOut() const;
 

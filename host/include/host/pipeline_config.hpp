@@ -53,8 +53,8 @@ struct PipelineConfig {
   gpu::ColouriseSettings colourise;     // colourise.*
   int deblurIterations = 8;             // colourise.deblur_iterations: against the thermal lens blur; 0: off
   // colourise.map_voxels_every: every n-th camera frame also colours the map's voxels (their
-  // centroids) that the camera sees, not just the current scan; 0: never (the default: on
-  // lavapipe a pass over the whole map costs more than the frames in between).
+  // centroids) that the cameras see, not just the current scan; 0: never (the default: on
+  // lavapipe a pass costs about as much as two frames).
   int mapVoxelsEvery = 0;
   double pairToleranceS = 0.02;         // RGB and thermal frames closer than this form a pair
   AnomalyConfig anomalies;

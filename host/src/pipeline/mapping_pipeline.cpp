@@ -241,7 +241,8 @@ struct MappingPipeline::Impl {
       return;
     }
     const auto start = Clock::now();
-    const std::size_t centres = cfg.mapVoxelsEvery > 0 && frames % std::size_t(cfg.mapVoxelsEvery) == 0 ? mapCentres() : 0;
+    const std::size_t centres =
+        cfg.mapVoxelsEvery > 0 && frames % std::size_t(cfg.mapVoxelsEvery) == 0 ? mapCentres(viewCone(*T_W_I)) : 0;
     stream.begin();
     recordPendingInsert();
     gpu::ColouriseImages visible, thermalImages;
@@ -281,10 +282,28 @@ struct MappingPipeline::Impl {
     addStageTimes(msSince(start), rgb && thermal ? "frame_fused" : "frame_single_camera");
   }
 
-  // The map's centroids into centresBuf (its own submission: the colourisers need the count);
-  // the buffer and its colourisers grow with the map, so they are made again only when it has
-  // doubled.
-  std::size_t mapCentres() {
+  // What both cameras may see from the rig at T_W_I: a cone around the RGB camera's axis wide
+  // enough for either camera's corners (plus 5 deg for the distortion), out to the colouriser's
+  // maximum range.
+  gpu::ViewCone viewCone(const Eigen::Isometry3d& T_W_I) const {
+    const auto halfDiagonal = [](const CameraModel& m) {
+      return std::atan(std::hypot(std::max(m.cx, m.width - m.cx) / m.fx, std::max(m.cy, m.height - m.cy) / m.fy));
+    };
+    const Eigen::Isometry3d T_W_C = T_W_I * T_I_C, T_W_T = T_W_I * T_I_T;
+    gpu::ViewCone cone;
+    cone.apex = T_W_C.translation();
+    cone.axis = T_W_C.linear().col(2);
+    const double between = std::acos(std::clamp(cone.axis.dot(T_W_T.linear().col(2)), -1.0, 1.0));
+    const double half = std::max(halfDiagonal(rig.rgb.model), halfDiagonal(rig.thermal.model) + between) + 5 * M_PI / 180;
+    cone.halfAngleRad = half >= M_PI / 2 ? M_PI : half;  // wider than a hemisphere: everything
+    cone.maxRange = double(cfg.colourise.maxRange) + (T_W_T.translation() - cone.apex).norm();
+    return cone;
+  }
+
+  // The map's centroids in view into centresBuf (its own submission: the colourisers need the
+  // count); the buffer and its colourisers grow with the map, so they are made again only when it
+  // has doubled.
+  std::size_t mapCentres(const gpu::ViewCone& cone) {
     flushInsert();
     const std::size_t need = std::max<std::size_t>(map().size(), 1);
     if (!centresBuf || centresBuf->size() < need) {
@@ -295,7 +314,7 @@ struct MappingPipeline::Impl {
     }
     const auto start = Clock::now();
     stream.begin();
-    map().recordCentres(stream, *centresBuf);
+    map().recordCentres(stream, *centresBuf, cone);
     stream.run();
     const std::size_t n = map().centreCount();
     addStageTimes(msSince(start), "map_centroids");
