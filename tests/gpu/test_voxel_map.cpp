@@ -162,18 +162,23 @@ void streamingKeepsEveryVoxel(Context& ctx, bool force32) {
 TEST_F(VoxelMapTest, StreamingOutAndBackInKeepsEveryVoxel) { streamingKeepsEveryVoxel(context(), false); }
 TEST_F(VoxelMapTest, StreamingOnThe32BitPathKeepsEveryVoxel) { streamingKeepsEveryVoxel(context(), true); }
 
+// Inserts the points' geometry into the map (one submission).
+void insertAll(Context& context, GpuVoxelMap& map, Stream& s, const std::vector<glm::vec4>& p) {
+  Buffer<glm::vec4> b(context, p.size(), "points");
+  b.upload(p);
+  s.begin();
+  map.recordInsert(s, b, p.size(), 0);
+  s.run();
+  map.sync();
+}
+
 // The map's own centroids, coloured by a new image without adding geometry: each voxel gets
 // exactly one more observation where the camera sees it, and the GPU equals the reference.
 TEST_F(VoxelMapTest, CentroidsRecolourTheMap) {
   GpuVoxelMap map(context());
   const auto p = cloud(30000, 5, 3.0f, false);
-  Buffer<glm::vec4> b(context(), p.size(), "points");
-  b.upload(p);
   Stream s(context());
-  s.begin();
-  map.recordInsert(s, b, p.size(), 0);
-  s.run();
-  map.sync();
+  insertAll(context(), map, s, p);
   Buffer<glm::vec4> centres(context(), map.size(), "centres"), tooSmall(context(), 100, "few");
   s.begin();
   map.recordCentres(s, centres);
@@ -223,14 +228,8 @@ TEST_F(VoxelMapTest, CentroidsRecolourTheMap) {
 // Only the centroids a camera may see: those in a cone, as the CPU finds them among all of them.
 TEST_F(VoxelMapTest, CentroidsInAViewCone) {
   GpuVoxelMap map(context());
-  const auto p = cloud(30000, 9, 3.0f, false);
-  Buffer<glm::vec4> b(context(), p.size(), "points");
-  b.upload(p);
   Stream s(context());
-  s.begin();
-  map.recordInsert(s, b, p.size(), 0);
-  s.run();
-  map.sync();
+  insertAll(context(), map, s, cloud(30000, 9, 3.0f, false));
   Buffer<glm::vec4> all(context(), map.size(), "all"), seen(context(), map.size(), "seen");
   ViewCone cone;
   cone.apex = Eigen::Vector3d(-1, 0.5, 0);
