@@ -50,13 +50,10 @@ Classified classify(const std::vector<MapPoint>& points, const std::vector<Local
   // within the quartiles as long as each side holds a quarter of the box, while a compact
   // anomaly (under a quarter of the box) leaves them on the surface's own temperature.
   const double cell = c.coldRadius;
-  auto cellOf = [&](const glm::vec3& p) {
-    return glm::ivec3(glm::floor(glm::dvec3(p) / cell));
-  };
   std::unordered_map<glm::ivec4, std::vector<float>, CellHash> members;  // (cell, surface class) -> temperatures
   for (std::size_t i = 0; i < points.size(); ++i) {
     if (!observed(points[i], c)) continue;
-    const glm::ivec3 k = cellOf(points[i].position);
+    const glm::ivec3 k = cellOf(points[i].position, cell);
     const int o = surfaceClassOf(points[i], surfaces[i], c);
     members[glm::ivec4(k, o)].push_back(points[i].temperature);
     if (o != kAnySurface) members[glm::ivec4(k, kAnySurface)].push_back(points[i].temperature);
@@ -80,7 +77,7 @@ Classified classify(const std::vector<MapPoint>& points, const std::vector<Local
   for (std::size_t i = 0; i < points.size(); ++i) {
     const MapPoint& p = points[i];
     if (!observed(p, c)) continue;
-    const std::optional<Background>& b = background.at(glm::ivec4(cellOf(p.position), surfaceClassOf(p, surfaces[i], c)));
+    const std::optional<Background>& b = background.at(glm::ivec4(cellOf(p.position, cell), surfaceClassOf(p, surfaces[i], c)));
     if (!b) continue;
     out.surrounding[i] = b->median;
     // A frame's threshold follows its warmest pixels (sunlit paving), which can hide a hot pipe
@@ -102,7 +99,7 @@ std::vector<std::vector<std::size_t>> clusters(const std::vector<MapPoint>& poin
   std::unordered_map<glm::ivec3, std::size_t, CellHash> index;
   std::vector<glm::ivec3> cells(points.size());
   for (std::size_t i = 0; i < points.size(); ++i) {
-    cells[i] = glm::ivec3(glm::floor(glm::dvec3(points[i].position) / voxelSize));
+    cells[i] = cellOf(points[i].position, voxelSize);
     if (flag[i]) index[cells[i]] = i;
   }
   std::vector<std::vector<std::size_t>> out;
@@ -134,7 +131,7 @@ bool standsOutOfItsRing(const std::vector<MapPoint>& points, const std::vector<L
                         const PointCells& cells, std::vector<std::size_t> members, bool hot, const AnomalyConfig& c) {
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero(), normal = Eigen::Vector3d::Zero();
   for (std::size_t i : members) {
-    centroid += Eigen::Vector3d(points[i].position.x, points[i].position.y, points[i].position.z);
+    centroid += position(points[i]);
     const glm::vec3 n = surfaces[i].normal;
     // Normals of one plane may point either way: align them with the first.
     const Eigen::Vector3d ni(n.x, n.y, n.z);
@@ -145,13 +142,13 @@ bool standsOutOfItsRing(const std::vector<MapPoint>& points, const std::vector<L
   normal.normalize();
   double radius = 0;
   for (std::size_t i : members)
-    radius = std::max(radius, (Eigen::Vector3d(points[i].position.x, points[i].position.y, points[i].position.z) - centroid).norm());
+    radius = std::max(radius, (position(points[i]) - centroid).norm());
   const double reach = radius + c.ringM;
   std::sort(members.begin(), members.end());
   std::vector<double> ringT, ringL, ownL;
   cells.near(centroid, reach, [&](std::size_t i) {
     const MapPoint& p = points[i];
-    const Eigen::Vector3d d = Eigen::Vector3d(p.position.x, p.position.y, p.position.z) - centroid;
+    const Eigen::Vector3d d = position(p) - centroid;
     if (d.squaredNorm() > reach * reach || std::abs(d.dot(normal)) > 0.15) return;
     if (std::binary_search(members.begin(), members.end(), i)) {
       if (p.coloured()) ownL.push_back(luminance(p));
@@ -248,10 +245,10 @@ std::vector<Anomaly> findAnomalies(const std::vector<MapPoint>& points, const st
   std::unordered_map<glm::ivec3, char, CellHash> coldRegion;
   for (std::size_t a = 0; a < out.size(); ++a)
     if (out[a].kind == "cold")
-      for (std::size_t i : memberLists[a]) coldRegion[glm::ivec3(glm::floor(glm::dvec3(points[i].position) / voxelSize))] = 1;
+      for (std::size_t i : memberLists[a]) coldRegion[cellOf(points[i].position, voxelSize)] = 1;
   const auto touchesColdRegion = [&](const std::vector<std::size_t>& members) {
     for (std::size_t i : members) {
-      const glm::ivec3 cell(glm::floor(glm::dvec3(points[i].position) / voxelSize));
+      const glm::ivec3 cell = cellOf(points[i].position, voxelSize);
       for (int dz = -reach; dz <= reach; ++dz)
         for (int dy = -reach; dy <= reach; ++dy)
           for (int dx = -reach; dx <= reach; ++dx)

@@ -1,6 +1,7 @@
 #include "cold_lines.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -48,11 +49,16 @@ std::vector<char> coldLineVoxels(const std::vector<MapPoint>& points, const std:
   std::unordered_map<glm::ivec3, std::size_t, CellHash> index;
   std::vector<glm::ivec3> cells(points.size());
   for (std::size_t i = 0; i < points.size(); ++i) {
-    cells[i] = glm::ivec3(glm::floor(glm::dvec3(points[i].position) / voxelSize));
+    cells[i] = cellOf(points[i].position, voxelSize);
     index.emplace(cells[i], i);
   }
   const PointCells around(points, kAroundOuter);
   const int reach = std::max(1, int(std::lround(kSideFar / voxelSize)));  // a centroid this many cells off may still be inside
+  std::array<double, kDirections> cosine{}, sine{};
+  for (int k = 0; k < kDirections; ++k) {
+    cosine[std::size_t(k)] = std::cos(M_PI * k / kDirections);
+    sine[std::size_t(k)] = std::sin(M_PI * k / kDirections);
+  }
   for (std::size_t i = 0; i < points.size(); ++i) {
     const MapPoint& p = points[i];
     // Flat, but not as flat as the cold-region rule asks, and rims are fine: a wall whose plane
@@ -73,11 +79,10 @@ std::vector<char> coldLineVoxels(const std::vector<MapPoint>& points, const std:
           const Eigen::Vector3d d = position(points[it->second]) - position(p);
           if (std::abs(d.dot(n)) > kInPlane) continue;
           const double a1 = d.dot(e1), a2 = d.dot(e2);
-          for (int k = 0; k < kDirections; ++k) {
-            const double angle = M_PI * k / kDirections;
-            const double u = std::cos(angle) * a1 + std::sin(angle) * a2, v = -std::sin(angle) * a1 + std::cos(angle) * a2;
+          for (std::size_t k = 0; k < sides.size(); ++k) {
+            const double u = cosine[k] * a1 + sine[k] * a2, v = -sine[k] * a1 + cosine[k] * a2;
             if (std::abs(v) < kStripHalf && std::abs(u) > kSideNear && std::abs(u) < kSideFar)
-              sides[std::size_t(k)][u > 0 ? 0 : 1].add(points[it->second]);
+              sides[k][u > 0 ? 0 : 1].add(points[it->second]);
           }
         }
     // The direction across the line is the one of the deepest valley. Along the line (at right
@@ -94,10 +99,12 @@ std::vector<char> coldLineVoxels(const std::vector<MapPoint>& points, const std:
       darkness = luminance(p) / std::max(1e-9, std::min(s[0].l / s[0].coloured, s[1].l / s[1].coloured));
       across = k;
     }
-    const std::array<Side, 2>& along = sides[(across + kDirections / 2) % kDirections];
-    for (const Side& s : along)
-      if (s.n > 0 && s.t / s.n - double(p.temperature) > kAlongShare * depth) depth = -1;
     if (depth < c.lineDeltaK || darkness > c.lineMaxLuminanceRatio) continue;
+    const std::array<Side, 2>& along = sides[(across + kDirections / 2) % kDirections];
+    if (std::any_of(along.begin(), along.end(), [&](const Side& s) {
+          return s.n > 0 && s.t / s.n - double(p.temperature) > kAlongShare * depth;
+        }))
+      continue;
     // And below the surface around it, not just a dip between two warmer bands; and clear of
     // anything standing off the surface nearby (a pipe or a frame casts thin shadows beside it,
     // and its thermal pixels mix with the surface's).

@@ -38,17 +38,20 @@ inline double luminance(const MapPoint& p) { return 0.299 * p.rgb.x + 0.587 * p.
 
 inline Eigen::Vector3d position(const MapPoint& p) { return {p.position.x, p.position.y, p.position.z}; }
 
+// The cell of the grid of this size that holds p (a voxel's, for the map's voxel size).
+inline glm::ivec3 cellOf(const glm::vec3& p, double size) { return glm::ivec3(glm::floor(glm::dvec3(p) / size)); }
+
 // The points by cell of a fixed size: the candidates for a neighbourhood query.
 class PointCells {
  public:
   PointCells(const std::vector<MapPoint>& points, double size) : size_(size) {
-    for (std::size_t i = 0; i < points.size(); ++i) cells_[cellOf(points[i].position)].push_back(i);
+    for (std::size_t i = 0; i < points.size(); ++i) cells_[cellOf(points[i].position, size_)].push_back(i);
   }
   // f(i) for every point in the cells that the box around centre +- reach touches.
   template <class F>
   void near(const Eigen::Vector3d& centre, double reach, F f) const {
     const glm::vec3 c(centre.x(), centre.y(), centre.z());
-    const glm::ivec3 lo = cellOf(c - glm::vec3(float(reach))), hi = cellOf(c + glm::vec3(float(reach)));
+    const glm::ivec3 lo = cellOf(c - glm::vec3(float(reach)), size_), hi = cellOf(c + glm::vec3(float(reach)), size_);
     for (int z = lo.z; z <= hi.z; ++z)
       for (int y = lo.y; y <= hi.y; ++y)
         for (int x = lo.x; x <= hi.x; ++x) {
@@ -59,7 +62,6 @@ class PointCells {
   }
 
  private:
-  glm::ivec3 cellOf(const glm::vec3& p) const { return glm::ivec3(glm::floor(glm::dvec3(p) / size_)); }
   double size_;
   std::unordered_map<glm::ivec3, std::vector<std::size_t>, CellHash> cells_;
 };

@@ -29,6 +29,10 @@ struct KeyHash {
   }
 };
 
+// Directions from the LiDAR origin, radians: azimuth about z, elevation above the xy plane.
+double azimuth(const Eigen::Vector3d& p) { return std::atan2(p.y(), p.x()); }
+double elevation(const Eigen::Vector3d& p) { return std::atan2(p.z(), std::hypot(p.x(), p.y())); }
+
 // A spherical range image around the LiDAR origin (one cell per depthCellDeg, the nearest return
 // per cell, up to maxDepthEdgeRange), which both range-image edge kinds read.
 struct RangeImage {
@@ -47,8 +51,8 @@ struct RangeImage {
       const Eigen::Vector3d& p = pts[i];
       const double r = p.norm();
       if (r > o.maxDepthEdgeRange) continue;
-      const int col = std::clamp(int((std::atan2(p.y(), p.x()) + M_PI) / cell), 0, W - 1);
-      const int row = std::clamp(int((std::atan2(p.z(), std::hypot(p.x(), p.y())) + M_PI / 2) / cell), 0, H - 1);
+      const int col = std::clamp(int((azimuth(p) + M_PI) / cell), 0, W - 1);
+      const int row = std::clamp(int((elevation(p) + M_PI / 2) / cell), 0, H - 1);
       Cell& c = cells[static_cast<long long>(row) * W + col];
       if (c.i < 0 || r < c.r) c = {r, int(i)};
     }
@@ -226,7 +230,7 @@ std::optional<std::vector<int>> ringsByElevation(const std::vector<Eigen::Vector
   std::vector<int> bin(pts.size());
   for (std::size_t i = 0; i < pts.size(); ++i) {
     const Eigen::Vector3d& p = pts[i];
-    bin[i] = int(std::floor(std::atan2(p.z(), std::hypot(p.x(), p.y())) * 180 / M_PI / kBinDeg));
+    bin[i] = int(std::floor(elevation(p) * 180 / M_PI / kBinDeg));
     ++counts[bin[i]];
   }
   std::vector<int> bins;
@@ -265,7 +269,7 @@ std::array<std::vector<Eigen::Vector3d>, 2> ringJumps(const std::vector<Eigen::V
   std::unordered_map<int, std::vector<std::pair<double, int>>> byRing;
   for (std::size_t i = 0; i < pts.size(); ++i)
     if (ring[i] >= 0)  // far returns too: the background behind an outline is often beyond maxDepthEdgeRange
-      byRing[ring[i]].emplace_back(std::atan2(pts[i].y(), pts[i].x()), int(i));
+      byRing[ring[i]].emplace_back(azimuth(pts[i]), int(i));
   const double maxStep = o.depthMaxGapCells * o.depthCellDeg * M_PI / 180;
   std::array<std::vector<Eigen::Vector3d>, 2> out;  // by the side the background lies on
   for (auto& [r, v] : byRing) {
@@ -328,9 +332,7 @@ void depthEdges(const std::vector<Eigen::Vector3d>& pts, const LidarEdgeOptions&
         if (rings) {
           const Eigen::Vector3d& p = pts[std::size_t(c.i)];
           const Eigen::Vector3d& q = pts[std::size_t(n->i)];
-          const double az = std::atan2(p.y(), p.x());
-          const double el =
-              0.5 * (std::atan2(p.z(), std::hypot(p.x(), p.y())) + std::atan2(q.z(), std::hypot(q.x(), q.y())));
+          const double az = azimuth(p), el = 0.5 * (elevation(p) + elevation(q));
           acrossRings[dir > 0].push_back(
               c.r * Eigen::Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el)));
           continue;
