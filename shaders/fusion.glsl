@@ -21,11 +21,6 @@ const uint kRadiometricIdentity = 0u;
 const uint kRadiometricLinear = 1u;
 const uint kRadiometricPlanck = 2u;
 
-const uint kFormatGray8 = 0u;
-const uint kFormatRgb8 = 1u;
-const uint kFormatBgr8 = 2u;
-const uint kFormatBayerRggb8 = 3u;
-
 const uint kNoLabel = 0xffffffffu;
 const uint kOverflow = 0xfffffffeu;  // region_of of a root whose component found no free slot
 

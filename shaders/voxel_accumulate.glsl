@@ -23,6 +23,7 @@ struct AccumulateParams {
   vec4 voxel;   // size, 1/size, -, -
   uvec4 table;  // capacity, insert geometry, temperature kernel radius (0: the pixel alone), its sum (float bits)
   vec4 taps[9]; // the temperature kernel's quadrant: tap (dx, dy) at |dy| (radius + 1) + |dx|
+  uvec4 image;  // a raw RGB frame's visible_decode.glsl format and row stride (bytes)
 };
 
 layout(std430, binding = 0) readonly buffer Points { vec4 points[]; };
@@ -30,11 +31,29 @@ layout(std430, binding = 1) readonly buffer Params { AccumulateParams P; };
 // Per pixel: the nearest depth (float bits; project_depth_nearest32), or with window.x = 0 the
 // nearest in the pixel's neighbourhood window (then project_depth_window).
 layout(std430, binding = 2) readonly buffer Depth { uint windowDepth[]; };
-layout(std430, binding = 3) readonly buffer Rgb { uint rgb[]; };           // RGBA8, R in the low byte
+// RGBA8 (R in the low byte), or the raw frame as its camera sent it (decoded per sample).
+layout(std430, binding = 3) readonly buffer Rgb { uint rgb[]; };
 layout(std430, binding = 4) readonly buffer Temperature { float temperature[]; };
 layout(std430, binding = 5) readonly buffer Label { uint label[]; };
 
+#define VISIBLE_RAW rgb
+#include "visible_decode.glsl"
+
 shared uint s_tally[16];
+
+// The RGB image's kind, one kernel each (gpu/src/voxel_map.cpp): decoding code that a dispatch
+// does not run still slows it on CPU drivers. 0: RGBA8; 1: a raw mono8, rgb8 or bgr8 frame
+// (P.image: format, row stride); 2: a raw Bayer frame.
+layout(constant_id = 1) const uint kRgbSource = 0u;
+
+// Texels (xa, y) and (xb, y) of the RGB image as RGBA8.
+uvec2 rgbPair(uint xa, uint xb, uint y, uint W, uint H) {
+  if (kRgbSource == 2u)
+    return uvec2(packRgba8(visiblePixel(xa, y, W, H, P.image.y, kFormatBayerRggb8)),
+                 packRgba8(visiblePixel(xb, y, W, H, P.image.y, kFormatBayerRggb8)));
+  if (kRgbSource == 1u) return visiblePixelPair(xa, xb, y, P.image.y, P.image.x);
+  return uvec2(rgb[y * W + xa], rgb[y * W + xb]);
+}
 
 bool voxelOf(vec3 p, out ivec3 c, out uvec3 q) {
   precise vec3 s = p * P.voxel.y;
@@ -204,7 +223,8 @@ void main() {
       precise float ax = uv.x - x0, ay = uv.y - y0;
       uint xa = uint(clamp(int(x0), 0, int(W) - 1)), xb = uint(clamp(int(x0) + 1, 0, int(W) - 1));
       uint ya = uint(clamp(int(y0), 0, int(H) - 1)), yb = uint(clamp(int(y0) + 1, 0, int(H) - 1));
-      uint c00 = rgb[ya * W + xa], c10 = rgb[ya * W + xb], c01 = rgb[yb * W + xa], c11 = rgb[yb * W + xb];
+      uvec2 top = rgbPair(xa, xb, ya, W, H), bottom = rgbPair(xa, xb, yb, W, H);
+      uint c00 = top.x, c10 = top.y, c01 = bottom.x, c11 = bottom.y;
       // One call per channel (no loop over a vector index: CPU drivers would spill the vector).
       uvec3 sampled = uvec3(bilinear(c00, c10, c01, c11, 0u, ax, ay), bilinear(c00, c10, c01, c11, 8u, ax, ay),
                             bilinear(c00, c10, c01, c11, 16u, ax, ay));

@@ -10,6 +10,7 @@
 #include "gpu/stream.hpp"
 #include "gpu/thermal_deblur.hpp"
 #include "gpu/voxel_map.hpp"
+#include "visible_format.hpp"
 #include "voxel_map_impl.hpp"
 
 namespace thermomap::gpu {
@@ -57,7 +58,20 @@ void Colouriser::record(Stream& stream, GpuVoxelMap& map, const Buffer<glm::vec4
       throw GpuError(std::string("Colouriser: ") + what + " image '" + b->label() + "' holds fewer than " +
                      std::to_string(c.camera.width) + "x" + std::to_string(c.camera.height) + " pixels");
   };
-  checkImage(images.rgb, 4, "RGB");
+  if (images.rgbRaw && images.rgb) {
+    const ColouriseImages::Raw& raw = *images.rgbRaw;
+    if (!visibleFormatCode(raw.format))
+      throw GpuError(std::string("Colouriser: raw RGB frame '") + images.rgb->label() + "': encoding " +
+                     encodingName(raw.format) + " is not supported (" + kVisibleFormats + ")");
+    const std::size_t row = std::size_t(c.camera.width) * bytesPerPixel(raw.format);
+    if (raw.stride < row || raw.stride > 0xffffffffu || images.rgb->bytes() < raw.stride * std::size_t(c.camera.height - 1) + row)
+      throw GpuError("Colouriser: raw RGB frame '" + images.rgb->label() + "' of " + std::to_string(images.rgb->bytes()) +
+                     " bytes with rows " + std::to_string(raw.stride) + " bytes apart does not hold " +
+                     std::to_string(c.camera.width) + "x" + std::to_string(c.camera.height) + " " +
+                     encodingName(raw.format) + " pixels");
+  } else {
+    checkImage(images.rgb, 4, "RGB");
+  }
   checkImage(images.temperature, 4, "temperature");
   checkImage(images.hotLabel, 4, "hot label");
   if (!(settings.minRange >= 0.0f && settings.maxRange > settings.minRange && settings.depthTolerance >= 0.0f &&
@@ -99,6 +113,8 @@ void Colouriser::record(Stream& stream, GpuVoxelMap& map, const Buffer<glm::vec4
   p.window.x = imagePasses ? 0u : static_cast<std::uint32_t>(settings.neighbourhood);
   p.window.y = static_cast<std::uint32_t>(settings.borderMargin);
   p.table.y = settings.insertGeometry ? 1u : 0u;
+  if (images.rgb && images.rgbRaw)
+    p.image = {*visibleFormatCode(images.rgbRaw->format), static_cast<std::uint32_t>(images.rgbRaw->stride), 0u, 0u};
   if (!settings.temperatureKernel.empty()) {
     const int r = deblurKernelRadius(settings.temperatureKernel);  // throws for a malformed kernel
     p.table.z = std::uint32_t(r);

@@ -12,6 +12,7 @@
 #include "gpu/image_stats.hpp"
 #include "gpu/kernel.hpp"
 #include "gpu/stream.hpp"
+#include "visible_format.hpp"
 
 namespace thermomap::gpu {
 
@@ -34,18 +35,6 @@ struct CountPush {
 
 KernelDesc desc(const char* shader, std::vector<Access> bindings, std::uint32_t push, std::uint32_t local = kGroup) {
   return {shader, std::move(bindings), push, local, {}};
-}
-
-std::uint32_t visibleFormatCode(PixelFormat f) {
-  switch (f) {
-    case PixelFormat::Gray8: return 0;
-    case PixelFormat::Rgb8: return 1;
-    case PixelFormat::Bgr8: return 2;
-    case PixelFormat::BayerRggb8: return 3;
-    default: break;
-  }
-  throw InputError(std::string("fusion: visible image encoding ") + encodingName(f) +
-                   " is not supported (mono8, rgb8, bgr8, bayer_rggb8)");
 }
 
 std::size_t words(std::size_t bytes) { return (bytes + 3) / 4; }
@@ -136,6 +125,8 @@ struct ThermalFusion::Impl {
 
   Buffer<GpuFusionParams> paramsBuf;
   Buffer<std::uint32_t> visibleRaw, thermalRaw;
+  PixelFormat visibleFormat = PixelFormat::Rgb8;  // of the last frame in visibleRaw
+  std::size_t visibleStride = 0;
   Buffer<float> depth;
   Buffer<std::uint32_t> visibleRgba, visibleUndist;
   Buffer<std::uint32_t> rgbMap, thermalMap;  // packed (shaders/fusion.glsl)
@@ -180,7 +171,7 @@ struct ThermalFusion::Impl {
         visibleRaw(c, words(std::size_t(vw) * vh * 3), "visible raw"),
         thermalRaw(c, words(std::size_t(tw) * th * 2), "thermal raw"),
         depth(c, vgrid, "depth"),
-        visibleRgba(c, std::size_t(vw) * vh, "visible rgba"),
+        visibleRgba(c, full ? std::size_t(vw) * vh : 1, "visible rgba"),
         visibleUndist(c, quadPadded(vgrid), "visible undistorted"),
         rgbMap(c, geo ? quadPadded(vgrid) : 0, "visible undistortion map"),
         thermalMap(c, geo ? quadPadded(vgrid) : 0, "thermal registration map"),
@@ -274,7 +265,11 @@ void ThermalFusion::record(Stream& s, const Image& visible, const Image& thermal
   Impl& f = *impl_;
   requireSize(visible, f.vw, f.vh, "visible");
   requireSize(thermal, f.tw, f.th, "thermal");
-  const std::uint32_t vformat = visibleFormatCode(visible.format);
+  const std::optional<std::uint32_t> vcode = visibleFormatCode(visible.format);
+  if (!vcode)
+    throw InputError(std::string("fusion: visible image encoding ") + encodingName(visible.format) +
+                     " is not supported (" + kVisibleFormats + ")");
+  const std::uint32_t vformat = *vcode;
   if (thermal.format != PixelFormat::Gray16 && thermal.format != PixelFormat::Gray8)
     throw InputError(std::string("fusion: thermal image encoding ") + encodingName(thermal.format) +
                      " is not supported (mono16 counts, mono8 display values)");
@@ -305,18 +300,23 @@ void ThermalFusion::record(Stream& s, const Image& visible, const Image& thermal
   const auto vpix = static_cast<std::uint32_t>(f.vw * f.vh);
   const auto tpix = static_cast<std::uint32_t>(f.tw * f.th);
   const std::uint32_t resetFlag = reset ? 1u : 0u;
-  s.stage("fusion_decode");
-  s.update(f.paramsBuf, &f.params, sizeof(f.params));
-  s.dispatch(f.decode, f.decode.groupsFor(vpix), {&f.visibleRaw, &f.visibleRgba},
-             DecodePush{std::uint32_t(f.vw), std::uint32_t(f.vh), std::uint32_t(visible.stride), vformat});
+  f.visibleFormat = visible.format;
+  f.visibleStride = visible.stride;
+  if (f.full) {
+    s.stage("fusion_decode");
+    s.dispatch(f.decode, f.decode.groupsFor(vpix), {&f.visibleRaw, &f.visibleRgba},
+               DecodePush{std::uint32_t(f.vw), std::uint32_t(f.vh), std::uint32_t(visible.stride), vformat});
+  }
   s.stage("fusion_radiometric");
+  s.update(f.paramsBuf, &f.params, sizeof(f.params));
   // The temperature buffer twice: as floats and as vec4 (four pixels per invocation).
   s.dispatch(f.radiometric, f.radiometric.groupsFor(tpix / 4 + 1),
              {&f.paramsBuf, &f.thermalRaw, &f.thermalT, &f.thermalT},
              RadiometricPush{std::uint32_t(f.tw), std::uint32_t(f.th), std::uint32_t(thermal.stride),
                              std::uint32_t(bytesPerPixel(thermal.format))});
   if (!f.full) {
-    // Mapping mode: the threshold from the thermal grid itself, and its hot mask.
+    // Mapping mode: the threshold from the thermal grid itself, and its hot mask; the colouriser
+    // samples the raw visible frame (no decode pass).
     f.stats.record(s, f.thermalT, std::uint32_t(f.tw), std::uint32_t(f.th), std::uint32_t(f.tw));
     recordThreshold(f, s, f.thermalT, tpix, resetFlag);
     s.stage("fusion_thermal_mask");
@@ -464,7 +464,12 @@ const Buffer<float>& ThermalFusion::temperatureGpu() const { return visibleGrid(
 const Buffer<std::uint32_t>& ThermalFusion::hotLabelGpu() const { return visibleGrid(*impl_, "hotLabelGpu()").hotLabel; }
 const Buffer<std::uint32_t>& ThermalFusion::fusedGpu() const { return visibleGrid(*impl_, "fusedGpu()").fused; }
 const Buffer<std::uint32_t>& ThermalFusion::visibleGpu() const { return visibleGrid(*impl_, "visibleGpu()").visibleUndist; }
-const Buffer<std::uint32_t>& ThermalFusion::visibleDecodedGpu() const { return impl_->visibleRgba; }
+const Buffer<std::uint32_t>& ThermalFusion::visibleDecodedGpu() const {
+  return visibleGrid(*impl_, "visibleDecodedGpu()").visibleRgba;
+}
+const Buffer<std::uint32_t>& ThermalFusion::visibleRawGpu() const { return impl_->visibleRaw; }
+PixelFormat ThermalFusion::visibleRawFormat() const { return impl_->visibleFormat; }
+std::size_t ThermalFusion::visibleRawStride() const { return impl_->visibleStride; }
 const Buffer<float>& ThermalFusion::thermalTemperatureGpu() const { return impl_->thermalT; }
 const Buffer<std::uint32_t>& ThermalFusion::thermalHotGpu() const { return impl_->thermalHot; }
 

@@ -19,10 +19,10 @@ constexpr int kKeyBias = 1 << 20;
 // Bindings 6..12 of every kernel that includes shaders/voxel_table.glsl.
 const std::vector<Access> kTableAccess(7, Access::ReadWrite);
 
-KernelDesc accumulateDesc(bool int64) {
+KernelDesc accumulateDesc(bool int64, std::uint32_t rgbSource) {
   std::vector<Access> b = {Access::Read, Access::Read, Access::Read, Access::Read, Access::Read, Access::Read};
   b.insert(b.end(), kTableAccess.begin(), kTableAccess.end());
-  return {int64 ? "voxel_accumulate_int64" : "voxel_accumulate_32", b, 0, 128, {}};
+  return {int64 ? "voxel_accumulate_int64" : "voxel_accumulate_32", b, 0, 128, {rgbSource}};
 }
 
 KernelDesc mergeDesc(bool int64) {
@@ -146,7 +146,7 @@ GpuVoxelMap::Impl::Impl(Context& context, VoxelMapConfig cfg)
       mergeParams(context, 1, "merge params"),
       dummyU32(context, 1, "no image"),
       dummyF32(context, 1, "no temperature"),
-      accumulate(context, accumulateDesc(int64)),
+      accumulate(context, accumulateDesc(int64, kRgba8Image)),
       merge(context, mergeDesc(int64)),
       centres(context, centresDesc()),
       centreCounts(context, 2, "voxel centre counts") {
@@ -223,8 +223,15 @@ void GpuVoxelMap::Impl::recordAccumulate(Stream& stream, const Buffer<glm::vec4>
   const RawBuffer* temperature = images && images->temperature ? static_cast<const RawBuffer*>(images->temperature)
                                                                : &dummyF32;
   const RawBuffer* label = images && images->hotLabel ? images->hotLabel : &dummyU32;
+  // shaders/voxel_accumulate.glsl: kRgbSource
+  const std::uint32_t source = !images || !images->rgb || !images->rgbRaw        ? kRgba8Image
+                               : images->rgbRaw->format == PixelFormat::BayerRggb8 ? kRawBayerImage
+                                                                                   : kRawImage;
+  std::optional<Kernel>& variant = accumulateRaw[source == kRawBayerImage ? 1 : 0];
+  if (source != kRgba8Image && !variant) variant.emplace(*ctx, accumulateDesc(int64, source));
+  Kernel& kernel = source == kRgba8Image ? accumulate : *variant;
   VoxelTable& t = *table;
-  stream.dispatch(accumulate, accumulate.groupsFor(count),
+  stream.dispatch(kernel, kernel.groupsFor(count),
                   {&points, &params, &depth, rgb, temperature, label, &t.slots, &t.owner, &t.geo, &t.colour,
                    &t.temp, &t.extra, &counters},
                   nullptr, 0);

@@ -19,8 +19,12 @@ struct AccumulateParams {
   glm::vec4 voxel;    // size, 1/size
   glm::uvec4 table;   // capacity, insert geometry, temperature kernel radius
   glm::vec4 taps[9];  // the temperature kernel's quadrant
+  glm::uvec4 image;   // a raw RGB frame's format code (visible_format.hpp), its row stride
 };
-static_assert(sizeof(AccumulateParams) == 352);
+// The accumulation kernel's RGB source (shaders/voxel_accumulate.glsl: kRgbSource).
+inline constexpr std::uint32_t kRgba8Image = 0, kRawImage = 1, kRawBayerImage = 2;
+static_assert(sizeof(AccumulateParams) == 368);
+static_assert(offsetof(AccumulateParams, image) == 352);
 static_assert(offsetof(AccumulateParams, range) == 128);
 static_assert(offsetof(AccumulateParams, flags) == 144);
 static_assert(offsetof(AccumulateParams, window) == 160);
@@ -74,6 +78,7 @@ struct GpuVoxelMap::Impl {
   Buffer<std::uint32_t> dummyU32;
   Buffer<float> dummyF32;
   Kernel accumulate, merge;
+  std::optional<Kernel> accumulateRaw[2];  // for raw RGB frames, mono/rgb/bgr and Bayer (made at the first)
   std::optional<Kernel> finalize;
   Kernel centres;
   Buffer<std::uint32_t> centreCounts;

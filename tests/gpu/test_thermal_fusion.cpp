@@ -393,13 +393,14 @@ TEST_F(ThermalFusionTest, MappingModeThresholdComesFromTheThermalGrid) {
   // Only the thermal-grid stages ran; the visible-grid products are a clear error.
   std::vector<std::string> names;
   for (const auto& st : s.stageTimes()) names.push_back(st.name);
-  EXPECT_EQ(names, (std::vector<std::string>{"fusion_decode", "fusion_radiometric", "image_stats", "fusion_threshold",
+  EXPECT_EQ(names, (std::vector<std::string>{"fusion_radiometric", "image_stats", "fusion_threshold",
                                              "fusion_thermal_mask"}));
   EXPECT_THROW(fusion.temperature(), std::logic_error);
   EXPECT_THROW(fusion.regions(), std::logic_error);
   EXPECT_THROW(fusion.temperatureGpu(), std::logic_error);
   EXPECT_THROW(fusion.visibleUndistorted(), std::logic_error);
-  EXPECT_EQ(fusion.visibleDecodedGpu().size(), std::size_t(vw) * vh);  // still there for the colouriser
+  EXPECT_THROW(fusion.visibleDecodedGpu(), std::logic_error);  // the colouriser samples the raw frame
+  EXPECT_GE(fusion.visibleRawGpu().bytes(), fusion.visibleRawStride() * std::size_t(vh));
   const Image depth(vw, vh, PixelFormat::Float32);
   s.begin();
   const Frames f = syntheticFrames(vw, vh, tw, th, 5);

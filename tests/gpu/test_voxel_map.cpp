@@ -14,6 +14,7 @@
 #include "gpu/stream.hpp"
 #include "gpu/thermal_deblur.hpp"
 #include "gpu/voxel_map.hpp"
+#include "reference/fusion.hpp"
 #include "reference/voxel_map.hpp"
 #include "reference/voxel_map_threaded.hpp"
 #include "support/gpu_test.hpp"
@@ -404,6 +405,57 @@ TEST(ThreadedVoxelTable, TwoThreadsMatchTheReferenceExactly) {
   }
   EXPECT_EQ(mismatches, 0u);
   EXPECT_GT(coloured, 1000u);
+}
+
+// Raw frames (rows padded to an odd stride) sampled where the points fall give the map of the
+// frame decoded first: bit for bit for mono8, rgb8 and bgr8 (OpenCV's cvtColor as the decoder);
+// the Bayer demosaic is the decode kernel's, which matches OpenCV's within 1 LSB.
+TEST_F(ColouriserTest, RawFramesColourAsTheirDecodedImage) {
+  const CameraModel cam = smallCamera();
+  const Scene sc = scene(cam, 7);
+  const std::size_t n = sc.points.size();
+  Buffer<glm::vec4> points(context(), n, "points");
+  points.upload(sc.points);
+  ColouriseSettings st;
+  st.maxRange = 8.0f;
+  const Eigen::Isometry3d T = cameraPose();
+  std::mt19937 rng(11);
+  for (PixelFormat format : {PixelFormat::Gray8, PixelFormat::Rgb8, PixelFormat::Bgr8, PixelFormat::BayerRggb8}) {
+    SCOPED_TRACE(encodingName(format));
+    Image raw(cam.width, cam.height, format);
+    raw.stride = std::size_t(cam.width) * bytesPerPixel(format) + 3;
+    raw.data.resize(raw.stride * std::size_t(cam.height));
+    for (auto& b : raw.data) b = static_cast<std::uint8_t>(rng());
+    const cv::Mat rgb = reference::decodeVisible(raw);
+    std::vector<std::uint32_t> rgba;
+    for (int y = 0; y < rgb.rows; ++y)
+      for (int x = 0; x < rgb.cols; ++x) {
+        const cv::Vec3b c = rgb.at<cv::Vec3b>(y, x);
+        rgba.push_back(c[0] | (std::uint32_t(c[1]) << 8) | (std::uint32_t(c[2]) << 16) | 0xff000000u);
+      }
+    Buffer<std::uint32_t> rawBuf(context(), (raw.data.size() + 3) / 4, "raw frame");
+    rawBuf.upload(raw.data.data(), raw.data.size());
+    GpuVoxelMap map(context());
+    Colouriser colouriser(context(), cam, n);
+    Stream stream(context());
+    stream.begin();
+    ColouriseImages images(&rawBuf, nullptr, nullptr);
+    images.rgbRaw = ColouriseImages::Raw{format, raw.stride};
+    colouriser.record(stream, map, points, n, T, images, 0, st);
+    stream.run();
+    map.sync();
+    reference::VoxelMapReference ref(map.config().voxelSize);
+    ref.colourise(sc.points, toGpuCamera(cam, T.inverse(), 0.01f, 16.0f), {&rgba, nullptr, nullptr}, 0, st);
+    EXPECT_GT(compareMaps(map.download(), ref, format != PixelFormat::BayerRggb8), 5000u);
+    EXPECT_GT(map.counters().rgbSamples, 5000u);
+    // A frame too small for its stride, and an encoding the GPU does not decode, are clear errors.
+    stream.begin();
+    images.rgbRaw->stride = raw.stride + 8;
+    EXPECT_THROW(colouriser.record(stream, map, points, n, T, images, 0, st), GpuError);
+    images.rgbRaw = ColouriseImages::Raw{PixelFormat::Gray16, raw.stride};
+    EXPECT_THROW(colouriser.record(stream, map, points, n, T, images, 0, st), GpuError);
+    stream.run();
+  }
 }
 
 // A wall at 2 m in front of a wall at 4 m. A narrow camera sees only the front wall: no back-wall

@@ -13,9 +13,11 @@
 #include <cstdint>
 #include <glm/vec4.hpp>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "core/camera_model.hpp"
+#include "core/image.hpp"
 #include "core/time.hpp"
 #include "gpu/buffer.hpp"
 
@@ -47,9 +49,22 @@ struct ColouriseSettings {
 
 // Images in the camera's pixel grid (width * height, row-major); each may be absent.
 struct ColouriseImages {
-  const Buffer<std::uint32_t>* rgb = nullptr;          // RGBA8, R in the low byte
+  ColouriseImages() = default;
+  ColouriseImages(const Buffer<std::uint32_t>* rgbImage, const Buffer<float>* temperatureImage,
+                  const Buffer<std::uint32_t>* hotLabelImage)
+      : rgb(rgbImage), temperature(temperatureImage), hotLabel(hotLabelImage) {}
+
+  // RGBA8 (R in the low byte), one word per pixel; or, with rgbRaw set, the frame's bytes as its
+  // camera sent them (mono8, rgb8, bgr8, bayer_rggb8; rows rgbRaw->stride bytes apart), decoded
+  // only where a point samples it: no decode pass over every pixel of the frame.
+  const Buffer<std::uint32_t>* rgb = nullptr;
   const Buffer<float>* temperature = nullptr;          // degrees C, NaN = invalid
   const Buffer<std::uint32_t>* hotLabel = nullptr;     // 0 = not hot, else region id
+  struct Raw {
+    PixelFormat format = PixelFormat::Rgb8;
+    std::size_t stride = 0;  // bytes per row
+  };
+  std::optional<Raw> rgbRaw;
 };
 
 class Colouriser {

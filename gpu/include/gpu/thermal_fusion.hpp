@@ -42,9 +42,10 @@ struct FusionConfig {
   bool blend = true;                  // off: no colour map, fused image or hot labels (the mapper uses the thermal-grid products)
   // Off (the mapper's mapping mode): no registration and nothing in the visible grid. mu, sigma
   // and the percentiles come from the valid pixels of the thermal grid, and a frame runs only
-  // decode, radiometric, statistics, histogram, threshold and the thermal-grid mask. The
-  // visible-grid accessors (temperature() ... visibleGpu(), regions()) then throw
-  // std::logic_error; visibleDecodedGpu(), the thermal-grid products and threshold() remain.
+  // radiometric, statistics, histogram, threshold and the thermal-grid mask (no decode of the
+  // visible frame: the colouriser samples it raw). The visible-grid accessors (temperature() ...
+  // visibleDecodedGpu(), regions()) then throw std::logic_error; visibleRawGpu(), the
+  // thermal-grid products and threshold() remain.
   bool visibleGridProducts = true;
   float wHot = 0.7f, wBase = 0.3f, wGlobal = 0.5f;
   std::uint32_t minRegionArea = 20;   // pixels
@@ -116,6 +117,11 @@ class ThermalFusion {
   const Buffer<std::uint32_t>& fusedGpu() const;    // packed RGBA8
   const Buffer<std::uint32_t>& visibleGpu() const;  // packed RGBA8, undistorted
   const Buffer<std::uint32_t>& visibleDecodedGpu() const;  // packed RGBA8, the camera's own grid
+  // The last visible frame as its camera sent it (rows visibleRawStride() bytes apart), in either
+  // mode: the mapper's colouriser samples it (ColouriseImages::rgbRaw).
+  const Buffer<std::uint32_t>& visibleRawGpu() const;
+  PixelFormat visibleRawFormat() const;
+  std::size_t visibleRawStride() const;
   const Buffer<float>& thermalTemperatureGpu() const;      // thermal grid, degrees C
   const Buffer<std::uint32_t>& thermalHotGpu() const;      // thermal grid, 1 hot / 0
 

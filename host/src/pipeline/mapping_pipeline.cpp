@@ -4,7 +4,6 @@
 #include <cstring>
 #include <cmath>
 #include <deque>
-#include <opencv2/imgproc.hpp>
 #include <optional>
 
 #include "core/error.hpp"
@@ -45,27 +44,6 @@ gpu::ColouriseSettings samplesOnly(gpu::ColouriseSettings s, std::vector<float> 
   return s;
 }
 
-// RGBA8 (R in the low byte) of a visible frame, for frames without a thermal partner.
-void decodeVisible(const Image& image, std::vector<std::uint32_t>& out) {
-  const int type = bytesPerPixel(image.format) == 3 ? CV_8UC3 : CV_8UC1;
-  const cv::Mat in(image.height, image.width, type, const_cast<std::uint8_t*>(image.data.data()), image.stride);
-  cv::Mat rgba;
-  switch (image.format) {
-    case PixelFormat::Gray8: cv::cvtColor(in, rgba, cv::COLOR_GRAY2RGBA); break;
-    case PixelFormat::Rgb8: cv::cvtColor(in, rgba, cv::COLOR_RGB2RGBA); break;
-    case PixelFormat::Bgr8: cv::cvtColor(in, rgba, cv::COLOR_BGR2RGBA); break;
-    case PixelFormat::BayerRggb8: {
-      cv::Mat rgb;
-      cv::cvtColor(in, rgb, cv::COLOR_BayerBG2RGB);
-      cv::cvtColor(rgb, rgba, cv::COLOR_RGB2RGBA);
-      break;
-    }
-    default: throw InputError(std::string("visible frame: unsupported encoding ") + encodingName(image.format));
-  }
-  out.resize(std::size_t(image.width) * std::size_t(image.height));
-  std::memcpy(out.data(), rgba.data, out.size() * 4);
-}
-
 }  // namespace
 
 struct MappingPipeline::Impl {
@@ -93,7 +71,6 @@ struct MappingPipeline::Impl {
   bool haveScan = false;
   gpu::Buffer<std::uint32_t> rgbOnly;
   gpu::Buffer<float> thermalOnly;
-  std::vector<std::uint32_t> rgbaScratch;
   std::vector<float> temperatureScratch;
   std::vector<glm::vec4> pointScratch;
 
@@ -116,7 +93,7 @@ struct MappingPipeline::Impl {
         visibleSamples(samplesOnly(config.colourise, {})),
         thermalSamples(samplesOnly(config.colourise, gpu::thermalDeblurKernel(r.thermal.blurSigmaPx, config.deblurIterations))),
         maxPoints(0),
-        rgbOnly(c, std::size_t(r.rgb.model.width) * r.rgb.model.height, "rgb-only frame"),
+        rgbOnly(c, (std::size_t(r.rgb.model.width) * r.rgb.model.height * 3 + 3) / 4, "rgb-only frame"),
         thermalOnly(c, std::size_t(r.thermal.model.width) * r.thermal.model.height, "thermal-only frame") {
     drivers::setRigTimeOffsets(sync, r);
     ensureCapacity(std::size_t(std::max(1.0, r.lidar.pointsPerSecond / r.lidar.rateHz * 1.25)));
@@ -248,14 +225,23 @@ struct MappingPipeline::Impl {
     gpu::ColouriseImages visible, thermalImages;
     if (rgb && thermal) {
       fusion.record(stream, *rgb, *thermal);
-      visible.rgb = &fusion.visibleDecodedGpu();
+      visible.rgb = &fusion.visibleRawGpu();
+      visible.rgbRaw = gpu::ColouriseImages::Raw{fusion.visibleRawFormat(), fusion.visibleRawStride()};
       thermalImages.temperature = &fusion.thermalTemperatureGpu();
       thermalImages.hotLabel = &fusion.thermalHotGpu();
       ++counters.fusedPairs;
     } else if (rgb) {
-      decodeVisible(*rgb, rgbaScratch);
-      rgbOnly.upload(std::span<const std::uint32_t>(rgbaScratch));
+      // The frame as it came: the colouriser decodes it where points sample it.
+      if (rgb->format == PixelFormat::Gray16 || rgb->format == PixelFormat::Float32)
+        throw InputError(std::string("visible frame: unsupported encoding ") + encodingName(rgb->format));
+      const std::size_t bytes = rgb->stride * std::size_t(rgb->height);
+      if (rgb->width != rig.rgb.model.width || rgb->height != rig.rgb.model.height || bytes > rgbOnly.bytes())
+        throw InputError("visible frame: " + std::to_string(rgb->width) + "x" + std::to_string(rgb->height) +
+                         " with rows " + std::to_string(rgb->stride) + " bytes apart, the rig's camera is " +
+                         std::to_string(rig.rgb.model.width) + "x" + std::to_string(rig.rgb.model.height));
+      rgbOnly.upload(rgb->data.data(), bytes);
       visible.rgb = &rgbOnly;
+      visible.rgbRaw = gpu::ColouriseImages::Raw{rgb->format, rgb->stride};
       ++counters.rgbOnlyFrames;
     } else {
       temperatureScratch.resize(std::size_t(thermal->width) * std::size_t(thermal->height));
