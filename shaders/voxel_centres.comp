@@ -15,6 +15,7 @@ layout(push_constant) uniform Push {
   float cosHalfAngle;  // keep centroids within this angle of the axis...
   vec4 apex;           // ...seen from apex.xyz, at most apex.w away (gpu::ViewCone)
   vec4 axis;
+  uint onlyUnobserved;  // 1: only voxels without an RGB sample or without a temperature sample
 } pc;
 
 void main() {
@@ -22,6 +23,7 @@ void main() {
     uvec2 k = slotKey(s);
     uvec4 g = slotGeometry(s);
     if (k == kEmptyKey || g.x == 0u) continue;
+    if (pc.onlyUnobserved != 0u && colour[s].bw.y != 0u && temp[s].countSum.x != 0u) continue;
     precise vec3 offset = (vec3(g.yzw) / float(g.x) + 0.5) / 1024.0;
     precise vec3 c = (vec3(unpackKey(k)) + offset) * pc.voxelSize;
     vec3 d = c - pc.apex.xyz;

@@ -34,7 +34,7 @@ KernelDesc mergeDesc(bool int64) {
 KernelDesc centresDesc() {
   std::vector<Access> b = {Access::Write, Access::ReadWrite, Access::Read, Access::Read, Access::Read, Access::Read};
   b.insert(b.end(), kTableAccess.begin(), kTableAccess.end());
-  return {"voxel_centres", b, 48, 128, {}};
+  return {"voxel_centres", b, 52, 128, {}};  // GpuVoxelMap::recordCentres: Push
 }
 
 std::size_t powerOfTwoAtLeast(std::size_t n) { return std::bit_ceil(std::max<std::size_t>(n, 64)); }
@@ -281,17 +281,21 @@ void GpuVoxelMap::sync() {
   m.counters.upload(zeros);
 }
 
-void GpuVoxelMap::recordCentres(Stream& stream, Buffer<glm::vec4>& out, const ViewCone& cone) {
+void GpuVoxelMap::recordCentres(Stream& stream, Buffer<glm::vec4>& out, const ViewCone& cone, CentreFilter filter) {
   Impl& m = *impl_;
   struct Push {
     std::uint32_t capacity, maxOut;
     float voxelSize, cosHalfAngle;
     glm::vec4 apex, axis;
-  } push{static_cast<std::uint32_t>(m.table->capacity), static_cast<std::uint32_t>(out.size()), m.config.voxelSize,
+    std::uint32_t onlyUnobserved;
+  };
+  static_assert(sizeof(Push) == 52);
+  const Push push{static_cast<std::uint32_t>(m.table->capacity), static_cast<std::uint32_t>(out.size()), m.config.voxelSize,
          cone.halfAngleRad >= M_PI ? -2.0f : float(std::cos(cone.halfAngleRad)),
          glm::vec4(float(cone.apex.x()), float(cone.apex.y()), float(cone.apex.z()),
                    std::isfinite(cone.maxRange) ? float(cone.maxRange) : std::numeric_limits<float>::max()),
-         glm::vec4(glm::vec3(float(cone.axis.x()), float(cone.axis.y()), float(cone.axis.z())), 0.0f)};
+         glm::vec4(glm::vec3(float(cone.axis.x()), float(cone.axis.y()), float(cone.axis.z())), 0.0f),
+         filter == CentreFilter::Unobserved ? 1u : 0u};
   VoxelTable& t = *m.table;
   stream.stage("voxel centres");
   stream.fill(m.centreCounts, 0);

@@ -458,6 +458,50 @@ TEST_F(ColouriserTest, RawFramesColourAsTheirDecodedImage) {
   }
 }
 
+// CentreFilter::Unobserved: exactly the voxels that lack an RGB or a temperature sample.
+TEST_F(ColouriserTest, UnobservedCentroidsAreTheVoxelsWithoutACameraSample) {
+  const CameraModel cam = smallCamera();
+  const Scene sc = scene(cam, 3);
+  const std::size_t n = sc.points.size(), px = sc.rgb.size();
+  Buffer<glm::vec4> points(context(), n, "points");
+  points.upload(sc.points);
+  Buffer<std::uint32_t> rgb(context(), px, "rgb");
+  Buffer<float> temperature(context(), px, "temperature");
+  rgb.upload(sc.rgb);
+  temperature.upload(sc.temperature);
+  GpuVoxelMap map(context());
+  Colouriser colouriser(context(), cam, n);
+  Stream s(context());
+  s.begin();
+  ColouriseSettings st;
+  st.maxRange = 8.0f;
+  colouriser.record(s, map, points, n, cameraPose(), {&rgb, &temperature, nullptr}, 0, st);
+  s.run();
+  map.sync();
+  std::vector<glm::dvec3> expected;
+  std::size_t all = 0;
+  for (const VoxelRecord& v : map.download()) {
+    if (v.geo.x == 0) continue;
+    ++all;
+    if (!v.coloured() || !v.hasTemperature()) expected.push_back(v.centroid(map.config().voxelSize));
+  }
+  ASSERT_GT(expected.size(), 1000u);
+  ASSERT_LT(expected.size() + 1000, all) << "some voxels have both samples";
+  Buffer<glm::vec4> out(context(), all, "centres");
+  s.begin();
+  map.recordCentres(s, out, {}, GpuVoxelMap::CentreFilter::Unobserved);
+  s.run();
+  ASSERT_EQ(map.centreCount(), expected.size());
+  std::vector<glm::vec4> got = out.download();
+  got.resize(expected.size());
+  const auto less = [](const auto& a, const auto& b) { return std::tie(a.x, a.y, a.z) < std::tie(b.x, b.y, b.z); };
+  std::sort(got.begin(), got.end(), less);
+  std::sort(expected.begin(), expected.end(), less);
+  std::size_t far = 0;
+  for (std::size_t i = 0; i < got.size(); ++i) far += glm::length(glm::dvec3(got[i]) - expected[i]) > 1e-4;
+  EXPECT_EQ(far, 0u);
+}
+
 // A wall at 2 m in front of a wall at 4 m. A narrow camera sees only the front wall: no back-wall
 // voxel gets colour. A wide camera sees the back wall around the front one: it colours both,
 // but still nothing of the back wall behind the front one.

@@ -40,7 +40,8 @@ Trajectory truthTrajectory(const drivers::sim::Simulator& sim) {
 
 class MappingPipelineTest : public test::GpuTest {
  protected:
-  MappedRun map(drivers::sim::SimOptions o, const std::string& name, const PipelineConfig& config = {}) {
+  MappedRun map(drivers::sim::SimOptions o, const std::string& name, const PipelineConfig& config = {},
+                bool settleEach = false) {
     const drivers::sim::Simulator sim(o);
     const fs::path truth = fs::path(::testing::TempDir()) / ("thermomap_pipeline_" + name);
     fs::create_directories(truth);
@@ -50,6 +51,7 @@ class MappingPipelineTest : public test::GpuTest {
     MappingPipeline pipeline(context(), sim.rig(), config, makeGivenPoses(truthTrajectory(sim), sim.rig()));
     drivers::sim::playSequence(sim, [&](const drivers::SensorMessage& m) {
       pipeline.push(m);
+      if (settleEach) pipeline.settle();
       return true;
     });
     pipeline.finish();
@@ -90,6 +92,22 @@ TEST_F(MappingPipelineTest, MapsGeometryColourAndTemperatureOfAShortWalk) {
   EXPECT_LT(r.accuracy.rgbMae, 20.0);
   ASSERT_TRUE(r.accuracy.ateRmse.has_value());
   EXPECT_LT(*r.accuracy.ateRmse, 1e-6);  // the poses are the truth
+}
+
+// A frame's GPU work runs on while the pipeline takes the next messages; the map is the one of
+// frames waited for one by one, bit for bit.
+TEST_F(MappingPipelineTest, OverlappedGpuWorkGivesTheMapOfSettledFrames) {
+  const MappedRun overlapped = map(shortWalk(1.5), "overlapped"), settled = map(shortWalk(1.5), "settled", {}, true);
+  EXPECT_EQ(overlapped.frames, settled.frames);
+  EXPECT_GE(overlapped.frames, 10u);
+  ASSERT_EQ(overlapped.voxels.size(), settled.voxels.size());
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < settled.voxels.size(); ++i) {
+    const gpu::VoxelRecord &a = overlapped.voxels[i], &b = settled.voxels[i];
+    differ += !(a.key == b.key && a.geo == b.geo && a.colour == b.colour && a.temp == b.temp && a.extra == b.extra &&
+                a.time == b.time);
+  }
+  EXPECT_EQ(differ, 0u);
 }
 
 TEST_F(MappingPipelineTest, MapVoxelsInViewAreColouredToo) {

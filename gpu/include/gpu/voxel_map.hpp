@@ -109,7 +109,10 @@ class GpuVoxelMap {
   // out and counted in centresLeftOut(). Colourise them with insertGeometry off to re-colour the
   // map from a new image. (Centroids are computed in float: exact voxel membership for
   // |coordinates| < 2^13 voxels.)
-  void recordCentres(Stream& stream, Buffer<glm::vec4>& out, const ViewCone& cone = {});
+  // Unobserved: only the voxels that lack an RGB or a temperature sample (the gaps the scans left).
+  enum class CentreFilter { All, Unobserved };
+  void recordCentres(Stream& stream, Buffer<glm::vec4>& out, const ViewCone& cone = {},
+                     CentreFilter filter = CentreFilter::All);
   std::size_t centreCount() const;
   std::size_t centresLeftOut() const;
 

@@ -51,6 +51,9 @@ class MappingPipeline {
   // the sync's latency bound. Taken by value: move a message in to spare the copy of its image.
   void push(drivers::SensorMessage message);
   void finish();  // processes what is still buffered
+  // A frame's GPU work runs on while push() returns (the next scan's odometry overlaps it) and is
+  // waited for when the pipeline next needs the GPU; settle() waits for it now.
+  void settle();
 
   const PipelineCounters& counters() const;
   gpu::VoxelMapCounters mapCounters() const;

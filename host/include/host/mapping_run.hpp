@@ -35,6 +35,11 @@ struct MapRunOptions {
   std::filesystem::path bag;          // recorded input (with rig)
   std::filesystem::path rig;          // rig YAML; default: rig.yaml beside the bag
   std::optional<drivers::sim::SimOptions> simulate;  // in-memory simulated input instead of a bag
+  // Simulated input: render the whole sequence first and time the replay from memory (the
+  // benchmark: the GPU's work may then overlap the next scan's odometry, as with a bag or the
+  // live rig). Otherwise the simulator renders between messages and the pipeline's time is
+  // taken with each message's GPU work settled (it must not run on uncounted beside the renderer).
+  bool renderFirst = false;
   std::optional<MapRunInput> input;                  // or this input
   std::filesystem::path poses;        // a TUM trajectory (T_W_I) instead of the odometry
   std::filesystem::path truth;        // simulated sequence folder: accuracy in the summary

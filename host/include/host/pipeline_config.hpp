@@ -56,6 +56,9 @@ struct PipelineConfig {
   // centroids) that the cameras see, not just the current scan; 0: never (the default: on
   // lavapipe a pass costs about as much as two frames).
   int mapVoxelsEvery = 0;
+  // colourise.map_voxels: which of them, "all" or "unobserved" (those still without an RGB or a
+  // temperature sample: the gaps the scans left; a fifth of the cost, fewer samples per voxel).
+  std::string mapVoxels = "all";
   double pairToleranceS = 0.02;         // RGB and thermal frames closer than this form a pair
   AnomalyConfig anomalies;
 

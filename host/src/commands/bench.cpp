@@ -55,6 +55,7 @@ Command addBenchCommand(CLI::App& app, const GlobalOptions& options) {
     MapRunOptions o;
     if (!args->config.empty()) o.config = readPipelineYaml(args->config);
     o.simulate = profileOptions(args->profile, args->duration);
+    o.renderFirst = true;
     const bool keep = !args->out.empty();
     o.out = keep ? std::filesystem::path(args->out)
                  : std::filesystem::temp_directory_path() / ("thermomap-bench-" + std::to_string(::getpid()));

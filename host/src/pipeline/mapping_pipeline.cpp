@@ -82,6 +82,11 @@ struct MappingPipeline::Impl {
   std::map<std::string, StageTiming> stages;
   Trajectory trajectory;
   std::size_t frames = 0, scansSinceRegion = 0;
+  struct InFlightFrame {
+    double recordMs;    // CPU time to record it
+    const char* stage;  // its stage name
+  };
+  std::optional<InFlightFrame> inFlight;  // a frame submitted and not yet waited for
 
   Impl(gpu::Context& c, const Rig& r, const PipelineConfig& config, std::unique_ptr<PoseSource> p)
       : ctx(c), rig(r), cfg(config), poses(std::move(p)), poseName(poses->name()),
@@ -97,6 +102,14 @@ struct MappingPipeline::Impl {
         thermalOnly(c, std::size_t(r.thermal.model.width) * r.thermal.model.height, "thermal-only frame") {
     drivers::setRigTimeOffsets(sync, r);
     ensureCapacity(std::size_t(std::max(1.0, r.lidar.pointsPerSecond / r.lidar.rateHz * 1.25)));
+  }
+
+  ~Impl() {
+    // The buffers must outlive the frame in flight (an exception left it running).
+    if (inFlight) try {
+        stream.wait();
+      } catch (const std::exception&) {
+      }
   }
 
   gpu::GpuVoxelMap& map() { return *mapStorage; }
@@ -134,6 +147,7 @@ struct MappingPipeline::Impl {
   }
 
   void mapScan(const PosedScan& s) {
+    settleFrame();  // the scan buffer (and the map) may be in use by the frame in flight
     StageTiming& odo = stages["odometry"];
     odo.cpuMs += s.cpuMs;
     ++odo.calls;
@@ -173,6 +187,7 @@ struct MappingPipeline::Impl {
   }
 
   void flushInsert() {
+    settleFrame();
     if (!insertPending) return;
     const auto start = Clock::now();
     stream.begin();
@@ -217,6 +232,7 @@ struct MappingPipeline::Impl {
       ++counters.framesWithoutScan;
       return;
     }
+    settleFrame();
     const auto start = Clock::now();
     const std::size_t centres =
         cfg.mapVoxelsEvery > 0 && frames % std::size_t(cfg.mapVoxelsEvery) == 0 ? mapCentres(viewCone(*T_W_I)) : 0;
@@ -262,10 +278,22 @@ struct MappingPipeline::Impl {
       if (rgb) visibleMapCol->record(stream, map(), *centresBuf, centres, *T_W_I * T_I_C, visible, t, visibleSamples);
       if (thermal) thermalMapCol->record(stream, map(), *centresBuf, centres, *T_W_I * T_I_T, thermalImages, t, thermalSamples);
     }
-    stream.run();
+    // CPU and GPU overlap: the frame runs on the GPU while the pipeline goes on with the next
+    // messages (the odometry of the next scan); whatever touches the GPU's buffers settles it first.
+    stream.submit();
+    inFlight = InFlightFrame{msSince(start), rgb && thermal ? "frame_fused" : "frame_single_camera"};
+  }
+
+  // Waits for the frame in flight, if any, and books it.
+  void settleFrame() {
+    if (!inFlight) return;
+    const auto start = Clock::now();
+    const InFlightFrame f = *inFlight;
+    inFlight.reset();
+    stream.wait();
     map().sync();
     ++frames;
-    addStageTimes(msSince(start), rgb && thermal ? "frame_fused" : "frame_single_camera");
+    addStageTimes(f.recordMs + msSince(start), f.stage);
   }
 
   // What both cameras may see from the rig at T_W_I: a cone around the RGB camera's axis wide
@@ -300,7 +328,9 @@ struct MappingPipeline::Impl {
     }
     const auto start = Clock::now();
     stream.begin();
-    map().recordCentres(stream, *centresBuf, cone);
+    map().recordCentres(stream, *centresBuf, cone,
+                        cfg.mapVoxels == "all" ? gpu::GpuVoxelMap::CentreFilter::All
+                                               : gpu::GpuVoxelMap::CentreFilter::Unobserved);
     stream.run();
     const std::size_t n = map().centreCount();
     addStageTimes(msSince(start), "map_centroids");
@@ -343,6 +373,7 @@ struct MappingPipeline::Impl {
     while (std::optional<drivers::SensorMessage> m = sync.pop()) dispatch(*m);
     processFrames(true);
     flushInsert();
+    settleFrame();
     const std::size_t never = sync.discardHeld();
     counters.framesWithoutPose += never;
     for (const auto& [topic, c] : sync.counters()) {
@@ -405,6 +436,7 @@ MappingPipeline::~MappingPipeline() = default;
 void MappingPipeline::push(drivers::SensorMessage message) { impl_->push(std::move(message)); }
 
 void MappingPipeline::finish() { impl_->finish(); }
+void MappingPipeline::settle() { impl_->settleFrame(); }
 
 const PipelineCounters& MappingPipeline::counters() const {
   PipelineCounters& c = impl_->counters;
@@ -418,6 +450,7 @@ const std::map<std::string, StageTiming>& MappingPipeline::stages() const { retu
 const Trajectory& MappingPipeline::trajectory() const { return impl_->trajectory; }
 std::size_t MappingPipeline::framesProcessed() const { return impl_->frames; }
 std::vector<gpu::VoxelRecord> MappingPipeline::downloadMap() const {
+  impl_->settleFrame();
   return impl_->mapStorage ? impl_->mapStorage->download() : std::vector<gpu::VoxelRecord>{};
 }
 const PipelineConfig& MappingPipeline::config() const { return impl_->cfg; }

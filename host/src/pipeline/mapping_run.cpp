@@ -82,6 +82,7 @@ nlohmann::json runMapping(gpu::Context& context, const MapRunOptions& o) {
 
   double pipelineSeconds = 0;
   std::size_t messages = 0;
+  const bool settleEach = sim && !o.renderFirst;
   Nanoseconds firstStamp = 0, lastStamp = 0;
   auto nextProgress = Clock::now();
   const auto feed = [&](drivers::SensorMessage m) {
@@ -90,6 +91,7 @@ nlohmann::json runMapping(gpu::Context& context, const MapRunOptions& o) {
     lastStamp = std::max(lastStamp, s);
     const auto start = Clock::now();
     pipeline.push(std::move(m));
+    if (settleEach) pipeline.settle();
     const auto end = Clock::now();
     pipelineSeconds += std::chrono::duration<double>(end - start).count();
     if (o.openProgress && end >= nextProgress) {
@@ -102,8 +104,22 @@ nlohmann::json runMapping(gpu::Context& context, const MapRunOptions& o) {
     return true;
   };
   const auto wallStart = Clock::now();
+  std::optional<Clock::time_point> replayStart;  // renderFirst: the replay's wall time is the pipeline's
   if (o.input) {
     o.input->play(feed);
+  } else if (sim && o.renderFirst) {
+    std::vector<drivers::SensorMessage> rendered;
+    drivers::sim::playSequence(*sim, [&](const drivers::SensorMessage& m) {
+      rendered.push_back(m);
+      return true;
+    });
+    replayStart = Clock::now();
+    for (std::size_t i = 0; i < rendered.size(); ++i) {
+      feed(std::move(rendered[i]));
+      if (o.progress && i % 64 == 0)
+        o.progress(double(i) / double(rendered.size()),
+                   pipelineSeconds > 0 ? double(pipeline.framesProcessed()) / pipelineSeconds : 0);
+    }
   } else if (sim) {
     drivers::sim::playSequence(*sim, feedCopy, [&](double f) {
       if (o.progress) o.progress(f, pipelineSeconds > 0 ? double(pipeline.framesProcessed()) / pipelineSeconds : 0);
@@ -117,6 +133,7 @@ nlohmann::json runMapping(gpu::Context& context, const MapRunOptions& o) {
     const auto start = Clock::now();
     pipeline.finish();
     pipelineSeconds += std::chrono::duration<double>(Clock::now() - start).count();
+    if (replayStart) pipelineSeconds = std::chrono::duration<double>(Clock::now() - *replayStart).count();
   }
   const double wallSeconds = std::chrono::duration<double>(Clock::now() - wallStart).count();
   // For a bag the whole replay (reading and decoding included) is the pipeline's time; the

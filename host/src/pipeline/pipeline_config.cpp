@@ -26,6 +26,8 @@ void PipelineConfig::validate() const {
   if (colourise.neighbourhood < 0 || colourise.neighbourhood > 8) fail("colourise.neighbourhood", "must be 0..8");
   if (deblurIterations < 0 || deblurIterations > 64) fail("colourise.deblur_iterations", "must be 0..64");
   if (mapVoxelsEvery < 0) fail("colourise.map_voxels_every", "must not be negative (0: never)");
+  if (mapVoxels != "unobserved" && mapVoxels != "all")
+    fail("colourise.map_voxels", "must be unobserved or all, not '" + mapVoxels + "'");
   if (!(anomalies.hotProbability > 0 && anomalies.hotProbability <= 1)) fail("anomalies.hot_probability", "must be in (0, 1]");
   if (!(anomalies.hotStrongDeltaK > 0)) fail("anomalies.hot_strong_delta_k", "must be positive");
   if (anomalies.minObservations < 1) fail("anomalies.min_observations", "must be at least 1");
@@ -107,6 +109,7 @@ PipelineConfig parsePipelineYaml(const std::string& text, const std::string& sou
     s.read("range_weight_scale", z.rangeWeightScale);
     s.read("deblur_iterations", c.deblurIterations);
     s.read("map_voxels_every", c.mapVoxelsEvery);
+    s.read("map_voxels", c.mapVoxels);
     s.finish();
   }
   if (top.has("frames")) {
