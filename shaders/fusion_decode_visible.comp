@@ -37,8 +37,8 @@ void demosaicQuad(uint x0, uint y) {
   bool evenRow = (y & 1u) == 0u;
   uint out0 = y * pc.width + x0;
   for (int i = 0; i < 4; ++i)
-    rgba[out0 + uint(i)] = packRgba8(demosaicFrom(up[i], up[i + 1], up[i + 2], mid[i], mid[i + 1], mid[i + 2], down[i],
-                                             down[i + 1], down[i + 2], evenRow, (i & 1) == 0));
+    rgba[out0 + uint(i)] = packRgba8(demosaicFrom(up[i], up[i + 1], up[i + 2], mid[i], mid[i + 1], mid[i + 2],
+                                                  down[i], down[i + 1], down[i + 2], evenRow, (i & 1) == 0));
 }
 
 void decodePixel(uint x, uint y) {

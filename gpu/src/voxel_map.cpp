@@ -290,12 +290,12 @@ void GpuVoxelMap::recordCentres(Stream& stream, Buffer<glm::vec4>& out, const Vi
     std::uint32_t onlyUnobserved;
   };
   static_assert(sizeof(Push) == 52);
-  const Push push{static_cast<std::uint32_t>(m.table->capacity), static_cast<std::uint32_t>(out.size()), m.config.voxelSize,
-         cone.halfAngleRad >= M_PI ? -2.0f : float(std::cos(cone.halfAngleRad)),
-         glm::vec4(float(cone.apex.x()), float(cone.apex.y()), float(cone.apex.z()),
-                   std::isfinite(cone.maxRange) ? float(cone.maxRange) : std::numeric_limits<float>::max()),
-         glm::vec4(glm::vec3(float(cone.axis.x()), float(cone.axis.y()), float(cone.axis.z())), 0.0f),
-         filter == CentreFilter::Unobserved ? 1u : 0u};
+  const Push push{static_cast<std::uint32_t>(m.table->capacity), static_cast<std::uint32_t>(out.size()),
+                  m.config.voxelSize, cone.halfAngleRad >= M_PI ? -2.0f : float(std::cos(cone.halfAngleRad)),
+                  glm::vec4(float(cone.apex.x()), float(cone.apex.y()), float(cone.apex.z()),
+                            std::isfinite(cone.maxRange) ? float(cone.maxRange) : std::numeric_limits<float>::max()),
+                  glm::vec4(glm::vec3(float(cone.axis.x()), float(cone.axis.y()), float(cone.axis.z())), 0.0f),
+                  filter == CentreFilter::Unobserved ? 1u : 0u};
   VoxelTable& t = *m.table;
   stream.stage("voxel centres");
   stream.fill(m.centreCounts, 0);

@@ -1,7 +1,6 @@
 #include "host/mapping_pipeline.hpp"
 
 #include <algorithm>
-#include <cstring>
 #include <cmath>
 #include <deque>
 #include <optional>
@@ -25,8 +24,8 @@ double msSince(Clock::time_point start) { return std::chrono::duration<double, s
 constexpr Nanoseconds kPartnerTimeout = 500'000'000;
 
 gpu::FusionConfig fusionFor(const Rig& rig, gpu::FusionConfig c) {
-  // The mapper samples only the decoded RGB and the thermal-grid products: no registration into
-  // the visible grid, and the threshold's statistics over the whole thermal view.
+  // The mapper samples only the raw RGB frame and the thermal-grid products: no registration
+  // into the visible grid, and the threshold's statistics over the whole thermal view.
   c.visibleGridProducts = false;
   if (rig.thermal.encoding == PixelFormat::Gray16) {
     c.radiometry.model = gpu::RadiometricModel::Linear;
@@ -106,10 +105,11 @@ struct MappingPipeline::Impl {
 
   ~Impl() {
     // The buffers must outlive the frame in flight (an exception left it running).
-    if (inFlight) try {
-        stream.wait();
-      } catch (const std::exception&) {
-      }
+    if (!inFlight) return;
+    try {
+      stream.wait();
+    } catch (const std::exception&) {  // a lost device: nothing left to wait for
+    }
   }
 
   gpu::GpuVoxelMap& map() { return *mapStorage; }
