@@ -15,6 +15,7 @@ layout(push_constant) uniform Push {
   uint stride;  // bytes per row
   uint format;
 } pc;
+uint visibleWord(uint i) { return raw[i]; }
 #include "visible_decode.glsl"
 
 // Bytes x0-1 .. x0+4 of a row from three words (x0 a multiple of 4, inside the row).

@@ -2,12 +2,9 @@
 // decode kernel and for the colouriser, which samples raw frames where it needs them instead of
 // decoding every pixel. Bayer: bilinear demosaic (averages of the 2 or 4 nearest samples of each
 // missing colour, as OpenCV's default); the outermost pixels replicate the raw image.
-// The includer declares the frame's words as VISIBLE_RAW (default: raw[]) before including.
+// The includer defines uint visibleWord(uint i), word i of the frame, before including.
 #ifndef THERMOMAP_VISIBLE_DECODE_GLSL
 #define THERMOMAP_VISIBLE_DECODE_GLSL
-#ifndef VISIBLE_RAW
-#define VISIBLE_RAW raw
-#endif
 
 // gpu/src/visible_format.hpp: visibleFormatCode()
 const uint kFormatGray8 = 0u;
@@ -15,7 +12,7 @@ const uint kFormatRgb8 = 1u;
 const uint kFormatBgr8 = 2u;
 const uint kFormatBayerRggb8 = 3u;
 
-uint visibleByte(uint i) { return (VISIBLE_RAW[i >> 2] >> ((i & 3u) * 8u)) & 255u; }
+uint visibleByte(uint i) { return (visibleWord(i >> 2) >> ((i & 3u) * 8u)) & 255u; }
 
 uint packRgba8(uvec3 c) { return c.r | (c.g << 8) | (c.b << 16) | (255u << 24); }
 
@@ -67,9 +64,9 @@ uvec2 visiblePixelPair(uint xa, uint xb, uint y, uint stride, uint format) {
   uint bpp = format == kFormatGray8 ? 1u : 3u;
   uint b = y * stride + bpp * xa;
   uint first = b >> 2, last = (b + bpp * (xb - xa + 1u) - 1u) >> 2;
-  uint w0 = VISIBLE_RAW[first];
-  uint w1 = last > first ? VISIBLE_RAW[first + 1u] : 0u;
-  uint w2 = last > first + 1u ? VISIBLE_RAW[first + 2u] : 0u;
+  uint w0 = visibleWord(first);
+  uint w1 = last > first ? visibleWord(first + 1u) : 0u;
+  uint w2 = last > first + 1u ? visibleWord(first + 2u) : 0u;
   uint o = b & 3u, o2 = o + bpp * (xb - xa);
   if (bpp == 1u) return uvec2(packRgba8(uvec3(byteOfWords(w0, w1, w2, o))), packRgba8(uvec3(byteOfWords(w0, w1, w2, o2))));
   uvec3 a = uvec3(byteOfWords(w0, w1, w2, o), byteOfWords(w0, w1, w2, o + 1u), byteOfWords(w0, w1, w2, o + 2u));

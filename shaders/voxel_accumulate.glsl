@@ -36,7 +36,7 @@ layout(std430, binding = 3) readonly buffer Rgb { uint rgb[]; };
 layout(std430, binding = 4) readonly buffer Temperature { float temperature[]; };
 layout(std430, binding = 5) readonly buffer Label { uint label[]; };
 
-#define VISIBLE_RAW rgb
+uint visibleWord(uint i) { return rgb[i]; }
 #include "visible_decode.glsl"
 
 shared uint s_tally[16];

@@ -153,6 +153,17 @@ TEST_F(ThermalFusionTest, VisibleDecodingMatchesCvtColor) {
     // OpenCV fills the outermost pixels of a demosaic differently; compare the interior there.
     const cv::Rect inner = fmt == PixelFormat::BayerRggb8 ? cv::Rect(1, 1, vw - 2, vh - 2) : cv::Rect(0, 0, vw, vh);
     EXPECT_LE(maxAbsDiff(gpu(inner), ref(inner)), 0.0);
+    // Rows padded to an odd stride.
+    Frames padded = registered;
+    const std::size_t row = std::size_t(vw) * bytesPerPixel(fmt);
+    padded.visible.stride = row + 3;
+    padded.visible.data.assign(padded.visible.stride * std::size_t(vh), 0xa5);
+    for (int y = 0; y < vh; ++y)
+      std::copy_n(f.visible.data.begin() + std::ptrdiff_t(std::size_t(y) * f.visible.stride), row,
+                  padded.visible.data.begin() + std::ptrdiff_t(std::size_t(y) * padded.visible.stride));
+    ThermalFusion paddedFusion(context(), vw, vh, vw, vh, testConfig());
+    run(paddedFusion, padded);
+    EXPECT_LE(maxAbsDiff(asMat(paddedFusion.visibleUndistorted()), gpu), 0.0);
   }
   // A Bayer width that is no multiple of 4 takes the per-pixel path everywhere.
   const int w = vw - 2;

@@ -97,7 +97,7 @@ struct MappingPipeline::Impl {
         visibleSamples(samplesOnly(config.colourise, {})),
         thermalSamples(samplesOnly(config.colourise, gpu::thermalDeblurKernel(r.thermal.blurSigmaPx, config.deblurIterations))),
         maxPoints(0),
-        rgbOnly(c, (std::size_t(r.rgb.model.width) * r.rgb.model.height * 3 + 3) / 4, "rgb-only frame"),
+        rgbOnly(c, ((std::size_t(r.rgb.model.width) * 3 + 64) * r.rgb.model.height + 3) / 4, "rgb-only frame"),  // rows padded by up to 64 bytes
         thermalOnly(c, std::size_t(r.thermal.model.width) * r.thermal.model.height, "thermal-only frame") {
     drivers::setRigTimeOffsets(sync, r);
     ensureCapacity(std::size_t(std::max(1.0, r.lidar.pointsPerSecond / r.lidar.rateHz * 1.25)));
