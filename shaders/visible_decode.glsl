@@ -6,7 +6,7 @@
 #ifndef THERMOMAP_VISIBLE_DECODE_GLSL
 #define THERMOMAP_VISIBLE_DECODE_GLSL
 
-// gpu/src/visible_format.hpp: visibleFormatCode()
+// gpu/visible_format.hpp: visibleFormatCode()
 const uint kFormatGray8 = 0u;
 const uint kFormatRgb8 = 1u;
 const uint kFormatBgr8 = 2u;

@@ -9,8 +9,8 @@
 #include "gpu/kernel.hpp"
 #include "gpu/stream.hpp"
 #include "gpu/thermal_deblur.hpp"
+#include "gpu/visible_format.hpp"
 #include "gpu/voxel_map.hpp"
-#include "visible_format.hpp"
 #include "voxel_map_impl.hpp"
 
 namespace thermomap::gpu {

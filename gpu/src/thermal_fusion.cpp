@@ -12,7 +12,7 @@
 #include "gpu/image_stats.hpp"
 #include "gpu/kernel.hpp"
 #include "gpu/stream.hpp"
-#include "visible_format.hpp"
+#include "gpu/visible_format.hpp"
 
 namespace thermomap::gpu {
 
@@ -38,8 +38,6 @@ KernelDesc desc(const char* shader, std::vector<Access> bindings, std::uint32_t 
 }
 
 std::size_t words(std::size_t bytes) { return (bytes + 3) / 4; }
-// Rows of a visible frame may be padded by up to this many bytes (a ROS image's step).
-constexpr std::size_t kRowPadding = 64;
 // Visible-grid buffers that the four-pixel kernels access as vec4/uvec4.
 std::size_t quadPadded(std::size_t pixels) { return (pixels + 3) / 4 * 4; }
 
@@ -170,7 +168,7 @@ struct ThermalFusion::Impl {
         thermalMask(c, desc("fusion_thermal_mask", {Access::Read, Access::Read, Access::Read, Access::Write}, 0)),
         stats(c),
         paramsBuf(c, 1, "fusion params"),
-        visibleRaw(c, words((std::size_t(vw) * 3 + kRowPadding) * vh), "visible raw"),
+        visibleRaw(c, words(visibleFrameBytes(vw, vh)), "visible raw"),
         thermalRaw(c, words(std::size_t(tw) * th * 2), "thermal raw"),
         depth(c, vgrid, "depth"),
         visibleRgba(c, full ? std::size_t(vw) * vh : 1, "visible rgba"),

@@ -19,7 +19,7 @@ struct AccumulateParams {
   glm::vec4 voxel;    // size, 1/size
   glm::uvec4 table;   // capacity, insert geometry, temperature kernel radius
   glm::vec4 taps[9];  // the temperature kernel's quadrant
-  glm::uvec4 image;   // a raw RGB frame's format code (visible_format.hpp), its row stride
+  glm::uvec4 image;   // a raw RGB frame's format code (gpu/visible_format.hpp), its row stride
 };
 // The accumulation kernel's RGB source (shaders/voxel_accumulate.glsl: kRgbSource).
 inline constexpr std::uint32_t kRgba8Image = 0, kRawImage = 1, kRawBayerImage = 2;

@@ -11,6 +11,7 @@
 #include "gpu/stream.hpp"
 #include "gpu/thermal_deblur.hpp"
 #include "gpu/thermal_fusion.hpp"
+#include "gpu/visible_format.hpp"
 #include "drivers/sensor_sync.hpp"
 
 namespace thermomap::host {
@@ -97,7 +98,7 @@ struct MappingPipeline::Impl {
         visibleSamples(samplesOnly(config.colourise, {})),
         thermalSamples(samplesOnly(config.colourise, gpu::thermalDeblurKernel(r.thermal.blurSigmaPx, config.deblurIterations))),
         maxPoints(0),
-        rgbOnly(c, ((std::size_t(r.rgb.model.width) * 3 + 64) * r.rgb.model.height + 3) / 4, "rgb-only frame"),  // rows padded by up to 64 bytes
+        rgbOnly(c, (gpu::visibleFrameBytes(r.rgb.model.width, r.rgb.model.height) + 3) / 4, "rgb-only frame"),
         thermalOnly(c, std::size_t(r.thermal.model.width) * r.thermal.model.height, "thermal-only frame") {
     drivers::setRigTimeOffsets(sync, r);
     ensureCapacity(std::size_t(std::max(1.0, r.lidar.pointsPerSecond / r.lidar.rateHz * 1.25)));
@@ -248,8 +249,9 @@ struct MappingPipeline::Impl {
       ++counters.fusedPairs;
     } else if (rgb) {
       // The frame as it came: the colouriser decodes it where points sample it.
-      if (rgb->format == PixelFormat::Gray16 || rgb->format == PixelFormat::Float32)
-        throw InputError(std::string("visible frame: unsupported encoding ") + encodingName(rgb->format));
+      if (!gpu::visibleFormatCode(rgb->format))
+        throw InputError(std::string("visible frame: unsupported encoding ") + encodingName(rgb->format) + " (" +
+                         gpu::kVisibleFormats + ")");
       const std::size_t bytes = rgb->stride * std::size_t(rgb->height);
       if (rgb->width != rig.rgb.model.width || rgb->height != rig.rgb.model.height || bytes > rgbOnly.bytes())
         throw InputError("visible frame: " + std::to_string(rgb->width) + "x" + std::to_string(rgb->height) +
