@@ -12,6 +12,7 @@
 // skipping NaN) and, where the temperature is valid, a hot label sample.
 #include "camera.glsl"
 #include "voxel_table.glsl"
+#include "centre_normal.glsl"
 
 layout(local_size_x_id = 0) in;
 
@@ -24,6 +25,7 @@ struct AccumulateParams {
   uvec4 table;  // capacity, insert geometry, temperature kernel radius (0: the pixel alone), its sum (float bits)
   vec4 taps[9]; // the temperature kernel's quadrant: tap (dx, dy) at |dy| (radius + 1) + |dx|
   uvec4 image;  // a raw RGB frame's visible_decode.glsl format and row stride (bytes)
+  vec4 incidence;  // x: the least cos(incidence) of a visible point that carries a normal (0: any)
 };
 
 layout(std430, binding = 0) readonly buffer Points { vec4 points[]; };
@@ -39,7 +41,7 @@ layout(std430, binding = 5) readonly buffer Label { uint label[]; };
 uint visibleWord(uint i) { return rgb[i]; }
 #include "visible_decode.glsl"
 
-shared uint s_tally[16];
+shared uint s_tally[17];
 
 // The RGB image's kind, one kernel each (gpu/src/voxel_map.cpp): decoding code that a dispatch
 // does not run still slows it on CPU drivers. 0: RGBA8; 1: a raw mono8, rgb8 or bgr8 frame
@@ -125,13 +127,13 @@ float temperatureAt(int px, int py, int W, int H) {
 }
 
 void main() {
-  if (gl_LocalInvocationIndex < 16u) s_tally[gl_LocalInvocationIndex] = 0u;
+  if (gl_LocalInvocationIndex < 17u) s_tally[gl_LocalInvocationIndex] = 0u;
   barrier();
   uint W = P.cam.size.x, H = P.cam.size.y;
   // Per-thread tallies, merged into shared memory once at the end (an atomic per point and
   // outcome costs more than the point's own work on CPU drivers).
   uint nPoints = 0u, nNew = 0u, nUpdated = 0u, nDropped = 0u, nProbeFail = 0u, nProjected = 0u, nVisible = 0u,
-       nOccluded = 0u, nRgb = 0u, nTemperature = 0u, nHot = 0u, nOutOfView = 0u;
+       nOccluded = 0u, nRgb = 0u, nTemperature = 0u, nHot = 0u, nOutOfView = 0u, nOblique = 0u;
   for (uint i = gl_GlobalInvocationID.x; i < P.window.w; i += gridStride()) {
     vec3 p = points[i].xyz;
     ++nPoints;
@@ -146,6 +148,7 @@ void main() {
     int px = 0, py = 0;  // the pixel's column and row
     vec2 uv = vec2(0.0);
     uint w = 0u;
+    uint obliqueBefore = nOblique;
     if (P.flags.x != 0u) {
       float depth;
       if (projectPoint(P.cam, p, uv, depth, pixel) == kProjected) {
@@ -178,7 +181,21 @@ void main() {
           }
           precise float limit = uintBitsToFloat(nearest) * (1.0 + P.range.z);
           visible = depth <= limit;
-          if (visible) ++nVisible; else ++nOccluded;
+          // A centroid with a normal (voxel_centres) seen too obliquely: its pixels belong to the
+          // surfaces around the voxel (the corner it sits on, the background past a silhouette).
+          vec3 n;
+          if (visible && P.incidence.x > 0.0 && decodeCentreNormal(points[i].w, n)) {
+            precise vec3 nc = vec3(M[0][0] * n.x + M[1][0] * n.y + M[2][0] * n.z,
+                                   M[0][1] * n.x + M[1][1] * n.y + M[2][1] * n.z,
+                                   M[0][2] * n.x + M[1][2] * n.y + M[2][2] * n.z);
+            precise float along = abs((nc.x * xc + nc.y * yc) + nc.z * depth);
+            precise float len = sqrt((n.x * n.x + n.y * n.y) + n.z * n.z);
+            if (along < (P.incidence.x * r) * len) {
+              visible = false;
+              ++nOblique;
+            }
+          }
+          if (visible) ++nVisible; else if (nOblique == obliqueBefore) ++nOccluded;
           if (visible) {
             precise float rs = r / P.range.w;
             precise float wf = (1.0 / (1.0 + rs * rs)) * (depth / r) * 63.0 + 0.5;
@@ -260,7 +277,8 @@ void main() {
   TALLY(cPoints, nPoints) TALLY(cNewVoxels, nNew) TALLY(cUpdated, nUpdated) TALLY(cDropped, nDropped)
   TALLY(cProbeFail, nProbeFail) TALLY(cProjected, nProjected) TALLY(cVisible, nVisible) TALLY(cOccluded, nOccluded)
   TALLY(cRgb, nRgb) TALLY(cTemperature, nTemperature) TALLY(cHot, nHot) TALLY(cOutOfView, nOutOfView)
+  TALLY(cOblique, nOblique)
   barrier();
-  if (gl_LocalInvocationIndex < 16u && s_tally[gl_LocalInvocationIndex] != 0u)
+  if (gl_LocalInvocationIndex < 17u && s_tally[gl_LocalInvocationIndex] != 0u)
     atomicAdd(counters[gl_LocalInvocationIndex], s_tally[gl_LocalInvocationIndex]);
 }

@@ -56,7 +56,8 @@ const uvec2 kEmptyKey = uvec2(0xffffffffu);
 // Counter slots (gpu/src/voxel_map_impl.hpp: VoxelCounter).
 const uint cPoints = 0u, cNewVoxels = 1u, cUpdated = 2u, cDropped = 3u, cProbeFail = 4u, cProjected = 5u,
            cVisible = 6u, cOccluded = 7u, cRgb = 8u, cTemperature = 9u, cHot = 10u, cOutOfView = 11u,
-           cMergeNew = 12u, cMergeExisting = 13u, cEvicted = 14u, cRehashNew = 15u;
+           cMergeNew = 12u, cMergeExisting = 13u, cEvicted = 14u, cRehashNew = 15u,
+           cOblique = 16u;
 
 uvec2 packKey(ivec3 c) {
   uvec3 b = uvec3(c + ivec3(kKeyBias));
@@ -154,5 +155,19 @@ uvec4 slotGeometry(uint s) { return uvec4(geo[s].countX, geo[s].yz); }
 uvec2 slotKey(uint s) { return slots[s].key; }
 bool readCameraLines(uint s) { return (colour[s].bw & temp[s].countSum & extra[s].hotObs) == uvec2(0xffffffffu); }
 #endif
+
+
+// The slot of key k, or kNoSlot (plain reads: for kernels that run after the insertions).
+uint findKey(uvec2 k, uint capacity) {
+  uint mask = capacity - 1u;
+  uint s = hashKey(k) & mask;
+  for (uint probe = 0u; probe < capacity; ++probe) {
+    uvec2 other = slotKey(s);
+    if (other == k) return s;
+    if (other == kEmptyKey) return kNoSlot;
+    s = (s + 1u) & mask;
+  }
+  return kNoSlot;
+}
 
 #endif

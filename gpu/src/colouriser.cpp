@@ -76,8 +76,9 @@ void Colouriser::record(Stream& stream, GpuVoxelMap& map, const Buffer<glm::vec4
   checkImage(images.hotLabel, 4, "hot label");
   if (!(settings.minRange >= 0.0f && settings.maxRange > settings.minRange && settings.depthTolerance >= 0.0f &&
         settings.rangeWeightScale > 0.0f && settings.neighbourhood >= 0 && settings.neighbourhood <= 8 &&
-        settings.borderMargin >= 0))
-    throw GpuError("Colouriser: invalid settings (ranges, tolerance >= 0, neighbourhood 0..8, margin >= 0)");
+        settings.borderMargin >= 0 && settings.maxIncidenceDeg > 0.0f && settings.maxIncidenceDeg <= 90.0f))
+    throw GpuError("Colouriser: invalid settings (ranges, tolerance >= 0, neighbourhood 0..8, margin >= 0, "
+                   "incidence in (0, 90] degrees)");
   if (!settings.temperatureKernel.empty()) deblurKernelRadius(settings.temperatureKernel);  // throws when malformed
   if (count == 0) return;
   const GpuCamera cam = toGpuCamera(c.camera, T_W_C.inverse(), 0.01f, std::max(settings.maxRange * 2.0f, 1.0f));
@@ -113,6 +114,7 @@ void Colouriser::record(Stream& stream, GpuVoxelMap& map, const Buffer<glm::vec4
   p.window.x = imagePasses ? 0u : static_cast<std::uint32_t>(settings.neighbourhood);
   p.window.y = static_cast<std::uint32_t>(settings.borderMargin);
   p.table.y = settings.insertGeometry ? 1u : 0u;
+  p.incidence.x = settings.maxIncidenceDeg >= 90.0f ? 0.0f : float(std::cos(double(settings.maxIncidenceDeg) * M_PI / 180.0));
   if (images.rgb && images.rgbRaw)
     p.image = {*visibleFormatCode(images.rgbRaw->format), static_cast<std::uint32_t>(images.rgbRaw->stride), 0u, 0u};
   if (!settings.temperatureKernel.empty()) {

@@ -34,7 +34,7 @@ KernelDesc mergeDesc(bool int64) {
 KernelDesc centresDesc() {
   std::vector<Access> b = {Access::Write, Access::ReadWrite, Access::Read, Access::Read, Access::Read, Access::Read};
   b.insert(b.end(), kTableAccess.begin(), kTableAccess.end());
-  return {"voxel_centres", b, 52, 128, {}};  // GpuVoxelMap::recordCentres: Push
+  return {"voxel_centres", b, 56, 128, {}};  // GpuVoxelMap::recordCentres: Push
 }
 
 std::size_t powerOfTwoAtLeast(std::size_t n) { return std::bit_ceil(std::max<std::size_t>(n, 64)); }
@@ -49,6 +49,33 @@ std::uint64_t packVoxelKey(glm::ivec3 c) {
 glm::ivec3 unpackVoxelKey(std::uint64_t key) {
   return {static_cast<int>(key & 0x1fffff) - kKeyBias, static_cast<int>((key >> 21) & 0x1fffff) - kKeyBias,
           static_cast<int>((key >> 42) & 0x1fffff) - kKeyBias};
+}
+
+// shaders/centre_normal.glsl, the same arithmetic.
+float encodeCentreNormal(glm::vec3 n) {
+  const float l1 = (std::abs(n.x) + std::abs(n.y)) + std::abs(n.z);
+  glm::vec2 o(n.x / l1, n.y / l1);
+  if (n.z < 0.0f) {
+    const glm::vec2 s(o.x >= 0.0f ? 1.0f : -1.0f, o.y >= 0.0f ? 1.0f : -1.0f);
+    o = glm::vec2((1.0f - std::abs(o.y)) * s.x, (1.0f - std::abs(o.x)) * s.y);
+  }
+  const auto quantise = [](float v) {
+    const float scaled = (v * 0.5f + 0.5f) * 1023.0f + 0.5f;
+    return std::min(static_cast<std::uint32_t>(scaled), 1023u);
+  };
+  return float(2u + (quantise(o.x) | (quantise(o.y) << 10)));
+}
+
+std::optional<glm::vec3> decodeCentreNormal(float w) {
+  if (!(w >= 2.0f) || !(w < 16777216.0f)) return std::nullopt;
+  const std::uint32_t code = static_cast<std::uint32_t>(w) - 2u;
+  glm::vec2 o(float(code & 1023u) * (2.0f / 1023.0f) - 1.0f, float((code >> 10) & 1023u) * (2.0f / 1023.0f) - 1.0f);
+  const float z = (1.0f - std::abs(o.x)) - std::abs(o.y);
+  if (z < 0.0f) {
+    const glm::vec2 s(o.x >= 0.0f ? 1.0f : -1.0f, o.y >= 0.0f ? 1.0f : -1.0f);
+    o = glm::vec2((1.0f - std::abs(o.y)) * s.x, (1.0f - std::abs(o.x)) * s.y);
+  }
+  return glm::vec3(o, z);
 }
 
 glm::dvec3 VoxelRecord::centroid(double voxelSize) const {
@@ -271,6 +298,7 @@ void GpuVoxelMap::sync() {
   t.visible += c[cVisible];
   t.occluded += c[cOccluded];
   t.outOfView += c[cOutOfView];
+  t.oblique += c[cOblique];
   t.rgbSamples += c[cRgb];
   t.temperatureSamples += c[cTemperature];
   t.hotSamples += c[cHot];
@@ -281,21 +309,22 @@ void GpuVoxelMap::sync() {
   m.counters.upload(zeros);
 }
 
-void GpuVoxelMap::recordCentres(Stream& stream, Buffer<glm::vec4>& out, const ViewCone& cone, CentreFilter filter) {
+void GpuVoxelMap::recordCentres(Stream& stream, Buffer<glm::vec4>& out, const ViewCone& cone, CentreFilter filter,
+                                bool normals) {
   Impl& m = *impl_;
   struct Push {
     std::uint32_t capacity, maxOut;
     float voxelSize, cosHalfAngle;
     glm::vec4 apex, axis;
-    std::uint32_t onlyUnobserved;
+    std::uint32_t onlyUnobserved, withNormals;
   };
-  static_assert(sizeof(Push) == 52);
+  static_assert(sizeof(Push) == 56);
   const Push push{static_cast<std::uint32_t>(m.table->capacity), static_cast<std::uint32_t>(out.size()),
                   m.config.voxelSize, cone.halfAngleRad >= M_PI ? -2.0f : float(std::cos(cone.halfAngleRad)),
                   glm::vec4(float(cone.apex.x()), float(cone.apex.y()), float(cone.apex.z()),
                             std::isfinite(cone.maxRange) ? float(cone.maxRange) : std::numeric_limits<float>::max()),
                   glm::vec4(glm::vec3(float(cone.axis.x()), float(cone.axis.y()), float(cone.axis.z())), 0.0f),
-                  filter == CentreFilter::Unobserved ? 1u : 0u};
+                  filter == CentreFilter::Unobserved ? 1u : 0u, normals ? 1u : 0u};
   VoxelTable& t = *m.table;
   stream.stage("voxel centres");
   stream.fill(m.centreCounts, 0);

@@ -20,10 +20,12 @@ struct AccumulateParams {
   glm::uvec4 table;   // capacity, insert geometry, temperature kernel radius
   glm::vec4 taps[9];  // the temperature kernel's quadrant
   glm::uvec4 image;   // a raw RGB frame's format code (gpu/visible_format.hpp), its row stride
+  glm::vec4 incidence;  // x: the least cos(incidence) of a point with a normal (0: any)
 };
 // The accumulation kernel's RGB source (shaders/voxel_accumulate.glsl: kRgbSource).
 inline constexpr std::uint32_t kRgba8Image = 0, kRawImage = 1, kRawBayerImage = 2;
-static_assert(sizeof(AccumulateParams) == 368);
+static_assert(sizeof(AccumulateParams) == 384);
+static_assert(offsetof(AccumulateParams, incidence) == 368);
 static_assert(offsetof(AccumulateParams, image) == 352);
 static_assert(offsetof(AccumulateParams, range) == 128);
 static_assert(offsetof(AccumulateParams, flags) == 144);
@@ -43,7 +45,7 @@ static_assert(offsetof(MergeParams, centreRadius2) == 16);
 // shaders/voxel_table.glsl counter slots.
 enum VoxelCounter : std::uint32_t {
   cPoints, cNewVoxels, cUpdated, cDropped, cProbeFail, cProjected, cVisible, cOccluded, cRgb, cTemperature,
-  cHot, cOutOfView, cMergeNew, cMergeExisting, cEvicted, cRehashNew, kVoxelCounters
+  cHot, cOutOfView, cMergeNew, cMergeExisting, cEvicted, cRehashNew, cOblique, kVoxelCounters
 };
 
 // shaders/voxel_table.glsl: KeySlot

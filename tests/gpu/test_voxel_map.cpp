@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <set>
 #include <tuple>
 
 #include "gpu/colouriser.hpp"
@@ -63,6 +64,7 @@ void expectSameCounters(const VoxelMapCounters& g, const VoxelMapCounters& e) {
   EXPECT_EQ(g.visible, e.visible);
   EXPECT_EQ(g.occluded, e.occluded);
   EXPECT_EQ(g.outOfView, e.outOfView);
+  EXPECT_EQ(g.oblique, e.oblique);
   EXPECT_EQ(g.rgbSamples, e.rgbSamples);
   EXPECT_EQ(g.temperatureSamples, e.temperatureSamples);
   EXPECT_EQ(g.hotSamples, e.hotSamples);
@@ -257,6 +259,58 @@ TEST_F(VoxelMapTest, CentroidsInAViewCone) {
   EXPECT_NEAR(double(n), double(expected), 2.0);  // float rounding on the boundary
   const std::vector<glm::vec4> got = seen.download();
   for (std::size_t i = 0; i < n; ++i) EXPECT_TRUE(inCone(got[i], 1e-4)) << got[i].x << " " << got[i].y << " " << got[i].z;
+}
+
+// A tilted plane and a thin pole: the GPU's centroid normals equal the CPU reference's (the
+// closed-form eigenvalues use acos and cos, so within a quantisation step), lie along the plane's
+// normal, and a voxel of the pole (a line, not a plane) has none.
+TEST_F(VoxelMapTest, CentroidNormalsMatchTheReferenceAndTheSurface) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f), unit(0.0f, 1.0f);
+  std::vector<glm::vec4> p;
+  for (int i = 0; i < 80000; ++i) {
+    const float x = u(rng), y = u(rng);
+    p.emplace_back(x, y, 0.3f * x + 0.1f * y + 0.2f, 1.0f);
+  }
+  for (int i = 0; i < 2000; ++i) p.emplace_back(2.012f + 0.004f * unit(rng), 2.012f + 0.004f * unit(rng), unit(rng), 1.0f);
+  GpuVoxelMap map(context());
+  Stream s(context());
+  insertAll(context(), map, s, p);
+  Buffer<glm::vec4> out(context(), map.size(), "centres");
+  s.begin();
+  map.recordCentres(s, out, {}, GpuVoxelMap::CentreFilter::All, true);
+  s.run();
+  ASSERT_EQ(map.centreCount(), map.size());
+  std::vector<glm::vec4> got = out.download();
+  std::vector<glm::vec4> expected = reference::voxelCentres(map.download(), map.config().voxelSize, true);
+  ASSERT_EQ(got.size(), expected.size());
+  const auto less = [](const glm::vec4& a, const glm::vec4& b) { return std::tie(a.x, a.y, a.z) < std::tie(b.x, b.y, b.z); };
+  std::sort(got.begin(), got.end(), less);
+  std::sort(expected.begin(), expected.end(), less);
+  const glm::vec3 truth = glm::normalize(glm::vec3(-0.3f, -0.1f, 1.0f));
+  std::size_t presence = 0, apart = 0, planeVoxels = 0, alongPlane = 0, pole = 0, poleNormals = 0;
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    ASSERT_EQ(glm::vec3(got[i]), glm::vec3(expected[i])) << "centroid " << i;
+    const auto g = decodeCentreNormal(got[i].w), e = decodeCentreNormal(expected[i].w);
+    if (bool(g) != bool(e)) {
+      ++presence;
+      continue;
+    }
+    if (g && double(std::abs(glm::dot(glm::normalize(*g), glm::normalize(*e)))) < std::cos(0.5 * M_PI / 180)) ++apart;
+    if (got[i].x > 1.5f) {
+      ++pole;
+      poleNormals += bool(g);
+    } else if (std::abs(got[i].x) < 0.9f && std::abs(got[i].y) < 0.9f) {
+      ++planeVoxels;
+      alongPlane += g && double(std::abs(glm::dot(glm::normalize(*g), truth))) > std::cos(5 * M_PI / 180);
+    }
+  }
+  EXPECT_LE(presence, got.size() / 500) << "a voxel on the planarity threshold may go either way";
+  EXPECT_EQ(apart, 0u);
+  EXPECT_GT(planeVoxels, 1000u);
+  EXPECT_GE(double(alongPlane), 0.95 * double(planeVoxels));
+  EXPECT_GE(pole, 15u);
+  EXPECT_EQ(poleNormals, 0u);
 }
 
 // ---- colouriser -------------------------------------------------------------------------
@@ -456,6 +510,95 @@ TEST_F(ColouriserTest, RawFramesColourAsTheirDecodedImage) {
     EXPECT_THROW(colouriser.record(stream, map, points, n, T, images, 0, st), GpuError);
     stream.run();
   }
+}
+
+// A wall seen from 25 to 105 degrees off its normal: with maxIncidenceDeg 60, the centroids that
+// carry a normal and are seen more obliquely get no sample (counted as oblique) exactly as in the
+// CPU reference; the same centroids without normals (w = 1), or with the limit at 90, are all sampled.
+TEST_F(ColouriserTest, ObliqueCentroidsGetNoSample) {
+  std::vector<glm::vec4> p;
+  for (int i = 0; i < 400; ++i)
+    for (int j = 0; j < 200; ++j) p.emplace_back(-2.0f + 0.04f * float(i) + 0.003f, 3.0f, 0.01f * float(j) + 0.003f, 1.0f);
+  GpuVoxelMap map(context());
+  Stream s(context());
+  insertAll(context(), map, s, p);
+  Buffer<glm::vec4> centres(context(), map.size(), "centres");
+  s.begin();
+  map.recordCentres(s, centres, {}, GpuVoxelMap::CentreFilter::All, true);
+  s.run();
+  const std::size_t n = map.centreCount();
+  std::vector<glm::vec4> c = centres.download();
+  c.resize(n);
+  std::sort(c.begin(), c.end(), [](const glm::vec4& a, const glm::vec4& b) { return std::tie(a.x, a.y, a.z) < std::tie(b.x, b.y, b.z); });
+  std::vector<glm::vec4> plain = c;
+  for (glm::vec4& q : plain) q.w = 1.0f;
+  const auto withNormal = std::count_if(c.begin(), c.end(), [](const glm::vec4& q) { return decodeCentreNormal(q.w).has_value(); });
+  EXPECT_GT(double(withNormal), 0.9 * double(n));
+  // Camera at (0, 0, 1), its axis 65 degrees from the wall's normal (+y), image rows down -z.
+  const double a = 65 * M_PI / 180;
+  const Eigen::Vector3d z(std::sin(a), std::cos(a), 0), y(0, 0, -1);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear().col(0) = y.cross(z);
+  T.linear().col(1) = y;
+  T.linear().col(2) = z;
+  T.translation() = Eigen::Vector3d(0, 0, 1);
+  const CameraModel cam{200, 150, 120, 120, 99.5, 74.5, 0, 0, 0, 0, 0};
+  const GpuCamera g = toGpuCamera(cam, T.inverse(), 0.01f, 200.0f);
+  Buffer<std::uint32_t> rgb(context(), 200 * 150, "rgb");
+  rgb.upload(std::vector<std::uint32_t>(rgb.size(), 0xff204060u));
+  const std::vector<std::uint32_t> rgbCpu(rgb.size(), 0xff204060u);
+  Colouriser colouriser(context(), cam, n);
+  Buffer<glm::vec4> points(context(), n, "points");
+  ColouriseSettings st;
+  st.insertGeometry = false;
+  const auto run = [&](const std::vector<glm::vec4>& q, float limit) {
+    st.maxIncidenceDeg = limit;
+    GpuVoxelMap fresh(context());
+    insertAll(context(), fresh, s, p);
+    points.upload(q);
+    s.begin();
+    colouriser.record(s, fresh, points, n, T, {&rgb, nullptr, nullptr}, 0, st);
+    s.run();
+    fresh.sync();
+    reference::VoxelMapReference ref(fresh.config().voxelSize);
+    ref.insert(p, 0);
+    ref.colourise(q, g, {&rgbCpu, nullptr, nullptr}, 0, st);
+    expectSameCounters(fresh.counters(), ref.counters());
+    compareMaps(fresh.download(), ref, true);
+    return std::make_pair(fresh.counters(), fresh.download());
+  };
+  const auto [limited, limitedMap] = run(c, 60.0f);
+  const auto [any, anyMap] = run(c, 90.0f);
+  const auto [noNormals, noNormalsMap] = run(plain, 60.0f);
+  EXPECT_GT(limited.oblique, 1000u);
+  EXPECT_GT(limited.visible, 1000u);
+  EXPECT_EQ(limited.visible + limited.oblique, any.visible);
+  EXPECT_EQ(any.oblique, 0u);
+  EXPECT_EQ(noNormals.oblique, 0u);
+  const auto coloured = [](const std::vector<VoxelRecord>& m) {
+    return std::count_if(m.begin(), m.end(), [](const VoxelRecord& r) { return r.coloured(); });
+  };
+  EXPECT_EQ(coloured(noNormalsMap), coloured(anyMap));
+  // What the limit kept is seen within 60 degrees, what it dropped beyond (a margin for the
+  // normals' own error and the voxel centre standing in for the centroid).
+  const auto incidenceDeg = [&](const VoxelRecord& r) {
+    const glm::dvec3 x = r.centroid(0.05);
+    const Eigen::Vector3d ray = (Eigen::Vector3d(x.x, x.y, x.z) - T.translation()).normalized();
+    return std::acos(std::abs(ray.y())) * 180 / M_PI;
+  };
+  std::set<std::uint64_t> kept;
+  for (const VoxelRecord& r : limitedMap)
+    if (r.coloured()) {
+      kept.insert(r.key);
+      EXPECT_LT(incidenceDeg(r), 63.0);
+    }
+  std::size_t dropped = 0;
+  for (const VoxelRecord& r : anyMap)
+    if (r.coloured() && !kept.count(r.key)) {
+      ++dropped;
+      EXPECT_GT(incidenceDeg(r), 57.0);
+    }
+  EXPECT_GT(dropped, 100u);
 }
 
 // CentreFilter::Unobserved: exactly the voxels that lack an RGB or a temperature sample.

@@ -127,6 +127,16 @@ TEST_F(MappingPipelineTest, MapVoxelsInViewAreColouredToo) {
   EXPECT_GT(withMap.accuracy.temperatureVoxels, scanOnly.accuracy.temperatureVoxels);
   EXPECT_GT(withMap.accuracy.temperatureWithin1K, 0.9);
   EXPECT_LT(withMap.accuracy.rgbMae, 20.0);
+  // colourise.map_max_incidence_deg: the map passes skip the centroids they see too obliquely;
+  // the scan passes are untouched (their points carry no normal).
+  PipelineConfig frontal = every;
+  frontal.mapMaxIncidenceDeg = 45;
+  const MappedRun limited = map(shortWalk(2.0), "with_map_frontal", frontal);
+  EXPECT_EQ(limited.counters.mapVoxelsColoured, withMap.counters.mapVoxelsColoured);
+  std::uint64_t samplesLimited = 0;
+  for (const gpu::VoxelRecord& v : limited.voxels) samplesLimited += v.extra.w;
+  EXPECT_LT(double(samplesLimited), 0.95 * double(samplesMap));
+  EXPECT_GT(samplesLimited, samplesScan);
 }
 
 TEST_F(MappingPipelineTest, ThermalCameraFailingMidRunLeavesRgbAndGeometry) {

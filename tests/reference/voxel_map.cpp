@@ -4,6 +4,8 @@
 #include <atomic>
 #include <bit>
 #include <cmath>
+#include <glm/geometric.hpp>
+#include <optional>
 #include <thread>
 
 #include "reference/deblur.hpp"
@@ -104,6 +106,18 @@ PointSample samplePoint(const glm::vec4& p, float inv, const gpu::GpuCamera* cam
         const float limit = std::bit_cast<float>(nearest) * (1.0f + st.depthTolerance);
         r.visible = depth <= limit;
         r.occluded = !r.visible;
+        const std::optional<glm::vec3> n = gpu::decodeCentreNormal(p.w);
+        if (r.visible && st.maxIncidenceDeg < 90.0f && n) {
+          const float cosMax = float(std::cos(double(st.maxIncidenceDeg) * M_PI / 180.0));
+          const glm::vec3 nc(M[0][0] * n->x + M[1][0] * n->y + M[2][0] * n->z, M[0][1] * n->x + M[1][1] * n->y + M[2][1] * n->z,
+                             M[0][2] * n->x + M[1][2] * n->y + M[2][2] * n->z);
+          const float along = std::abs((nc.x * xc + nc.y * yc) + nc.z * depth);
+          const float len = std::sqrt((n->x * n->x + n->y * n->y) + n->z * n->z);
+          if (along < (cosMax * range) * len) {
+            r.visible = false;
+            r.oblique = true;
+          }
+        }
         if (r.visible) {
           const float rs = range / st.rangeWeightScale;
           const float wf = (1.0f / (1.0f + rs * rs)) * (depth / range) * 63.0f + 0.5f;
@@ -172,6 +186,7 @@ void count(gpu::VoxelMapCounters& n, const PointSample& s, bool touched, bool fr
   n.projected += s.projected;
   n.visible += s.visible;
   n.occluded += s.occluded;
+  n.oblique += s.oblique;
   n.outOfView += s.outOfView;
   if (touched) ++(fresh ? n.inserted : n.updated);
   if (s.visible) {
@@ -196,6 +211,83 @@ void VoxelMapReference::accumulate(const std::vector<glm::vec4>& points, const g
     }
     count(counters_, s, touch, fresh);
   }
+}
+
+namespace {
+
+glm::vec3 centroidOffset(const gpu::VoxelRecord& v) {  // in voxel edges, as offsetOf() in voxel_centres.comp
+  const float n = float(v.geo.x);
+  return glm::vec3((float(v.geo.y) / n + 0.5f) / 1024.0f, (float(v.geo.z) / n + 0.5f) / 1024.0f,
+                   (float(v.geo.w) / n + 0.5f) / 1024.0f);
+}
+
+// neighbourhoodNormal() of shaders/voxel_centres.comp, the same operations in the same order.
+std::optional<glm::vec3> neighbourhoodNormal(const std::map<std::uint64_t, const gpu::VoxelRecord*>& byKey, glm::ivec3 v,
+                                             glm::vec3 o) {
+  glm::vec3 sum(0.0f);
+  float xx = 0, xy = 0, xz = 0, yy = 0, yz = 0, zz = 0;
+  std::uint32_t count = 1;
+  for (int dz = -1; dz <= 1; ++dz)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        if (dx == 0 && dy == 0 && dz == 0) continue;
+        const auto it = byKey.find(gpu::packVoxelKey(v + glm::ivec3(dx, dy, dz)));
+        if (it == byKey.end() || it->second->geo.x == 0) continue;
+        const glm::vec3 q = (glm::vec3(float(dx), float(dy), float(dz)) + centroidOffset(*it->second)) - o;
+        sum += q;
+        xx += q.x * q.x;
+        xy += q.x * q.y;
+        xz += q.x * q.z;
+        yy += q.y * q.y;
+        yz += q.y * q.z;
+        zz += q.z * q.z;
+        ++count;
+      }
+  if (count < 4) return std::nullopt;
+  const float inv = 1.0f / float(count);
+  const glm::vec3 m = sum * inv;
+  const float a00 = xx * inv - m.x * m.x, a01 = xy * inv - m.x * m.y, a02 = xz * inv - m.x * m.z;
+  const float a11 = yy * inv - m.y * m.y, a12 = yz * inv - m.y * m.z, a22 = zz * inv - m.z * m.z;
+  const float p1 = (a01 * a01 + a02 * a02) + a12 * a12;
+  const float q = ((a00 + a11) + a22) / 3.0f;
+  const float b00 = a00 - q, b11 = a11 - q, b22 = a22 - q;
+  const float p2 = ((b00 * b00 + b11 * b11) + b22 * b22) + 2.0f * p1;
+  const float p = std::sqrt(p2 / 6.0f);
+  if (!(p > 1e-6f)) return std::nullopt;
+  const float det = (b00 * (b11 * b22 - a12 * a12) - a01 * (a01 * b22 - a12 * a02)) + a02 * (a01 * a12 - b11 * a02);
+  const float r = std::clamp(det / (2.0f * p * p * p), -1.0f, 1.0f);
+  const float phi = std::acos(r) / 3.0f;
+  const float l1 = q + 2.0f * p * std::cos(phi);
+  const float l3 = q + 2.0f * p * std::cos(phi + 2.0943951f);
+  const float l2 = (3.0f * q - l1) - l3;
+  constexpr float kPlanarity = 4.0f;
+  if (!(l2 >= kPlanarity * std::max(l3, 0.0f)) || !(l2 > 1e-6f)) return std::nullopt;
+  const glm::vec3 r0(a00 - l3, a01, a02), r1(a01, a11 - l3, a12), r2(a02, a12, a22 - l3);
+  const glm::vec3 c01 = glm::cross(r0, r1), c02 = glm::cross(r0, r2), c12 = glm::cross(r1, r2);
+  const float d01 = glm::dot(c01, c01), d02 = glm::dot(c02, c02), d12 = glm::dot(c12, c12);
+  const glm::vec3 best = d01 >= d02 && d01 >= d12 ? c01 : (d02 >= d12 ? c02 : c12);
+  const float len2 = std::max(std::max(d01, d02), d12);
+  if (!(len2 > 0.0f)) return std::nullopt;
+  return best / std::sqrt(len2);
+}
+
+}  // namespace
+
+std::vector<glm::vec4> voxelCentres(const std::vector<gpu::VoxelRecord>& voxels, float voxelSize, bool normals) {
+  std::map<std::uint64_t, const gpu::VoxelRecord*> byKey;
+  for (const gpu::VoxelRecord& v : voxels) byKey[v.key] = &v;
+  std::vector<glm::vec4> out;
+  for (const gpu::VoxelRecord& v : voxels) {
+    if (v.geo.x == 0) continue;
+    const glm::ivec3 c = gpu::unpackVoxelKey(v.key);
+    const glm::vec3 o = centroidOffset(v);
+    const glm::vec3 centre = (glm::vec3(c) + o) * voxelSize;
+    float w = 1.0f;
+    if (normals)
+      if (const std::optional<glm::vec3> n = neighbourhoodNormal(byKey, c, o)) w = gpu::encodeCentreNormal(*n);
+    out.emplace_back(centre, w);
+  }
+  return out;
 }
 
 }  // namespace thermomap::reference

@@ -22,7 +22,7 @@ struct ColouriseImagesCpu {
 
 // What one point contributes (shared by the single-threaded map and the threaded table).
 struct PointSample {
-  bool dropped = false, projected = false, visible = false, occluded = false, outOfView = false;
+  bool dropped = false, projected = false, visible = false, occluded = false, outOfView = false, oblique = false;
   std::uint64_t key = 0;
   glm::uvec3 q{0};
   std::uint32_t w = 0;
@@ -36,6 +36,9 @@ void nearestDepth(const std::vector<glm::vec4>& points, const gpu::GpuCamera& ca
                   std::vector<std::uint32_t>& depth);
 PointSample samplePoint(const glm::vec4& p, float invVoxel, const gpu::GpuCamera* camera, const std::uint32_t* depth,
                         const ColouriseImagesCpu& images, const gpu::ColouriseSettings& settings);
+// shaders/voxel_centres.comp: the voxels' centroids (float, as the GPU computes them), w = 1 or,
+// with normals, the normal from the 26 neighbours where they are planar (encodeCentreNormal).
+std::vector<glm::vec4> voxelCentres(const std::vector<gpu::VoxelRecord>& voxels, float voxelSize, bool normals);
 void addSample(gpu::VoxelRecord& voxel, const PointSample& s, std::uint32_t timeMs, bool insertGeometry);
 void count(gpu::VoxelMapCounters& counters, const PointSample& s, bool touched, bool fresh);
 

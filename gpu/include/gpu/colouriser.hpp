@@ -45,6 +45,10 @@ struct ColouriseSettings {
   // A kernel quadrant (gpu/thermal_deblur.hpp: thermalDeblurKernel) applied around the pixel of
   // each temperature sample; empty or {1}: the pixel alone.
   std::vector<float> temperatureKernel;
+  // Points that carry a normal (map centroids from GpuVoxelMap::recordCentres with normals) are
+  // not sampled where the angle between their normal and the view ray passes this (degrees;
+  // 90: any angle): a voxel seen that obliquely projects onto the surfaces around it.
+  float maxIncidenceDeg = 90.0f;
 };
 
 // Images in the camera's pixel grid (width * height, row-major); each may be absent.

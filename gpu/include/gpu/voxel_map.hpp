@@ -12,6 +12,7 @@
 #include <glm/glm.hpp>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "core/time.hpp"
@@ -25,6 +26,11 @@ class Stream;
 inline constexpr std::uint64_t kEmptyVoxelKey = ~0ull;
 std::uint64_t packVoxelKey(glm::ivec3 coord);  // 21 bits per axis, coordinates in [-2^20, 2^20)
 glm::ivec3 unpackVoxelKey(std::uint64_t key);
+// A point's w that carries a unit normal (octahedral, 10 bits per coordinate, as an integer-valued
+// float >= 2); w = 1 (or anything below 2) carries none. Decoding gives the normal's direction,
+// of length 1/sqrt(3)..1 (normalise it).
+float encodeCentreNormal(glm::vec3 unitNormal);
+std::optional<glm::vec3> decodeCentreNormal(float w);
 
 // One voxel, as the GPU stores it: 80 bytes per slot in five structure-of-arrays buffers of 16-byte
 // elements: what every point touches (key + times, geo), then what only the camera's visible
@@ -71,7 +77,8 @@ struct VoxelMapCounters {
   std::uint64_t grows = 0;     // rehashes into a larger table
   // Camera work (Colouriser): projected into the image, visible, occluded (depth test), out of
   // view (range or border margin), and samples taken.
-  std::uint64_t projected = 0, visible = 0, occluded = 0, outOfView = 0;
+  // Oblique: visible map centroids whose normal is too steep to the view (ColouriseSettings::maxIncidenceDeg).
+  std::uint64_t projected = 0, visible = 0, occluded = 0, outOfView = 0, oblique = 0;
   std::uint64_t rgbSamples = 0, temperatureSamples = 0, hotSamples = 0;
 };
 
@@ -110,9 +117,11 @@ class GpuVoxelMap {
   // map from a new image. (Centroids are computed in float: exact voxel membership for
   // |coordinates| < 2^13 voxels.)
   // Unobserved: only the voxels that lack an RGB or a temperature sample (the gaps the scans left).
+  // With normals, w carries each voxel's surface normal from its 26 neighbours where they lie
+  // on a plane (encodeCentreNormal; else w = 1), for ColouriseSettings::maxIncidenceDeg.
   enum class CentreFilter { All, Unobserved };
   void recordCentres(Stream& stream, Buffer<glm::vec4>& out, const ViewCone& cone = {},
-                     CentreFilter filter = CentreFilter::All);
+                     CentreFilter filter = CentreFilter::All, bool normals = false);
   std::size_t centreCount() const;
   std::size_t centresLeftOut() const;
 

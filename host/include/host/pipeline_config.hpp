@@ -59,6 +59,9 @@ struct PipelineConfig {
   // colourise.map_voxels: which of them, "all" or "unobserved" (those still without an RGB or a
   // temperature sample: the gaps the scans left; a fifth of the cost, fewer samples per voxel).
   std::string mapVoxels = "all";
+  // colourise.map_max_incidence_deg: a map pass samples a voxel only where the angle between its
+  // surface normal (from its neighbours) and the view ray is at most this; 90: any angle.
+  double mapMaxIncidenceDeg = 90.0;
   double pairToleranceS = 0.02;         // RGB and thermal frames closer than this form a pair
   AnomalyConfig anomalies;
 

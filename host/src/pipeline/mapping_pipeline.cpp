@@ -58,7 +58,7 @@ struct MappingPipeline::Impl {
   gpu::ThermalFusion fusion;
   // The cameras' sample settings (set once: no allocation per frame): no geometry (the scan's is
   // inserted on its own), and the thermal samples through the deblur kernel.
-  gpu::ColouriseSettings visibleSamples, thermalSamples;
+  gpu::ColouriseSettings visibleSamples, thermalSamples, visibleMapSamples, thermalMapSamples;
   std::size_t maxPoints;
   std::optional<gpu::Colouriser> visibleCol, thermalCol;
   // colourise.map_voxels_every: the map's centroids and colourisers of their capacity (grown with the map).
@@ -101,6 +101,9 @@ struct MappingPipeline::Impl {
         rgbOnly(c, (gpu::visibleFrameBytes(r.rgb.model.width, r.rgb.model.height) + 3) / 4, "rgb-only frame"),
         thermalOnly(c, std::size_t(r.thermal.model.width) * r.thermal.model.height, "thermal-only frame") {
     drivers::setRigTimeOffsets(sync, r);
+    visibleMapSamples = visibleSamples;
+    thermalMapSamples = thermalSamples;
+    visibleMapSamples.maxIncidenceDeg = thermalMapSamples.maxIncidenceDeg = float(config.mapMaxIncidenceDeg);
     ensureCapacity(std::size_t(std::max(1.0, r.lidar.pointsPerSecond / r.lidar.rateHz * 1.25)));
   }
 
@@ -277,8 +280,9 @@ struct MappingPipeline::Impl {
     if (rgb) visibleCol->record(stream, map(), *scanBuf, scanCount, *T_W_I * T_I_C, visible, t, visibleSamples);
     if (thermal) thermalCol->record(stream, map(), *scanBuf, scanCount, *T_W_I * T_I_T, thermalImages, t, thermalSamples);
     if (centres > 0) {
-      if (rgb) visibleMapCol->record(stream, map(), *centresBuf, centres, *T_W_I * T_I_C, visible, t, visibleSamples);
-      if (thermal) thermalMapCol->record(stream, map(), *centresBuf, centres, *T_W_I * T_I_T, thermalImages, t, thermalSamples);
+      if (rgb) visibleMapCol->record(stream, map(), *centresBuf, centres, *T_W_I * T_I_C, visible, t, visibleMapSamples);
+      if (thermal)
+        thermalMapCol->record(stream, map(), *centresBuf, centres, *T_W_I * T_I_T, thermalImages, t, thermalMapSamples);
     }
     // CPU and GPU overlap: the frame runs on the GPU while the pipeline goes on with the next
     // messages (the odometry of the next scan); whatever touches the GPU's buffers settles it first.
@@ -332,7 +336,8 @@ struct MappingPipeline::Impl {
     stream.begin();
     map().recordCentres(stream, *centresBuf, cone,
                         cfg.mapVoxels == "all" ? gpu::GpuVoxelMap::CentreFilter::All
-                                               : gpu::GpuVoxelMap::CentreFilter::Unobserved);
+                                               : gpu::GpuVoxelMap::CentreFilter::Unobserved,
+                        cfg.mapMaxIncidenceDeg < 90.0);
     stream.run();
     const std::size_t n = map().centreCount();
     addStageTimes(msSince(start), "map_centroids");

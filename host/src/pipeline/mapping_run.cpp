@@ -213,6 +213,7 @@ nlohmann::json runMapping(gpu::Context& context, const MapRunOptions& o) {
                              {"evicted_voxels", mc.evicted},
                              {"refined_centroids", refined},
                              {"restored_voxels", mc.restored},
+                             {"oblique_views", mc.oblique},
                              {"map_grows", mc.grows},
                              {"anomalies_hot", std::count_if(anomalies.begin(), anomalies.end(), [](const Anomaly& a) { return a.kind == "hot"; })},
                              {"anomalies_cold", std::count_if(anomalies.begin(), anomalies.end(), [](const Anomaly& a) { return a.kind == "cold"; })}};

@@ -26,6 +26,8 @@ void PipelineConfig::validate() const {
   if (colourise.neighbourhood < 0 || colourise.neighbourhood > 8) fail("colourise.neighbourhood", "must be 0..8");
   if (deblurIterations < 0 || deblurIterations > 64) fail("colourise.deblur_iterations", "must be 0..64");
   if (mapVoxelsEvery < 0) fail("colourise.map_voxels_every", "must not be negative (0: never)");
+  if (!(mapMaxIncidenceDeg > 0 && mapMaxIncidenceDeg <= 90))
+    fail("colourise.map_max_incidence_deg", "must be in (0, 90] degrees");
   if (mapVoxels != "unobserved" && mapVoxels != "all")
     fail("colourise.map_voxels", "must be unobserved or all, not '" + mapVoxels + "'");
   if (!(anomalies.hotProbability > 0 && anomalies.hotProbability <= 1)) fail("anomalies.hot_probability", "must be in (0, 1]");
@@ -110,6 +112,7 @@ PipelineConfig parsePipelineYaml(const std::string& text, const std::string& sou
     s.read("deblur_iterations", c.deblurIterations);
     s.read("map_voxels_every", c.mapVoxelsEvery);
     s.read("map_voxels", c.mapVoxels);
+    s.read("map_max_incidence_deg", c.mapMaxIncidenceDeg);
     s.finish();
   }
   if (top.has("frames")) {
