@@ -6,7 +6,8 @@
 // time (geometry can be switched off: then only visible points touch the map). With a camera
 // (flags.x): project (camera.glsl), keep it when its range is within [minRange, maxRange], its
 // pixel at least `margin` pixels inside the border, and its depth within (1 + tolerance) of the
-// nearest depth of the depth pass in a (2r+1)^2 neighbourhood. A visible
+// nearest depth of the depth pass in a (2r+1)^2 neighbourhood, and, for a point whose w carries a
+// normal (centre_normal.glsl), seen no more obliquely than cos = incidence.x to it. A visible
 // point adds an observation, a bilinear RGB sample weighted by w in 1..63 (range and angle to the
 // optical axis), a temperature sample (the nearest pixel, or the temperature kernel around it;
 // skipping NaN) and, where the temperature is valid, a hot label sample.
@@ -148,7 +149,6 @@ void main() {
     int px = 0, py = 0;  // the pixel's column and row
     vec2 uv = vec2(0.0);
     uint w = 0u;
-    uint obliqueBefore = nOblique;
     if (P.flags.x != 0u) {
       float depth;
       if (projectPoint(P.cam, p, uv, depth, pixel) == kProjected) {
@@ -184,18 +184,17 @@ void main() {
           // A centroid with a normal (voxel_centres) seen too obliquely: its pixels belong to the
           // surfaces around the voxel (the corner it sits on, the background past a silhouette).
           vec3 n;
+          bool oblique = false;
           if (visible && P.incidence.x > 0.0 && decodeCentreNormal(points[i].w, n)) {
             precise vec3 nc = vec3(M[0][0] * n.x + M[1][0] * n.y + M[2][0] * n.z,
                                    M[0][1] * n.x + M[1][1] * n.y + M[2][1] * n.z,
                                    M[0][2] * n.x + M[1][2] * n.y + M[2][2] * n.z);
             precise float along = abs((nc.x * xc + nc.y * yc) + nc.z * depth);
             precise float len = sqrt((n.x * n.x + n.y * n.y) + n.z * n.z);
-            if (along < (P.incidence.x * r) * len) {
-              visible = false;
-              ++nOblique;
-            }
+            oblique = along < (P.incidence.x * r) * len;
+            visible = !oblique;
           }
-          if (visible) ++nVisible; else if (nOblique == obliqueBefore) ++nOccluded;
+          if (oblique) ++nOblique; else if (visible) ++nVisible; else ++nOccluded;
           if (visible) {
             precise float rs = r / P.range.w;
             precise float wf = (1.0 / (1.0 + rs * rs)) * (depth / r) * 63.0 + 0.5;

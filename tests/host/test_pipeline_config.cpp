@@ -26,7 +26,7 @@ TEST(PipelineConfig, DefaultsAndEverySection) {
       "map: {voxel_size: 0.1, active_radius: 30}\n"
       "fusion: {k: 2.0, alpha: 0.5, colormap: inferno, w_hot: 0.8}\n"
       "colourise: {depth_tolerance: 0.1, neighbourhood: 3, deblur_iterations: 0, map_voxels_every: 5, map_voxels: unobserved,\n"
-      "            map_max_incidence_deg: 60}\n"
+      "            map_max_incidence_deg: 60, map_depth_tolerance: 0.01}\n"
       "frames: {pair_tolerance: 0.01}\n"
       "anomalies: {hot_probability: 0.6, min_voxels: 8, cold_delta_k: 2, cold_ring_delta_k: 1.5, cold_max_luminance_ratio: 0, merge_gap: 0.1,\n"
       "            line_delta_k: 0.3, line_below_k: 0.1, line_max_luminance_ratio: 0.9, line_min_length_m: 0.5}\n",
@@ -44,6 +44,9 @@ TEST(PipelineConfig, DefaultsAndEverySection) {
   EXPECT_EQ(c.mapVoxels, "unobserved");
   EXPECT_DOUBLE_EQ(c.mapMaxIncidenceDeg, 60);
   EXPECT_DOUBLE_EQ(d.mapMaxIncidenceDeg, 90);
+  ASSERT_TRUE(c.mapDepthTolerance.has_value());
+  EXPECT_FLOAT_EQ(*c.mapDepthTolerance, 0.01f);
+  EXPECT_FALSE(d.mapDepthTolerance.has_value());
   EXPECT_EQ(d.mapVoxelsEvery, 0);
   EXPECT_DOUBLE_EQ(c.pairToleranceS, 0.01);
   EXPECT_DOUBLE_EQ(c.anomalies.hotProbability, 0.6);
@@ -70,6 +73,8 @@ TEST(PipelineConfig, BadInputNamesTheFileAndField) {
   EXPECT_NE(errorOf("anomalies: {ring_m: 0}").find("anomalies.ring_m"), std::string::npos);
   EXPECT_NE(errorOf("colourise: {map_voxels_every: -1}").find("colourise.map_voxels_every"), std::string::npos);
   EXPECT_NE(errorOf("colourise: {map_max_incidence_deg: 0}").find("colourise.map_max_incidence_deg: must be in (0, 90]"),
+            std::string::npos);
+  EXPECT_NE(errorOf("colourise: {map_depth_tolerance: 0}").find("colourise.map_depth_tolerance: must be positive"),
             std::string::npos);
   EXPECT_NE(errorOf("colourise: {map_voxels: some}").find("colourise.map_voxels: must be unobserved or all"), std::string::npos);
   EXPECT_NE(errorOf("anomalies: {line_max_luminance_ratio: 0}").find("anomalies.line_max_luminance_ratio"), std::string::npos);

@@ -3,6 +3,7 @@
 // frame pairing and semantic-layer settings. Every key is optional (defaults below and in the
 // README); unknown keys are an InputError naming the key.
 #include <filesystem>
+#include <optional>
 #include <string>
 
 #include "gpu/colouriser.hpp"
@@ -62,6 +63,9 @@ struct PipelineConfig {
   // colourise.map_max_incidence_deg: a map pass samples a voxel only where the angle between its
   // surface normal (from its neighbours) and the view ray is at most this; 90: any angle.
   double mapMaxIncidenceDeg = 90.0;
+  // colourise.map_depth_tolerance: the map passes' depth tolerance (relative, as
+  // colourise.depth_tolerance); absent: the same as the scans'. Centroids carry no range noise.
+  std::optional<float> mapDepthTolerance;
   double pairToleranceS = 0.02;         // RGB and thermal frames closer than this form a pair
   AnomalyConfig anomalies;
 

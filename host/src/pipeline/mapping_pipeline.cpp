@@ -104,6 +104,8 @@ struct MappingPipeline::Impl {
     visibleMapSamples = visibleSamples;
     thermalMapSamples = thermalSamples;
     visibleMapSamples.maxIncidenceDeg = thermalMapSamples.maxIncidenceDeg = float(config.mapMaxIncidenceDeg);
+    if (config.mapDepthTolerance)
+      visibleMapSamples.depthTolerance = thermalMapSamples.depthTolerance = *config.mapDepthTolerance;
     ensureCapacity(std::size_t(std::max(1.0, r.lidar.pointsPerSecond / r.lidar.rateHz * 1.25)));
   }
 
