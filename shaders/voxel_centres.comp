@@ -21,7 +21,7 @@ layout(push_constant) uniform Push {
   vec4 apex;           // ...seen from apex.xyz, at most apex.w away (gpu::ViewCone)
   vec4 axis;
   uint onlyUnobserved;  // 1: only voxels without an RGB sample or without a temperature sample
-  uint withNormals;
+  uint withNormals;  // 0: w = 1; 1: w = the normal where there is one; 2: only voxels with one
 } pc;
 
 const float kPlanarity = 4.0;
@@ -104,6 +104,7 @@ void main() {
     float w = 1.0;
     vec3 n;
     if (pc.withNormals != 0u && neighbourhoodNormal(v, offset, n)) w = encodeCentreNormal(n);
+    else if (pc.withNormals == 2u) continue;
     uint i = atomicAdd(outCount[0], 1u);
     if (i < pc.maxOut) centres[i] = vec4(c, w);
     else atomicAdd(outCount[1], 1u);

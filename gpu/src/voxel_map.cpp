@@ -310,7 +310,7 @@ void GpuVoxelMap::sync() {
 }
 
 void GpuVoxelMap::recordCentres(Stream& stream, Buffer<glm::vec4>& out, const ViewCone& cone, CentreFilter filter,
-                                bool normals) {
+                                CentreNormals normals) {
   Impl& m = *impl_;
   struct Push {
     std::uint32_t capacity, maxOut;
@@ -324,7 +324,7 @@ void GpuVoxelMap::recordCentres(Stream& stream, Buffer<glm::vec4>& out, const Vi
                   glm::vec4(float(cone.apex.x()), float(cone.apex.y()), float(cone.apex.z()),
                             std::isfinite(cone.maxRange) ? float(cone.maxRange) : std::numeric_limits<float>::max()),
                   glm::vec4(glm::vec3(float(cone.axis.x()), float(cone.axis.y()), float(cone.axis.z())), 0.0f),
-                  filter == CentreFilter::Unobserved ? 1u : 0u, normals ? 1u : 0u};
+                  filter == CentreFilter::Unobserved ? 1u : 0u, static_cast<std::uint32_t>(normals)};
   VoxelTable& t = *m.table;
   stream.stage("voxel centres");
   stream.fill(m.centreCounts, 0);

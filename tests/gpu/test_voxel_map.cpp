@@ -278,7 +278,7 @@ TEST_F(VoxelMapTest, CentroidNormalsMatchTheReferenceAndTheSurface) {
   insertAll(context(), map, s, p);
   Buffer<glm::vec4> out(context(), map.size(), "centres");
   s.begin();
-  map.recordCentres(s, out, {}, GpuVoxelMap::CentreFilter::All, true);
+  map.recordCentres(s, out, {}, GpuVoxelMap::CentreFilter::All, GpuVoxelMap::CentreNormals::Where);
   s.run();
   ASSERT_EQ(map.centreCount(), map.size());
   std::vector<glm::vec4> got = out.download();
@@ -311,6 +311,16 @@ TEST_F(VoxelMapTest, CentroidNormalsMatchTheReferenceAndTheSurface) {
   EXPECT_GE(double(alongPlane), 0.95 * double(planeVoxels));
   EXPECT_GE(pole, 15u);
   EXPECT_EQ(poleNormals, 0u);
+  // Required: only the voxels with a normal, the same normals.
+  s.begin();
+  map.recordCentres(s, out, {}, GpuVoxelMap::CentreFilter::All, GpuVoxelMap::CentreNormals::Required);
+  s.run();
+  std::vector<glm::vec4> required = out.download();
+  required.resize(map.centreCount());
+  std::sort(required.begin(), required.end(), less);
+  std::vector<glm::vec4> withNormal;
+  std::copy_if(got.begin(), got.end(), std::back_inserter(withNormal), [](const glm::vec4& q) { return decodeCentreNormal(q.w).has_value(); });
+  EXPECT_EQ(required, withNormal);
 }
 
 // ---- colouriser -------------------------------------------------------------------------
@@ -524,7 +534,7 @@ TEST_F(ColouriserTest, ObliqueCentroidsGetNoSample) {
   insertAll(context(), map, s, p);
   Buffer<glm::vec4> centres(context(), map.size(), "centres");
   s.begin();
-  map.recordCentres(s, centres, {}, GpuVoxelMap::CentreFilter::All, true);
+  map.recordCentres(s, centres, {}, GpuVoxelMap::CentreFilter::All, GpuVoxelMap::CentreNormals::Where);
   s.run();
   const std::size_t n = map.centreCount();
   std::vector<glm::vec4> c = centres.download();

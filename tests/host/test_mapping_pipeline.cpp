@@ -113,8 +113,10 @@ TEST_F(MappingPipelineTest, OverlappedGpuWorkGivesTheMapOfSettledFrames) {
 TEST_F(MappingPipelineTest, MapVoxelsInViewAreColouredToo) {
   // The Avia's rosette covers part of the view per scan: with the map's voxels coloured as well,
   // voxels scanned earlier get samples from later frames.
-  PipelineConfig every;
+  PipelineConfig every;  // every voxel in view, at any angle, with the scans' depth tolerance
   every.mapVoxelsEvery = 1;
+  every.mapMaxIncidenceDeg = 90;
+  every.mapDepthTolerance = every.colourise.depthTolerance;
   const MappedRun scanOnly = map(shortWalk(2.0), "scan_only"), withMap = map(shortWalk(2.0), "with_map", every);
   EXPECT_EQ(scanOnly.counters.mapVoxelPasses, 0u);
   EXPECT_EQ(withMap.counters.mapVoxelPasses, withMap.frames);
@@ -127,12 +129,15 @@ TEST_F(MappingPipelineTest, MapVoxelsInViewAreColouredToo) {
   EXPECT_GT(withMap.accuracy.temperatureVoxels, scanOnly.accuracy.temperatureVoxels);
   EXPECT_GT(withMap.accuracy.temperatureWithin1K, 0.9);
   EXPECT_LT(withMap.accuracy.rgbMae, 20.0);
-  // colourise.map_max_incidence_deg: the map passes skip the centroids they see too obliquely;
-  // the scan passes are untouched (their points carry no normal).
-  PipelineConfig frontal = every;
-  frontal.mapMaxIncidenceDeg = 45;
+  // The default passes (colourise.map_max_incidence_deg 45, map_depth_tolerance 0.005): only
+  // voxels with a normal, not seen too obliquely; the scan passes are untouched (their points
+  // carry no normal).
+  PipelineConfig frontal;
+  frontal.mapVoxelsEvery = 1;
   const MappedRun limited = map(shortWalk(2.0), "with_map_frontal", frontal);
-  EXPECT_EQ(limited.counters.mapVoxelsColoured, withMap.counters.mapVoxelsColoured);
+  EXPECT_EQ(limited.counters.mapVoxelPasses, withMap.counters.mapVoxelPasses);
+  EXPECT_LT(limited.counters.mapVoxelsColoured, withMap.counters.mapVoxelsColoured);
+  EXPECT_GT(limited.counters.mapVoxelsColoured, withMap.counters.mapVoxelsColoured / 4);
   std::uint64_t samplesLimited = 0;
   for (const gpu::VoxelRecord& v : limited.voxels) samplesLimited += v.extra.w;
   EXPECT_LT(double(samplesLimited), 0.95 * double(samplesMap));

@@ -43,10 +43,9 @@ TEST(PipelineConfig, DefaultsAndEverySection) {
   EXPECT_EQ(c.mapVoxelsEvery, 5);
   EXPECT_EQ(c.mapVoxels, "unobserved");
   EXPECT_DOUBLE_EQ(c.mapMaxIncidenceDeg, 60);
-  EXPECT_DOUBLE_EQ(d.mapMaxIncidenceDeg, 90);
-  ASSERT_TRUE(c.mapDepthTolerance.has_value());
-  EXPECT_FLOAT_EQ(*c.mapDepthTolerance, 0.01f);
-  EXPECT_FALSE(d.mapDepthTolerance.has_value());
+  EXPECT_DOUBLE_EQ(d.mapMaxIncidenceDeg, 45);
+  EXPECT_FLOAT_EQ(c.mapDepthTolerance, 0.01f);
+  EXPECT_FLOAT_EQ(d.mapDepthTolerance, 0.005f);
   EXPECT_EQ(d.mapVoxelsEvery, 0);
   EXPECT_DOUBLE_EQ(c.pairToleranceS, 0.01);
   EXPECT_DOUBLE_EQ(c.anomalies.hotProbability, 0.6);

@@ -3,7 +3,6 @@
 // frame pairing and semantic-layer settings. Every key is optional (defaults below and in the
 // README); unknown keys are an InputError naming the key.
 #include <filesystem>
-#include <optional>
 #include <string>
 
 #include "gpu/colouriser.hpp"
@@ -60,12 +59,12 @@ struct PipelineConfig {
   // colourise.map_voxels: which of them, "all" or "unobserved" (those still without an RGB or a
   // temperature sample: the gaps the scans left; a fifth of the cost, fewer samples per voxel).
   std::string mapVoxels = "all";
-  // colourise.map_max_incidence_deg: a map pass samples a voxel only where the angle between its
-  // surface normal (from its neighbours) and the view ray is at most this; 90: any angle.
-  double mapMaxIncidenceDeg = 90.0;
+  // colourise.map_max_incidence_deg: a map pass samples only voxels with a surface normal (from
+  // their neighbours' centroids) within this angle of the view ray; 90: every voxel, at any angle.
+  double mapMaxIncidenceDeg = 45.0;
   // colourise.map_depth_tolerance: the map passes' depth tolerance (relative, as
-  // colourise.depth_tolerance); absent: the same as the scans'. Centroids carry no range noise.
-  std::optional<float> mapDepthTolerance;
+  // colourise.depth_tolerance): centroids carry no range noise.
+  float mapDepthTolerance = 0.005f;
   double pairToleranceS = 0.02;         // RGB and thermal frames closer than this form a pair
   AnomalyConfig anomalies;
 

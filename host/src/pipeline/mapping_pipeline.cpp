@@ -104,8 +104,7 @@ struct MappingPipeline::Impl {
     visibleMapSamples = visibleSamples;
     thermalMapSamples = thermalSamples;
     visibleMapSamples.maxIncidenceDeg = thermalMapSamples.maxIncidenceDeg = float(config.mapMaxIncidenceDeg);
-    if (config.mapDepthTolerance)
-      visibleMapSamples.depthTolerance = thermalMapSamples.depthTolerance = *config.mapDepthTolerance;
+    visibleMapSamples.depthTolerance = thermalMapSamples.depthTolerance = config.mapDepthTolerance;
     ensureCapacity(std::size_t(std::max(1.0, r.lidar.pointsPerSecond / r.lidar.rateHz * 1.25)));
   }
 
@@ -339,7 +338,8 @@ struct MappingPipeline::Impl {
     map().recordCentres(stream, *centresBuf, cone,
                         cfg.mapVoxels == "all" ? gpu::GpuVoxelMap::CentreFilter::All
                                                : gpu::GpuVoxelMap::CentreFilter::Unobserved,
-                        cfg.mapMaxIncidenceDeg < 90.0);
+                        cfg.mapMaxIncidenceDeg < 90.0 ? gpu::GpuVoxelMap::CentreNormals::Required
+                                                      : gpu::GpuVoxelMap::CentreNormals::Off);
     stream.run();
     const std::size_t n = map().centreCount();
     addStageTimes(msSince(start), "map_centroids");

@@ -26,7 +26,7 @@ void PipelineConfig::validate() const {
   if (colourise.neighbourhood < 0 || colourise.neighbourhood > 8) fail("colourise.neighbourhood", "must be 0..8");
   if (deblurIterations < 0 || deblurIterations > 64) fail("colourise.deblur_iterations", "must be 0..64");
   if (mapVoxelsEvery < 0) fail("colourise.map_voxels_every", "must not be negative (0: never)");
-  if (mapDepthTolerance && !(*mapDepthTolerance > 0)) fail("colourise.map_depth_tolerance", "must be positive");
+  if (!(mapDepthTolerance > 0)) fail("colourise.map_depth_tolerance", "must be positive");
   if (!(mapMaxIncidenceDeg > 0 && mapMaxIncidenceDeg <= 90))
     fail("colourise.map_max_incidence_deg", "must be in (0, 90] degrees");
   if (mapVoxels != "unobserved" && mapVoxels != "all")
@@ -114,11 +114,7 @@ PipelineConfig parsePipelineYaml(const std::string& text, const std::string& sou
     s.read("map_voxels_every", c.mapVoxelsEvery);
     s.read("map_voxels", c.mapVoxels);
     s.read("map_max_incidence_deg", c.mapMaxIncidenceDeg);
-    if (s.has("map_depth_tolerance")) {
-      float tolerance = 0;
-      s.read("map_depth_tolerance", tolerance);
-      c.mapDepthTolerance = tolerance;
-    }
+    s.read("map_depth_tolerance", c.mapDepthTolerance);
     s.finish();
   }
   if (top.has("frames")) {
