@@ -117,9 +117,9 @@ class GpuVoxelMap {
   // map from a new image. (Centroids are computed in float: exact voxel membership for
   // |coordinates| < 2^13 voxels.)
   // Unobserved: only the voxels that lack an RGB or a temperature sample (the gaps the scans left).
-  // Normals: w carries each voxel's surface normal from its 26 neighbours where they lie on a
-  // plane (encodeCentreNormal; else w = 1), for ColouriseSettings::maxIncidenceDeg; Required:
-  // voxels without one (edges, corners, poles, lone voxels) are left out.
+  // CentreNormals::Where: w carries each voxel's surface normal from its 26 neighbours where they
+  // lie on a plane (encodeCentreNormal; else w = 1), for ColouriseSettings::maxIncidenceDeg;
+  // Required: voxels without one (edges, corners, poles, lone voxels) are left out.
   enum class CentreFilter { All, Unobserved };
   enum class CentreNormals { Off, Where, Required };
   void recordCentres(Stream& stream, Buffer<glm::vec4>& out, const ViewCone& cone = {},

@@ -54,7 +54,7 @@ struct PipelineConfig {
   int deblurIterations = 8;             // colourise.deblur_iterations: against the thermal lens blur; 0: off
   // colourise.map_voxels_every: every n-th camera frame also colours the map's voxels (their
   // centroids) that the cameras see, not just the current scan; 0: never (the default: on
-  // lavapipe a pass costs about as much as two frames).
+  // lavapipe a pass of a grown map costs about a second).
   int mapVoxelsEvery = 0;
   // colourise.map_voxels: which of them, "all" or "unobserved" (those still without an RGB or a
   // temperature sample: the gaps the scans left; a fifth of the cost, fewer samples per voxel).

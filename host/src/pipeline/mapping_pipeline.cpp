@@ -57,7 +57,8 @@ struct MappingPipeline::Impl {
   gpu::Stream stream;
   gpu::ThermalFusion fusion;
   // The cameras' sample settings (set once: no allocation per frame): no geometry (the scan's is
-  // inserted on its own), and the thermal samples through the deblur kernel.
+  // inserted on its own), and the thermal samples through the deblur kernel; the map passes' add
+  // the incidence limit and their own depth tolerance.
   gpu::ColouriseSettings visibleSamples, thermalSamples, visibleMapSamples, thermalMapSamples;
   std::size_t maxPoints;
   std::optional<gpu::Colouriser> visibleCol, thermalCol;
