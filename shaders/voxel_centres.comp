@@ -5,7 +5,7 @@
 // normal (centre_normal.glsl) from its 3x3x3 neighbourhood: the eigenvector of the least
 // eigenvalue of the neighbours' centroid covariance, where the neighbourhood is planar enough
 // (the middle eigenvalue at least kPlanarity times the least) and holds at least 4 voxels.
-// CPU reference: tests/reference/voxel_map.cpp (centreNormal).
+// CPU reference: tests/reference/voxel_map.cpp (voxelCentres).
 #extension GL_GOOGLE_include_directive : require
 #include "voxel_table.glsl"
 #include "centre_normal.glsl"
@@ -21,7 +21,7 @@ layout(push_constant) uniform Push {
   vec4 apex;           // ...seen from apex.xyz, at most apex.w away (gpu::ViewCone)
   vec4 axis;
   uint onlyUnobserved;  // 1: only voxels without an RGB sample or without a temperature sample
-  uint withNormals;  // 0: w = 1; 1: w = the normal where there is one; 2: only voxels with one
+  uint withNormals;  // GpuVoxelMap::CentreNormals: 0 w = 1; 1 w = the normal where there is one; 2 only voxels with one
 } pc;
 
 const float kPlanarity = 4.0;

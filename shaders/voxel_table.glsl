@@ -156,7 +156,6 @@ uvec2 slotKey(uint s) { return slots[s].key; }
 bool readCameraLines(uint s) { return (colour[s].bw & temp[s].countSum & extra[s].hotObs) == uvec2(0xffffffffu); }
 #endif
 
-
 // The slot of key k, or kNoSlot (plain reads: for kernels that run after the insertions).
 uint findKey(uvec2 k, uint capacity) {
   uint mask = capacity - 1u;

@@ -52,13 +52,16 @@ glm::ivec3 unpackVoxelKey(std::uint64_t key) {
 }
 
 // shaders/centre_normal.glsl, the same arithmetic.
+namespace {
+glm::vec2 octahedralFold(glm::vec2 o) {
+  return {(1.0f - std::abs(o.y)) * (o.x >= 0.0f ? 1.0f : -1.0f), (1.0f - std::abs(o.x)) * (o.y >= 0.0f ? 1.0f : -1.0f)};
+}
+}  // namespace
+
 float encodeCentreNormal(glm::vec3 n) {
   const float l1 = (std::abs(n.x) + std::abs(n.y)) + std::abs(n.z);
   glm::vec2 o(n.x / l1, n.y / l1);
-  if (n.z < 0.0f) {
-    const glm::vec2 s(o.x >= 0.0f ? 1.0f : -1.0f, o.y >= 0.0f ? 1.0f : -1.0f);
-    o = glm::vec2((1.0f - std::abs(o.y)) * s.x, (1.0f - std::abs(o.x)) * s.y);
-  }
+  if (n.z < 0.0f) o = octahedralFold(o);
   const auto quantise = [](float v) {
     const float scaled = (v * 0.5f + 0.5f) * 1023.0f + 0.5f;
     return std::min(static_cast<std::uint32_t>(scaled), 1023u);
@@ -71,11 +74,7 @@ std::optional<glm::vec3> decodeCentreNormal(float w) {
   const std::uint32_t code = static_cast<std::uint32_t>(w) - 2u;
   glm::vec2 o(float(code & 1023u) * (2.0f / 1023.0f) - 1.0f, float((code >> 10) & 1023u) * (2.0f / 1023.0f) - 1.0f);
   const float z = (1.0f - std::abs(o.x)) - std::abs(o.y);
-  if (z < 0.0f) {
-    const glm::vec2 s(o.x >= 0.0f ? 1.0f : -1.0f, o.y >= 0.0f ? 1.0f : -1.0f);
-    o = glm::vec2((1.0f - std::abs(o.y)) * s.x, (1.0f - std::abs(o.x)) * s.y);
-  }
-  return glm::vec3(o, z);
+  return glm::vec3(z < 0.0f ? octahedralFold(o) : o, z);
 }
 
 glm::dvec3 VoxelRecord::centroid(double voxelSize) const {

@@ -175,6 +175,21 @@ void insertAll(Context& context, GpuVoxelMap& map, Stream& s, const std::vector<
   map.sync();
 }
 
+bool byPosition(const glm::vec4& a, const glm::vec4& b) { return std::tie(a.x, a.y, a.z) < std::tie(b.x, b.y, b.z); }
+
+// All of the map's centroids (with normals as asked), sorted by position.
+std::vector<glm::vec4> sortedCentres(Context& context, GpuVoxelMap& map, Stream& s, GpuVoxelMap::CentreNormals normals) {
+  Buffer<glm::vec4> out(context, map.size(), "centres");
+  s.begin();
+  map.recordCentres(s, out, {}, GpuVoxelMap::CentreFilter::All, normals);
+  s.run();
+  EXPECT_EQ(map.centresLeftOut(), 0u);
+  std::vector<glm::vec4> c = out.download();
+  c.resize(map.centreCount());
+  std::sort(c.begin(), c.end(), byPosition);
+  return c;
+}
+
 // The map's own centroids, coloured by a new image without adding geometry: each voxel gets
 // exactly one more observation where the camera sees it, and the GPU equals the reference.
 TEST_F(VoxelMapTest, CentroidsRecolourTheMap) {
@@ -189,9 +204,7 @@ TEST_F(VoxelMapTest, CentroidsRecolourTheMap) {
   ASSERT_EQ(map.centreCount(), map.size());
   EXPECT_EQ(map.centresLeftOut(), 0u);
   std::vector<glm::vec4> c = centres.download();
-  std::sort(c.begin(), c.end(), [](const glm::vec4& a, const glm::vec4& d) {
-    return std::tie(a.x, a.y, a.z) < std::tie(d.x, d.y, d.z);
-  });
+  std::sort(c.begin(), c.end(), byPosition);
   centres.upload(c);  // a deterministic order for the comparison below
   reference::VoxelMapReference ref(map.config().voxelSize);
   ref.insert(p, 0);
@@ -276,17 +289,11 @@ TEST_F(VoxelMapTest, CentroidNormalsMatchTheReferenceAndTheSurface) {
   GpuVoxelMap map(context());
   Stream s(context());
   insertAll(context(), map, s, p);
-  Buffer<glm::vec4> out(context(), map.size(), "centres");
-  s.begin();
-  map.recordCentres(s, out, {}, GpuVoxelMap::CentreFilter::All, GpuVoxelMap::CentreNormals::Where);
-  s.run();
-  ASSERT_EQ(map.centreCount(), map.size());
-  std::vector<glm::vec4> got = out.download();
+  const std::vector<glm::vec4> got = sortedCentres(context(), map, s, GpuVoxelMap::CentreNormals::Where);
+  ASSERT_EQ(got.size(), map.size());
   std::vector<glm::vec4> expected = reference::voxelCentres(map.download(), map.config().voxelSize, true);
   ASSERT_EQ(got.size(), expected.size());
-  const auto less = [](const glm::vec4& a, const glm::vec4& b) { return std::tie(a.x, a.y, a.z) < std::tie(b.x, b.y, b.z); };
-  std::sort(got.begin(), got.end(), less);
-  std::sort(expected.begin(), expected.end(), less);
+  std::sort(expected.begin(), expected.end(), byPosition);
   const glm::vec3 truth = glm::normalize(glm::vec3(-0.3f, -0.1f, 1.0f));
   std::size_t presence = 0, apart = 0, planeVoxels = 0, alongPlane = 0, pole = 0, poleNormals = 0;
   for (std::size_t i = 0; i < got.size(); ++i) {
@@ -312,12 +319,7 @@ TEST_F(VoxelMapTest, CentroidNormalsMatchTheReferenceAndTheSurface) {
   EXPECT_GE(pole, 15u);
   EXPECT_EQ(poleNormals, 0u);
   // Required: only the voxels with a normal, the same normals.
-  s.begin();
-  map.recordCentres(s, out, {}, GpuVoxelMap::CentreFilter::All, GpuVoxelMap::CentreNormals::Required);
-  s.run();
-  std::vector<glm::vec4> required = out.download();
-  required.resize(map.centreCount());
-  std::sort(required.begin(), required.end(), less);
+  const std::vector<glm::vec4> required = sortedCentres(context(), map, s, GpuVoxelMap::CentreNormals::Required);
   std::vector<glm::vec4> withNormal;
   std::copy_if(got.begin(), got.end(), std::back_inserter(withNormal), [](const glm::vec4& q) { return decodeCentreNormal(q.w).has_value(); });
   EXPECT_EQ(required, withNormal);
@@ -532,14 +534,8 @@ TEST_F(ColouriserTest, ObliqueCentroidsGetNoSample) {
   GpuVoxelMap map(context());
   Stream s(context());
   insertAll(context(), map, s, p);
-  Buffer<glm::vec4> centres(context(), map.size(), "centres");
-  s.begin();
-  map.recordCentres(s, centres, {}, GpuVoxelMap::CentreFilter::All, GpuVoxelMap::CentreNormals::Where);
-  s.run();
-  const std::size_t n = map.centreCount();
-  std::vector<glm::vec4> c = centres.download();
-  c.resize(n);
-  std::sort(c.begin(), c.end(), [](const glm::vec4& a, const glm::vec4& b) { return std::tie(a.x, a.y, a.z) < std::tie(b.x, b.y, b.z); });
+  const std::vector<glm::vec4> c = sortedCentres(context(), map, s, GpuVoxelMap::CentreNormals::Where);
+  const std::size_t n = c.size();
   std::vector<glm::vec4> plain = c;
   for (glm::vec4& q : plain) q.w = 1.0f;
   const auto withNormal = std::count_if(c.begin(), c.end(), [](const glm::vec4& q) { return decodeCentreNormal(q.w).has_value(); });

@@ -121,7 +121,7 @@ class GpuVoxelMap {
   // lie on a plane (encodeCentreNormal; else w = 1), for ColouriseSettings::maxIncidenceDeg;
   // Required: voxels without one (edges, corners, poles, lone voxels) are left out.
   enum class CentreFilter { All, Unobserved };
-  enum class CentreNormals { Off, Where, Required };
+  enum class CentreNormals { Off = 0, Where = 1, Required = 2 };  // voxel_centres.comp: withNormals
   void recordCentres(Stream& stream, Buffer<glm::vec4>& out, const ViewCone& cone = {},
                      CentreFilter filter = CentreFilter::All, CentreNormals normals = CentreNormals::Off);
   std::size_t centreCount() const;

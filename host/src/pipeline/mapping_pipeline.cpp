@@ -44,6 +44,13 @@ gpu::ColouriseSettings samplesOnly(gpu::ColouriseSettings s, std::vector<float> 
   return s;
 }
 
+// A map pass's settings: a camera's, with the incidence limit and the passes' depth tolerance.
+gpu::ColouriseSettings mapPass(gpu::ColouriseSettings s, const PipelineConfig& config) {
+  s.maxIncidenceDeg = float(config.mapMaxIncidenceDeg);
+  s.depthTolerance = config.mapDepthTolerance;
+  return s;
+}
+
 }  // namespace
 
 struct MappingPipeline::Impl {
@@ -98,14 +105,12 @@ struct MappingPipeline::Impl {
                gpu::FusionGeometry{r.rgb.model, r.thermal.model, r.thermal.T_cam_L * r.rgb.T_cam_L.inverse()}),
         visibleSamples(samplesOnly(config.colourise, {})),
         thermalSamples(samplesOnly(config.colourise, gpu::thermalDeblurKernel(r.thermal.blurSigmaPx, config.deblurIterations))),
+        visibleMapSamples(mapPass(visibleSamples, config)),
+        thermalMapSamples(mapPass(thermalSamples, config)),
         maxPoints(0),
         rgbOnly(c, (gpu::visibleFrameBytes(r.rgb.model.width, r.rgb.model.height) + 3) / 4, "rgb-only frame"),
         thermalOnly(c, std::size_t(r.thermal.model.width) * r.thermal.model.height, "thermal-only frame") {
     drivers::setRigTimeOffsets(sync, r);
-    visibleMapSamples = visibleSamples;
-    thermalMapSamples = thermalSamples;
-    visibleMapSamples.maxIncidenceDeg = thermalMapSamples.maxIncidenceDeg = float(config.mapMaxIncidenceDeg);
-    visibleMapSamples.depthTolerance = thermalMapSamples.depthTolerance = config.mapDepthTolerance;
     ensureCapacity(std::size_t(std::max(1.0, r.lidar.pointsPerSecond / r.lidar.rateHz * 1.25)));
   }
 
