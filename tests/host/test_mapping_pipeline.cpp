@@ -117,7 +117,9 @@ TEST_F(MappingPipelineTest, MapVoxelsInViewAreColouredToo) {
   every.mapVoxelsEvery = 1;
   every.mapMaxIncidenceDeg = 90;
   every.mapDepthTolerance = every.colourise.depthTolerance;
-  const MappedRun scanOnly = map(shortWalk(2.0), "scan_only"), withMap = map(shortWalk(2.0), "with_map", every);
+  PipelineConfig none;
+  none.mapVoxelsEvery = 0;
+  const MappedRun scanOnly = map(shortWalk(2.0), "scan_only", none), withMap = map(shortWalk(2.0), "with_map", every);
   EXPECT_EQ(scanOnly.counters.mapVoxelPasses, 0u);
   EXPECT_EQ(withMap.counters.mapVoxelPasses, withMap.frames);
   EXPECT_GT(withMap.counters.mapVoxelsColoured, withMap.frames * 1000);
@@ -142,6 +144,21 @@ TEST_F(MappingPipelineTest, MapVoxelsInViewAreColouredToo) {
   for (const gpu::VoxelRecord& v : limited.voxels) samplesLimited += v.extra.w;
   EXPECT_LT(double(samplesLimited), 0.95 * double(samplesMap));
   EXPECT_GT(samplesLimited, samplesScan);
+}
+
+// colourise.map_voxels_every defaults to "auto": map passes on a GPU, none on a CPU device
+// (lavapipe), where they would take the pipeline below its frame-rate target.
+TEST_F(MappingPipelineTest, DefaultMapPassesFollowTheDevice) {
+  const drivers::sim::Simulator sim(shortWalk(1.0));
+  const PipelineConfig defaults;
+  ASSERT_EQ(defaults.mapVoxelsEvery, PipelineConfig::kMapVoxelsAuto);
+  const MappingPipeline pipeline(context(), sim.rig(), defaults, makeGivenPoses(truthTrajectory(sim), sim.rig()));
+  const bool cpu = context().device().type == gpu::DeviceType::Cpu;
+  EXPECT_EQ(pipeline.mapVoxelsEvery(), cpu ? 0 : PipelineConfig::kAutoMapVoxelsEvery) << context().device().name;
+  PipelineConfig explicitEvery;
+  explicitEvery.mapVoxelsEvery = 3;
+  const MappingPipeline three(context(), sim.rig(), explicitEvery, makeGivenPoses(truthTrajectory(sim), sim.rig()));
+  EXPECT_EQ(three.mapVoxelsEvery(), 3);
 }
 
 TEST_F(MappingPipelineTest, ThermalCameraFailingMidRunLeavesRgbAndGeometry) {

@@ -46,7 +46,13 @@ TEST(PipelineConfig, DefaultsAndEverySection) {
   EXPECT_DOUBLE_EQ(d.mapMaxIncidenceDeg, 45);
   EXPECT_FLOAT_EQ(c.mapDepthTolerance, 0.01f);
   EXPECT_FLOAT_EQ(d.mapDepthTolerance, 0.005f);
-  EXPECT_EQ(d.mapVoxelsEvery, 0);
+  EXPECT_EQ(d.mapVoxelsEvery, PipelineConfig::kMapVoxelsAuto);
+  EXPECT_EQ(d.mapVoxelsEveryOn(gpu::DeviceType::Cpu), 0);
+  EXPECT_EQ(d.mapVoxelsEveryOn(gpu::DeviceType::Discrete), PipelineConfig::kAutoMapVoxelsEvery);
+  EXPECT_EQ(d.mapVoxelsEveryOn(gpu::DeviceType::Integrated), PipelineConfig::kAutoMapVoxelsEvery);
+  EXPECT_EQ(c.mapVoxelsEveryOn(gpu::DeviceType::Cpu), 5);  // a number is taken as given on every device
+  EXPECT_EQ(parsePipelineYaml("colourise: {map_voxels_every: auto}", "p.yaml").mapVoxelsEvery, PipelineConfig::kMapVoxelsAuto);
+  EXPECT_EQ(parsePipelineYaml("colourise: {map_voxels_every: 0}", "p.yaml").mapVoxelsEveryOn(gpu::DeviceType::Discrete), 0);
   EXPECT_DOUBLE_EQ(c.pairToleranceS, 0.01);
   EXPECT_DOUBLE_EQ(c.anomalies.hotProbability, 0.6);
   EXPECT_EQ(c.anomalies.minVoxels, 8);
@@ -70,7 +76,11 @@ TEST(PipelineConfig, BadInputNamesTheFileAndField) {
   EXPECT_NE(errorOf("fusion: {colormap: rainbow}").find("fusion.colormap"), std::string::npos);
   EXPECT_NE(errorOf("anomalies: {hot_probability: 2}").find("anomalies.hot_probability"), std::string::npos);
   EXPECT_NE(errorOf("anomalies: {ring_m: 0}").find("anomalies.ring_m"), std::string::npos);
-  EXPECT_NE(errorOf("colourise: {map_voxels_every: -1}").find("colourise.map_voxels_every"), std::string::npos);
+  EXPECT_NE(errorOf("colourise: {map_voxels_every: -1}").find("p.yaml: colourise.map_voxels_every: has a bad value '-1'"),
+            std::string::npos);
+  EXPECT_NE(errorOf("colourise: {map_voxels_every: often}").find("colourise.map_voxels_every: has a bad value 'often'"),
+            std::string::npos);
+  EXPECT_NE(errorOf("colourise: {map_voxels_every: 2.5}").find("colourise.map_voxels_every"), std::string::npos);
   EXPECT_NE(errorOf("colourise: {map_max_incidence_deg: 0}").find("colourise.map_max_incidence_deg: must be in (0, 90]"),
             std::string::npos);
   EXPECT_NE(errorOf("colourise: {map_depth_tolerance: 0}").find("colourise.map_depth_tolerance: must be positive"),

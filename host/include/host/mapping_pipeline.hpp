@@ -63,6 +63,7 @@ class MappingPipeline {
   std::vector<gpu::VoxelRecord> downloadMap() const;
   const PipelineConfig& config() const;
   const std::string& poseSourceName() const;
+  int mapVoxelsEvery() const;  // colourise.map_voxels_every as this device runs it (0: no map passes)
 
  private:
   struct Impl;

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "gpu/colouriser.hpp"
+#include "gpu/device_info.hpp"
 #include "gpu/thermal_fusion.hpp"
 #include "gpu/voxel_map.hpp"
 
@@ -53,9 +54,12 @@ struct PipelineConfig {
   gpu::ColouriseSettings colourise;     // colourise.*
   int deblurIterations = 8;             // colourise.deblur_iterations: against the thermal lens blur; 0: off
   // colourise.map_voxels_every: every n-th camera frame also colours the map's voxels (their
-  // centroids) that the cameras see, not just the current scan; 0: never (the default: on
-  // lavapipe a pass of a grown map costs about a second).
-  int mapVoxelsEvery = 0;
+  // centroids) that the cameras see, not just the current scan; 0: never; "auto" (the default,
+  // kMapVoxelsAuto): kAutoMapVoxelsEvery on a GPU, never on a CPU device such as lavapipe, where a
+  // pass of a grown map costs about a second (mapVoxelsEveryOn gives the value a device runs).
+  static constexpr int kMapVoxelsAuto = -1;
+  static constexpr int kAutoMapVoxelsEvery = 10;
+  int mapVoxelsEvery = kMapVoxelsAuto;
   // colourise.map_voxels: which of them, "all" or "unobserved" (those still without an RGB or a
   // temperature sample: the gaps the scans left; a fifth of the cost, fewer samples per voxel).
   std::string mapVoxels = "all";
@@ -69,6 +73,7 @@ struct PipelineConfig {
   AnomalyConfig anomalies;
 
   void validate() const;  // InputError naming the field
+  int mapVoxelsEveryOn(gpu::DeviceType device) const;  // map_voxels_every with "auto" resolved
 };
 
 PipelineConfig parsePipelineYaml(const std::string& text, const std::string& source = "pipeline YAML");

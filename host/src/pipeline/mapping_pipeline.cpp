@@ -66,7 +66,9 @@ struct MappingPipeline::Impl {
   // The cameras' sample settings (set once: no allocation per frame): no geometry (the scan's is
   // inserted on its own), and the thermal samples through the deblur kernel; the map passes' add
   // the incidence limit and their own depth tolerance.
-  gpu::ColouriseSettings visibleSamples, thermalSamples, visibleMapSamples, thermalMapSamples;
+  gpu::ColouriseSettings visibleSamples, thermalSamples;
+  int mapPassEvery;  // colourise.map_voxels_every on this device ("auto" resolved)
+  gpu::ColouriseSettings visibleMapSamples, thermalMapSamples;
   std::size_t maxPoints;
   std::optional<gpu::Colouriser> visibleCol, thermalCol;
   // colourise.map_voxels_every: the map's centroids and colourisers of their capacity (grown with the map).
@@ -105,6 +107,7 @@ struct MappingPipeline::Impl {
                gpu::FusionGeometry{r.rgb.model, r.thermal.model, r.thermal.T_cam_L * r.rgb.T_cam_L.inverse()}),
         visibleSamples(samplesOnly(config.colourise, {})),
         thermalSamples(samplesOnly(config.colourise, gpu::thermalDeblurKernel(r.thermal.blurSigmaPx, config.deblurIterations))),
+        mapPassEvery(config.mapVoxelsEveryOn(c.device().type)),
         visibleMapSamples(mapPass(visibleSamples, config)),
         thermalMapSamples(mapPass(thermalSamples, config)),
         maxPoints(0),
@@ -246,7 +249,7 @@ struct MappingPipeline::Impl {
     settleFrame();
     const auto start = Clock::now();
     const std::size_t centres =
-        cfg.mapVoxelsEvery > 0 && frames % std::size_t(cfg.mapVoxelsEvery) == 0 ? mapCentres(viewCone(*T_W_I)) : 0;
+        mapPassEvery > 0 && frames % std::size_t(mapPassEvery) == 0 ? mapCentres(viewCone(*T_W_I)) : 0;
     stream.begin();
     recordPendingInsert();
     gpu::ColouriseImages visible, thermalImages;
@@ -470,5 +473,6 @@ std::vector<gpu::VoxelRecord> MappingPipeline::downloadMap() const {
 }
 const PipelineConfig& MappingPipeline::config() const { return impl_->cfg; }
 const std::string& MappingPipeline::poseSourceName() const { return impl_->poseName; }
+int MappingPipeline::mapVoxelsEvery() const { return impl_->mapPassEvery; }
 
 }  // namespace thermomap::host

@@ -177,6 +177,7 @@ nlohmann::json runMapping(gpu::Context& context, const MapRunOptions& o) {
                    : sim   ? nlohmann::json{{"simulated", sim->setup().name}, {"duration_s", o.simulate->duration}}
                            : nlohmann::json{{"bag", o.bag.string()}};
   summary["pose_source"] = pipeline.poseSourceName();
+  summary["map_voxels_every"] = pipeline.mapVoxelsEvery();  // "auto" resolved for this device
   summary["frames"] = pipeline.framesProcessed();
   summary["frames_per_second"] = runSeconds > 0 ? double(pipeline.framesProcessed()) / runSeconds : 0.0;
   summary["scans_per_second"] = runSeconds > 0 ? double(c.scansMapped) / runSeconds : 0.0;

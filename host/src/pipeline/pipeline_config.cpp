@@ -25,7 +25,8 @@ void PipelineConfig::validate() const {
   if (!(colourise.depthTolerance > 0)) fail("colourise.depth_tolerance", "must be positive");
   if (colourise.neighbourhood < 0 || colourise.neighbourhood > 8) fail("colourise.neighbourhood", "must be 0..8");
   if (deblurIterations < 0 || deblurIterations > 64) fail("colourise.deblur_iterations", "must be 0..64");
-  if (mapVoxelsEvery < 0) fail("colourise.map_voxels_every", "must not be negative (0: never)");
+  if (mapVoxelsEvery < 0 && mapVoxelsEvery != kMapVoxelsAuto)
+    fail("colourise.map_voxels_every", "must not be negative (0: never, or auto)");
   if (!(mapDepthTolerance > 0)) fail("colourise.map_depth_tolerance", "must be positive");
   if (!(mapMaxIncidenceDeg > 0 && mapMaxIncidenceDeg <= 90))
     fail("colourise.map_max_incidence_deg", "must be in (0, 90] degrees");
@@ -51,6 +52,11 @@ void PipelineConfig::validate() const {
   if (!(anomalies.lineMaxLuminanceRatio > 0)) fail("anomalies.line_max_luminance_ratio", "must be positive");
   if (!(anomalies.lineMinLengthM >= 0)) fail("anomalies.line_min_length_m", "must not be negative (0: no lines)");
   fusion.validate();
+}
+
+int PipelineConfig::mapVoxelsEveryOn(gpu::DeviceType device) const {
+  if (mapVoxelsEvery != kMapVoxelsAuto) return mapVoxelsEvery;
+  return device == gpu::DeviceType::Cpu ? 0 : kAutoMapVoxelsEvery;
 }
 
 PipelineConfig parsePipelineYaml(const std::string& text, const std::string& source) {
@@ -111,7 +117,22 @@ PipelineConfig parsePipelineYaml(const std::string& text, const std::string& sou
     s.read("border_margin", z.borderMargin);
     s.read("range_weight_scale", z.rangeWeightScale);
     s.read("deblur_iterations", c.deblurIterations);
-    s.read("map_voxels_every", c.mapVoxelsEvery);
+    std::string every;
+    s.read("map_voxels_every", every);
+    if (!every.empty()) {
+      if (every == "auto") {
+        c.mapVoxelsEvery = PipelineConfig::kMapVoxelsAuto;
+      } else {
+        std::size_t used = 0;
+        try {
+          c.mapVoxelsEvery = std::stoi(every, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used == 0 || used != every.size() || c.mapVoxelsEvery < 0)
+          s.fail(s.field("map_voxels_every"), "has a bad value '" + every + "' (a count of frames >= 0, or auto)");
+      }
+    }
     s.read("map_voxels", c.mapVoxels);
     s.read("map_max_incidence_deg", c.mapMaxIncidenceDeg);
     s.read("map_depth_tolerance", c.mapDepthTolerance);
