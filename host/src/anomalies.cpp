@@ -145,7 +145,9 @@ bool standsOutOfItsRing(const std::vector<MapPoint>& points, const std::vector<L
     radius = std::max(radius, (position(points[i]) - centroid).norm());
   const double reach = radius + c.ringM;
   std::sort(members.begin(), members.end());
-  std::vector<double> ringT, ringL, ownL;
+  // ringL: the luminance of the ring's thermally observed voxels; unseenL: of those the thermal
+  // camera did not observe.
+  std::vector<double> ringT, ringL, ownL, unseenL;
   cells.near(centroid, reach, [&](std::size_t i) {
     const MapPoint& p = points[i];
     const Eigen::Vector3d d = position(p) - centroid;
@@ -154,7 +156,10 @@ bool standsOutOfItsRing(const std::vector<MapPoint>& points, const std::vector<L
       if (p.coloured()) ownL.push_back(luminance(p));
       return;
     }
-    if (!observed(p, c)) return;
+    if (!observed(p, c)) {
+      if (p.coloured()) unseenL.push_back(luminance(p));
+      return;
+    }
     ringT.push_back(p.temperature);
     if (p.coloured()) ringL.push_back(luminance(p));
   });
@@ -164,13 +169,20 @@ bool standsOutOfItsRing(const std::vector<MapPoint>& points, const std::vector<L
   meanT /= double(members.size());
   // Beyond the ring's quartiles, as the voxels beyond their surroundings': a strip of sunlit
   // ground along a shadow's edge has as much sun as shade in its ring, and is no anomaly.
-  if (hot) return meanT >= quantile(ringT, 0.75) + c.hotRingDeltaK;
-  if (meanT > quantile(ringT, 0.25) - c.coldRingDeltaK) return false;
-  if (c.coldMaxLuminanceRatio > 0 && ownL.size() >= members.size() / 2 && ringL.size() >= 20) {
-    const double ring = quantile(ringL, 0.5);
-    if (ring > 0 && quantile(ownL, 0.5) > c.coldMaxLuminanceRatio * ring) return false;
-  }
-  return true;
+  if (hot ? meanT < quantile(ringT, 0.75) + c.hotRingDeltaK : meanT > quantile(ringT, 0.25) - c.coldRingDeltaK)
+    return false;
+  const double maxRatio = hot ? c.hotMaxLuminanceRatio : c.coldMaxLuminanceRatio;
+  if (maxRatio <= 0 || ownL.size() < members.size() / 2 || ringL.size() < 20) return true;
+  const double own = quantile(ownL, 0.5), ring = quantile(ringL, 0.5);
+  if (!(ring > 0)) return true;
+  // In RGB against the same ring. Cold: no brighter than it (see AnomalyConfig).
+  if (!hot) return own <= maxRatio * ring;
+  // Hot: far brighter than the ring the thermal camera saw, and lit like the ring it did not see
+  // (solar loading: sunlit ground whose thermally observed ring lies in shade, the sunlit rest
+  // of it outside the thermal view). A sunlit pipe on a shaded wall is brighter than both.
+  constexpr double kLitAlike = 1.25;  // luminance ratio within which two surfaces count as lit alike
+  const bool litLikeTheUnseen = unseenL.size() >= 20 && own <= kLitAlike * quantile(unseenL, 0.5);
+  return !(own > maxRatio * ring && litLikeTheUnseen);
 }
 
 }  // namespace

@@ -178,6 +178,33 @@ TEST(Anomalies, AHotPatchMustStandOutOfItsRing) {
   EXPECT_EQ(hot(findAnomalies(wall(), kVoxel, c)), 0);
   c.hotRingDeltaK = 20.0;
   EXPECT_EQ(hot(findAnomalies(wall(), kVoxel, c)), 1);
+  // In RGB: a sunlit patch at the edge of the thermal view, its thermally observed ring in shade
+  // and the sunlit rest of it (left of the patch) never seen by the thermal camera, is solar
+  // loading, not an anomaly. The same patch with the unseen part in shade as well (a sunlit pipe
+  // on a shaded wall) is hot.
+  const auto lit = [](std::uint32_t patch, std::uint32_t unseen) {
+    std::vector<gpu::VoxelRecord> v = wall();
+    for (gpu::VoxelRecord& r : v) {
+      const glm::ivec3 k = gpu::unpackVoxelKey(r.key);
+      const bool inPatch = k.x >= 10 && k.x < 14 && k.z >= 10 && k.z < 14;
+      if (k.x < 10 && k.z < 30) {  // seen in RGB only: no thermal samples
+        r = voxel(k, 0.0, 0, 0);
+        r.extra.w = 1;
+      }
+      r = grey(r, inPatch ? patch : k.x < 10 && k.z < 30 ? unseen : 100);
+    }
+    return v;
+  };
+  c = AnomalyConfig{};
+  EXPECT_EQ(hot(findAnomalies(lit(100, 100), kVoxel, c)), 1);
+  EXPECT_EQ(hot(findAnomalies(lit(200, 100), kVoxel, c)), 1);  // the sunlit pipe
+  EXPECT_EQ(hot(findAnomalies(lit(150, 150), kVoxel, c)), 1);  // below hot_max_luminance_ratio 1.6
+  EXPECT_EQ(hot(findAnomalies(lit(200, 200), kVoxel, c)), 0);  // solar loading
+  EXPECT_EQ(hot(findAnomalies(lit(40, 40), kVoxel, c)), 1);    // darker: a shaded hot box is still hot
+  c.hotMaxLuminanceRatio = 2.5;
+  EXPECT_EQ(hot(findAnomalies(lit(200, 200), kVoxel, c)), 1);
+  c.hotMaxLuminanceRatio = 0;  // no RGB test
+  EXPECT_EQ(hot(findAnomalies(lit(250, 250), kVoxel, c)), 1);
 }
 
 TEST(Anomalies, FragmentsOfOneRegionAreOneAnomaly) {

@@ -28,7 +28,7 @@ TEST(PipelineConfig, DefaultsAndEverySection) {
       "colourise: {depth_tolerance: 0.1, neighbourhood: 3, deblur_iterations: 0, map_voxels_every: 5, map_voxels: unobserved,\n"
       "            map_max_incidence_deg: 60, map_depth_tolerance: 0.01}\n"
       "frames: {pair_tolerance: 0.01}\n"
-      "anomalies: {hot_probability: 0.6, min_voxels: 8, cold_delta_k: 2, cold_ring_delta_k: 1.5, cold_max_luminance_ratio: 0, merge_gap: 0.1,\n"
+      "anomalies: {hot_probability: 0.6, min_voxels: 8, cold_delta_k: 2, cold_ring_delta_k: 1.5, cold_max_luminance_ratio: 0, hot_max_luminance_ratio: 2.5, merge_gap: 0.1,\n"
       "            line_delta_k: 0.3, line_below_k: 0.1, line_max_luminance_ratio: 0.9, line_min_length_m: 0.5}\n",
       "p.yaml");
   EXPECT_FLOAT_EQ(c.map.voxelSize, 0.1f);
@@ -59,6 +59,8 @@ TEST(PipelineConfig, DefaultsAndEverySection) {
   EXPECT_DOUBLE_EQ(c.anomalies.coldRingDeltaK, 1.5);
   EXPECT_DOUBLE_EQ(c.anomalies.mergeGap, 0.1);
   EXPECT_DOUBLE_EQ(c.anomalies.coldMaxLuminanceRatio, 0.0);
+  EXPECT_DOUBLE_EQ(c.anomalies.hotMaxLuminanceRatio, 2.5);
+  EXPECT_DOUBLE_EQ(d.anomalies.hotMaxLuminanceRatio, 1.6);
   EXPECT_DOUBLE_EQ(c.anomalies.ringM, 0.5);
   EXPECT_DOUBLE_EQ(c.anomalies.hotRingDeltaK, 2.0);
   EXPECT_DOUBLE_EQ(c.anomalies.lineDeltaK, 0.3);
@@ -76,6 +78,7 @@ TEST(PipelineConfig, BadInputNamesTheFileAndField) {
   EXPECT_NE(errorOf("fusion: {colormap: rainbow}").find("fusion.colormap"), std::string::npos);
   EXPECT_NE(errorOf("anomalies: {hot_probability: 2}").find("anomalies.hot_probability"), std::string::npos);
   EXPECT_NE(errorOf("anomalies: {ring_m: 0}").find("anomalies.ring_m"), std::string::npos);
+  EXPECT_NE(errorOf("anomalies: {hot_max_luminance_ratio: -1}").find("anomalies.hot_max_luminance_ratio"), std::string::npos);
   EXPECT_NE(errorOf("colourise: {map_voxels_every: -1}").find("p.yaml: colourise.map_voxels_every: has a bad value '-1'"),
             std::string::npos);
   EXPECT_NE(errorOf("colourise: {map_voxels_every: often}").find("colourise.map_voxels_every: has a bad value 'often'"),

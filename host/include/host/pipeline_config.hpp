@@ -28,10 +28,14 @@ struct AnomalyConfig {
   // partly shaded ground does not. Hot: at least hotRingDeltaK above the ring's upper quartile;
   // cold: at least coldRingDeltaK below its lower one, and in RGB no brighter than
   // coldMaxLuminanceRatio times the ring (wet materials darken; a cold patch brighter than its
-  // ring is a shadow that has moved on, or a reflection of the cold sky).
+  // ring is a shadow that has moved on, or a reflection of the cold sky). Hot: not both more than
+  // hotMaxLuminanceRatio times brighter than the ring and lit like the ring's voxels without
+  // thermal samples (solar loading: sunlit ground at the edge of the thermal view, its thermally
+  // observed ring in shade).
   double ringM = 0.5;
   double hotRingDeltaK = 2.0, coldRingDeltaK = 1.0;
   double coldMaxLuminanceRatio = 1.0;  // 0: no RGB test
+  double hotMaxLuminanceRatio = 1.6;   // 0: no RGB test
   // Thin cold lines (cracks, host/src/cold_lines.hpp): lineDeltaK cooler than the surface on both
   // sides across the line, in RGB no brighter than lineMaxLuminanceRatio of the darker side, and
   // lineBelowK below the lower quartile of the surface around; at least lineMinLengthM long (0: none).

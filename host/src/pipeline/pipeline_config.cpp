@@ -47,6 +47,7 @@ void PipelineConfig::validate() const {
   if (!(anomalies.hotRingDeltaK >= 0)) fail("anomalies.hot_ring_delta_k", "must not be negative");
   if (!(anomalies.coldRingDeltaK >= 0)) fail("anomalies.cold_ring_delta_k", "must not be negative");
   if (!(anomalies.coldMaxLuminanceRatio >= 0)) fail("anomalies.cold_max_luminance_ratio", "must not be negative (0: off)");
+  if (!(anomalies.hotMaxLuminanceRatio >= 0)) fail("anomalies.hot_max_luminance_ratio", "must not be negative (0: off)");
   if (!(anomalies.lineDeltaK >= 0)) fail("anomalies.line_delta_k", "must not be negative");
   if (!(anomalies.lineBelowK >= 0)) fail("anomalies.line_below_k", "must not be negative");
   if (!(anomalies.lineMaxLuminanceRatio > 0)) fail("anomalies.line_max_luminance_ratio", "must be positive");
@@ -159,6 +160,7 @@ PipelineConfig parsePipelineYaml(const std::string& text, const std::string& sou
     s.read("hot_ring_delta_k", c.anomalies.hotRingDeltaK);
     s.read("cold_ring_delta_k", c.anomalies.coldRingDeltaK);
     s.read("cold_max_luminance_ratio", c.anomalies.coldMaxLuminanceRatio);
+    s.read("hot_max_luminance_ratio", c.anomalies.hotMaxLuminanceRatio);
     s.read("line_delta_k", c.anomalies.lineDeltaK);
     s.read("line_below_k", c.anomalies.lineBelowK);
     s.read("line_max_luminance_ratio", c.anomalies.lineMaxLuminanceRatio);
