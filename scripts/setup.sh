@@ -12,7 +12,7 @@ packages=(
   libcli11-dev libspdlog-dev nlohmann-json3-dev libyaml-cpp-dev libtbb-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libvtk9-dev libpcl-dev
-  librosbag-storage-dev libsensor-msgs-dev python3-rosbag python3-sensor-msgs
+  librosbag-storage-dev libsensor-msgs-dev python3-rosbag python3-sensor-msgs python3-numpy
   libceres-dev libnanoflann-dev libpcap-dev libaravis-dev aravis-tools libusb-1.0-0-dev
   clang-14 libclang-rt-14-dev
 )

@@ -127,8 +127,11 @@ std::vector<std::vector<std::size_t>> clusters(const std::vector<MapPoint>& poin
 
 // The cluster's own ring (AnomalyConfig::ringM): does it stand out against it? Without enough
 // ring (fewer than 20 observed voxels) the cluster keeps the benefit of the doubt.
+constexpr double kSamePlaneCos = 0.87;  // ring voxels' normals within 30 deg of the cluster's
+
 bool standsOutOfItsRing(const std::vector<MapPoint>& points, const std::vector<LocalSurface>& surfaces,
-                        const PointCells& cells, std::vector<std::size_t> members, bool hot, const AnomalyConfig& c) {
+                        const PointCells& cells, std::vector<std::size_t> members, bool hot,
+                        const std::vector<char>& hotVoxels, const AnomalyConfig& c) {
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero(), normal = Eigen::Vector3d::Zero();
   for (std::size_t i : members) {
     centroid += position(points[i]);
@@ -156,10 +159,19 @@ bool standsOutOfItsRing(const std::vector<MapPoint>& points, const std::vector<L
       if (p.coloured()) ownL.push_back(luminance(p));
       return;
     }
+    // A hot cluster's ring is its own plane: not the sunlit ground at the foot of a wall, inside
+    // the slab but across it. (A cold one keeps the whole slab: a shadow on the ground is judged
+    // against the shade around it, pillar feet included.)
+    const glm::vec3 n = surfaces[i].normal;
+    if (hot && std::abs(normal.dot(Eigen::Vector3d(n.x, n.y, n.z))) < kSamePlaneCos) return;
     if (!observed(p, c)) {
       if (p.coloured()) unseenL.push_back(luminance(p));
       return;
     }
+    // Hot voxels are not a hot cluster's surroundings: fragments below min_voxels, the faces of
+    // the same object that a gap splits off. (Cold ones stay: a shadow's ring is mostly more
+    // shadow, which is what rejects it.)
+    if (hot && hotVoxels[i]) return;
     ringT.push_back(p.temperature);
     if (p.coloured()) ringL.push_back(luminance(p));
   });
@@ -177,11 +189,13 @@ bool standsOutOfItsRing(const std::vector<MapPoint>& points, const std::vector<L
   if (!(ring > 0)) return true;
   // In RGB against the same ring. Cold: no brighter than it (see AnomalyConfig).
   if (!hot) return own <= maxRatio * ring;
-  // Hot: far brighter than the ring the thermal camera saw, and lit like the ring it did not see
-  // (solar loading: sunlit ground whose thermally observed ring lies in shade, the sunlit rest
-  // of it outside the thermal view). A sunlit pipe on a shaded wall is brighter than both.
+  // Hot: far brighter than the ring the thermal camera saw, and lit like the larger part of the
+  // ring it did not see (solar loading: sunlit ground at the edge of the thermal view, the part
+  // of its ring in view in shade, the sunlit rest outside it). A sunlit pipe or box on a shaded
+  // wall is brighter than a ring seen mostly in thermal (its own unseen faces are few).
   constexpr double kLitAlike = 1.25;  // luminance ratio within which two surfaces count as lit alike
-  const bool litLikeTheUnseen = unseenL.size() >= 20 && own <= kLitAlike * quantile(unseenL, 0.5);
+  const bool litLikeTheUnseen = unseenL.size() >= std::max<std::size_t>(20, ringL.size()) &&
+                                own <= kLitAlike * quantile(unseenL, 0.5);
   return !(own > maxRatio * ring && litLikeTheUnseen);
 }
 
@@ -248,7 +262,7 @@ std::vector<Anomaly> findAnomalies(const std::vector<MapPoint>& points, const st
   for (const char* kind : {"hot", "cold"}) {
     const bool hot = std::string(kind) == "hot";
     for (const std::vector<std::size_t>& members : merged(hot ? k.hot : k.cold))
-      if (standsOutOfItsRing(points, surfaces, cells, members, hot, c)) add(members, kind, "region");
+      if (standsOutOfItsRing(points, surfaces, cells, members, hot, k.hot, c)) add(members, kind, "region");
   }
   // Cold lines among the rest; one that touches a cold region (within the merge gap) is part of
   // it, already reported.

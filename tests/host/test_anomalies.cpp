@@ -178,20 +178,21 @@ TEST(Anomalies, AHotPatchMustStandOutOfItsRing) {
   EXPECT_EQ(hot(findAnomalies(wall(), kVoxel, c)), 0);
   c.hotRingDeltaK = 20.0;
   EXPECT_EQ(hot(findAnomalies(wall(), kVoxel, c)), 1);
-  // In RGB: a sunlit patch at the edge of the thermal view, its thermally observed ring in shade
-  // and the sunlit rest of it (left of the patch) never seen by the thermal camera, is solar
+  // In RGB: a sunlit patch at the edge of the thermal view, its thermally observed ring (right of
+  // it) in shade and the larger, sunlit rest of it never seen by the thermal camera, is solar
   // loading, not an anomaly. The same patch with the unseen part in shade as well (a sunlit pipe
   // on a shaded wall) is hot.
-  const auto lit = [](std::uint32_t patch, std::uint32_t unseen) {
+  const auto lit = [](std::uint32_t patch, std::uint32_t unseen, int unseenBelowX = 14) {
     std::vector<gpu::VoxelRecord> v = wall();
     for (gpu::VoxelRecord& r : v) {
       const glm::ivec3 k = gpu::unpackVoxelKey(r.key);
       const bool inPatch = k.x >= 10 && k.x < 14 && k.z >= 10 && k.z < 14;
-      if (k.x < 10 && k.z < 30) {  // seen in RGB only: no thermal samples
+      const bool unseenPart = !inPatch && k.x < unseenBelowX && k.z < 30;
+      if (unseenPart) {  // seen in RGB only: no thermal samples
         r = voxel(k, 0.0, 0, 0);
         r.extra.w = 1;
       }
-      r = grey(r, inPatch ? patch : k.x < 10 && k.z < 30 ? unseen : 100);
+      r = grey(r, inPatch ? patch : unseenPart ? unseen : 100);
     }
     return v;
   };
@@ -200,11 +201,53 @@ TEST(Anomalies, AHotPatchMustStandOutOfItsRing) {
   EXPECT_EQ(hot(findAnomalies(lit(200, 100), kVoxel, c)), 1);  // the sunlit pipe
   EXPECT_EQ(hot(findAnomalies(lit(150, 150), kVoxel, c)), 1);  // below hot_max_luminance_ratio 1.6
   EXPECT_EQ(hot(findAnomalies(lit(200, 200), kVoxel, c)), 0);  // solar loading
+  // Only a small part of the ring unseen (a sunlit box's own faces outside the thermal view): hot.
+  EXPECT_EQ(hot(findAnomalies(lit(200, 200, 6), kVoxel, c)), 1);
   EXPECT_EQ(hot(findAnomalies(lit(40, 40), kVoxel, c)), 1);    // darker: a shaded hot box is still hot
   c.hotMaxLuminanceRatio = 2.5;
   EXPECT_EQ(hot(findAnomalies(lit(200, 200), kVoxel, c)), 1);
   c.hotMaxLuminanceRatio = 0;  // no RGB test
   EXPECT_EQ(hot(findAnomalies(lit(250, 250), kVoxel, c)), 1);
+}
+
+// The hot faces of one object that gaps split into fragments below min_voxels (a box's side faces
+// seen obliquely) are not the patch's surroundings: with them, over a third of its ring would be
+// as hot as the patch.
+TEST(Anomalies, HotFragmentsAreNotTheRing) {
+  std::vector<gpu::VoxelRecord> v = wall();
+  std::size_t fragments = 0;
+  for (gpu::VoxelRecord& r : v) {
+    const glm::ivec3 k = gpu::unpackVoxelKey(r.key);
+    const double d = std::hypot(k.x - 11.5, k.z - 11.5);
+    if (d > 4.0 && d <= 13.0 && k.x % 4 != 3 && k.z % 2 == 0) {  // rows of three, a voxel apart
+      r = voxel(k, 45.0, 10, 9);
+      ++fragments;
+    }
+  }
+  ASSERT_GT(fragments, 80u);
+  std::vector<Anomaly> found = findAnomalies(v, kVoxel, AnomalyConfig{});
+  const auto hot = std::find_if(found.begin(), found.end(), [](const Anomaly& a) { return a.kind == "hot"; });
+  ASSERT_NE(hot, found.end());
+  EXPECT_EQ(hot->voxels, 16);  // the patch alone: the fragments are below min_voxels
+  EXPECT_EQ(std::count_if(found.begin(), found.end(), [](const Anomaly& a) { return a.kind == "hot"; }), 1);
+}
+
+// A hot box at the foot of a shaded wall: the sunlit ground in front of it lies inside the ring's
+// slab but across the wall's plane, and is not the box's surroundings.
+TEST(Anomalies, TheRingIsTheClustersOwnPlane) {
+  std::vector<gpu::VoxelRecord> v;
+  for (int z = 0; z < 10; ++z)  // a low wall, 0.5 m
+    for (int x = 0; x < 60; ++x) {
+      const bool patch = x >= 10 && x < 14 && z >= 2 && z < 6;
+      v.push_back(voxel({x, 0, z}, patch ? 45.0 : 20.0, 10, patch ? 9 : 0));
+    }
+  for (int z = -2; z <= -1; ++z)  // rough ground, two voxels deep
+    for (int y = 1; y <= 20; ++y)
+      for (int x = 0; x < 60; ++x) v.push_back(voxel({x, y, z}, 50.0, 10, 0));
+  const std::vector<Anomaly> found = findAnomalies(v, kVoxel, AnomalyConfig{});
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_EQ(found[0].kind, "hot");
+  EXPECT_EQ(found[0].voxels, 16);
 }
 
 TEST(Anomalies, FragmentsOfOneRegionAreOneAnomaly) {
