@@ -125,10 +125,10 @@ std::vector<std::vector<std::size_t>> clusters(const std::vector<MapPoint>& poin
   return out;
 }
 
+constexpr double kSamePlaneCos = 0.87;  // a hot cluster's ring: normals within 30 deg of its own
+
 // The cluster's own ring (AnomalyConfig::ringM): does it stand out against it? Without enough
 // ring (fewer than 20 observed voxels) the cluster keeps the benefit of the doubt.
-constexpr double kSamePlaneCos = 0.87;  // ring voxels' normals within 30 deg of the cluster's
-
 bool standsOutOfItsRing(const std::vector<MapPoint>& points, const std::vector<LocalSurface>& surfaces,
                         const PointCells& cells, std::vector<std::size_t> members, bool hot,
                         const std::vector<char>& hotVoxels, const AnomalyConfig& c) {

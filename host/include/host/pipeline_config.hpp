@@ -30,8 +30,9 @@ struct AnomalyConfig {
   // coldMaxLuminanceRatio times the ring (wet materials darken; a cold patch brighter than its
   // ring is a shadow that has moved on, or a reflection of the cold sky). Hot: not both more than
   // hotMaxLuminanceRatio times brighter than the ring and lit like the ring's voxels without
-  // thermal samples (solar loading: sunlit ground at the edge of the thermal view, its thermally
-  // observed ring in shade).
+  // thermal samples where those are the larger part (solar loading: sunlit ground at the edge of
+  // the thermal view, its thermally observed ring in shade); its ring leaves out other hot voxels
+  // and voxels off its plane.
   double ringM = 0.5;
   double hotRingDeltaK = 2.0, coldRingDeltaK = 1.0;
   double coldMaxLuminanceRatio = 1.0;  // 0: no RGB test
