@@ -1,5 +1,6 @@
 #include "host/pipeline_config.hpp"
 
+#include <charconv>
 #include <fstream>
 #include <sstream>
 
@@ -118,21 +119,15 @@ PipelineConfig parsePipelineYaml(const std::string& text, const std::string& sou
     s.read("border_margin", z.borderMargin);
     s.read("range_weight_scale", z.rangeWeightScale);
     s.read("deblur_iterations", c.deblurIterations);
-    std::string every;
+    std::string every;  // a count of frames, or "auto"
     s.read("map_voxels_every", every);
-    if (!every.empty()) {
-      if (every == "auto") {
-        c.mapVoxelsEvery = PipelineConfig::kMapVoxelsAuto;
-      } else {
-        std::size_t used = 0;
-        try {
-          c.mapVoxelsEvery = std::stoi(every, &used);
-        } catch (const std::exception&) {
-          used = 0;
-        }
-        if (used == 0 || used != every.size() || c.mapVoxelsEvery < 0)
-          s.fail(s.field("map_voxels_every"), "has a bad value '" + every + "' (a count of frames >= 0, or auto)");
-      }
+    if (every == "auto") {
+      c.mapVoxelsEvery = PipelineConfig::kMapVoxelsAuto;
+    } else if (!every.empty()) {
+      const char* end = every.data() + every.size();
+      const auto [stop, error] = std::from_chars(every.data(), end, c.mapVoxelsEvery);
+      if (error != std::errc() || stop != end || c.mapVoxelsEvery < 0)
+        s.fail(s.field("map_voxels_every"), "has a bad value '" + every + "' (a count of frames >= 0, or auto)");
     }
     s.read("map_voxels", c.mapVoxels);
     s.read("map_max_incidence_deg", c.mapMaxIncidenceDeg);
