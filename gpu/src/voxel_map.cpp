@@ -279,6 +279,13 @@ VoxelMapCounters GpuVoxelMap::counters() const { return impl_->totals; }
 
 std::uint32_t GpuVoxelMap::timeMs(Nanoseconds stamp) const { return impl_->baseParams(0, stamp).window.z; }
 
+void GpuVoxelMap::setEpoch(Nanoseconds epoch) {
+  Impl& m = *impl_;
+  if (m.size != 0 || m.pending != 0 || m.totals.points != 0 || !m.hostStore.empty())
+    throw std::logic_error("GpuVoxelMap::setEpoch: the map already holds points (times are stored against its epoch)");
+  m.config.epoch = epoch;
+}
+
 void GpuVoxelMap::recordInsert(Stream& stream, const Buffer<glm::vec4>& points, std::size_t count, Nanoseconds stamp) {
   impl_->reserve(stream, count);
   stream.stage("voxel insert");

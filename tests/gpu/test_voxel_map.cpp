@@ -165,6 +165,26 @@ void streamingKeepsEveryVoxel(Context& ctx, bool force32) {
 TEST_F(VoxelMapTest, StreamingOutAndBackInKeepsEveryVoxel) { streamingKeepsEveryVoxel(context(), false); }
 TEST_F(VoxelMapTest, StreamingOnThe32BitPathKeepsEveryVoxel) { streamingKeepsEveryVoxel(context(), true); }
 
+// A map made ahead of its data takes its time base later (the pipeline makes the map with itself
+// and learns the first stamp from the first message), and only while it holds nothing.
+TEST_F(VoxelMapTest, TheEpochMovesOnlyWhileTheMapIsEmpty) {
+  GpuVoxelMap map(context());
+  map.setEpoch(5'000'000'000);
+  EXPECT_EQ(map.timeMs(5'250'000'000), 250u);
+  EXPECT_EQ(map.timeMs(4'000'000'000), 0u);  // before the epoch: clamped to it
+  const std::vector<glm::vec4> p{{0.01f, 0.01f, 0.01f, 1}, {1.01f, 0.01f, 0.01f, 1}};
+  Buffer<glm::vec4> b(context(), p.size(), "points");
+  b.upload(p);
+  Stream s(context());
+  s.begin();
+  map.recordInsert(s, b, p.size(), 5'250'000'000);
+  s.run();
+  map.sync();
+  for (const VoxelRecord& v : map.download()) EXPECT_EQ(v.time, glm::uvec2(250u, ~250u));
+  EXPECT_THROW(map.setEpoch(0), std::logic_error);
+  EXPECT_EQ(map.timeMs(5'250'000'000), 250u);
+}
+
 // Inserts the points' geometry into the map (one submission).
 void insertAll(Context& context, GpuVoxelMap& map, Stream& s, const std::vector<glm::vec4>& p) {
   Buffer<glm::vec4> b(context, p.size(), "points");
@@ -695,6 +715,51 @@ TEST_F(ColouriserTest, AWallBehindAWallGetsNoColour) {
   EXPECT_GT(colouredBack({64, 64, 16, 16, 31.5, 31.5, 0, 0, 0, 0, 0}, front2, hidden2), 100u);
   EXPECT_GT(front2, 500u);
   EXPECT_EQ(hidden2, 0u);
+}
+
+// One colouriser, frame after frame: a frame's depths must not occlude the next frame's points,
+// after the per-point window and after the image passes (which overwrite the depth image with
+// window minima) alike. A wall at 4 m, seen after frames that saw only a wall at 2 m in front of
+// it, is visible every time.
+TEST_F(ColouriserTest, AFramesDepthsAreGoneByTheNextFrame) {
+  const auto wall = [](float z, float half) {
+    std::vector<glm::vec4> p;
+    for (float x = -half; x <= half + 1e-4f; x += 0.1f)
+      for (float y = -half; y <= half + 1e-4f; y += 0.1f) p.push_back({x, y, z, 1});
+    return p;
+  };
+  const std::vector<glm::vec4> front = wall(2.0f, 0.8f), back = wall(4.0f, 2.0f);  // all of front in view
+  const CameraModel cam{64, 64, 64, 64, 31.5, 31.5, 0, 0, 0, 0, 0};
+  ASSERT_LT(2 * back.size(), std::size_t(cam.width * cam.height)) << "sparse: the per-point window";
+  Buffer<glm::vec4> frontBuf(context(), front.size(), "front"), backBuf(context(), back.size(), "back");
+  frontBuf.upload(front);
+  backBuf.upload(back);
+  Buffer<std::uint32_t> rgb(context(), std::size_t(cam.width) * cam.height, "grey");
+  rgb.upload(std::vector<std::uint32_t>(rgb.size(), 0xff808080u));
+  GpuVoxelMap map(context());
+  Colouriser colouriser(context(), cam, back.size());
+  Stream s(context());
+  const auto frame = [&](const Buffer<glm::vec4>& b, std::size_t n, ColouriseSettings::Window window) {
+    const VoxelMapCounters before = map.counters();
+    ColouriseSettings st;
+    st.window = window;
+    s.begin();
+    colouriser.record(s, map, b, n, Eigen::Isometry3d::Identity(), {&rgb, nullptr, nullptr}, 0, st);
+    s.run();
+    map.sync();
+    return std::pair(map.counters().visible - before.visible, map.counters().occluded - before.occluded);
+  };
+  using W = ColouriseSettings::Window;
+  const auto [frontSeen, frontHidden] = frame(frontBuf, front.size(), W::Auto);
+  EXPECT_EQ(frontSeen, front.size());
+  EXPECT_EQ(frontHidden, 0u);
+  const auto [backSeen, backHidden] = frame(backBuf, back.size(), W::Auto);
+  EXPECT_GT(backSeen, back.size() / 2);  // the wall's middle: behind the first frame's wall
+  EXPECT_EQ(backHidden, 0u);
+  frame(frontBuf, front.size(), W::ImagePasses);
+  const auto [afterPassesSeen, afterPassesHidden] = frame(backBuf, back.size(), W::Auto);
+  EXPECT_EQ(afterPassesSeen, backSeen);
+  EXPECT_EQ(afterPassesHidden, 0u);
 }
 
 TEST_F(ColouriserTest, BadInputIsAClearErrorOrCounted) {

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <map>
 
 #include "drivers/sim/playback.hpp"
 #include "drivers/sim/recorder.hpp"
@@ -106,6 +107,32 @@ TEST_F(MappingPipelineTest, OverlappedGpuWorkGivesTheMapOfSettledFrames) {
     const gpu::VoxelRecord &a = overlapped.voxels[i], &b = settled.voxels[i];
     differ += !(a.key == b.key && a.geo == b.geo && a.colour == b.colour && a.temp == b.temp && a.extra == b.extra &&
                 a.time == b.time);
+  }
+  EXPECT_EQ(differ, 0u);
+}
+
+// A scan's geometry goes into the map once, whichever way it goes: with the next frame's first
+// camera pass, or on its own when no frame takes it (here: both cameras dark all run).
+TEST_F(MappingPipelineTest, EveryScanIsInsertedOnceWithOrWithoutFrames) {
+  drivers::sim::SimOptions dark = shortWalk(1.5);
+  dark.outages.push_back({Sensor::Rgb, 0.0, 10.0});
+  dark.outages.push_back({Sensor::Thermal, 0.0, 10.0});
+  const MappedRun withFrames = map(shortWalk(1.5), "with_frames"), alone = map(dark, "no_frames");
+  EXPECT_GE(withFrames.frames, 10u);
+  EXPECT_EQ(alone.frames, 0u);
+  EXPECT_EQ(alone.counters.scansMapped, withFrames.counters.scansMapped);
+  const auto geometry = [](const std::vector<gpu::VoxelRecord>& voxels) {
+    std::map<std::uint64_t, glm::uvec4> g;
+    for (const gpu::VoxelRecord& v : voxels) g[v.key] = v.geo;
+    return g;
+  };
+  const auto a = geometry(withFrames.voxels), b = geometry(alone.voxels);
+  ASSERT_GT(a.size(), 10000u);
+  EXPECT_EQ(a.size(), b.size());
+  std::size_t differ = 0;
+  for (const auto& [key, geo] : a) {
+    const auto it = b.find(key);
+    differ += it == b.end() || it->second != geo;
   }
   EXPECT_EQ(differ, 0u);
 }

@@ -102,6 +102,9 @@ class GpuVoxelMap {
   double loadFactor() const { return double(size()) / double(capacity()); }
   std::size_t gpuBytes() const;     // GPU memory of the table (all its buffers)
   std::uint32_t timeMs(Nanoseconds stamp) const;  // stamp -> stored time
+  // Moves the time base (VoxelMapConfig::epoch) of a map that holds nothing yet, so that a map
+  // made ahead of its data takes the first message's time; std::logic_error once it holds points.
+  void setEpoch(Nanoseconds epoch);
 
   // Records the accumulation of points[0, count) (geometry and time only).
   void recordInsert(Stream& stream, const Buffer<glm::vec4>& points, std::size_t count, Nanoseconds stamp);

@@ -72,6 +72,8 @@ Command addBenchCommand(CLI::App& app, const GlobalOptions& options) {
     std::printf("  %-22s %10.2f\n", "frames per second", s["frames_per_second"].get<double>());
     std::printf("  %-22s %10.2f\n", "scans per second", s["scans_per_second"].get<double>());
     std::printf("  %-22s %10.2f  (>1: faster than the sensors)\n", "real-time factor", s["realtime_factor"].get<double>());
+    std::printf("  %-22s %10.2f  (before the first message, not in the rates above)\n", "setup seconds",
+                s["setup_seconds"].get<double>());
     std::printf("  %-22s %10s %10s %8s\n", "stage", "cpu ms", "gpu ms", "calls");
     for (const auto& [name, t] : s["stages"].items())
       std::printf("  %-22s %10.2f %10.2f %8llu\n", name.c_str(), t["cpu_ms"].get<double>(), t["gpu_ms"].get<double>(),

@@ -44,6 +44,11 @@ gpu::ColouriseSettings samplesOnly(gpu::ColouriseSettings s, std::vector<float> 
   return s;
 }
 
+gpu::ColouriseSettings withGeometry(gpu::ColouriseSettings s) {
+  s.insertGeometry = true;
+  return s;
+}
+
 // A map pass's settings: a camera's, with the incidence limit and the passes' depth tolerance.
 gpu::ColouriseSettings mapPass(gpu::ColouriseSettings s, const PipelineConfig& config) {
   s.maxIncidenceDeg = float(config.mapMaxIncidenceDeg);
@@ -60,13 +65,17 @@ struct MappingPipeline::Impl {
   std::unique_ptr<PoseSource> poses;
   std::string poseName;
   Eigen::Isometry3d T_I_C, T_I_T;  // cameras in the IMU frame
-  std::optional<gpu::GpuVoxelMap> mapStorage;  // made at the first message: its epoch is that stamp
+  // Made with the pipeline (its table's first touch costs a quarter of a second on lavapipe, which
+  // a live run must not spend on its first message); its epoch becomes the first message's stamp.
+  gpu::GpuVoxelMap mapStorage;
+  bool epochSet = false;
   gpu::Stream stream;
   gpu::ThermalFusion fusion;
-  // The cameras' sample settings (set once: no allocation per frame): no geometry (the scan's is
-  // inserted on its own), and the thermal samples through the deblur kernel; the map passes' add
-  // the incidence limit and their own depth tolerance.
-  gpu::ColouriseSettings visibleSamples, thermalSamples;
+  // The cameras' sample settings (set once: no allocation per frame): no geometry, and the thermal
+  // samples through the deblur kernel; the ...WithScan ones also insert the scan's geometry (the
+  // frame's first camera call carries it: one hash lookup per point instead of two); the map
+  // passes' add the incidence limit and their own depth tolerance.
+  gpu::ColouriseSettings visibleSamples, thermalSamples, visibleWithScan, thermalWithScan;
   int mapPassEvery;  // colourise.map_voxels_every on this device ("auto" resolved)
   gpu::ColouriseSettings visibleMapSamples, thermalMapSamples;
   std::size_t maxPoints;
@@ -101,12 +110,15 @@ struct MappingPipeline::Impl {
   Impl(gpu::Context& c, const Rig& r, const PipelineConfig& config, std::unique_ptr<PoseSource> p)
       : ctx(c), rig(r), cfg(config), poses(std::move(p)), poseName(poses->name()),
         T_I_C(r.lidar.T_I_L * r.rgb.T_cam_L.inverse()), T_I_T(r.lidar.T_I_L * r.thermal.T_cam_L.inverse()),
+        mapStorage(c, config.map),
         stream(c, 48),
         fusion(c, r.rgb.model.width, r.rgb.model.height, r.thermal.model.width, r.thermal.model.height,
                fusionFor(r, config.fusion),
                gpu::FusionGeometry{r.rgb.model, r.thermal.model, r.thermal.T_cam_L * r.rgb.T_cam_L.inverse()}),
         visibleSamples(samplesOnly(config.colourise, {})),
         thermalSamples(samplesOnly(config.colourise, gpu::thermalDeblurKernel(r.thermal.blurSigmaPx, config.deblurIterations))),
+        visibleWithScan(withGeometry(visibleSamples)),
+        thermalWithScan(withGeometry(thermalSamples)),
         mapPassEvery(config.mapVoxelsEveryOn(c.device().type)),
         visibleMapSamples(mapPass(visibleSamples, config)),
         thermalMapSamples(mapPass(thermalSamples, config)),
@@ -126,13 +138,12 @@ struct MappingPipeline::Impl {
     }
   }
 
-  gpu::GpuVoxelMap& map() { return *mapStorage; }
-  void ensureMap(Nanoseconds stamp) {
-    if (mapStorage) return;
+  gpu::GpuVoxelMap& map() { return mapStorage; }
+  void setEpoch(Nanoseconds stamp) {
+    if (epochSet) return;
+    epochSet = true;
     firstStamp = stamp;
-    gpu::VoxelMapConfig mc = cfg.map;
-    mc.epoch = stamp;
-    mapStorage.emplace(ctx, mc);
+    map().setEpoch(stamp);
   }
 
   void ensureCapacity(std::size_t points) {
@@ -251,7 +262,9 @@ struct MappingPipeline::Impl {
     const std::size_t centres =
         mapPassEvery > 0 && frames % std::size_t(mapPassEvery) == 0 ? mapCentres(viewCone(*T_W_I)) : 0;
     stream.begin();
-    recordPendingInsert();
+    // The latest scan's geometry, if not inserted yet, goes in with the first camera's samples;
+    // its voxels then carry the frame's time (within the pairing tolerance of the scan's).
+    const bool scanGoesWithFrame = insertPending;
     gpu::ColouriseImages visible, thermalImages;
     if (rgb && thermal) {
       fusion.record(stream, *rgb, *thermal);
@@ -287,8 +300,13 @@ struct MappingPipeline::Impl {
       thermalImages.temperature = &thermalOnly;
       ++counters.thermalOnlyFrames;
     }
-    if (rgb) visibleCol->record(stream, map(), *scanBuf, scanCount, *T_W_I * T_I_C, visible, t, visibleSamples);
-    if (thermal) thermalCol->record(stream, map(), *scanBuf, scanCount, *T_W_I * T_I_T, thermalImages, t, thermalSamples);
+    if (rgb)
+      visibleCol->record(stream, map(), *scanBuf, scanCount, *T_W_I * T_I_C, visible, t,
+                         scanGoesWithFrame ? visibleWithScan : visibleSamples);
+    if (thermal)
+      thermalCol->record(stream, map(), *scanBuf, scanCount, *T_W_I * T_I_T, thermalImages, t,
+                         scanGoesWithFrame && !rgb ? thermalWithScan : thermalSamples);
+    insertPending = false;
     if (centres > 0) {
       if (rgb) visibleMapCol->record(stream, map(), *centresBuf, centres, *T_W_I * T_I_C, visible, t, visibleMapSamples);
       if (thermal)
@@ -370,7 +388,7 @@ struct MappingPipeline::Impl {
   }
 
   void push(drivers::SensorMessage m) {
-    ensureMap(drivers::stampOf(m));
+    setEpoch(drivers::stampOf(m));
     sync.push(std::move(m));
     release();
   }
@@ -462,14 +480,14 @@ const PipelineCounters& MappingPipeline::counters() const {
   return c;
 }
 gpu::VoxelMapCounters MappingPipeline::mapCounters() const {
-  return impl_->mapStorage ? impl_->mapStorage->counters() : gpu::VoxelMapCounters{};
+  return impl_->mapStorage.counters();
 }
 const std::map<std::string, StageTiming>& MappingPipeline::stages() const { return impl_->stages; }
 const Trajectory& MappingPipeline::trajectory() const { return impl_->trajectory; }
 std::size_t MappingPipeline::framesProcessed() const { return impl_->frames; }
 std::vector<gpu::VoxelRecord> MappingPipeline::downloadMap() const {
   impl_->settleFrame();
-  return impl_->mapStorage ? impl_->mapStorage->download() : std::vector<gpu::VoxelRecord>{};
+  return impl_->mapStorage.download();
 }
 const PipelineConfig& MappingPipeline::config() const { return impl_->cfg; }
 const std::string& MappingPipeline::poseSourceName() const { return impl_->poseName; }

@@ -78,7 +78,10 @@ nlohmann::json runMapping(gpu::Context& context, const MapRunOptions& o) {
   } else {
     poses = makeDefaultPoses(rig, sim ? &*sim : nullptr);
   }
+  // Made before the first message (GPU buffers, the map's table), and timed apart from the run.
+  const auto setupStart = Clock::now();
   MappingPipeline pipeline(context, rig, o.config, std::move(poses));
+  const double setupSeconds = std::chrono::duration<double>(Clock::now() - setupStart).count();
 
   double pipelineSeconds = 0;
   std::size_t messages = 0;
@@ -186,6 +189,7 @@ nlohmann::json runMapping(gpu::Context& context, const MapRunOptions& o) {
   summary["pipeline_seconds"] = pipelineSeconds;  // of run_seconds: in the pipeline (the rest: reading, waiting)
   summary["realtime_factor"] = runSeconds > 0 ? dataSeconds / runSeconds : 0.0;
   summary["export_seconds"] = exportSeconds;
+  summary["setup_seconds"] = setupSeconds;  // the pipeline's construction, before the first message
   nlohmann::json stages = nlohmann::json::object();
   for (const auto& [name, t] : pipeline.stages()) {
     const double n = double(std::max<std::uint64_t>(t.calls, 1));
