@@ -18,6 +18,7 @@ Kernel::Pipeline::~Pipeline() {
 namespace {
 
 constexpr std::uint32_t kCpuMaxGroups = 128;
+constexpr std::uint64_t kCpuMinItemsPerGroup = 2048;
 
 std::string cacheKey(const KernelDesc& d) {
   std::ostringstream key;
@@ -97,7 +98,13 @@ Kernel::Kernel(Context& context, KernelDesc desc) : desc_(std::move(desc)) {
   // A CPU driver (lavapipe) pays per work group, and a few hundred groups keep its threads busy;
   // grid-stride shaders then loop over more items per invocation (measured: fusion chain 245 ->
   // 150 ms of CPU per frame pair on 2 cores).
-  if (ctx.info.type == DeviceType::Cpu) maxGroups_ = std::min<std::uint32_t>(maxGroups_, kCpuMaxGroups);
+  // Small dispatches pay per group too (a group's shared-memory set-up, barriers and epilogue):
+  // at least 2048 items a group took a scan's colouriser call (24k points) from 9.6 to 8.0 ms and
+  // the bench from 30.4 to 33.6 frames/s (measured A/B); large dispatches keep their 128 groups.
+  if (ctx.info.type == DeviceType::Cpu) {
+    maxGroups_ = std::min<std::uint32_t>(maxGroups_, kCpuMaxGroups);
+    minItemsPerGroup_ = kCpuMinItemsPerGroup;
+  }
 
   const std::string key = cacheKey(desc_);
   std::lock_guard lock(ctx.pipelinesMutex);
@@ -107,7 +114,8 @@ Kernel::Kernel(Context& context, KernelDesc desc) : desc_(std::move(desc)) {
 }
 
 std::uint32_t Kernel::groupsFor(std::uint64_t items) const {
-  const std::uint64_t groups = (items + desc_.localSize - 1) / desc_.localSize;
+  const std::uint64_t perGroup = std::max<std::uint64_t>(desc_.localSize, minItemsPerGroup_);
+  const std::uint64_t groups = (items + perGroup - 1) / perGroup;
   return static_cast<std::uint32_t>(std::min<std::uint64_t>(groups, maxGroups_));
 }
 

@@ -144,10 +144,19 @@ TEST_F(StreamTest, TwoStreamsDoubleBufferFrames) {
 TEST_F(StreamTest, GroupCountsAreClampedForGridStrideKernels) {
   Kernel fill(context(), fillDesc(32));
   const std::uint32_t limit = context().device().limits.maxComputeWorkGroupCount[0];
-  EXPECT_EQ(fill.groupsFor(33), 2u);
+  const bool cpu = context().device().type == DeviceType::Cpu;
+  EXPECT_EQ(fill.groupsFor(0), 0u);
+  if (cpu) {  // CPU drivers pay per group: at least 2048 items each
+    EXPECT_EQ(fill.groupsFor(33), 1u);
+    EXPECT_EQ(fill.groupsFor(2048), 1u);
+    EXPECT_EQ(fill.groupsFor(2049), 2u);
+    EXPECT_EQ(fill.groupsFor(24000), 12u);
+  } else {
+    EXPECT_EQ(fill.groupsFor(33), 2u);
+  }
   const std::uint32_t clamped = fill.groupsFor(std::uint64_t(limit) * 32 * 4);
   EXPECT_LE(clamped, limit);
-  if (context().device().type == DeviceType::Cpu) EXPECT_EQ(clamped, 128u);  // CPU drivers: few, long groups
+  if (cpu) EXPECT_EQ(clamped, 128u);  // CPU drivers: few, long groups
   else EXPECT_EQ(clamped, limit);
   // A clamped dispatch still covers every element.
   const std::uint32_t n = 10000;

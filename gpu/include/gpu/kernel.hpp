@@ -32,7 +32,8 @@ class Kernel {
   Kernel(Context& context, KernelDesc desc);
 
   const KernelDesc& desc() const { return desc_; }
-  // Work groups for `items` threads, clamped to the device limit (shaders loop grid-stride).
+  // Work groups for `items` threads, clamped to the device limit (shaders loop grid-stride); on a
+  // CPU device at most 128, each for at least 2048 items.
   std::uint32_t groupsFor(std::uint64_t items) const;
 
   struct Pipeline;
@@ -41,6 +42,7 @@ class Kernel {
  private:
   KernelDesc desc_;
   std::uint32_t maxGroups_ = 0;
+  std::uint64_t minItemsPerGroup_ = 1;
   std::shared_ptr<const Pipeline> pipeline_;
 };
 
