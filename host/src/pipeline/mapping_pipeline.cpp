@@ -67,7 +67,7 @@ struct MappingPipeline::Impl {
   Eigen::Isometry3d T_I_C, T_I_T;  // cameras in the IMU frame
   // Made with the pipeline (its table's first touch costs a quarter of a second on lavapipe, which
   // a live run must not spend on its first message); its epoch becomes the first message's stamp.
-  gpu::GpuVoxelMap mapStorage;
+  gpu::GpuVoxelMap voxelMap;
   bool epochSet = false;
   gpu::Stream stream;
   gpu::ThermalFusion fusion;
@@ -110,7 +110,7 @@ struct MappingPipeline::Impl {
   Impl(gpu::Context& c, const Rig& r, const PipelineConfig& config, std::unique_ptr<PoseSource> p)
       : ctx(c), rig(r), cfg(config), poses(std::move(p)), poseName(poses->name()),
         T_I_C(r.lidar.T_I_L * r.rgb.T_cam_L.inverse()), T_I_T(r.lidar.T_I_L * r.thermal.T_cam_L.inverse()),
-        mapStorage(c, config.map),
+        voxelMap(c, config.map),
         stream(c, 48),
         fusion(c, r.rgb.model.width, r.rgb.model.height, r.thermal.model.width, r.thermal.model.height,
                fusionFor(r, config.fusion),
@@ -138,12 +138,11 @@ struct MappingPipeline::Impl {
     }
   }
 
-  gpu::GpuVoxelMap& map() { return mapStorage; }
   void setEpoch(Nanoseconds stamp) {
     if (epochSet) return;
     epochSet = true;
     firstStamp = stamp;
-    map().setEpoch(stamp);
+    voxelMap.setEpoch(stamp);
   }
 
   void ensureCapacity(std::size_t points) {
@@ -197,7 +196,7 @@ struct MappingPipeline::Impl {
       scansSinceRegion = 0;
       flushInsert();
       const auto regionStart = Clock::now();
-      map().updateActiveRegion(s.T_W_I.translation(), cfg.activeRadius);
+      voxelMap.updateActiveRegion(s.T_W_I.translation(), cfg.activeRadius);
       StageTiming& region = stages["active_region"];
       region.cpuMs += msSince(regionStart);
       ++region.calls;
@@ -205,20 +204,15 @@ struct MappingPipeline::Impl {
     processFrames(false);
   }
 
-  void recordPendingInsert() {
-    if (!insertPending) return;
-    map().recordInsert(stream, *scanBuf, scanCount, scanStamp);
-    insertPending = false;
-  }
-
   void flushInsert() {
     settleFrame();
     if (!insertPending) return;
     const auto start = Clock::now();
     stream.begin();
-    recordPendingInsert();
+    voxelMap.recordInsert(stream, *scanBuf, scanCount, scanStamp);
+    insertPending = false;
     stream.run();
-    map().sync();
+    voxelMap.sync();
     addStageTimes(msSince(start), "map_insert");
   }
 
@@ -301,16 +295,16 @@ struct MappingPipeline::Impl {
       ++counters.thermalOnlyFrames;
     }
     if (rgb)
-      visibleCol->record(stream, map(), *scanBuf, scanCount, *T_W_I * T_I_C, visible, t,
+      visibleCol->record(stream, voxelMap, *scanBuf, scanCount, *T_W_I * T_I_C, visible, t,
                          scanGoesWithFrame ? visibleWithScan : visibleSamples);
     if (thermal)
-      thermalCol->record(stream, map(), *scanBuf, scanCount, *T_W_I * T_I_T, thermalImages, t,
+      thermalCol->record(stream, voxelMap, *scanBuf, scanCount, *T_W_I * T_I_T, thermalImages, t,
                          scanGoesWithFrame && !rgb ? thermalWithScan : thermalSamples);
     insertPending = false;
     if (centres > 0) {
-      if (rgb) visibleMapCol->record(stream, map(), *centresBuf, centres, *T_W_I * T_I_C, visible, t, visibleMapSamples);
+      if (rgb) visibleMapCol->record(stream, voxelMap, *centresBuf, centres, *T_W_I * T_I_C, visible, t, visibleMapSamples);
       if (thermal)
-        thermalMapCol->record(stream, map(), *centresBuf, centres, *T_W_I * T_I_T, thermalImages, t, thermalMapSamples);
+        thermalMapCol->record(stream, voxelMap, *centresBuf, centres, *T_W_I * T_I_T, thermalImages, t, thermalMapSamples);
     }
     // CPU and GPU overlap: the frame runs on the GPU while the pipeline goes on with the next
     // messages (the odometry of the next scan); whatever touches the GPU's buffers settles it first.
@@ -325,7 +319,7 @@ struct MappingPipeline::Impl {
     const InFlightFrame f = *inFlight;
     inFlight.reset();
     stream.wait();
-    map().sync();
+    voxelMap.sync();
     ++frames;
     addStageTimes(f.recordMs + msSince(start), f.stage);
   }
@@ -353,7 +347,7 @@ struct MappingPipeline::Impl {
   // has doubled.
   std::size_t mapCentres(const gpu::ViewCone& cone) {
     flushInsert();
-    const std::size_t need = std::max<std::size_t>(map().size(), 1);
+    const std::size_t need = std::max<std::size_t>(voxelMap.size(), 1);
     if (!centresBuf || centresBuf->size() < need) {
       const std::size_t n = std::max(need * 2, centresBuf ? centresBuf->size() * 2 : std::size_t(1) << 16);
       centresBuf.emplace(ctx, n, "map centroids");
@@ -362,13 +356,13 @@ struct MappingPipeline::Impl {
     }
     const auto start = Clock::now();
     stream.begin();
-    map().recordCentres(stream, *centresBuf, cone,
+    voxelMap.recordCentres(stream, *centresBuf, cone,
                         cfg.mapVoxels == "all" ? gpu::GpuVoxelMap::CentreFilter::All
                                                : gpu::GpuVoxelMap::CentreFilter::Unobserved,
                         cfg.mapMaxIncidenceDeg < 90.0 ? gpu::GpuVoxelMap::CentreNormals::Required
                                                       : gpu::GpuVoxelMap::CentreNormals::Off);
     stream.run();
-    const std::size_t n = map().centreCount();
+    const std::size_t n = voxelMap.centreCount();
     addStageTimes(msSince(start), "map_centroids");
     ++counters.mapVoxelPasses;
     counters.mapVoxelsColoured += n;
@@ -480,14 +474,14 @@ const PipelineCounters& MappingPipeline::counters() const {
   return c;
 }
 gpu::VoxelMapCounters MappingPipeline::mapCounters() const {
-  return impl_->mapStorage.counters();
+  return impl_->voxelMap.counters();
 }
 const std::map<std::string, StageTiming>& MappingPipeline::stages() const { return impl_->stages; }
 const Trajectory& MappingPipeline::trajectory() const { return impl_->trajectory; }
 std::size_t MappingPipeline::framesProcessed() const { return impl_->frames; }
 std::vector<gpu::VoxelRecord> MappingPipeline::downloadMap() const {
   impl_->settleFrame();
-  return impl_->mapStorage.download();
+  return impl_->voxelMap.download();
 }
 const PipelineConfig& MappingPipeline::config() const { return impl_->cfg; }
 const std::string& MappingPipeline::poseSourceName() const { return impl_->poseName; }
