@@ -19,6 +19,7 @@
 #include "gpu/context.hpp"
 #include "gpu/stream.hpp"
 #include "gpu/voxel_map.hpp"
+#include "reference/voxel_map.hpp"
 #include "reference/voxel_map_threaded.hpp"
 
 namespace {
@@ -123,8 +124,79 @@ void cpuColourise(benchmark::State& state, std::size_t n, int width, int height)
   state.SetLabel(std::to_string(threads) + " CPU threads");
 }
 
+// A walled square, 30 m a side and 4 m high, sampled every 2.5 cm: about 0.55M surface voxels of
+// 5 cm, each with a plane of neighbours (the map's centroid pass with normals).
+std::vector<glm::vec4> roomPoints() {
+  std::vector<glm::vec4> points;
+  const float step = 0.025f, side = 30.0f, height = 4.0f;
+  for (float x = 0; x < side; x += step)
+    for (float y = 0; y < side; y += step) points.push_back({x - 15.0f, y - 15.0f, -1.5f, 1.0f});
+  for (float t = 0; t < side; t += step)
+    for (float z = 0; z < height; z += step) {
+      points.push_back({t - 15.0f, -15.0f, z - 1.5f, 1.0f});
+      points.push_back({t - 15.0f, 14.99f, z - 1.5f, 1.0f});
+      points.push_back({-15.0f, t - 15.0f, z - 1.5f, 1.0f});
+      points.push_back({14.99f, t - 15.0f, z - 1.5f, 1.0f});
+    }
+  return points;
+}
+
+// The map's centroids with their normals (GpuVoxelMap::recordCentres, every voxel, Required) and
+// the CPU reference of the same (reference::voxelCentres on the downloaded voxels, one thread).
+void gpuMapCentres(benchmark::State& state) {
+  gpu::Context& ctx = context();
+  const auto points = roomPoints();
+  gpu::VoxelMapConfig cfg;
+  cfg.initialCapacity = capacityFor(points.size() / 4);
+  gpu::GpuVoxelMap map(ctx, cfg);
+  gpu::Buffer<glm::vec4> gpuPoints(ctx, points.size(), "points");
+  gpuPoints.upload(points);
+  gpu::Stream stream(ctx);
+  stream.begin();
+  map.recordInsert(stream, gpuPoints, points.size(), 0);
+  stream.run();
+  map.sync();
+  gpu::Buffer<glm::vec4> out(ctx, map.size(), "centres");
+  double gpuMs = 0;
+  for (auto _ : state) {
+    stream.begin();
+    map.recordCentres(stream, out, {}, gpu::GpuVoxelMap::CentreFilter::All, gpu::GpuVoxelMap::CentreNormals::Required);
+    stream.run();
+    for (const auto& s : stream.stageTimes()) gpuMs += s.gpuMs;
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * map.size()));
+  state.counters["gpu_ms"] = gpuMs / static_cast<double>(state.iterations());
+  state.counters["voxels"] = double(map.size());
+  state.counters["with_normal"] = double(map.centreCount());
+  state.SetLabel(ctx.device().name);
+}
+
+void cpuMapCentres(benchmark::State& state) {
+  gpu::Context& ctx = context();
+  const auto points = roomPoints();
+  gpu::VoxelMapConfig cfg;
+  cfg.initialCapacity = capacityFor(points.size() / 4);
+  gpu::GpuVoxelMap map(ctx, cfg);
+  gpu::Buffer<glm::vec4> gpuPoints(ctx, points.size(), "points");
+  gpuPoints.upload(points);
+  gpu::Stream stream(ctx);
+  stream.begin();
+  map.recordInsert(stream, gpuPoints, points.size(), 0);
+  stream.run();
+  map.sync();
+  const std::vector<gpu::VoxelRecord> voxels = map.download();
+  std::size_t n = 0;
+  for (auto _ : state) n = reference::voxelCentres(voxels, cfg.voxelSize, true).size();
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * voxels.size()));
+  state.counters["voxels"] = double(voxels.size());
+  state.counters["centres"] = double(n);
+  state.SetLabel("1 CPU thread");
+}
+
 }  // namespace
 
+BENCHMARK(gpuMapCentres)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
+BENCHMARK(cpuMapCentres)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
 BENCHMARK_CAPTURE(gpuColourise, 1M_1280x1024, 1'000'000, 1280, 1024)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 BENCHMARK_CAPTURE(cpuColourise, 1M_1280x1024, 1'000'000, 1280, 1024)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 BENCHMARK_CAPTURE(gpuColourise, 1M_3840x2160, 1'000'000, 3840, 2160)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);

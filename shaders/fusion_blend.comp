@@ -23,7 +23,8 @@ void main() {
   // Read once: the stores below could alias the parameter buffer as far as the compiler knows.
   bool perPixel = params.mode.z == 1u;
   vec3 weights = params.blend.xyz;
-  for (uint p = gl_GlobalInvocationID.x; p < total; p += gridStride()) {
+  ItemRange pItems = itemRange(total);
+  for (uint p = pItems.first; p < pItems.end; p += pItems.step) {
     uint id = 0u;
     uint root = labels[p];
     if (root != kNoLabel) {

@@ -15,7 +15,8 @@ layout(std430, binding = 3) readonly buffer State { Threshold state; };
 void main() {
   uint w = params.visible.size.x;
   uint n = state.hot_pixels;
-  for (uint i = gl_GlobalInvocationID.x; i < n; i += gridStride()) {
+  ItemRange iItems = itemRange(n);
+  for (uint i = iItems.first; i < iItems.end; i += iItems.step) {
     uint p = hot_list[i];
     uint y = p / w, x = p - y * w;
     if (x > 0u && labels[p - 1u] != kNoLabel) unite(p, p - 1u);

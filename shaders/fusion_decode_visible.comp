@@ -49,7 +49,8 @@ void decodePixel(uint x, uint y) {
 void main() {
   if (pc.format == kFormatBayerRggb8 && (pc.stride & 3u) == 0u && (pc.width & 3u) == 0u) {
     uint quadsPerRow = pc.width / 4u, total = quadsPerRow * pc.height;
-    for (uint q = gl_GlobalInvocationID.x; q < total; q += gridStride()) {
+    ItemRange qItems = itemRange(total);
+    for (uint q = qItems.first; q < qItems.end; q += qItems.step) {
       uint y = q / quadsPerRow, x0 = (q - y * quadsPerRow) * 4u;
       if (x0 >= 4u && x0 + 4u < pc.width && y >= 1u && y + 1u < pc.height) {
         demosaicQuad(x0, y);
@@ -62,7 +63,8 @@ void main() {
   bool quads = pc.format != kFormatBayerRggb8 && (pc.stride & 3u) == 0u;
   if (!quads) {
     uint total = pc.width * pc.height;
-    for (uint p = gl_GlobalInvocationID.x; p < total; p += gridStride()) {
+    ItemRange pItems = itemRange(total);
+    for (uint p = pItems.first; p < pItems.end; p += pItems.step) {
       uint y = p / pc.width;
       decodePixel(p - y * pc.width, y);
     }
@@ -71,7 +73,8 @@ void main() {
   // Four pixels per invocation: 1 word (mono8) or 3 words (rgb8/bgr8) of a row.
   uint quadsPerRow = (pc.width + 3u) / 4u;
   uint total = quadsPerRow * pc.height;
-  for (uint q = gl_GlobalInvocationID.x; q < total; q += gridStride()) {
+  ItemRange qItems = itemRange(total);
+  for (uint q = qItems.first; q < qItems.end; q += qItems.step) {
     uint y = q / quadsPerRow, x0 = (q - y * quadsPerRow) * 4u;
     if (x0 + 4u > pc.width) {
       for (uint x = x0; x < pc.width; ++x) decodePixel(x, y);

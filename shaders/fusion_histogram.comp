@@ -28,7 +28,8 @@ void main() {
   uint total = pc.count;
   float lo = stats.mn, hi = stats.mx;
   uint quads = (total + 3u) / 4u;
-  for (uint q = gl_GlobalInvocationID.x; q < quads; q += gridStride()) {
+  ItemRange qItems = itemRange(quads);
+  for (uint q = qItems.first; q < qItems.end; q += qItems.step) {
     vec4 v = t[q];  // one 16-byte load for four pixels
     uint p = 4u * q;
     if (p < total && isFiniteBits(v.x)) atomicAdd(s_hist[binOf(v.x, lo, hi)], 1u);

@@ -16,7 +16,8 @@ layout(push_constant) uniform Push { uint use_depth; } pc;
 void main() {
   uvec2 vsize = params.visible.size.xy;
   uint total = vsize.x * vsize.y;
-  for (uint p = gl_GlobalInvocationID.x; p < total; p += gridStride()) {
+  ItemRange pItems = itemRange(total);
+  for (uint p = pItems.first; p < pItems.end; p += pItems.step) {
     uint v = p / vsize.x, u = p - v * vsize.x;
     vec4 fc = params.visible.focal_centre;
     precise float x = (float(u) - fc.z) / fc.x;

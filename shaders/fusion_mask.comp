@@ -39,7 +39,8 @@ void main() {
   uint quads = (total + 3u) / 4u;
   // Four pixels per invocation, each buffer read or written once per quad (the visible-grid
   // buffers hold a multiple of 4 pixels).
-  for (uint q = gl_GlobalInvocationID.x; q < quads; q += gridStride()) {
+  ItemRange qItems = itemRange(quads);
+  for (uint q = qItems.first; q < qItems.end; q += qItems.step) {
     vec4 v = t[q], previous = smoothed[q], s;
     uvec4 label;
     uint p = 4u * q;

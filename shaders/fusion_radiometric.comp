@@ -51,7 +51,8 @@ void main() {
   if (pc.bytes_per_pixel == 2u && (pc.stride & 7u) == 0u && (pc.width & 3u) == 0u) {
     uint quadsPerRow = pc.width / 4u, strideWords = pc.stride / 4u;
     uint total = quadsPerRow * pc.height;
-    for (uint q = gl_GlobalInvocationID.x; q < total; q += gridStride()) {
+    ItemRange qItems = itemRange(total);
+    for (uint q = qItems.first; q < qItems.end; q += qItems.step) {
       uint y = q / quadsPerRow, x0 = (q - y * quadsPerRow) * 4u;
       uint w = y * strideWords + x0 / 2u;
       uint a = raw[w], b = raw[w + 1u];
@@ -60,7 +61,8 @@ void main() {
     return;
   }
   uint total = pc.width * pc.height;
-  for (uint p = gl_GlobalInvocationID.x; p < total; p += gridStride()) {
+  ItemRange pItems = itemRange(total);
+  for (uint p = pItems.first; p < pItems.end; p += pItems.step) {
     uint y = p / pc.width, x = p - y * pc.width;
     uint b = y * pc.stride + x * pc.bytes_per_pixel;
     uint count = pc.bytes_per_pixel == 2u ? (byteAt(b) | (byteAt(b + 1u) << 8)) : byteAt(b);

@@ -54,7 +54,8 @@ void main() {
   uint w = params.visible.size.x;
   uint total = state.hot_pixels;
   uint runs = (total + kRun - 1u) / kRun;
-  for (uint run = gl_GlobalInvocationID.x; run < runs; run += gridStride()) {
+  ItemRange runItems = itemRange(runs);
+  for (uint run = runItems.first; run < runItems.end; run += runItems.step) {
     Partial a = Partial(kNoLabel, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u);
     uint end = min(total, (run + 1u) * kRun);
     for (uint i = run * kRun; i < end; ++i) {

@@ -71,7 +71,8 @@ void main() {
   uint total = vsize.x * vsize.y;
   uint quads = (total + 3u) / 4u;
   bool identity = params.mode.w == 0u;  // read once: the stores could alias params for the compiler
-  for (uint q = gl_GlobalInvocationID.x; q < quads; q += gridStride()) {
+  ItemRange qItems = itemRange(quads);
+  for (uint q = qItems.first; q < qItems.end; q += qItems.step) {
     uint p0 = 4u * q;
     uvec4 rgb = uvec4(0u);
     vec4 t = vec4(kNaN);

@@ -16,7 +16,8 @@ void main() {
   uint total = params.thermal.size.x * params.thermal.size.y;
   float tmin = state.t_min, range = state.t_max - state.t_min;
   float threshold = state.t_adaptive_smoothed;
-  for (uint p = gl_GlobalInvocationID.x; p < total; p += gridStride()) {
+  ItemRange pItems = itemRange(total);
+  for (uint p = pItems.first; p < pItems.end; p += pItems.step) {
     float v = t[p];
     bool valid = isFiniteBits(v) && range > 0.0;
     precise float q = (v - tmin) / range;

@@ -1,4 +1,4 @@
-// First pass of the image statistics: each work group reduces a grid-strided share of the valid
+// First pass of the image statistics: each work group reduces a contiguous share of the valid
 // (finite) pixels of a float image into one Moments partial. The two variants differ only in how
 // the threads of a group are combined (reduceGroup, defined by the including shader).
 #include "moments.glsl"
@@ -21,7 +21,8 @@ Moments reduceGroup(Moments mine);
 void main() {
   Moments m = emptyMoments();
   uint total = pc.width * pc.height;
-  for (uint i = gl_GlobalInvocationID.x; i < total; i += gridStride()) {
+  ItemRange iItems = itemRange(total);
+  for (uint i = iItems.first; i < iItems.end; i += iItems.step) {
     uint y = i / pc.width;
     float v = pixels[y * pc.row_stride + (i - y * pc.width)];
     if (isFiniteBits(v)) addValue(m, v);

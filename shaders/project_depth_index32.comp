@@ -6,7 +6,8 @@
 layout(std430, binding = 2) buffer Depth { uint words[]; };  // [2p] index, [2p+1] depth bits
 
 void main() {
-  for (uint i = gl_GlobalInvocationID.x; i < pc.count; i += gridStride()) {
+  ItemRange iItems = itemRange(pc.count);
+  for (uint i = iItems.first; i < iItems.end; i += iItems.step) {
     float depth;
     uint pixel;
     if (projectIndex(i, depth, pixel) == kProjected &&

@@ -10,7 +10,8 @@ layout(std430, binding = 2) buffer Depth { uint64_t depth_index[]; };
 
 void main() {
   beginCounts();
-  for (uint i = gl_GlobalInvocationID.x; i < pc.count; i += gridStride()) {
+  ItemRange iItems = itemRange(pc.count);
+  for (uint i = iItems.first; i < iItems.end; i += iItems.step) {
     float depth;
     uint pixel;
     if (projectIndex(i, depth, pixel) == kProjected)

@@ -13,7 +13,8 @@ layout(std430, binding = 2) buffer Depth { uint nearestDepth[]; };
 layout(push_constant) uniform Push { uint count; } pc;
 
 void main() {
-  for (uint i = gl_GlobalInvocationID.x; i < pc.count; i += gridStride()) {
+  ItemRange iItems = itemRange(pc.count);
+  for (uint i = iItems.first; i < iItems.end; i += iItems.step) {
     vec2 uv;
     float depth;
     uint pixel;

@@ -19,7 +19,8 @@ void main() {
   uint n = pc.width4 * pc.height;
   int r = int(pc.radius);
   const uvec4 kEmpty = uvec4(0xffffffffu);
-  for (uint q = gl_GlobalInvocationID.x; q < n; q += gridStride()) {
+  ItemRange qItems = itemRange(n);
+  for (uint q = qItems.first; q < qItems.end; q += qItems.step) {
     // Row and group of four by a float division (CPU drivers have no vector integer division),
     // corrected by one row either way: exact for any image.
     int y = int(float(q) / float(pc.width4));

@@ -6,6 +6,7 @@
 layout(std430, binding = 2) buffer Frame { uint words[]; };
 
 void main() {
-  for (uint i = gl_GlobalInvocationID.x; i < S.info.z; i += gridStride())
+  ItemRange iItems = itemRange(S.info.z);
+  for (uint i = iItems.first; i < iItems.end; i += iItems.step)
     FOR_EACH_COVERED_PIXEL(i, { atomicMin(words[2u * pixel + 1u], floatBitsToUint(depth)); })
 }

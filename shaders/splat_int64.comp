@@ -8,6 +8,7 @@
 layout(std430, binding = 2) buffer Frame { uint64_t frame[]; };
 
 void main() {
-  for (uint i = gl_GlobalInvocationID.x; i < S.info.z; i += gridStride())
+  ItemRange iItems = itemRange(S.info.z);
+  for (uint i = iItems.first; i < iItems.end; i += iItems.step)
     FOR_EACH_COVERED_PIXEL(i, { atomicMin(frame[pixel], (uint64_t(floatBitsToUint(depth)) << 32) | uint64_t(colour)); })
 }

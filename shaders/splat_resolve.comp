@@ -9,7 +9,8 @@ layout(std430, binding = 3) writeonly buffer Image { uint image[]; };
 
 void main() {
   uint n = S.info.x * S.info.y;
-  for (uint p = gl_GlobalInvocationID.x; p < n; p += gridStride()) {
+  ItemRange pItems = itemRange(n);
+  for (uint p = pItems.first; p < pItems.end; p += pItems.step) {
     uint d = words[2u * p + 1u];
     if (d == 0xffffffffu) {
       image[p] = S.background.x;

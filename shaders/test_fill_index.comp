@@ -6,6 +6,7 @@ layout(local_size_x_id = 0) in;
 layout(std430, binding = 0) writeonly buffer Data { float data[]; };
 layout(push_constant) uniform Push { uint count; float scale; float offset; } pc;
 void main() {
-  for (uint i = gl_GlobalInvocationID.x; i < pc.count; i += gridStride())
+  ItemRange iItems = itemRange(pc.count);
+  for (uint i = iItems.first; i < iItems.end; i += iItems.step)
     data[i] = float(i) * pc.scale + pc.offset;
 }

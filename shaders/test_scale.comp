@@ -7,6 +7,7 @@ layout(std430, binding = 0) readonly buffer Src { float src[]; };
 layout(std430, binding = 1) writeonly buffer Dst { float dst[]; };
 layout(push_constant) uniform Push { uint count; float factor; } pc;
 void main() {
-  for (uint i = gl_GlobalInvocationID.x; i < pc.count; i += gridStride())
+  ItemRange iItems = itemRange(pc.count);
+  for (uint i = iItems.first; i < iItems.end; i += iItems.step)
     dst[i] = src[i] * pc.factor;
 }

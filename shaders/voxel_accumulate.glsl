@@ -135,7 +135,8 @@ void main() {
   // outcome costs more than the point's own work on CPU drivers).
   uint nPoints = 0u, nNew = 0u, nUpdated = 0u, nDropped = 0u, nProbeFail = 0u, nProjected = 0u, nVisible = 0u,
        nOccluded = 0u, nRgb = 0u, nTemperature = 0u, nHot = 0u, nOutOfView = 0u, nOblique = 0u;
-  for (uint i = gl_GlobalInvocationID.x; i < P.window.w; i += gridStride()) {
+  ItemRange iItems = itemRange(P.window.w);
+  for (uint i = iItems.first; i < iItems.end; i += iItems.step) {
     vec3 p = points[i].xyz;
     ++nPoints;
     ivec3 c;

@@ -90,7 +90,8 @@ bool neighbourhoodNormal(ivec3 v, vec3 o, out vec3 n) {
 }
 
 void main() {
-  for (uint s = gl_GlobalInvocationID.x; s < pc.capacity; s += gridStride()) {
+  ItemRange sItems = itemRange(pc.capacity);
+  for (uint s = sItems.first; s < sItems.end; s += sItems.step) {
     uvec2 k = slotKey(s);
     uvec4 g = slotGeometry(s);
     if (k == kEmptyKey || g.x == 0u) continue;

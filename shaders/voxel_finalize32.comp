@@ -9,6 +9,7 @@ layout(std430, binding = 0) buffer Owner { uint owner[]; };
 layout(push_constant) uniform Push { uint capacity; } pc;
 
 void main() {
-  for (uint s = gl_GlobalInvocationID.x; s < pc.capacity; s += gridStride())
+  ItemRange sItems = itemRange(pc.capacity);
+  for (uint s = sItems.first; s < sItems.end; s += sItems.step)
     if (owner[s] != 0u) owner[s] = 0xffffffffu;
 }

@@ -24,7 +24,8 @@ layout(std430, binding = 5) readonly buffer Params { MergeParams M; };
 uvec2 ownerKey(uint ownerId) { return srcSlots[ownerId - 1u].xy; }
 
 void main() {
-  for (uint i = gl_GlobalInvocationID.x; i < M.info.x; i += gridStride()) {
+  ItemRange iItems = itemRange(M.info.x);
+  for (uint i = iItems.first; i < iItems.end; i += iItems.step) {
     uvec4 slot = srcSlots[i];
     uvec2 k = slot.xy;
     uvec4 g = srcGeo[i];

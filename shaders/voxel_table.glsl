@@ -69,15 +69,21 @@ ivec3 unpackKey(uvec2 k) {
   return ivec3(b) - ivec3(kKeyBias);
 }
 
-uint hashKey(uvec2 k) {
-  uint h = (k.x * 0x9e3779b1u) ^ (k.y * 0x85ebca77u + 0x165667b1u);
+// A key's home slot. The 2x2x2 voxels of a brick get consecutive home slots (eight times the
+// brick's hash plus the voxel's place in the brick), so that a voxel's 26 neighbours lie in 8 runs
+// of 8 slots and a scan's points, which hit nearby voxels, share cache lines.
+uvec2 brickOf(uvec2 k) { return uvec2(k.x & ~0x200001u, k.y & ~0x400u); }  // lowest bit of x, y, z cleared
+uint placeInBrick(uvec2 k) { return (k.x & 1u) | ((k.x >> 20) & 2u) | ((k.y >> 8) & 4u); }
+uint hashBrick(uvec2 brick) {
+  uint h = (brick.x * 0x9e3779b1u) ^ (brick.y * 0x85ebca77u + 0x165667b1u);
   h ^= h >> 15;
   h *= 0x2c1b3c6du;
   h ^= h >> 12;
   h *= 0x297a2d39u;
   h ^= h >> 15;
-  return h;
+  return h << 3;
 }
+uint hashKey(uvec2 k) { return hashBrick(brickOf(k)) | placeInBrick(k); }
 
 uvec2 ownerKey(uint ownerId);  // the key of this dispatch's item ownerId - 1
 
@@ -156,10 +162,10 @@ uvec2 slotKey(uint s) { return slots[s].key; }
 bool readCameraLines(uint s) { return (colour[s].bw & temp[s].countSum & extra[s].hotObs) == uvec2(0xffffffffu); }
 #endif
 
-// The slot of key k, or kNoSlot (plain reads: for kernels that run after the insertions).
-uint findKey(uvec2 k, uint capacity) {
+// The slot of key k, or kNoSlot, probing from slot s (its home slot; plain reads: for kernels
+// that run after the insertions).
+uint findKeyFrom(uvec2 k, uint s, uint capacity) {
   uint mask = capacity - 1u;
-  uint s = hashKey(k) & mask;
   for (uint probe = 0u; probe < capacity; ++probe) {
     uvec2 other = slotKey(s);
     if (other == k) return s;
@@ -168,5 +174,6 @@ uint findKey(uvec2 k, uint capacity) {
   }
   return kNoSlot;
 }
+uint findKey(uvec2 k, uint capacity) { return findKeyFrom(k, hashKey(k) & (capacity - 1u), capacity); }
 
 #endif

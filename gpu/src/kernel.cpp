@@ -96,7 +96,7 @@ Kernel::Kernel(Context& context, KernelDesc desc) : desc_(std::move(desc)) {
                    std::to_string(std::min(limits.maxComputeWorkGroupSize[0], limits.maxComputeWorkGroupInvocations)) + ")");
   maxGroups_ = limits.maxComputeWorkGroupCount[0];
   // A CPU driver (lavapipe) pays per work group, and a few hundred groups keep its threads busy;
-  // grid-stride shaders then loop over more items per invocation (measured: fusion chain 245 ->
+  // shaders (common.glsl: itemRange) then loop over more items per invocation (measured: fusion chain 245 ->
   // 150 ms of CPU per frame pair on 2 cores).
   // Small dispatches pay per group too (a group's shared-memory set-up, barriers and epilogue):
   // at least 2048 items a group took a scan's colouriser call (24k points) from 9.6 to 8.0 ms and

@@ -12,14 +12,16 @@ namespace thermomap::reference {
 namespace {
 
 std::uint32_t hashKey(std::uint64_t key) {  // shaders/voxel_table.glsl: hashKey
-  const auto lo = static_cast<std::uint32_t>(key), hi = static_cast<std::uint32_t>(key >> 32);
+  const std::uint64_t brick = key & ~((1ull << 0) | (1ull << 21) | (1ull << 42));
+  const auto place = static_cast<std::uint32_t>((key & 1u) | ((key >> 20) & 2u) | ((key >> 40) & 4u));
+  const auto lo = static_cast<std::uint32_t>(brick), hi = static_cast<std::uint32_t>(brick >> 32);
   std::uint32_t h = (lo * 0x9e3779b1u) ^ (hi * 0x85ebca77u + 0x165667b1u);
   h ^= h >> 15;
   h *= 0x2c1b3c6du;
   h ^= h >> 12;
   h *= 0x297a2d39u;
   h ^= h >> 15;
-  return h;
+  return (h << 3) | place;
 }
 
 void add64(std::uint64_t& word, std::uint32_t lo, std::uint32_t hi) {
