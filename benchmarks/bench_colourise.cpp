@@ -157,15 +157,19 @@ void gpuMapCentres(benchmark::State& state) {
   stream.run();
   map.sync();
   gpu::Buffer<glm::vec4> out(ctx, map.size(), "centres");
-  double gpuMs = 0;
+  double gpuMs = 0, normalsMs = 0;
   for (auto _ : state) {
     stream.begin();
     map.recordCentres(stream, out, {}, gpu::GpuVoxelMap::CentreFilter::All, gpu::GpuVoxelMap::CentreNormals::Required);
     stream.run();
-    for (const auto& s : stream.stageTimes()) gpuMs += s.gpuMs;
+    for (const auto& s : stream.stageTimes()) {
+      gpuMs += s.gpuMs;
+      if (s.name == "voxel normals") normalsMs += s.gpuMs;
+    }
   }
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * map.size()));
   state.counters["gpu_ms"] = gpuMs / static_cast<double>(state.iterations());
+  state.counters["normals_ms"] = normalsMs / static_cast<double>(state.iterations());
   state.counters["voxels"] = double(map.size());
   state.counters["with_normal"] = double(map.centreCount());
   state.SetLabel(ctx.device().name);

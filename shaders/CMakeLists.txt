@@ -15,6 +15,7 @@ thermomap_add_shader_library(thermomap_shaders
     voxel_merge_32.comp
     voxel_finalize32.comp
     voxel_centres.comp
+    voxel_centre_normals.comp
     splat_int64.comp
     splat_depth32.comp
     splat_colour32.comp

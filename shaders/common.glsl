@@ -19,7 +19,9 @@ struct ItemRange {
   uint first, end, step;
 };
 ItemRange itemRangeOf(uint n, uint groupSize) {
-  uint chunk = n / gl_NumWorkGroups.x + (n % gl_NumWorkGroups.x != 0u ? 1u : 0u);
+  // At least a group's width per chunk: a dispatch sized for more items than there are leaves
+  // whole groups idle rather than most invocations of every group.
+  uint chunk = max(n / gl_NumWorkGroups.x + (n % gl_NumWorkGroups.x != 0u ? 1u : 0u), groupSize);
   uint begin = gl_WorkGroupID.x * chunk;
   return ItemRange(begin + gl_LocalInvocationIndex, min(n, begin + chunk), groupSize);
 }

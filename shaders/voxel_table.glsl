@@ -1,6 +1,6 @@
 // The GPU voxel hash map (gpu/voxel_map.hpp), shared by the kernels that insert into it.
-// Open addressing with linear probing over a power-of-two table. A voxel key packs the integer
-// voxel coordinates (21 bits each, biased by 2^20) into 63 bits; all ones marks an empty slot.
+// Open addressing with linear probing over a power-of-two table (keys and probe order:
+// voxel_key.glsl).
 //
 // Two insertion paths, chosen by VOXEL_INT64 (define it and enable GL_EXT_shader_atomic_int64
 // before including):
@@ -16,6 +16,7 @@
 #ifndef THERMOMAP_VOXEL_TABLE_GLSL
 #define THERMOMAP_VOXEL_TABLE_GLSL
 #include "common.glsl"
+#include "voxel_key.glsl"
 
 // What every point touches: the slot (key, then first and ~last time in ms, both kept by atomicMin
 // so that an all-ones fill means "empty, never observed": one 16-byte read per probe) and the
@@ -48,42 +49,13 @@ layout(std430, binding = 10) buffer Temp { TempCell temp[]; };
 layout(std430, binding = 11) buffer Extra { ExtraCell extra[]; };
 layout(std430, binding = 12) buffer Counters { uint counters[]; };
 
-const uint kNoSlot = 0xffffffffu;
 const uint kSettled = 0xffffffffu;
-const int kKeyBias = 1 << 20;
-const uvec2 kEmptyKey = uvec2(0xffffffffu);
 
 // Counter slots (gpu/src/voxel_map_impl.hpp: VoxelCounter).
 const uint cPoints = 0u, cNewVoxels = 1u, cUpdated = 2u, cDropped = 3u, cProbeFail = 4u, cProjected = 5u,
            cVisible = 6u, cOccluded = 7u, cRgb = 8u, cTemperature = 9u, cHot = 10u, cOutOfView = 11u,
            cMergeNew = 12u, cMergeExisting = 13u, cEvicted = 14u, cRehashNew = 15u,
            cOblique = 16u;
-
-uvec2 packKey(ivec3 c) {
-  uvec3 b = uvec3(c + ivec3(kKeyBias));
-  return uvec2(b.x | (b.y << 21), (b.y >> 11) | (b.z << 10));
-}
-
-ivec3 unpackKey(uvec2 k) {
-  uvec3 b = uvec3(k.x & 0x1fffffu, (k.x >> 21) | ((k.y & 0x3ffu) << 11), k.y >> 10);
-  return ivec3(b) - ivec3(kKeyBias);
-}
-
-// A key's home slot. The 2x2x2 voxels of a brick get consecutive home slots (eight times the
-// brick's hash plus the voxel's place in the brick), so that a voxel's 26 neighbours lie in 8 runs
-// of 8 slots and a scan's points, which hit nearby voxels, share cache lines.
-uvec2 brickOf(uvec2 k) { return uvec2(k.x & ~0x200001u, k.y & ~0x400u); }  // lowest bit of x, y, z cleared
-uint placeInBrick(uvec2 k) { return (k.x & 1u) | ((k.x >> 20) & 2u) | ((k.y >> 8) & 4u); }
-uint hashBrick(uvec2 brick) {
-  uint h = (brick.x * 0x9e3779b1u) ^ (brick.y * 0x85ebca77u + 0x165667b1u);
-  h ^= h >> 15;
-  h *= 0x2c1b3c6du;
-  h ^= h >> 12;
-  h *= 0x297a2d39u;
-  h ^= h >> 15;
-  return h << 3;
-}
-uint hashKey(uvec2 k) { return hashBrick(brickOf(k)) | placeInBrick(k); }
 
 uvec2 ownerKey(uint ownerId);  // the key of this dispatch's item ownerId - 1
 
@@ -161,19 +133,5 @@ uvec4 slotGeometry(uint s) { return uvec4(geo[s].countX, geo[s].yz); }
 uvec2 slotKey(uint s) { return slots[s].key; }
 bool readCameraLines(uint s) { return (colour[s].bw & temp[s].countSum & extra[s].hotObs) == uvec2(0xffffffffu); }
 #endif
-
-// The slot of key k, or kNoSlot, probing from slot s (its home slot; plain reads: for kernels
-// that run after the insertions).
-uint findKeyFrom(uvec2 k, uint s, uint capacity) {
-  uint mask = capacity - 1u;
-  for (uint probe = 0u; probe < capacity; ++probe) {
-    uvec2 other = slotKey(s);
-    if (other == k) return s;
-    if (other == kEmptyKey) return kNoSlot;
-    s = (s + 1u) & mask;
-  }
-  return kNoSlot;
-}
-uint findKey(uvec2 k, uint capacity) { return findKeyFrom(k, hashKey(k) & (capacity - 1u), capacity); }
 
 #endif

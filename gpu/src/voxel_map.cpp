@@ -37,6 +37,12 @@ KernelDesc centresDesc() {
   return {"voxel_centres", b, 56, 128, {}};  // GpuVoxelMap::recordCentres: Push
 }
 
+KernelDesc centreNormalsDesc() {
+  return {"voxel_centre_normals",
+          {Access::Write, Access::ReadWrite, Access::Read, Access::ReadTexels, Access::ReadTexels},
+          56, 128, {}};
+}
+
 std::size_t powerOfTwoAtLeast(std::size_t n) { return std::bit_ceil(std::max<std::size_t>(n, 64)); }
 
 }  // namespace
@@ -175,7 +181,8 @@ GpuVoxelMap::Impl::Impl(Context& context, VoxelMapConfig cfg)
       accumulate(context, accumulateDesc(int64, kRgba8Image)),
       merge(context, mergeDesc(int64)),
       centres(context, centresDesc()),
-      centreCounts(context, 2, "voxel centre counts") {
+      centreNormals(context, centreNormalsDesc()),
+      centreCounts(context, 3, "voxel centre counts") {
   if (!(cfg.voxelSize > 0.0f) || !std::isfinite(cfg.voxelSize))
     throw GpuError("GpuVoxelMap: voxelSize must be positive and finite");
   if (!(cfg.maxLoad > 0.05 && cfg.maxLoad < 0.95)) throw GpuError("GpuVoxelMap: maxLoad must be in (0.05, 0.95)");
@@ -273,7 +280,9 @@ bool GpuVoxelMap::int64Path() const { return impl_->int64; }
 std::size_t GpuVoxelMap::capacity() const { return impl_->table->capacity; }
 std::size_t GpuVoxelMap::maxCapacity() const { return impl_->maxCapacity; }
 std::size_t GpuVoxelMap::size() const { return impl_->size; }
-std::size_t GpuVoxelMap::gpuBytes() const { return impl_->table->bytes(); }
+std::size_t GpuVoxelMap::gpuBytes() const {
+  return impl_->table->bytes() + (impl_->centreList ? impl_->centreList->bytes() : 0);
+}
 std::size_t GpuVoxelMap::hostStoreSize() const { return impl_->hostStore.size(); }
 VoxelMapCounters GpuVoxelMap::counters() const { return impl_->totals; }
 
@@ -311,6 +320,7 @@ void GpuVoxelMap::sync() {
   m.size += c[cNewVoxels];
   m.pending = 0;
   m.retired.clear();
+  m.retiredLists.clear();
   const std::vector<std::uint32_t> zeros(kVoxelCounters, 0u);
   m.counters.upload(zeros);
 }
@@ -332,17 +342,26 @@ void GpuVoxelMap::recordCentres(Stream& stream, Buffer<glm::vec4>& out, const Vi
                   glm::vec4(glm::vec3(float(cone.axis.x()), float(cone.axis.y()), float(cone.axis.z())), 0.0f),
                   filter == CentreFilter::Unobserved ? 1u : 0u, static_cast<std::uint32_t>(normals)};
   VoxelTable& t = *m.table;
+  const bool withNormals = normals != CentreNormals::Off;
+  if (withNormals && (!m.centreList || m.centreList->size() < out.size())) {
+    if (m.centreList) m.retiredLists.push_back(std::move(*m.centreList));  // the stream may still use it
+    m.centreList.emplace(*m.ctx, std::max<std::size_t>(out.size(), 1), "voxel centre list");
+  }
+  m.centresMaxOut = out.size();
   stream.stage("voxel centres");
   stream.fill(m.centreCounts, 0);
   stream.dispatch(m.centres, m.centres.groupsFor(t.capacity),
-                  {&out, &m.centreCounts, &m.dummyU32, &m.dummyU32, &m.dummyU32, &m.dummyU32, &t.slots, &t.owner,
-                   &t.geo, &t.colour, &t.temp, &t.extra, &m.counters},
+                  {&out, &m.centreCounts, withNormals ? &*m.centreList : &m.dummyU32, &m.dummyU32, &m.dummyU32,
+                   &m.dummyU32, &t.slots, &t.owner, &t.geo, &t.colour, &t.temp, &t.extra, &m.counters},
                   push);
+  if (!withNormals) return;
+  stream.stage("voxel normals");
+  stream.dispatch(m.centreNormals, m.centreNormals.groupsFor(out.size()),
+                  {&out, &m.centreCounts, &*m.centreList, &t.slots, &t.geo}, push);
 }
 
 std::size_t GpuVoxelMap::centreCount() const {
-  const auto c = impl_->centreCounts.download();
-  return std::min<std::size_t>(c[0], c[0] - c[1]);
+  return std::min<std::size_t>(impl_->centreCounts.download()[0], impl_->centresMaxOut);
 }
 
 std::size_t GpuVoxelMap::centresLeftOut() const { return impl_->centreCounts.download()[1]; }
@@ -422,6 +441,7 @@ void GpuVoxelMap::updateActiveRegion(const Eigen::Vector3d& centre, double radiu
   m.size += c2[cMergeNew];
   m.pending = 0;
   m.retired.clear();
+  m.retiredLists.clear();
   m.totals.restored += n;
   m.counters.upload(zeros);
 }

@@ -82,8 +82,11 @@ struct GpuVoxelMap::Impl {
   Kernel accumulate, merge;
   std::optional<Kernel> accumulateRaw[2];  // for raw RGB frames, mono/rgb/bgr and Bayer (made at the first)
   std::optional<Kernel> finalize;
-  Kernel centres;
-  Buffer<std::uint32_t> centreCounts;
+  Kernel centres, centreNormals;
+  Buffer<std::uint32_t> centreCounts;  // voxel_centres.glsl: Count
+  std::optional<Buffer<std::uint32_t>> centreList;  // the slots whose normals are wanted (made at the first such pass)
+  std::vector<Buffer<std::uint32_t>> retiredLists;  // smaller lists kept until the stream completes
+  std::size_t centresMaxOut = 0;                    // the last pass's output room
   std::size_t size = 0, pending = 0;  // voxels at the last sync; points recorded since
   VoxelMapCounters totals;
   std::unordered_map<std::uint64_t, VoxelRecord> hostStore;

@@ -343,6 +343,28 @@ TEST_F(VoxelMapTest, CentroidNormalsMatchTheReferenceAndTheSurface) {
   std::vector<glm::vec4> withNormal;
   std::copy_if(got.begin(), got.end(), std::back_inserter(withNormal), [](const glm::vec4& q) { return decodeCentreNormal(q.w).has_value(); });
   EXPECT_EQ(required, withNormal);
+  // The normals come from a list of the voxels in view (two kernels): too small an output keeps
+  // as many as fit and counts the rest, and a larger output in the same stream (the list grows
+  // while the first pass may still use it) gets them all.
+  Buffer<glm::vec4> few(context(), 100, "few"), all(context(), map.size(), "all");
+  s.begin();
+  map.recordCentres(s, few, {}, GpuVoxelMap::CentreFilter::All, GpuVoxelMap::CentreNormals::Where);
+  map.recordCentres(s, all, {}, GpuVoxelMap::CentreFilter::All, GpuVoxelMap::CentreNormals::Where);
+  s.run();
+  std::vector<glm::vec4> again = all.download();
+  std::sort(again.begin(), again.end(), byPosition);
+  EXPECT_EQ(again, got);
+  s.begin();
+  map.recordCentres(s, few, {}, GpuVoxelMap::CentreFilter::All, GpuVoxelMap::CentreNormals::Where);
+  s.run();
+  EXPECT_EQ(map.centreCount(), 100u);
+  EXPECT_EQ(map.centresLeftOut(), map.size() - 100);
+  const std::vector<glm::vec4> kept = few.download();
+  const auto inGot = [&](const glm::vec4& q) {
+    const auto it = std::lower_bound(got.begin(), got.end(), q, byPosition);
+    return it != got.end() && *it == q;
+  };
+  EXPECT_EQ(std::count_if(kept.begin(), kept.end(), inGot), 100);
 }
 
 // ---- colouriser -------------------------------------------------------------------------
