@@ -173,15 +173,16 @@ TEST_F(MappingPipelineTest, MapVoxelsInViewAreColouredToo) {
   EXPECT_GT(samplesLimited, samplesScan);
 }
 
-// colourise.map_voxels_every defaults to "auto": map passes on a GPU, none on a CPU device
-// (lavapipe), where they would take the pipeline below its frame-rate target.
+// colourise.map_voxels_every defaults to "auto": map passes every 10th frame on a GPU, every 20th
+// on a CPU device (lavapipe), where each costs more.
 TEST_F(MappingPipelineTest, DefaultMapPassesFollowTheDevice) {
   const drivers::sim::Simulator sim(shortWalk(1.0));
   const PipelineConfig defaults;
   ASSERT_EQ(defaults.mapVoxelsEvery, PipelineConfig::kMapVoxelsAuto);
   const MappingPipeline pipeline(context(), sim.rig(), defaults, makeGivenPoses(truthTrajectory(sim), sim.rig()));
   const bool cpu = context().device().type == gpu::DeviceType::Cpu;
-  EXPECT_EQ(pipeline.mapVoxelsEvery(), cpu ? 0 : PipelineConfig::kAutoMapVoxelsEvery) << context().device().name;
+  EXPECT_EQ(pipeline.mapVoxelsEvery(), cpu ? PipelineConfig::kAutoMapVoxelsEveryCpu : PipelineConfig::kAutoMapVoxelsEvery)
+      << context().device().name;
   PipelineConfig explicitEvery;
   explicitEvery.mapVoxelsEvery = 3;
   const MappingPipeline three(context(), sim.rig(), explicitEvery, makeGivenPoses(truthTrajectory(sim), sim.rig()));

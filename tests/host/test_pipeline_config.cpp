@@ -47,7 +47,7 @@ TEST(PipelineConfig, DefaultsAndEverySection) {
   EXPECT_FLOAT_EQ(c.mapDepthTolerance, 0.01f);
   EXPECT_FLOAT_EQ(d.mapDepthTolerance, 0.005f);
   EXPECT_EQ(d.mapVoxelsEvery, PipelineConfig::kMapVoxelsAuto);
-  EXPECT_EQ(d.mapVoxelsEveryOn(gpu::DeviceType::Cpu), 0);
+  EXPECT_EQ(d.mapVoxelsEveryOn(gpu::DeviceType::Cpu), PipelineConfig::kAutoMapVoxelsEveryCpu);
   EXPECT_EQ(d.mapVoxelsEveryOn(gpu::DeviceType::Discrete), PipelineConfig::kAutoMapVoxelsEvery);
   EXPECT_EQ(d.mapVoxelsEveryOn(gpu::DeviceType::Integrated), PipelineConfig::kAutoMapVoxelsEvery);
   EXPECT_EQ(c.mapVoxelsEveryOn(gpu::DeviceType::Cpu), 5);  // a number is taken as given on every device

@@ -60,10 +60,12 @@ struct PipelineConfig {
   int deblurIterations = 8;             // colourise.deblur_iterations: against the thermal lens blur; 0: off
   // colourise.map_voxels_every: every n-th camera frame also colours the map's voxels (their
   // centroids) that the cameras see, not just the current scan; 0: never; "auto" (the default,
-  // kMapVoxelsAuto): kAutoMapVoxelsEvery on a GPU, never on a CPU device such as lavapipe, where a
-  // pass of a grown map costs about a second (mapVoxelsEveryOn gives the value a device runs).
+  // kMapVoxelsAuto): kAutoMapVoxelsEvery on a GPU, kAutoMapVoxelsEveryCpu on a CPU device such as
+  // lavapipe, where a pass of a grown map costs a few hundred ms (mapVoxelsEveryOn gives the value
+  // a device runs).
   static constexpr int kMapVoxelsAuto = -1;
   static constexpr int kAutoMapVoxelsEvery = 10;
+  static constexpr int kAutoMapVoxelsEveryCpu = 20;
   int mapVoxelsEvery = kMapVoxelsAuto;
   // colourise.map_voxels: which of them, "all" or "unobserved" (those still without an RGB or a
   // temperature sample: the gaps the scans left; a fifth of the cost, fewer samples per voxel).

@@ -58,7 +58,7 @@ void PipelineConfig::validate() const {
 
 int PipelineConfig::mapVoxelsEveryOn(gpu::DeviceType device) const {
   if (mapVoxelsEvery != kMapVoxelsAuto) return mapVoxelsEvery;
-  return device == gpu::DeviceType::Cpu ? 0 : kAutoMapVoxelsEvery;
+  return device == gpu::DeviceType::Cpu ? kAutoMapVoxelsEveryCpu : kAutoMapVoxelsEvery;
 }
 
 PipelineConfig parsePipelineYaml(const std::string& text, const std::string& source) {
