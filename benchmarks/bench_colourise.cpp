@@ -7,6 +7,8 @@
 // steadier figure on a shared machine), GPU ms of the depth pass and the window passes, and the
 // map's memory: bytes_per_slot = all its GPU buffers / capacity, bytes_per_voxel = the same /
 // voxels held (the table is sized so that a whole frame of new voxels stays under maxLoad).
+// gpuMapCentres / cpuMapCentres: the map's centroid pass with normals (GpuVoxelMap::recordCentres)
+// against its CPU reference, over the voxels of a walled square.
 #include <benchmark/benchmark.h>
 
 #include <bit>
