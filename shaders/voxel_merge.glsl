@@ -3,6 +3,9 @@
 // of the (complemented) extremes, so merging is order-independent. With keepAll == 0 only
 // voxels whose centre lies within the sphere (centre, radius) are merged; merged source voxels
 // get their point count zeroed, so what keeps a non-zero count afterwards is what was evicted.
+// Streaming out, the voxels that leave (outside the sphere, or finding no slot) are also copied,
+// as far as there is room, into Evicted, five 16-byte words each (slot, geometry, colour,
+// temperature, extra), their source count zeroed: the host then reads those alone.
 #include "voxel_table.glsl"
 
 layout(local_size_x_id = 0) in;
@@ -11,6 +14,7 @@ struct MergeParams {
   uvec4 info;           // source count, keepAll, counter slot (new; +1 existing), capacity
   vec4 centreRadius2;   // sphere centre (world), radius^2
   vec4 voxel;           // size, 1/size, -, -
+  uvec4 evict;          // room in Evicted (records), -, -, -
 };
 
 // The source's arrays as 32-bit words (the same bytes on either path).
@@ -20,6 +24,19 @@ layout(std430, binding = 2) readonly buffer SrcColour { uvec4 srcColour[]; };
 layout(std430, binding = 3) readonly buffer SrcTemp { uvec4 srcTemp[]; };
 layout(std430, binding = 4) readonly buffer SrcExtra { uvec4 srcExtra[]; };
 layout(std430, binding = 5) readonly buffer Params { MergeParams M; };
+layout(std430, binding = 13) writeonly buffer Evicted { uvec4 evicted[]; };
+
+// Copies source voxel i into Evicted if there is room; its count then goes to zero.
+void evict(uint i, uvec4 slot, uvec4 g) {
+  uint j = atomicAdd(counters[cEvictListed], 1u);
+  if (j >= M.evict.x) return;
+  evicted[5u * j] = slot;
+  evicted[5u * j + 1u] = g;
+  evicted[5u * j + 2u] = srcColour[i];
+  evicted[5u * j + 3u] = srcTemp[i];
+  evicted[5u * j + 4u] = srcExtra[i];
+  srcGeo[i].x = 0u;
+}
 
 uvec2 ownerKey(uint ownerId) { return srcSlots[ownerId - 1u].xy; }
 
@@ -36,6 +53,7 @@ void main() {
       precise float d2 = (d.x * d.x + d.y * d.y) + d.z * d.z;
       if (!(d2 <= M.centreRadius2.w)) {
         atomicAdd(counters[cEvicted], 1u);
+        evict(i, slot, g);
         continue;
       }
     }
@@ -43,6 +61,7 @@ void main() {
     uint s = insertKey(k, i + 1u, M.info.w, isNew);
     if (s == kNoSlot) {
       atomicAdd(counters[cProbeFail], 1u);
+      if (M.info.y == 0u) evict(i, slot, g);
       continue;
     }
     atomicAdd(counters[M.info.z + (isNew ? 0u : 1u)], 1u);

@@ -55,7 +55,7 @@ const uint kSettled = 0xffffffffu;
 const uint cPoints = 0u, cNewVoxels = 1u, cUpdated = 2u, cDropped = 3u, cProbeFail = 4u, cProjected = 5u,
            cVisible = 6u, cOccluded = 7u, cRgb = 8u, cTemperature = 9u, cHot = 10u, cOutOfView = 11u,
            cMergeNew = 12u, cMergeExisting = 13u, cEvicted = 14u, cRehashNew = 15u,
-           cOblique = 16u;
+           cOblique = 16u, cEvictListed = 17u;
 
 uvec2 ownerKey(uint ownerId);  // the key of this dispatch's item ownerId - 1
 

@@ -28,6 +28,7 @@ KernelDesc accumulateDesc(bool int64, std::uint32_t rgbSource) {
 KernelDesc mergeDesc(bool int64) {
   std::vector<Access> b = {Access::Read, Access::ReadWrite, Access::Read, Access::Read, Access::Read, Access::Read};
   b.insert(b.end(), kTableAccess.begin(), kTableAccess.end());
+  b.push_back(Access::Write);  // voxel_merge.glsl: Evicted
   return {int64 ? "voxel_merge_int64" : "voxel_merge_32", b, 0, 128, {}};
 }
 
@@ -213,18 +214,20 @@ void GpuVoxelMap::Impl::recordFinalize(Stream& stream) {
 }
 
 void GpuVoxelMap::Impl::recordMerge(Stream& stream, VoxelTable& src, std::size_t srcCount, bool keepAll,
-                                    const Eigen::Vector3d& centre, double radius, std::uint32_t counterSlot) {
+                                    const Eigen::Vector3d& centre, double radius, std::uint32_t counterSlot,
+                                    RawBuffer* evicted, std::size_t evictRoom) {
   MergeParams m{};
   m.info = {static_cast<std::uint32_t>(srcCount), keepAll ? 1u : 0u, counterSlot,
             static_cast<std::uint32_t>(table->capacity)};
   m.centreRadius2 = {static_cast<float>(centre.x()), static_cast<float>(centre.y()), static_cast<float>(centre.z()),
                      static_cast<float>(radius * radius)};
   m.voxel = {config.voxelSize, 1.0f / config.voxelSize, 0.0f, 0.0f};
+  m.evict = {evicted ? static_cast<std::uint32_t>(evictRoom) : 0u, 0u, 0u, 0u};
   stream.update(mergeParams, &m, sizeof(m));
   VoxelTable& t = *table;
   stream.dispatch(merge, merge.groupsFor(srcCount),
                   {&src.slots, &src.geo, &src.colour, &src.temp, &src.extra, &mergeParams, &t.slots, &t.owner,
-                   &t.geo, &t.colour, &t.temp, &t.extra, &counters},
+                   &t.geo, &t.colour, &t.temp, &t.extra, &counters, evicted ? evicted : &dummyU32},
                   nullptr, 0);
   recordFinalize(stream);
 }
@@ -234,6 +237,7 @@ void GpuVoxelMap::Impl::reserve(Stream& stream, std::size_t incoming) {
   std::size_t cap = table->capacity;
   while (cap < maxCapacity && double(size + pending) > config.maxLoad * double(cap)) cap *= 2;
   if (cap == table->capacity) return;
+  spare.reset();  // of the old capacity
   stream.stage("voxel grow");
   auto old = std::move(table);
   table = std::make_unique<VoxelTable>(*ctx, cap, !int64);
@@ -281,7 +285,8 @@ std::size_t GpuVoxelMap::capacity() const { return impl_->table->capacity; }
 std::size_t GpuVoxelMap::maxCapacity() const { return impl_->maxCapacity; }
 std::size_t GpuVoxelMap::size() const { return impl_->size; }
 std::size_t GpuVoxelMap::gpuBytes() const {
-  return impl_->table->bytes() + (impl_->centreList ? impl_->centreList->bytes() : 0);
+  const Impl& m = *impl_;
+  return m.table->bytes() + (m.spare ? m.spare->bytes() : 0) + (m.centreList ? m.centreList->bytes() : 0);
 }
 std::size_t GpuVoxelMap::hostStoreSize() const { return impl_->hostStore.size(); }
 VoxelMapCounters GpuVoxelMap::counters() const { return impl_->totals; }
@@ -389,18 +394,43 @@ void GpuVoxelMap::updateActiveRegion(const Eigen::Vector3d& centre, double radiu
   Stream s(*m.ctx);
   s.begin();
   auto old = std::move(m.table);
-  m.table = std::make_unique<VoxelTable>(*m.ctx, old->capacity, !m.int64);
+  if (m.spare && m.spare->capacity == old->capacity) m.table = std::move(m.spare);
+  else m.table = std::make_unique<VoxelTable>(*m.ctx, old->capacity, !m.int64);
   m.table->recordClear(s);
-  m.recordMerge(s, *old, old->capacity, false, centre, radius, cRehashNew);
+  // The voxels that leave come back packed (at most every voxel held leaves), so that only they
+  // are read back, not the whole old table.
+  const std::size_t room = m.size + 1;
+  Buffer<glm::uvec4> evicted(*m.ctx, 5 * room, "evicted voxels");
+  m.recordMerge(s, *old, old->capacity, false, centre, radius, cRehashNew, &evicted, room);
   s.run();
   const auto c = m.counters.download();
-  for (const VoxelRecord& r : readTable(*old, old->capacity)) {  // what kept a count was evicted
+  const auto store = [&](const VoxelRecord& r) {
     auto [it, fresh] = m.hostStore.try_emplace(r.key, r);
     if (!fresh) mergeVoxel(it->second, r);
+  };
+  const std::size_t listed = std::min<std::size_t>(c[cEvictListed], room);
+  std::vector<glm::uvec4> words(5 * listed);
+  if (listed > 0) evicted.download(words.data(), words.size() * sizeof(glm::uvec4));
+  for (std::size_t i = 0; i < listed; ++i) {
+    const glm::uvec4* w = &words[5 * i];
+    VoxelRecord r;
+    r.key = std::uint64_t(w[0].x) | (std::uint64_t(w[0].y) << 32);
+    r.time = {w[0].z, w[0].w};
+    r.geo = w[1];
+    r.colour = w[2];
+    r.temp = w[3];
+    r.extra = w[4];
+    store(r);
   }
+  // No room left (the voxel count was off): what kept a count in the old table was evicted.
+  if (c[cEvictListed] > room)
+    for (const VoxelRecord& r : readTable(*old, old->capacity)) store(r);
   m.size = c[cRehashNew];
   m.totals.evicted += c[cEvicted];
-  old.reset();
+  // On a CPU device the old table stays as the next update's target: a fresh one's first touch
+  // (page faults over 80 bytes a slot) cost more than the rehash itself.
+  if (m.ctx->device().type == DeviceType::Cpu) m.spare = std::move(old);
+  else old.reset();
   // In: stored voxels within the sphere.
   std::vector<VoxelRecord> back;
   const double vs = m.config.voxelSize;

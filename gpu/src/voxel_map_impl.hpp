@@ -38,14 +38,15 @@ struct MergeParams {
   glm::uvec4 info;  // count, keepAll, counter slot, capacity
   glm::vec4 centreRadius2;
   glm::vec4 voxel;
+  glm::uvec4 evict;  // room for evicted records (voxel_merge.glsl: Evicted), -, -, -
 };
-static_assert(sizeof(MergeParams) == 48);
+static_assert(sizeof(MergeParams) == 64);
 static_assert(offsetof(MergeParams, centreRadius2) == 16);
 
 // shaders/voxel_table.glsl counter slots.
 enum VoxelCounter : std::uint32_t {
   cPoints, cNewVoxels, cUpdated, cDropped, cProbeFail, cProjected, cVisible, cOccluded, cRgb, cTemperature,
-  cHot, cOutOfView, cMergeNew, cMergeExisting, cEvicted, cRehashNew, cOblique, kVoxelCounters
+  cHot, cOutOfView, cMergeNew, cMergeExisting, cEvicted, cRehashNew, cOblique, cEvictListed, kVoxelCounters
 };
 
 // shaders/voxel_table.glsl: KeySlot
@@ -74,6 +75,7 @@ struct GpuVoxelMap::Impl {
   std::size_t maxCapacity = 0;
   std::unique_ptr<VoxelTable> table;
   std::vector<std::unique_ptr<VoxelTable>> retired;  // old tables kept until the stream completes
+  std::unique_ptr<VoxelTable> spare;  // CPU devices: the table the last active-region update left, reused by the next
   Buffer<std::uint32_t> counters;
   Buffer<AccumulateParams> params;
   Buffer<MergeParams> mergeParams;
@@ -98,7 +100,8 @@ struct GpuVoxelMap::Impl {
   void recordAccumulate(Stream& stream, const Buffer<glm::vec4>& points, std::size_t count,
                         const AccumulateParams& p, const RawBuffer& depth, const ColouriseImages* images);
   void recordMerge(Stream& stream, VoxelTable& src, std::size_t srcCount, bool keepAll,
-                   const Eigen::Vector3d& centre, double radius, std::uint32_t counterSlot);
+                   const Eigen::Vector3d& centre, double radius, std::uint32_t counterSlot,
+                   RawBuffer* evicted = nullptr, std::size_t evictRoom = 0);
   void recordFinalize(Stream& stream);
   AccumulateParams baseParams(std::size_t count, Nanoseconds stamp) const;
 };
