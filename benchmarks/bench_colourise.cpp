@@ -145,19 +145,28 @@ std::vector<glm::vec4> roomPoints() {
 
 // The map's centroids with their normals (GpuVoxelMap::recordCentres, every voxel, Required) and
 // the CPU reference of the same (reference::voxelCentres on the downloaded voxels, one thread).
-void gpuMapCentres(benchmark::State& state) {
-  gpu::Context& ctx = context();
-  const auto points = roomPoints();
+// The room's points (about 4 a voxel) in a map sized for its voxels.
+gpu::VoxelMapConfig roomConfig() {
   gpu::VoxelMapConfig cfg;
-  cfg.initialCapacity = capacityFor(points.size() / 4);
-  gpu::GpuVoxelMap map(ctx, cfg);
+  cfg.initialCapacity = capacityFor(roomPoints().size() / 4);
+  return cfg;
+}
+
+void insertRoom(gpu::Context& ctx, gpu::GpuVoxelMap& map, gpu::Stream& stream) {
+  const auto points = roomPoints();
   gpu::Buffer<glm::vec4> gpuPoints(ctx, points.size(), "points");
   gpuPoints.upload(points);
-  gpu::Stream stream(ctx);
   stream.begin();
   map.recordInsert(stream, gpuPoints, points.size(), 0);
   stream.run();
   map.sync();
+}
+
+void gpuMapCentres(benchmark::State& state) {
+  gpu::Context& ctx = context();
+  gpu::GpuVoxelMap map(ctx, roomConfig());
+  gpu::Stream stream(ctx);
+  insertRoom(ctx, map, stream);
   gpu::Buffer<glm::vec4> out(ctx, map.size(), "centres");
   double gpuMs = 0, normalsMs = 0;
   for (auto _ : state) {
@@ -179,20 +188,12 @@ void gpuMapCentres(benchmark::State& state) {
 
 void cpuMapCentres(benchmark::State& state) {
   gpu::Context& ctx = context();
-  const auto points = roomPoints();
-  gpu::VoxelMapConfig cfg;
-  cfg.initialCapacity = capacityFor(points.size() / 4);
-  gpu::GpuVoxelMap map(ctx, cfg);
-  gpu::Buffer<glm::vec4> gpuPoints(ctx, points.size(), "points");
-  gpuPoints.upload(points);
+  gpu::GpuVoxelMap map(ctx, roomConfig());
   gpu::Stream stream(ctx);
-  stream.begin();
-  map.recordInsert(stream, gpuPoints, points.size(), 0);
-  stream.run();
-  map.sync();
+  insertRoom(ctx, map, stream);
   const std::vector<gpu::VoxelRecord> voxels = map.download();
   std::size_t n = 0;
-  for (auto _ : state) n = reference::voxelCentres(voxels, cfg.voxelSize, true).size();
+  for (auto _ : state) n = reference::voxelCentres(voxels, map.config().voxelSize, true).size();
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * voxels.size()));
   state.counters["voxels"] = double(voxels.size());
   state.counters["centres"] = double(n);
