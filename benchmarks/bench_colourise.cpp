@@ -13,6 +13,7 @@
 
 #include <bit>
 #include <ctime>
+#include <memory>
 #include <random>
 #include <thread>
 
@@ -143,30 +144,28 @@ std::vector<glm::vec4> roomPoints() {
   return points;
 }
 
-// The map's centroids with their normals (GpuVoxelMap::recordCentres, every voxel, Required) and
-// the CPU reference of the same (reference::voxelCentres on the downloaded voxels, one thread).
 // The room's points (about 4 a voxel) in a map sized for its voxels.
-gpu::VoxelMapConfig roomConfig() {
-  gpu::VoxelMapConfig cfg;
-  cfg.initialCapacity = capacityFor(roomPoints().size() / 4);
-  return cfg;
-}
-
-void insertRoom(gpu::Context& ctx, gpu::GpuVoxelMap& map, gpu::Stream& stream) {
+std::unique_ptr<gpu::GpuVoxelMap> roomMap(gpu::Context& ctx, gpu::Stream& stream) {
   const auto points = roomPoints();
+  gpu::VoxelMapConfig cfg;
+  cfg.initialCapacity = capacityFor(points.size() / 4);
+  auto map = std::make_unique<gpu::GpuVoxelMap>(ctx, cfg);
   gpu::Buffer<glm::vec4> gpuPoints(ctx, points.size(), "points");
   gpuPoints.upload(points);
   stream.begin();
-  map.recordInsert(stream, gpuPoints, points.size(), 0);
+  map->recordInsert(stream, gpuPoints, points.size(), 0);
   stream.run();
-  map.sync();
+  map->sync();
+  return map;
 }
 
+// The map's centroids with their normals (GpuVoxelMap::recordCentres, every voxel, Required) and
+// the CPU reference of the same (reference::voxelCentres on the downloaded voxels, one thread).
 void gpuMapCentres(benchmark::State& state) {
   gpu::Context& ctx = context();
-  gpu::GpuVoxelMap map(ctx, roomConfig());
   gpu::Stream stream(ctx);
-  insertRoom(ctx, map, stream);
+  const auto room = roomMap(ctx, stream);
+  gpu::GpuVoxelMap& map = *room;
   gpu::Buffer<glm::vec4> out(ctx, map.size(), "centres");
   double gpuMs = 0, normalsMs = 0;
   for (auto _ : state) {
@@ -188,12 +187,11 @@ void gpuMapCentres(benchmark::State& state) {
 
 void cpuMapCentres(benchmark::State& state) {
   gpu::Context& ctx = context();
-  gpu::GpuVoxelMap map(ctx, roomConfig());
   gpu::Stream stream(ctx);
-  insertRoom(ctx, map, stream);
-  const std::vector<gpu::VoxelRecord> voxels = map.download();
+  const auto map = roomMap(ctx, stream);
+  const std::vector<gpu::VoxelRecord> voxels = map->download();
   std::size_t n = 0;
-  for (auto _ : state) n = reference::voxelCentres(voxels, map.config().voxelSize, true).size();
+  for (auto _ : state) n = reference::voxelCentres(voxels, map->config().voxelSize, true).size();
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * voxels.size()));
   state.counters["voxels"] = double(voxels.size());
   state.counters["centres"] = double(n);

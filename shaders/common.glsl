@@ -14,7 +14,7 @@ bool isFiniteBits(float x) { return (floatBitsToUint(x) & 0x7f800000u) != 0x7f80
 // r.step)`. Each work group takes one contiguous chunk, its invocations side by side. A grid
 // stride would do on a GPU, but a CPU device (lavapipe) runs each 8-lane bundle of a group through
 // its whole loop in turn, so there every step of a grid stride jumped by the whole grid, to a new
-// page: a map-table scan ran at a fifth of a GB/s.
+// page: a map-table scan ran at about half a GB/s.
 struct ItemRange {
   uint first, end, step;
 };

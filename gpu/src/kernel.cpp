@@ -96,8 +96,8 @@ Kernel::Kernel(Context& context, KernelDesc desc) : desc_(std::move(desc)) {
                    std::to_string(std::min(limits.maxComputeWorkGroupSize[0], limits.maxComputeWorkGroupInvocations)) + ")");
   maxGroups_ = limits.maxComputeWorkGroupCount[0];
   // A CPU driver (lavapipe) pays per work group, and a few hundred groups keep its threads busy;
-  // shaders (common.glsl: itemRange) then loop over more items per invocation (measured: fusion chain 245 ->
-  // 150 ms of CPU per frame pair on 2 cores).
+  // shaders (common.glsl: itemRange) then loop over more items per invocation (measured: fusion
+  // chain 245 -> 150 ms of CPU per frame pair on 2 cores).
   // Small dispatches pay per group too (a group's shared-memory set-up, barriers and epilogue):
   // at least 2048 items a group took a scan's colouriser call (24k points) from 9.6 to 8.0 ms and
   // the bench from 30.4 to 33.6 frames/s (measured A/B); large dispatches keep their 128 groups.

@@ -32,8 +32,8 @@ class Kernel {
   Kernel(Context& context, KernelDesc desc);
 
   const KernelDesc& desc() const { return desc_; }
-  // Work groups for `items` threads, clamped to the device limit (shaders loop over common.glsl: itemRange); on a
-  // CPU device at most 128, each for at least 2048 items.
+  // Work groups for `items` threads, clamped to the device limit (shaders loop over their items
+  // with common.glsl: itemRange); on a CPU device at most 128, each for at least 2048 items.
   std::uint32_t groupsFor(std::uint64_t items) const;
 
   struct Pipeline;
