@@ -21,6 +21,7 @@
 #include "bench_scene.hpp"
 #include "gpu/context.hpp"
 #include "gpu/stream.hpp"
+#include "gpu/thermal_deblur.hpp"
 #include "gpu/voxel_map.hpp"
 #include "reference/voxel_map.hpp"
 #include "reference/voxel_map_threaded.hpp"
@@ -64,7 +65,9 @@ gpu::Context& context() {
 
 std::size_t capacityFor(std::size_t n) { return std::bit_ceil(std::size_t(double(2 * n) / 0.75)); }
 
-void gpuColourise(benchmark::State& state, std::size_t n, int width, int height) {
+// thermal: as the mapper's thermal camera samples a scan whose geometry is in the map already (no
+// geometry, the thermal deblur kernel of the simulated rig's 0.7 px blur around each sample).
+void gpuColourise(benchmark::State& state, std::size_t n, int width, int height, bool thermal = false) {
   const CameraModel cam = bench::benchCamera(width, height);
   gpu::Context& ctx = context();
   const auto points = bench::benchPoints(n);
@@ -82,6 +85,14 @@ void gpuColourise(benchmark::State& state, std::size_t n, int width, int height)
   gpu::Colouriser colouriser(ctx, cam, n);
   gpu::Stream stream(ctx);
   gpu::ColouriseSettings st;
+  if (thermal) {
+    st.temperatureKernel = gpu::thermalDeblurKernel(0.7, 8);
+    st.insertGeometry = false;
+    stream.begin();
+    map.recordInsert(stream, gpuPoints, n, 0);
+    stream.run();
+    map.sync();
+  }
   double gpuMs = 0, projectMs = 0, windowMs = 0;
   const double cpu0 = processCpuMs();
   for (auto _ : state) {
@@ -202,6 +213,8 @@ void cpuMapCentres(benchmark::State& state) {
 
 BENCHMARK(gpuMapCentres)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
 BENCHMARK(cpuMapCentres)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
+BENCHMARK_CAPTURE(gpuColourise, 24k_1280x1024, 24'000, 1280, 1024)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(60);
+BENCHMARK_CAPTURE(gpuColourise, 24k_640x512_thermal, 24'000, 640, 512, true)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(60);
 BENCHMARK_CAPTURE(gpuColourise, 1M_1280x1024, 1'000'000, 1280, 1024)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 BENCHMARK_CAPTURE(cpuColourise, 1M_1280x1024, 1'000'000, 1280, 1024)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 BENCHMARK_CAPTURE(gpuColourise, 1M_3840x2160, 1'000'000, 3840, 2160)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);

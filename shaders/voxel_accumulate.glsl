@@ -32,11 +32,17 @@ struct AccumulateParams {
 layout(std430, binding = 0) readonly buffer Points { vec4 points[]; };
 layout(std430, binding = 1) readonly buffer Params { AccumulateParams P; };
 // Per pixel: the nearest depth (float bits; project_depth_nearest32), or with window.x = 0 the
-// nearest in the pixel's neighbourhood window (then project_depth_window).
-layout(std430, binding = 2) readonly buffer Depth { uint windowDepth[]; };
+// nearest in the pixel's neighbourhood window (then project_depth_window). This image and the
+// temperature image are read through texel buffers: a point reads up to 25 depths of its window
+// and up to 121 temperatures of the deblur kernel, scattered reads that CPU drivers turn into
+// vector gathers there (into a loop over the lanes from a storage buffer): 15-20 % off a thermal
+// call on lavapipe (bench_colourise 24k_640x512_thermal).
+layout(binding = 2) uniform usamplerBuffer depthTexels;
+uint windowDepth(uint i) { return texelFetch(depthTexels, int(i)).x; }
 // RGBA8 (R in the low byte), or the raw frame as its camera sent it (decoded per sample).
 layout(std430, binding = 3) readonly buffer Rgb { uint rgb[]; };
-layout(std430, binding = 4) readonly buffer Temperature { float temperature[]; };
+layout(binding = 4) uniform usamplerBuffer temperatureTexels;  // float bits
+float temperature(int i) { return uintBitsToFloat(texelFetch(temperatureTexels, i).x); }
 layout(std430, binding = 5) readonly buffer Label { uint label[]; };
 
 uint visibleWord(uint i) { return rgb[i]; }
@@ -91,7 +97,7 @@ uint bilinear(uint c00, uint c10, uint c01, uint c11, uint shift, float ax, floa
 // pixels, weighted once, divided by the whole kernel's sum (table.w's bits). Otherwise edges are
 // clamped, invalid taps skipped and the weights renormalised. An invalid pixel stays invalid.
 float temperatureAt(int px, int py, int W, int H) {
-  float own = temperature[py * W + px];
+  float own = temperature(py * W + px);
   int R = int(P.table.z);
   if (R == 0 || !isFiniteBits(own)) return own;
   if (px >= R && py >= R && px + R < W && py + R < H) {
@@ -99,10 +105,10 @@ float temperatureAt(int px, int py, int W, int H) {
     for (int dy = 0; dy <= R; ++dy)
       for (int dx = 0; dx <= R; ++dx) {
         int up = (py - dy) * W, down = (py + dy) * W;
-        precise float mirrored = temperature[up + px + dx];
-        if (dx > 0) mirrored += temperature[up + px - dx];
-        if (dy > 0) mirrored += temperature[down + px + dx];
-        if (dx > 0 && dy > 0) mirrored += temperature[down + px - dx];
+        precise float mirrored = temperature(up + px + dx);
+        if (dx > 0) mirrored += temperature(up + px - dx);
+        if (dy > 0) mirrored += temperature(down + px + dx);
+        if (dx > 0 && dy > 0) mirrored += temperature(down + px - dx);
         int i = dy * (R + 1) + dx;
         sum += P.taps[i >> 2][i & 3] * mirrored;
       }
@@ -114,7 +120,7 @@ float temperatureAt(int px, int py, int W, int H) {
   precise float sum = 0.0, wsum = 0.0;
   for (int dy = -R; dy <= R; ++dy)
     for (int dx = -R; dx <= R; ++dx) {
-      float v = temperature[clamp(py + dy, 0, H - 1) * W + clamp(px + dx, 0, W - 1)];
+      float v = temperature(clamp(py + dy, 0, H - 1) * W + clamp(px + dx, 0, W - 1));
       if (isFiniteBits(v)) {
         int i = abs(dy) * (R + 1) + abs(dx);
         float w = P.taps[i >> 2][i & 3];
@@ -169,7 +175,7 @@ void main() {
           // passes). Else the minimum over the window here, skipped where the point is occluded at
           // its own pixel already (the window's minimum is at most the own pixel's, and rounding
           // is monotonic).
-          uint nearest = windowDepth[pixel];
+          uint nearest = windowDepth(pixel);
           int rad = int(P.window.x);
           precise float ownLimit = uintBitsToFloat(nearest) * (1.0 + P.range.z);
           if (rad > 0 && depth <= ownLimit) {
@@ -177,7 +183,7 @@ void main() {
               for (int dx = -rad; dx <= rad; ++dx) {
                 int x = px + dx, y = py + dy;
                 if (x >= 0 && y >= 0 && x < int(W) && y < int(H))
-                  nearest = min(nearest, windowDepth[uint(y) * W + uint(x)]);
+                  nearest = min(nearest, windowDepth(uint(y) * W + uint(x)));
               }
           }
           precise float limit = uintBitsToFloat(nearest) * (1.0 + P.range.z);

@@ -5,16 +5,12 @@
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 
-layout(binding = 3) uniform usamplerBuffer slotWords;      // VoxelTable::slots, 4 words a slot
-layout(binding = 4) uniform usamplerBuffer geometryWords;  // VoxelTable::geo, 4 words a slot
+layout(binding = 3) uniform usamplerBuffer slotTexels;      // VoxelTable::slots, one 16-byte texel a slot
+layout(binding = 4) uniform usamplerBuffer geometryTexels;  // VoxelTable::geo, one 16-byte texel a slot
 
 #include "voxel_key.glsl"
-uvec2 slotKey(uint s) { return uvec2(texelFetch(slotWords, int(4u * s)).x, texelFetch(slotWords, int(4u * s + 1u)).x); }
-uvec4 slotGeometry(uint s) {
-  int w = int(4u * s);
-  return uvec4(texelFetch(geometryWords, w).x, texelFetch(geometryWords, w + 1).x, texelFetch(geometryWords, w + 2).x,
-               texelFetch(geometryWords, w + 3).x);
-}
+uvec2 slotKey(uint s) { return texelFetch(slotTexels, int(s)).xy; }
+uvec4 slotGeometry(uint s) { return texelFetch(geometryTexels, int(s)); }
 #include "voxel_centres.glsl"
 
 void main() {

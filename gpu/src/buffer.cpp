@@ -55,20 +55,23 @@ void RawBuffer::Impl::allocate(Context::Impl& ctx, std::size_t bytes, VkBufferUs
   throw VulkanError("vkAllocateMemory", last, "buffer '" + label + "', " + mib(bytes));
 }
 
-VkBufferView RawBuffer::Impl::texelView(std::size_t bytes) const {
-  if (view) return view;
-  const std::uint64_t words = std::max<std::size_t>(bytes, 16) / 4;
+VkBufferView RawBuffer::Impl::texelView(std::size_t bytes, bool fourWords) const {
+  VkBufferView& v = fourWords ? view4 : view;
+  if (v) return v;
+  const std::uint64_t texelBytes = fourWords ? 16 : 4;
+  const std::uint64_t texels = std::max<std::size_t>(bytes, 16) / texelBytes;
   const std::uint64_t limit = context->info.limits.maxTexelBufferElements;
-  if (words > limit)
-    throw GpuError("buffer '" + label + "': " + std::to_string(words) + " words, above this device's maxTexelBufferElements of " +
-                   std::to_string(limit) + " for a texel-buffer binding");
+  if (texels > limit)
+    throw GpuError("buffer '" + label + "': " + std::to_string(texels) + (fourWords ? " 16-byte" : "") +
+                   " texels, above this device's maxTexelBufferElements of " + std::to_string(limit) +
+                   " for a texel-buffer binding");
   VkBufferViewCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
   info.buffer = buffer;
-  info.format = VK_FORMAT_R32_UINT;
+  info.format = fourWords ? VK_FORMAT_R32G32B32A32_UINT : VK_FORMAT_R32_UINT;
   info.offset = 0;
-  info.range = words * 4;
-  check(vkCreateBufferView(context->device, &info, nullptr, &view), "vkCreateBufferView", "buffer '" + label + "'");
-  return view;
+  info.range = texels * texelBytes;
+  check(vkCreateBufferView(context->device, &info, nullptr, &v), "vkCreateBufferView", "buffer '" + label + "'");
+  return v;
 }
 
 std::unique_ptr<RawBuffer::Impl> RawBuffer::Impl::staging(Context::Impl& ctx, std::size_t bytes, const std::string& label) {

@@ -16,11 +16,13 @@ struct RawBuffer::Impl {
   VkBuffer buffer = VK_NULL_HANDLE;
   VkDeviceMemory memory = VK_NULL_HANDLE;
   void* mapped = nullptr;
-  mutable VkBufferView view = VK_NULL_HANDLE;  // R32_UINT over the whole buffer, made on first use
+  // Over the whole buffer, made on first use: R32_UINT, and RGBA32_UINT (whole 16-byte texels).
+  mutable VkBufferView view = VK_NULL_HANDLE, view4 = VK_NULL_HANDLE;
 
   ~Impl() {
     if (!context) return;
     if (view) vkDestroyBufferView(context->device, view, nullptr);
+    if (view4) vkDestroyBufferView(context->device, view4, nullptr);
     if (buffer) vkDestroyBuffer(context->device, buffer, nullptr);
     if (memory) vkFreeMemory(context->device, memory, nullptr);
   }
@@ -28,7 +30,8 @@ struct RawBuffer::Impl {
   // A temporary host-visible buffer for staging copies.
   static std::unique_ptr<Impl> staging(Context::Impl& ctx, std::size_t bytes, const std::string& label);
   void allocate(Context::Impl& ctx, std::size_t bytes, VkBufferUsageFlags usage, bool preferMapped);
-  VkBufferView texelView(std::size_t bytes) const;  // throws GpuError beyond maxTexelBufferElements words
+  // Throws GpuError beyond maxTexelBufferElements texels.
+  VkBufferView texelView(std::size_t bytes, bool fourWords) const;
 };
 
 }  // namespace thermomap::gpu

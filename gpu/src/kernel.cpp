@@ -23,7 +23,7 @@ constexpr std::uint64_t kCpuMinItemsPerGroup = 2048;
 std::string cacheKey(const KernelDesc& d) {
   std::ostringstream key;
   key << d.shader << '|' << d.bindings.size() << '|' << d.pushConstantBytes << '|' << d.localSize << '|';
-  for (Access a : d.bindings) key << (a == Access::ReadTexels ? 't' : 's');
+  for (Access a : d.bindings) key << (a == Access::ReadTexels ? 't' : a == Access::ReadTexels4 ? 'T' : 's');
   for (std::uint32_t s : d.specialization) key << '|' << s;
   return key.str();
 }
@@ -43,7 +43,7 @@ std::shared_ptr<const Kernel::Pipeline> build(Context::Impl& ctx, const KernelDe
 
   std::vector<VkDescriptorSetLayoutBinding> bindings(d.bindings.size());
   for (std::uint32_t i = 0; i < bindings.size(); ++i)
-    bindings[i] = {i, d.bindings[i] == Access::ReadTexels ? VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+    bindings[i] = {i, isTexels(d.bindings[i]) ? VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
                    1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
   VkDescriptorSetLayoutCreateInfo setInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
   setInfo.bindingCount = static_cast<std::uint32_t>(bindings.size());

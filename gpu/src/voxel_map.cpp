@@ -20,7 +20,8 @@ constexpr int kKeyBias = 1 << 20;
 const std::vector<Access> kTableAccess(7, Access::ReadWrite);
 
 KernelDesc accumulateDesc(bool int64, std::uint32_t rgbSource) {
-  std::vector<Access> b = {Access::Read, Access::Read, Access::Read, Access::Read, Access::Read, Access::Read};
+  // shaders/voxel_accumulate.glsl: the depth and temperature images as texels
+  std::vector<Access> b = {Access::Read, Access::Read, Access::ReadTexels, Access::Read, Access::ReadTexels, Access::Read};
   b.insert(b.end(), kTableAccess.begin(), kTableAccess.end());
   return {int64 ? "voxel_accumulate_int64" : "voxel_accumulate_32", b, 0, 128, {rgbSource}};
 }
@@ -40,7 +41,7 @@ KernelDesc centresDesc() {
 
 KernelDesc centreNormalsDesc() {
   return {"voxel_centre_normals",
-          {Access::Write, Access::ReadWrite, Access::Read, Access::ReadTexels, Access::ReadTexels},
+          {Access::Write, Access::ReadWrite, Access::Read, Access::ReadTexels4, Access::ReadTexels4},
           56, 128, {}};
 }
 

@@ -189,6 +189,17 @@ TEST_F(MappingPipelineTest, DefaultMapPassesFollowTheDevice) {
   EXPECT_EQ(three.mapVoxelsEvery(), 3);
 }
 
+// Every n-th frame has a map pass: the n-th, 2n-th, ..., not the first (its map holds hardly more
+// than the scan that frame colours anyway).
+TEST_F(MappingPipelineTest, MapPassesComeWithEveryNthFrame) {
+  PipelineConfig third;
+  third.mapVoxelsEvery = 3;
+  const MappedRun r = map(shortWalk(1.0), "every_third", third);
+  ASSERT_GE(r.frames, 4u);
+  EXPECT_EQ(r.counters.mapVoxelPasses, r.frames / 3);
+  EXPECT_GT(r.counters.mapVoxelsColoured, 0u);
+}
+
 TEST_F(MappingPipelineTest, ThermalCameraFailingMidRunLeavesRgbAndGeometry) {
   drivers::sim::SimOptions o = shortWalk(2.0);
   o.outages.push_back({Sensor::Thermal, 1.2, 3.0});

@@ -15,7 +15,11 @@ class Context;
 // buffer as a uniform texel buffer of 32-bit words (GLSL `uniform usamplerBuffer`, texelFetch):
 // for scattered reads, which CPU drivers turn into vector gathers, where a storage-buffer read
 // at a per-lane address is a loop over the lanes.
-enum class Access { Read, Write, ReadWrite, ReadTexels };
+// ReadTexels4 binds it as texels of four 32-bit words (`uniform usamplerBuffer` over RGBA32UI):
+// one fetch reads a 16-byte record, which CPU drivers load per lane and transpose instead of
+// gathering each word.
+enum class Access { Read, Write, ReadWrite, ReadTexels, ReadTexels4 };
+inline bool isTexels(Access a) { return a == Access::ReadTexels || a == Access::ReadTexels4; }
 
 struct KernelDesc {
   std::string shader;

@@ -253,8 +253,9 @@ struct MappingPipeline::Impl {
     }
     settleFrame();
     const auto start = Clock::now();
+    // The n-th, 2n-th, ... frame: not the first, whose map holds little more than the scan it colours.
     const std::size_t centres =
-        mapPassEvery > 0 && frames % std::size_t(mapPassEvery) == 0 ? mapCentres(viewCone(*T_W_I)) : 0;
+        mapPassEvery > 0 && (frames + 1) % std::size_t(mapPassEvery) == 0 ? mapCentres(viewCone(*T_W_I)) : 0;
     stream.begin();
     // The latest scan's geometry, if not inserted yet, goes in with the first camera's samples;
     // its voxels then carry the frame's time (within the pairing tolerance of the scan's).
