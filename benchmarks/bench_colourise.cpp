@@ -65,9 +65,12 @@ gpu::Context& context() {
 
 std::size_t capacityFor(std::size_t n) { return std::bit_ceil(std::size_t(double(2 * n) / 0.75)); }
 
-// thermal: as the mapper's thermal camera samples a scan whose geometry is in the map already (no
+// How the camera's images come: RGBA8 words; the mapper's RGB call (a raw rgb8 frame, decoded
+// where points sample it); its thermal call (a scan whose geometry is in the map already: no
 // geometry, the thermal deblur kernel of the simulated rig's 0.7 px blur around each sample).
-void gpuColourise(benchmark::State& state, std::size_t n, int width, int height, bool thermal = false) {
+enum class Frame { Rgba8, RawRgb8, Thermal };
+
+void gpuColourise(benchmark::State& state, std::size_t n, int width, int height, Frame frame = Frame::Rgba8) {
   const CameraModel cam = bench::benchCamera(width, height);
   gpu::Context& ctx = context();
   const auto points = bench::benchPoints(n);
@@ -76,7 +79,7 @@ void gpuColourise(benchmark::State& state, std::size_t n, int width, int height,
   gpuPoints.upload(points);
   gpu::Buffer<std::uint32_t> rgb(ctx, im.rgb.size(), "rgb"), label(ctx, im.label.size(), "label");
   gpu::Buffer<float> temperature(ctx, im.temperature.size(), "temperature");
-  rgb.upload(im.rgb);
+  rgb.upload(im.rgb);  // as rgb8 bytes: the first 3 / 4 of the random words
   label.upload(im.label);
   temperature.upload(im.temperature);
   gpu::VoxelMapConfig cfg;
@@ -85,7 +88,10 @@ void gpuColourise(benchmark::State& state, std::size_t n, int width, int height,
   gpu::Colouriser colouriser(ctx, cam, n);
   gpu::Stream stream(ctx);
   gpu::ColouriseSettings st;
-  if (thermal) {
+  gpu::ColouriseImages images{&rgb, &temperature, &label};
+  if (frame == Frame::RawRgb8) images.rgbRaw = gpu::ColouriseImages::Raw{PixelFormat::Rgb8, std::size_t(width) * 3};
+  if (frame == Frame::Thermal) {
+    images.rgb = nullptr;
     st.temperatureKernel = gpu::thermalDeblurKernel(0.7, 8);
     st.insertGeometry = false;
     stream.begin();
@@ -97,7 +103,7 @@ void gpuColourise(benchmark::State& state, std::size_t n, int width, int height,
   const double cpu0 = processCpuMs();
   for (auto _ : state) {
     stream.begin();
-    colouriser.record(stream, map, gpuPoints, n, Eigen::Isometry3d::Identity(), {&rgb, &temperature, &label}, 0, st);
+    colouriser.record(stream, map, gpuPoints, n, Eigen::Isometry3d::Identity(), images, 0, st);
     stream.run();
     map.sync();
     for (const auto& s : stream.stageTimes()) {
@@ -214,7 +220,8 @@ void cpuMapCentres(benchmark::State& state) {
 BENCHMARK(gpuMapCentres)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
 BENCHMARK(cpuMapCentres)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
 BENCHMARK_CAPTURE(gpuColourise, 24k_1280x1024, 24'000, 1280, 1024)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(60);
-BENCHMARK_CAPTURE(gpuColourise, 24k_640x512_thermal, 24'000, 640, 512, true)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(60);
+BENCHMARK_CAPTURE(gpuColourise, 24k_1280x1024_raw_rgb8, 24'000, 1280, 1024, Frame::RawRgb8)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(60);
+BENCHMARK_CAPTURE(gpuColourise, 24k_640x512_thermal, 24'000, 640, 512, Frame::Thermal)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(60);
 BENCHMARK_CAPTURE(gpuColourise, 1M_1280x1024, 1'000'000, 1280, 1024)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 BENCHMARK_CAPTURE(cpuColourise, 1M_1280x1024, 1'000'000, 1280, 1024)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 BENCHMARK_CAPTURE(gpuColourise, 1M_3840x2160, 1'000'000, 3840, 2160)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
