@@ -22,8 +22,10 @@ thermomap_add_shader_library(thermomap_shaders
     splat_resolve.comp
     fusion_decode_visible.comp
     fusion_radiometric.comp
+    fusion_radiometric_subgroup.comp
     fusion_maps.comp
     fusion_register.comp
+    fusion_register_subgroup.comp
     fusion_histogram.comp
     fusion_threshold.comp
     fusion_mask.comp

@@ -11,7 +11,6 @@ namespace thermomap::gpu {
 namespace {
 
 constexpr std::uint32_t kGroupSize = 256;
-constexpr std::uint32_t kMaxPartials = 1024;     // enough groups to fill any device
 constexpr std::uint32_t kPixelsPerThread = 16;  // below this, fewer groups
 
 struct PartialPush {
@@ -57,6 +56,14 @@ void ImageStatsReducer::record(Stream& stream, const Buffer<float>& image, std::
       (pixels + kGroupSize * kPixelsPerThread - 1) / (kGroupSize * kPixelsPerThread), 1, kMaxPartials));
   stream.stage("image_stats");
   stream.dispatch(partial_, groups, {&image, &partials_}, PartialPush{width, height, rowStride});
+  recordMerge(stream, groups);
+}
+
+void ImageStatsReducer::recordMerge(Stream& stream, std::uint32_t groups) {
+  if (groups == 0 || groups > kMaxPartials)
+    throw GpuError("ImageStatsReducer: " + std::to_string(groups) + " partials to merge, 1.." +
+                   std::to_string(kMaxPartials) + " fit");
+  stream.stage("image_stats");
   stream.dispatch(merge_, 1, {&partials_, &result_}, MergePush{groups});
 }
 

@@ -120,8 +120,10 @@ struct ThermalFusion::Impl {
   bool mapsFromSceneDepth = false;  // the maps hold the scene-depth warp (reused until a depth image)
   std::int64_t lastStamp = 0;
 
-  Kernel decode, radiometric, maps, registerK, histogram, thresholdK, mask, merge, regionStats, finalize, blend, thermalMask;
+  // Before the kernels: the radiometric and registration kernels reduce the temperatures they write
+  // into its partials, in the variant its path needs.
   ImageStatsReducer stats;
+  Kernel decode, radiometric, maps, registerK, histogram, thresholdK, mask, merge, regionStats, finalize, blend, thermalMask;
 
   Buffer<GpuFusionParams> paramsBuf;
   Buffer<std::uint32_t> visibleRaw, thermalRaw;
@@ -140,13 +142,16 @@ struct ThermalFusion::Impl {
   Impl(Context& c, int vw_, int vh_, int tw_, int th_, const FusionConfig& cfg, bool geo)
       : ctx(c), vw(vw_), vh(vh_), tw(tw_), th(th_), config(cfg), geometric(geo), full(cfg.visibleGridProducts),
         vgrid(full ? std::size_t(vw_) * std::size_t(vh_) : 0),
+        stats(c),
         decode(c, desc("fusion_decode_visible", {Access::Read, Access::Write}, sizeof(DecodePush))),
-        radiometric(c, desc("fusion_radiometric", {Access::Read, Access::Read, Access::Write, Access::Write},
-                            sizeof(RadiometricPush))),
+        // With the statistics' partials in mapping mode, whose threshold is that of the thermal grid.
+        radiometric(c, KernelDesc{stats.subgroups() ? "fusion_radiometric_subgroup" : "fusion_radiometric",
+                                  {Access::Read, Access::Read, Access::Write, Access::Write, Access::Write},
+                                  sizeof(RadiometricPush), kGroup, {full ? 0u : 1u}}),
         maps(c, desc("fusion_maps", {Access::Read, Access::Read, Access::Write}, sizeof(FlagPush))),
-        registerK(c, desc("fusion_register",
+        registerK(c, desc(stats.subgroups() ? "fusion_register_subgroup" : "fusion_register",
                           {Access::Read, Access::ReadTexels, Access::ReadTexels, Access::Read, Access::Read, Access::Write,
-                           Access::Write},
+                           Access::Write, Access::Write},
                           0)),
         histogram(c, desc("fusion_histogram", {Access::Read, Access::Read, Access::Read, Access::ReadWrite},
                           sizeof(CountPush))),
@@ -166,7 +171,6 @@ struct ThermalFusion::Impl {
                        Access::Read, Access::Write, Access::Write},
                       0)),
         thermalMask(c, desc("fusion_thermal_mask", {Access::Read, Access::Read, Access::Read, Access::Write}, 0)),
-        stats(c),
         paramsBuf(c, 1, "fusion params"),
         visibleRaw(c, words(visibleFrameBytes(vw, vh)), "visible raw"),
         thermalRaw(c, words(std::size_t(tw) * th * 2), "thermal raw"),
@@ -310,14 +314,17 @@ void ThermalFusion::record(Stream& s, const Image& visible, const Image& thermal
   s.stage("fusion_radiometric");
   s.update(f.paramsBuf, &f.params, sizeof(f.params));
   // The temperature buffer twice: as floats and as vec4 (four pixels per invocation).
-  s.dispatch(f.radiometric, f.radiometric.groupsFor(tpix / 4 + 1),
-             {&f.paramsBuf, &f.thermalRaw, &f.thermalT, &f.thermalT},
+  // (At most as many groups as the statistics take partials: the kernels' loops take any number.)
+  const std::uint32_t radiometricGroups =
+      std::min(f.radiometric.groupsFor(tpix / 4 + 1), ImageStatsReducer::kMaxPartials);
+  s.dispatch(f.radiometric, radiometricGroups, {&f.paramsBuf, &f.thermalRaw, &f.thermalT, &f.thermalT, &f.stats.partials()},
              RadiometricPush{std::uint32_t(f.tw), std::uint32_t(f.th), std::uint32_t(thermal.stride),
                              std::uint32_t(bytesPerPixel(thermal.format))});
   if (!f.full) {
-    // Mapping mode: the threshold from the thermal grid itself, and its hot mask; the colouriser
-    // samples the raw visible frame (no decode pass).
-    f.stats.record(s, f.thermalT, std::uint32_t(f.tw), std::uint32_t(f.th), std::uint32_t(f.tw));
+    // Mapping mode: the threshold from the thermal grid itself (its statistics from the
+    // radiometric kernel's partials), and its hot mask; the colouriser samples the raw visible
+    // frame (no decode pass).
+    f.stats.recordMerge(s, radiometricGroups);
     recordThreshold(f, s, f.thermalT, tpix, resetFlag);
     s.stage("fusion_thermal_mask");
     s.dispatch(f.thermalMask, f.thermalMask.groupsFor(tpix), {&f.paramsBuf, &f.thermalT, &f.state, &f.thermalHot},
@@ -330,10 +337,12 @@ void ThermalFusion::record(Stream& s, const Image& visible, const Image& thermal
                FlagPush{depthImage ? 1u : 0u});
     f.mapsFromSceneDepth = depthImage == nullptr;
   }
-  s.dispatch(f.registerK, f.registerK.groupsFor((vpix + 3) / 4),
-             {&f.paramsBuf, &f.visibleRgba, &f.thermalT, &f.rgbMap, &f.thermalMap, &f.visibleUndist, &f.temperature},
+  const std::uint32_t registerGroups = std::min(f.registerK.groupsFor((vpix + 3) / 4), ImageStatsReducer::kMaxPartials);
+  s.dispatch(f.registerK, registerGroups,
+             {&f.paramsBuf, &f.visibleRgba, &f.thermalT, &f.rgbMap, &f.thermalMap, &f.visibleUndist, &f.temperature,
+              &f.stats.partials()},
              nullptr, 0);
-  f.stats.record(s, f.temperature, std::uint32_t(f.vw), std::uint32_t(f.vh), std::uint32_t(f.vw));
+  f.stats.recordMerge(s, registerGroups);
   recordThreshold(f, s, f.temperature, vpix, resetFlag);
   s.stage("fusion_mask");
   s.dispatch(f.mask, f.mask.groupsFor((vpix + 3) / 4),

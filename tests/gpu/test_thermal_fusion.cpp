@@ -274,6 +274,8 @@ TEST_F(ThermalFusionTest, OddSizesMatchTheReference) {
   run(lean, f);
   const cv::Mat thermalC = reference::radiometric(f.thermal, c.radiometry);
   const reference::ThresholdInputs in = reference::thresholdInputs(thermalC, c);
+  EXPECT_NEAR(lean.threshold().mu, in.mu, 1e-3);  // the per-pixel path's partials
+  EXPECT_NEAR(lean.threshold().sigma, in.sigma, 1e-3);
   EXPECT_NEAR(lean.threshold().tMin, in.tMin, 1e-3);
   EXPECT_NEAR(lean.threshold().tMax, in.tMax, 1e-3);
   EXPECT_EQ(lean.threshold().validPixels, std::uint32_t(tw2 * th2));

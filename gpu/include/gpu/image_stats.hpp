@@ -31,6 +31,13 @@ class ImageStatsReducer {
   // Records the reduction of a width x height image with rows rowStride floats apart.
   void record(Stream& stream, const Buffer<float>& image, std::uint32_t width, std::uint32_t height,
               std::uint32_t rowStride);
+  // For a kernel that reduces the image it writes (shaders/moments_group.glsl), dispatched with
+  // at most kMaxPartials groups: the shader variant to use (subgroup shuffles or a shared-memory
+  // tree), the buffer its groups write their partials to, and the merge of the first `groups`.
+  static constexpr std::uint32_t kMaxPartials = 1024;
+  bool subgroups() const { return path_ == Path::Subgroup; }
+  const Buffer<GpuMoments>& partials() const { return partials_; }
+  void recordMerge(Stream& stream, std::uint32_t groups);
   // The result of the last completed submission; stays on the GPU for later kernels too.
   ImageStats result() const;
   const Buffer<GpuMoments>& resultGpu() const { return result_; }
