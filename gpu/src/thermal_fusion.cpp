@@ -191,7 +191,7 @@ struct ThermalFusion::Impl {
         lut(c, 256, "colour map"),
         fused(c, quadPadded(vgrid), "fused"),
         hotLabel(c, quadPadded(vgrid), "hot labels"),
-        thermalHot(c, std::size_t(tw) * th, "thermal-grid hot mask") {}
+        thermalHot(c, quadPadded(std::size_t(tw) * std::size_t(th)), "thermal-grid hot mask") {}
 };
 
 ThermalFusion::ThermalFusion(Context& context, int visibleWidth, int visibleHeight, int thermalWidth,
@@ -327,7 +327,7 @@ void ThermalFusion::record(Stream& s, const Image& visible, const Image& thermal
     f.stats.recordMerge(s, radiometricGroups);
     recordThreshold(f, s, f.thermalT, tpix, resetFlag);
     s.stage("fusion_thermal_mask");
-    s.dispatch(f.thermalMask, f.thermalMask.groupsFor(tpix), {&f.paramsBuf, &f.thermalT, &f.state, &f.thermalHot},
+    s.dispatch(f.thermalMask, f.thermalMask.groupsFor((tpix + 3) / 4), {&f.paramsBuf, &f.thermalT, &f.state, &f.thermalHot},
                nullptr, 0);
     return;
   }
@@ -363,7 +363,7 @@ void ThermalFusion::record(Stream& s, const Image& visible, const Image& thermal
                nullptr, 0);
   }
   s.stage("fusion_thermal_mask");
-  s.dispatch(f.thermalMask, f.thermalMask.groupsFor(tpix), {&f.paramsBuf, &f.thermalT, &f.state, &f.thermalHot},
+  s.dispatch(f.thermalMask, f.thermalMask.groupsFor((tpix + 3) / 4), {&f.paramsBuf, &f.thermalT, &f.state, &f.thermalHot},
              nullptr, 0);
 }
 
