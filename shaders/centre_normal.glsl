@@ -1,5 +1,6 @@
 // A map centroid's surface normal carried in its w component (gpu/voxel_map.hpp:
-// encodeCentreNormal): w = 1 means no normal; w = 2 + code, code = the octahedral coordinates of
+// encodeCentreNormal): w = 1 means no normal, w = 0 not computed (CentreNormals::Deferred: no
+// camera saw the voxel); w = 2 + code, code = the octahedral coordinates of
 // the unit normal in 10 bits each (an integer below 2^24, so w holds it exactly as a float).
 #ifndef THERMOMAP_CENTRE_NORMAL_GLSL
 #define THERMOMAP_CENTRE_NORMAL_GLSL

@@ -26,7 +26,8 @@ struct AccumulateParams {
   uvec4 table;  // capacity, insert geometry, temperature kernel radius (0: the pixel alone), its sum (float bits)
   vec4 taps[9]; // the temperature kernel's quadrant: tap (dx, dy) at |dy| (radius + 1) + |dx|
   uvec4 image;  // a raw RGB frame's visible_decode.glsl format and row stride (bytes)
-  vec4 incidence;  // x: the least cos(incidence) of a visible point that carries a normal (0: any)
+  vec4 incidence;  // x: the least cos(incidence) of a visible point that carries a normal (0: any);
+                   // y != 0: a point without a normal (w < 2) is not sampled (counted oblique)
 };
 
 layout(std430, binding = 0) readonly buffer Points { vec4 points[]; };
@@ -44,6 +45,10 @@ layout(std430, binding = 3) readonly buffer Rgb { uint rgb[]; };
 layout(binding = 4) uniform usamplerBuffer temperatureTexels;  // float bits
 float temperature(int i) { return uintBitsToFloat(texelFetch(temperatureTexels, i).x); }
 layout(std430, binding = 5) readonly buffer Label { uint label[]; };
+// kListVisible: the points this camera sees, for their normals (gpu::Colouriser::recordVisible):
+// [0] their count, then their indices, each point once over several cameras (seen[i] set).
+layout(std430, binding = 13) buffer VisibleList { uint visibleList[]; };
+layout(std430, binding = 14) buffer Seen { uint seen[]; };
 
 uint visibleWord(uint i) { return rgb[i]; }
 #include "visible_decode.glsl"
@@ -54,6 +59,8 @@ shared uint s_tally[17];
 // does not run still slows it on CPU drivers. 0: RGBA8; 1: a raw mono8, rgb8 or bgr8 frame
 // (P.image: format, row stride); 2: a raw Bayer frame.
 layout(constant_id = 1) const uint kRgbSource = 0u;
+// A kernel variant that only lists the visible points (the depth test, no map access, no counts).
+layout(constant_id = 2) const bool kListVisible = false;
 
 // Texels (xa, y) and (xb, y) of the RGB image as RGBA8.
 uvec2 rgbPair(uint xa, uint xb, uint y, uint W, uint H) {
@@ -188,11 +195,18 @@ void main() {
           }
           precise float limit = uintBitsToFloat(nearest) * (1.0 + P.range.z);
           visible = depth <= limit;
+          if (kListVisible) {
+            if (visible && atomicOr(seen[i], 1u) == 0u) visibleList[1u + atomicAdd(visibleList[0], 1u)] = i;
+            continue;
+          }
           // A centroid with a normal (voxel_centres) seen too obliquely: its pixels belong to the
           // surfaces around the voxel (the corner it sits on, the background past a silhouette).
           vec3 n;
           bool oblique = false;
-          if (visible && P.incidence.x > 0.0 && decodeCentreNormal(points[i].w, n)) {
+          if (visible && P.incidence.y != 0.0 && !(points[i].w >= 2.0)) {
+            oblique = true;  // no normal to judge the angle by
+            visible = false;
+          } else if (visible && P.incidence.x > 0.0 && decodeCentreNormal(points[i].w, n)) {
             precise vec3 nc = vec3(M[0][0] * n.x + M[1][0] * n.y + M[2][0] * n.z,
                                    M[0][1] * n.x + M[1][1] * n.y + M[2][1] * n.z,
                                    M[0][2] * n.x + M[1][2] * n.y + M[2][2] * n.z);
@@ -278,6 +292,7 @@ void main() {
     }
     ADD_U64(extra[s].hotObs, hot, 1u);
   }
+  if (kListVisible) return;  // no counts: a pass over the same points follows (uniform: no barrier after)
 #define TALLY(slot, n) \
   if (n != 0u) atomicAdd(s_tally[slot], n);
   TALLY(cPoints, nPoints) TALLY(cNewVoxels, nNew) TALLY(cUpdated, nUpdated) TALLY(cDropped, nDropped)

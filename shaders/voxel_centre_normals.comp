@@ -12,8 +12,24 @@ layout(binding = 4) uniform usamplerBuffer geometryTexels;  // VoxelTable::geo, 
 uvec2 slotKey(uint s) { return texelFetch(slotTexels, int(s)).xy; }
 uvec4 slotGeometry(uint s) { return texelFetch(geometryTexels, int(s)); }
 #include "voxel_centres.glsl"
+// Deferred (withNormals 3): the outputs some camera saw ([0] their count, then their indices;
+// gpu::Colouriser::recordVisible), whose slots `listed` holds at the same index.
+layout(std430, binding = 5) readonly buffer Visible { uint visible[]; };
 
 void main() {
+  if (pc.withNormals == 3u) {
+    ItemRange jItems = itemRange(min(visible[0], pc.maxOut));
+    for (uint j = jItems.first; j < jItems.end; j += jItems.step) {
+      uint i = visible[1u + j];
+      uint s = listed[i];
+      uvec2 k = slotKey(s);
+      uvec4 g = slotGeometry(s);
+      vec3 n;
+      bool has = neighbourhoodNormal(unpackKey(k), offsetOf(g), n);
+      centres[i] = vec4(centroidOf(k, g), has ? encodeCentreNormal(n) : 1.0);
+    }
+    return;
+  }
   ItemRange iItems = itemRange(min(outCount[2], pc.maxOut));
   for (uint i = iItems.first; i < iItems.end; i += iItems.step) {
     uint s = listed[i];

@@ -27,7 +27,8 @@ layout(push_constant) uniform Push {
   vec4 apex;           // ...seen from apex.xyz, at most apex.w away (gpu::ViewCone)
   vec4 axis;
   uint onlyUnobserved;  // 1: only voxels without an RGB sample or without a temperature sample
-  uint withNormals;  // GpuVoxelMap::CentreNormals: 0 w = 1; 1 w = the normal where there is one; 2 only voxels with one
+  uint withNormals;  // GpuVoxelMap::CentreNormals: 0 w = 1; 1 w = the normal where there is one; 2 only voxels with
+                     // one; 3 every voxel with w = 0, its slot listed beside it (the normals later)
 } pc;
 
 const float kPlanarity = 4.0;

@@ -33,7 +33,42 @@ struct Colouriser::Impl {
                                        // after the window passes, the nearest in the pixel's window
   Buffer<std::uint32_t> rowDepth;      // between the two window passes
   Kernel depthPass, window;
+  struct DepthPass {
+    const RawBuffer* points;
+    std::size_t count;
+    Eigen::Isometry3d T_W_C;
+    bool imagePasses;
+  };
+  std::optional<DepthPass> lastDepth;  // recordVisible's, for ColouriseSettings::reuseDepthPass
 };
+
+namespace {
+
+// The accumulation kernel's parameters (shaders/voxel_accumulate.glsl) for this camera and settings.
+AccumulateParams accumulateParams(const GpuVoxelMap::Impl& m, const GpuCamera& cam, std::size_t count, Nanoseconds stamp,
+                                  const ColouriseSettings& settings, const ColouriseImages* images, bool imagePasses) {
+  AccumulateParams p = m.baseParams(count, stamp);
+  p.cam = cam;
+  p.range = {settings.minRange, settings.maxRange, settings.depthTolerance, settings.rangeWeightScale};
+  p.flags = {1u, images && images->rgb ? 1u : 0u, images && images->temperature ? 1u : 0u,
+             images && images->hotLabel ? 1u : 0u};
+  p.window.x = imagePasses ? 0u : static_cast<std::uint32_t>(settings.neighbourhood);
+  p.window.y = static_cast<std::uint32_t>(settings.borderMargin);
+  p.table.y = settings.insertGeometry ? 1u : 0u;
+  p.incidence.x = settings.maxIncidenceDeg >= 90.0f ? 0.0f : float(std::cos(double(settings.maxIncidenceDeg) * M_PI / 180.0));
+  p.incidence.y = settings.requireNormal ? 1.0f : 0.0f;
+  if (images && images->rgb && images->rgbRaw)
+    p.image = {*visibleFormatCode(images->rgbRaw->format), static_cast<std::uint32_t>(images->rgbRaw->stride), 0u, 0u};
+  if (!settings.temperatureKernel.empty()) {
+    const int r = deblurKernelRadius(settings.temperatureKernel);  // throws for a malformed kernel
+    p.table.z = std::uint32_t(r);
+    p.table.w = std::bit_cast<std::uint32_t>(deblurKernelSum(settings.temperatureKernel));
+    for (std::size_t i = 0; i < settings.temperatureKernel.size(); ++i) p.taps[i / 4][int(i % 4)] = settings.temperatureKernel[i];
+  }
+  return p;
+}
+
+}  // namespace
 
 Colouriser::Colouriser(Context& context, const CameraModel& camera, std::size_t maxPoints) {
   camera.validate();
@@ -49,9 +84,7 @@ void Colouriser::record(Stream& stream, GpuVoxelMap& map, const Buffer<glm::vec4
                         const Eigen::Isometry3d& T_W_C, const ColouriseImages& images, Nanoseconds stamp,
                         const ColouriseSettings& settings) {
   Impl& c = *impl_;
-  if (count > c.maxPoints || count > points.size())
-    throw GpuError("Colouriser: " + std::to_string(count) + " points, built for " + std::to_string(c.maxPoints) +
-                   " in a buffer of " + std::to_string(points.size()));
+  checkPointsAndSettings(count, points, settings);
   const std::size_t pixels = std::size_t(c.camera.width) * std::size_t(c.camera.height);
   const auto checkImage = [&](const RawBuffer* b, std::size_t elementBytes, const char* what) {
     if (b && b->bytes() < pixels * elementBytes)
@@ -74,14 +107,59 @@ void Colouriser::record(Stream& stream, GpuVoxelMap& map, const Buffer<glm::vec4
   }
   checkImage(images.temperature, 4, "temperature");
   checkImage(images.hotLabel, 4, "hot label");
+  if (count == 0) return;
+  const GpuCamera cam = toGpuCamera(c.camera, T_W_C.inverse(), 0.01f, std::max(settings.maxRange * 2.0f, 1.0f));
+  bool imagePasses;
+  if (settings.reuseDepthPass) {
+    if (!c.lastDepth || c.lastDepth->points != &points || c.lastDepth->count != count ||
+        !c.lastDepth->T_W_C.isApprox(T_W_C, 0.0))
+      throw GpuError("Colouriser: reuseDepthPass without a recordVisible() of the same points and pose before");
+    imagePasses = c.lastDepth->imagePasses;
+  } else {
+    imagePasses = recordDepthPass(stream, points, count, cam, settings);
+  }
+  GpuVoxelMap::Impl& m = map.impl();
+  m.reserve(stream, count);
+  stream.stage("colourise");
+  m.recordAccumulate(stream, points, count, accumulateParams(m, cam, count, stamp, settings, &images, imagePasses),
+                     c.nearestDepth, &images);
+}
+
+void Colouriser::checkPointsAndSettings(std::size_t count, const Buffer<glm::vec4>& points,
+                                        const ColouriseSettings& settings) const {
+  const Impl& c = *impl_;
+  if (count > c.maxPoints || count > points.size())
+    throw GpuError("Colouriser: " + std::to_string(count) + " points, built for " + std::to_string(c.maxPoints) +
+                   " in a buffer of " + std::to_string(points.size()));
   if (!(settings.minRange >= 0.0f && settings.maxRange > settings.minRange && settings.depthTolerance >= 0.0f &&
         settings.rangeWeightScale > 0.0f && settings.neighbourhood >= 0 && settings.neighbourhood <= 8 &&
         settings.borderMargin >= 0 && settings.maxIncidenceDeg > 0.0f && settings.maxIncidenceDeg <= 90.0f))
     throw GpuError("Colouriser: invalid settings (ranges, tolerance >= 0, neighbourhood 0..8, margin >= 0, "
                    "incidence in (0, 90] degrees)");
   if (!settings.temperatureKernel.empty()) deblurKernelRadius(settings.temperatureKernel);  // throws when malformed
+}
+
+void Colouriser::recordVisible(Stream& stream, GpuVoxelMap& map, const Buffer<glm::vec4>& points, std::size_t count,
+                               const Eigen::Isometry3d& T_W_C, const ColouriseSettings& settings) {
+  Impl& c = *impl_;
+  checkPointsAndSettings(count, points, settings);
+  c.lastDepth.reset();
   if (count == 0) return;
   const GpuCamera cam = toGpuCamera(c.camera, T_W_C.inverse(), 0.01f, std::max(settings.maxRange * 2.0f, 1.0f));
+  const bool imagePasses = recordDepthPass(stream, points, count, cam, settings);
+  c.lastDepth = Impl::DepthPass{&points, count, T_W_C, imagePasses};
+  GpuVoxelMap::Impl& m = map.impl();
+  stream.stage("map visible");
+  ColouriseSettings listing = settings;
+  listing.insertGeometry = false;  // the list kernel touches no voxel
+  m.recordAccumulate(stream, points, count, accumulateParams(m, cam, count, 0, listing, nullptr, imagePasses),
+                     c.nearestDepth, nullptr, true);
+}
+
+bool Colouriser::recordDepthPass(Stream& stream, const Buffer<glm::vec4>& points, std::size_t count,
+                                 const GpuCamera& cam, const ColouriseSettings& settings) {
+  Impl& c = *impl_;
+  const std::size_t pixels = std::size_t(c.camera.width) * std::size_t(c.camera.height);
   const auto n = static_cast<std::uint32_t>(count);
   stream.stage("project");
   stream.update(c.gpuCamera, &cam, sizeof(cam));
@@ -103,27 +181,7 @@ void Colouriser::record(Stream& stream, GpuVoxelMap& map, const Buffer<glm::vec4
     stream.dispatch(c.window, groups, {&c.nearestDepth, &c.rowDepth}, WindowPush{w4, h, r, 0});
     stream.dispatch(c.window, groups, {&c.rowDepth, &c.nearestDepth}, WindowPush{w4, h, r, 1});
   }
-
-  GpuVoxelMap::Impl& m = map.impl();
-  m.reserve(stream, count);
-  stream.stage("colourise");
-  AccumulateParams p = m.baseParams(count, stamp);
-  p.cam = cam;
-  p.range = {settings.minRange, settings.maxRange, settings.depthTolerance, settings.rangeWeightScale};
-  p.flags = {1u, images.rgb ? 1u : 0u, images.temperature ? 1u : 0u, images.hotLabel ? 1u : 0u};
-  p.window.x = imagePasses ? 0u : static_cast<std::uint32_t>(settings.neighbourhood);
-  p.window.y = static_cast<std::uint32_t>(settings.borderMargin);
-  p.table.y = settings.insertGeometry ? 1u : 0u;
-  p.incidence.x = settings.maxIncidenceDeg >= 90.0f ? 0.0f : float(std::cos(double(settings.maxIncidenceDeg) * M_PI / 180.0));
-  if (images.rgb && images.rgbRaw)
-    p.image = {*visibleFormatCode(images.rgbRaw->format), static_cast<std::uint32_t>(images.rgbRaw->stride), 0u, 0u};
-  if (!settings.temperatureKernel.empty()) {
-    const int r = deblurKernelRadius(settings.temperatureKernel);  // throws for a malformed kernel
-    p.table.z = std::uint32_t(r);
-    p.table.w = std::bit_cast<std::uint32_t>(deblurKernelSum(settings.temperatureKernel));
-    for (std::size_t i = 0; i < settings.temperatureKernel.size(); ++i) p.taps[i / 4][int(i % 4)] = settings.temperatureKernel[i];
-  }
-  m.recordAccumulate(stream, points, count, p, c.nearestDepth, &images);
+  return imagePasses;
 }
 
 }  // namespace thermomap::gpu

@@ -19,11 +19,12 @@ constexpr int kKeyBias = 1 << 20;
 // Bindings 6..12 of every kernel that includes shaders/voxel_table.glsl.
 const std::vector<Access> kTableAccess(7, Access::ReadWrite);
 
-KernelDesc accumulateDesc(bool int64, std::uint32_t rgbSource) {
-  // shaders/voxel_accumulate.glsl: the depth and temperature images as texels
+KernelDesc accumulateDesc(bool int64, std::uint32_t rgbSource, bool listVisible = false) {
+  // shaders/voxel_accumulate.glsl: the depth and temperature images as texels; VisibleList, Seen
   std::vector<Access> b = {Access::Read, Access::Read, Access::ReadTexels, Access::Read, Access::ReadTexels, Access::Read};
   b.insert(b.end(), kTableAccess.begin(), kTableAccess.end());
-  return {int64 ? "voxel_accumulate_int64" : "voxel_accumulate_32", b, 0, 128, {rgbSource}};
+  b.insert(b.end(), {Access::ReadWrite, Access::ReadWrite});
+  return {int64 ? "voxel_accumulate_int64" : "voxel_accumulate_32", b, 0, 128, {rgbSource, listVisible ? 1u : 0u}};
 }
 
 KernelDesc mergeDesc(bool int64) {
@@ -34,15 +35,15 @@ KernelDesc mergeDesc(bool int64) {
 }
 
 KernelDesc centresDesc() {
-  std::vector<Access> b = {Access::Write, Access::ReadWrite, Access::Read, Access::Read, Access::Read, Access::Read};
+  std::vector<Access> b = {Access::Write, Access::ReadWrite, Access::Write, Access::Read, Access::Read, Access::Read};
   b.insert(b.end(), kTableAccess.begin(), kTableAccess.end());
-  return {"voxel_centres", b, 56, 128, {}};  // GpuVoxelMap::recordCentres: Push
+  return {"voxel_centres", b, sizeof(CentresPush), 128, {}};
 }
 
 KernelDesc centreNormalsDesc() {
   return {"voxel_centre_normals",
-          {Access::Write, Access::ReadWrite, Access::Read, Access::ReadTexels4, Access::ReadTexels4},
-          56, 128, {}};
+          {Access::Write, Access::ReadWrite, Access::Read, Access::ReadTexels4, Access::ReadTexels4, Access::Read},
+          sizeof(CentresPush), 128, {}};
 }
 
 std::size_t powerOfTwoAtLeast(std::size_t n) { return std::bit_ceil(std::max<std::size_t>(n, 64)); }
@@ -250,7 +251,7 @@ void GpuVoxelMap::Impl::reserve(Stream& stream, std::size_t incoming) {
 
 void GpuVoxelMap::Impl::recordAccumulate(Stream& stream, const Buffer<glm::vec4>& points, std::size_t count,
                                          const AccumulateParams& p, const RawBuffer& depth,
-                                         const ColouriseImages* images) {
+                                         const ColouriseImages* images, bool listVisible) {
   if (count > points.size())
     throw GpuError("GpuVoxelMap: " + std::to_string(count) + " points in a buffer of " + std::to_string(points.size()));
   if (count == 0) return;
@@ -267,13 +268,18 @@ void GpuVoxelMap::Impl::recordAccumulate(Stream& stream, const Buffer<glm::vec4>
                                                                                    : kRawImage;
   std::optional<Kernel>& variant = accumulateRaw[source == kRawBayerImage ? 1 : 0];
   if (source != kRgba8Image && !variant) variant.emplace(*ctx, accumulateDesc(int64, source));
-  Kernel& kernel = source == kRgba8Image ? accumulate : *variant;
+  if (listVisible && !accumulateList) accumulateList.emplace(*ctx, accumulateDesc(int64, kRgba8Image, true));
+  if (listVisible && (!visibleList || visibleList->size() < count + 1))
+    throw GpuError("GpuVoxelMap: listing the visible ones of " + std::to_string(count) +
+                   " points without a deferred centroid pass of that many (recordCentres, CentreNormals::Deferred)");
+  Kernel& kernel = listVisible ? *accumulateList : source == kRgba8Image ? accumulate : *variant;
   VoxelTable& t = *table;
   stream.dispatch(kernel, kernel.groupsFor(count),
                   {&points, &params, &depth, rgb, temperature, label, &t.slots, &t.owner, &t.geo, &t.colour,
-                   &t.temp, &t.extra, &counters},
+                   &t.temp, &t.extra, &counters, listVisible ? &*visibleList : &dummyU32,
+                   listVisible ? &*visibleSeen : &dummyU32},
                   nullptr, 0);
-  recordFinalize(stream);
+  if (!listVisible) recordFinalize(stream);
 }
 
 GpuVoxelMap::GpuVoxelMap(Context& context, VoxelMapConfig config)
@@ -334,14 +340,7 @@ void GpuVoxelMap::sync() {
 void GpuVoxelMap::recordCentres(Stream& stream, Buffer<glm::vec4>& out, const ViewCone& cone, CentreFilter filter,
                                 CentreNormals normals) {
   Impl& m = *impl_;
-  struct Push {
-    std::uint32_t capacity, maxOut;
-    float voxelSize, cosHalfAngle;
-    glm::vec4 apex, axis;
-    std::uint32_t onlyUnobserved, withNormals;
-  };
-  static_assert(sizeof(Push) == 56);
-  const Push push{static_cast<std::uint32_t>(m.table->capacity), static_cast<std::uint32_t>(out.size()),
+  const CentresPush push{static_cast<std::uint32_t>(m.table->capacity), static_cast<std::uint32_t>(out.size()),
                   m.config.voxelSize, cone.halfAngleRad >= M_PI ? -2.0f : float(std::cos(cone.halfAngleRad)),
                   glm::vec4(float(cone.apex.x()), float(cone.apex.y()), float(cone.apex.z()),
                             std::isfinite(cone.maxRange) ? float(cone.maxRange) : std::numeric_limits<float>::max()),
@@ -349,21 +348,42 @@ void GpuVoxelMap::recordCentres(Stream& stream, Buffer<glm::vec4>& out, const Vi
                   filter == CentreFilter::Unobserved ? 1u : 0u, static_cast<std::uint32_t>(normals)};
   VoxelTable& t = *m.table;
   const bool withNormals = normals != CentreNormals::Off;
-  if (withNormals && (!m.centreList || m.centreList->size() < out.size())) {
-    if (m.centreList) m.retiredLists.push_back(std::move(*m.centreList));  // the stream may still use it
-    m.centreList.emplace(*m.ctx, std::max<std::size_t>(out.size(), 1), "voxel centre list");
-  }
+  const auto ensure = [&](std::optional<Buffer<std::uint32_t>>& b, std::size_t n, const char* label) {
+    if (b && b->size() >= n) return;
+    if (b) m.retiredLists.push_back(std::move(*b));  // the stream may still use it
+    b.emplace(*m.ctx, std::max<std::size_t>(n, 1), label);
+  };
+  if (withNormals) ensure(m.centreList, out.size(), "voxel centre list");
   m.centresMaxOut = out.size();
+  m.centresPush = push;
   stream.stage("voxel centres");
   stream.fill(m.centreCounts, 0);
+  if (normals == CentreNormals::Deferred) {
+    ensure(m.visibleList, out.size() + 1, "visible centre list");
+    ensure(m.visibleSeen, out.size(), "visible centre flags");
+    stream.fill(*m.visibleList, 0);
+    stream.fill(*m.visibleSeen, 0);
+  }
   stream.dispatch(m.centres, m.centres.groupsFor(t.capacity),
                   {&out, &m.centreCounts, withNormals ? &*m.centreList : &m.dummyU32, &m.dummyU32, &m.dummyU32,
                    &m.dummyU32, &t.slots, &t.owner, &t.geo, &t.colour, &t.temp, &t.extra, &m.counters},
                   push);
-  if (!withNormals) return;
+  if (!withNormals || normals == CentreNormals::Deferred) return;
   stream.stage("voxel normals");
   stream.dispatch(m.centreNormals, m.centreNormals.groupsFor(out.size()),
-                  {&out, &m.centreCounts, &*m.centreList, &t.slots, &t.geo}, push);
+                  {&out, &m.centreCounts, &*m.centreList, &t.slots, &t.geo, &m.dummyU32}, push);
+}
+
+void GpuVoxelMap::recordDeferredNormals(Stream& stream, Buffer<glm::vec4>& out, std::size_t count) {
+  Impl& m = *impl_;
+  if (!m.visibleList || m.centresPush.withNormals != static_cast<std::uint32_t>(CentreNormals::Deferred) ||
+      count > m.centresMaxOut || out.size() < m.centresMaxOut)
+    throw GpuError("GpuVoxelMap::recordDeferredNormals: not after a deferred centroid pass into this buffer");
+  if (count == 0) return;
+  VoxelTable& t = *m.table;
+  stream.stage("voxel normals");
+  stream.dispatch(m.centreNormals, m.centreNormals.groupsFor(count),
+                  {&out, &m.centreCounts, &*m.centreList, &t.slots, &t.geo, &*m.visibleList}, m.centresPush);
 }
 
 std::size_t GpuVoxelMap::centreCount() const {

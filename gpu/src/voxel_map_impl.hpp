@@ -22,6 +22,14 @@ struct AccumulateParams {
   glm::uvec4 image;   // a raw RGB frame's format code (gpu/visible_format.hpp), its row stride
   glm::vec4 incidence;  // x: the least cos(incidence) of a point with a normal (0: any)
 };
+// GpuVoxelMap::recordCentres' push constants (shaders/voxel_centres.glsl: Push).
+struct CentresPush {
+  std::uint32_t capacity, maxOut;
+  float voxelSize, cosHalfAngle;
+  glm::vec4 apex, axis;
+  std::uint32_t onlyUnobserved, withNormals;
+};
+static_assert(sizeof(CentresPush) == 56);
 // The accumulation kernel's RGB source (shaders/voxel_accumulate.glsl: kRgbSource).
 inline constexpr std::uint32_t kRgba8Image = 0, kRawImage = 1, kRawBayerImage = 2;
 static_assert(sizeof(AccumulateParams) == 384);
@@ -84,11 +92,15 @@ struct GpuVoxelMap::Impl {
   Kernel accumulate, merge;
   std::optional<Kernel> accumulateRaw[2];  // for raw RGB frames, mono/rgb/bgr and Bayer (made at the first)
   std::optional<Kernel> finalize;
+  std::optional<Kernel> accumulateList;  // kListVisible (made at the first deferred pass)
   Kernel centres, centreNormals;
   Buffer<std::uint32_t> centreCounts;  // voxel_centres.glsl: Count
   std::optional<Buffer<std::uint32_t>> centreList;  // the slots whose normals are wanted (made at the first such pass)
   std::vector<Buffer<std::uint32_t>> retiredLists;  // smaller lists kept until the stream completes
   std::size_t centresMaxOut = 0;                    // the last pass's output room
+  CentresPush centresPush{};                        // the last pass's
+  // CentreNormals::Deferred: the centroids some camera saw ([0] count, then indices) and a flag each.
+  std::optional<Buffer<std::uint32_t>> visibleList, visibleSeen;
   std::size_t size = 0, pending = 0;  // voxels at the last sync; points recorded since
   VoxelMapCounters totals;
   std::unordered_map<std::uint64_t, VoxelRecord> hostStore;
@@ -98,7 +110,8 @@ struct GpuVoxelMap::Impl {
   void reserve(Stream& stream, std::size_t incoming);
   // Records one accumulation dispatch; params.window.w must hold the count.
   void recordAccumulate(Stream& stream, const Buffer<glm::vec4>& points, std::size_t count,
-                        const AccumulateParams& p, const RawBuffer& depth, const ColouriseImages* images);
+                        const AccumulateParams& p, const RawBuffer& depth, const ColouriseImages* images,
+                        bool listVisible = false);
   void recordMerge(Stream& stream, VoxelTable& src, std::size_t srcCount, bool keepAll,
                    const Eigen::Vector3d& centre, double radius, std::uint32_t counterSlot,
                    RawBuffer* evicted = nullptr, std::size_t evictRoom = 0);

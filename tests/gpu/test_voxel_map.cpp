@@ -294,6 +294,80 @@ TEST_F(VoxelMapTest, CentroidsInAViewCone) {
   for (std::size_t i = 0; i < n; ++i) EXPECT_TRUE(inCone(got[i], 1e-4)) << got[i].x << " " << got[i].y << " " << got[i].z;
 }
 
+// Deferred normals (the mapper's passes): every centroid goes out with w = 0; those a camera sees
+// (its depth test over the centroids) get the normal the Required pass gives them, or 1 where
+// there is none, and only those; sampling them on the same depth pass counts each listed centroid
+// as visible, or oblique where it has no normal, and no other.
+TEST_F(VoxelMapTest, DeferredNormalsAreThoseOfWhatTheCameraSees) {
+  std::mt19937 rng(6);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f), unit(0.0f, 1.0f);
+  std::vector<glm::vec4> p;
+  for (int i = 0; i < 80000; ++i) {
+    const float x = u(rng), y = u(rng);
+    p.emplace_back(x, y, 0.3f * x + 0.1f * y + 0.2f, 1.0f);
+  }
+  for (int i = 0; i < 8000; ++i) p.emplace_back(0.25f * u(rng), 0.25f * u(rng), 1.5f, 1.0f);  // an occluder
+  for (int i = 0; i < 2000; ++i) p.emplace_back(0.512f + 0.004f * unit(rng), 0.512f + 0.004f * unit(rng), 0.6f + unit(rng), 1.0f);
+  GpuVoxelMap map(context());
+  Stream s(context());
+  insertAll(context(), map, s, p);
+  const std::vector<glm::vec4> required = sortedCentres(context(), map, s, GpuVoxelMap::CentreNormals::Required);
+  // Looking down from 3 m onto the middle of the plane (the camera's z along -z of the world), with
+  // pixels about as large as the occluder's voxels there (so that its centroids cover it).
+  const CameraModel cam{96, 80, 60, 60, 47.5, 39.5, 0, 0, 0, 0, 0};
+  Eigen::Isometry3d T_W_C = Eigen::Isometry3d::Identity();
+  T_W_C.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  T_W_C.translation() = Eigen::Vector3d(0.1, 0.0, 3.0);
+  Buffer<glm::vec4> out(context(), map.size(), "centres");
+  Colouriser colouriser(context(), cam, map.size());
+  ColouriseSettings st;
+  st.insertGeometry = false;
+  st.depthTolerance = 0.005f;
+  st.requireNormal = st.reuseDepthPass = true;
+  s.begin();
+  map.recordCentres(s, out, {}, GpuVoxelMap::CentreFilter::All, GpuVoxelMap::CentreNormals::Deferred);
+  s.run();
+  const std::size_t n = map.centreCount();
+  ASSERT_EQ(n, map.size());
+  s.begin();
+  colouriser.recordVisible(s, map, out, n, T_W_C, st);
+  map.recordDeferredNormals(s, out, n);
+  s.run();
+  std::vector<glm::vec4> got = out.download();
+  got.resize(n);
+  std::size_t listed = 0, withoutNormal = 0, mismatched = 0, occluded = 0;
+  for (const glm::vec4& c : got) {
+    if (std::abs(c.x - 0.1f) < 0.2f && std::abs(c.y) < 0.2f && c.z < 1.0f) occluded += c.w != 0.0f;
+    if (c.w == 0.0f) continue;
+    ++listed;
+    const auto it = std::lower_bound(required.begin(), required.end(), c, byPosition);
+    const bool inRequired = it != required.end() && glm::vec3(*it) == glm::vec3(c);
+    if (c.w == 1.0f) {
+      ++withoutNormal;
+      mismatched += inRequired;
+    } else {
+      mismatched += !inRequired || it->w != c.w;
+    }
+  }
+  EXPECT_EQ(mismatched, 0u);
+  EXPECT_GT(listed, 100u);
+  EXPECT_LT(double(listed), 0.8 * double(n));  // out of view, or hidden
+  EXPECT_GT(withoutNormal, 0u);  // the occluder's rim
+  EXPECT_EQ(occluded, 0u) << "plane voxels under the occluder were listed";
+  map.sync();
+  const VoxelMapCounters before = map.counters();
+  s.begin();
+  colouriser.record(s, map, out, n, T_W_C, {}, 0, st);
+  s.run();
+  map.sync();
+  const VoxelMapCounters after = map.counters();
+  EXPECT_EQ(after.visible - before.visible + (after.oblique - before.oblique), listed);
+  EXPECT_EQ(after.oblique - before.oblique, withoutNormal);
+  // The depth pass to reuse is recordVisible's: not for other points or another pose.
+  T_W_C.translation().x() += 0.01;
+  EXPECT_THROW(colouriser.record(s, map, out, n, T_W_C, {}, 0, st), GpuError);
+}
+
 // A tilted plane and a thin pole: the GPU's centroid normals equal the CPU reference's (the
 // closed-form eigenvalues use acos and cos, so within a quantisation step), lie along the plane's
 // normal, and a voxel of the pole (a line, not a plane) has none.

@@ -165,8 +165,8 @@ TEST_F(MappingPipelineTest, MapVoxelsInViewAreColouredToo) {
   frontal.mapVoxelsEvery = 1;
   const MappedRun limited = map(shortWalk(2.0), "with_map_frontal", frontal);
   EXPECT_EQ(limited.counters.mapVoxelPasses, withMap.counters.mapVoxelPasses);
-  EXPECT_LT(limited.counters.mapVoxelsColoured, withMap.counters.mapVoxelsColoured);
-  EXPECT_GT(limited.counters.mapVoxelsColoured, withMap.counters.mapVoxelsColoured / 4);
+  // (Every centroid in the cone goes in: the normals are computed for those a camera sees, then.)
+  EXPECT_EQ(limited.counters.mapVoxelsColoured, withMap.counters.mapVoxelsColoured);
   std::uint64_t samplesLimited = 0;
   for (const gpu::VoxelRecord& v : limited.voxels) samplesLimited += v.extra.w;
   EXPECT_LT(double(samplesLimited), 0.95 * double(samplesMap));

@@ -25,6 +25,7 @@ namespace thermomap::gpu {
 
 class Context;
 class GpuVoxelMap;
+struct GpuCamera;
 class Stream;
 
 struct ColouriseSettings {
@@ -49,6 +50,12 @@ struct ColouriseSettings {
   // not sampled where the angle between their normal and the view ray passes this (degrees;
   // 90: any angle): a voxel seen that obliquely projects onto the surfaces around it.
   float maxIncidenceDeg = 90.0f;
+  // Points whose w carries no normal (GpuVoxelMap::CentreNormals::Deferred centroids that got
+  // none, or that no camera listed) are not sampled; they count as oblique views.
+  bool requireNormal = false;
+  // The depth pass of this colouriser's last recordVisible() (same points, count and pose) instead
+  // of a new one.
+  bool reuseDepthPass = false;
 };
 
 // Images in the camera's pixel grid (width * height, row-major); each may be absent.
@@ -82,9 +89,19 @@ class Colouriser {
               const Eigen::Isometry3d& T_W_C, const ColouriseImages& images, Nanoseconds stamp,
               const ColouriseSettings& settings = {});
 
+  // A deferred map pass's first step (GpuVoxelMap::CentreNormals::Deferred): the depth pass over
+  // the centroids and the list of those this camera sees (by the same test as record(), before
+  // the incidence limit), for GpuVoxelMap::recordDeferredNormals. Then record() with
+  // reuseDepthPass and requireNormal samples them. Stage "map visible".
+  void recordVisible(Stream& stream, GpuVoxelMap& map, const Buffer<glm::vec4>& points, std::size_t count,
+                     const Eigen::Isometry3d& T_W_C, const ColouriseSettings& settings = {});
+
   const CameraModel& camera() const;
 
  private:
+  void checkPointsAndSettings(std::size_t count, const Buffer<glm::vec4>& points, const ColouriseSettings& settings) const;
+  bool recordDepthPass(Stream& stream, const Buffer<glm::vec4>& points, std::size_t count, const GpuCamera& cam,
+                       const ColouriseSettings& settings);  // true: the window passes ran
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

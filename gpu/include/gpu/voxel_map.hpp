@@ -123,12 +123,17 @@ class GpuVoxelMap {
   // CentreNormals::Where: w carries each voxel's surface normal from its 26 neighbours where they
   // lie on a plane (encodeCentreNormal; else w = 1), for ColouriseSettings::maxIncidenceDeg;
   // Required: voxels without one (edges, corners, poles, lone voxels) are left out.
+  // Deferred: every voxel in the cone, w = 0 (none computed); then Colouriser::recordVisible lists
+  // those each camera sees and recordDeferredNormals gives just them their w (the normal, or 1):
+  // the costly normals only where a camera can use them. Sample with ColouriseSettings::requireNormal.
   enum class CentreFilter { All, Unobserved };
-  enum class CentreNormals { Off = 0, Where = 1, Required = 2 };  // voxel_centres.comp: withNormals
+  enum class CentreNormals { Off = 0, Where = 1, Required = 2, Deferred = 3 };  // voxel_centres.comp: withNormals
   void recordCentres(Stream& stream, Buffer<glm::vec4>& out, const ViewCone& cone = {},
                      CentreFilter filter = CentreFilter::All, CentreNormals normals = CentreNormals::Off);
   std::size_t centreCount() const;
   std::size_t centresLeftOut() const;
+  // After a Deferred pass into `out` whose centreCount() is count, and the cameras' recordVisible.
+  void recordDeferredNormals(Stream& stream, Buffer<glm::vec4>& out, std::size_t count);
 
   // Synchronous: voxels whose centre is farther than radius from centre go to the host store;
   // stored voxels within the radius come back to the GPU.

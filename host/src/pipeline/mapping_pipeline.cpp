@@ -49,10 +49,13 @@ gpu::ColouriseSettings withGeometry(gpu::ColouriseSettings s) {
   return s;
 }
 
-// A map pass's settings: a camera's, with the incidence limit and the passes' depth tolerance.
+// A map pass's settings: a camera's, with the incidence limit and the passes' depth tolerance; with
+// the limit, the voxels' normals are deferred (GpuVoxelMap::CentreNormals::Deferred: computed
+// for those a camera sees, on the depth pass that recordVisible made) and required.
 gpu::ColouriseSettings mapPass(gpu::ColouriseSettings s, const PipelineConfig& config) {
   s.maxIncidenceDeg = float(config.mapMaxIncidenceDeg);
   s.depthTolerance = config.mapDepthTolerance;
+  s.requireNormal = s.reuseDepthPass = config.mapMaxIncidenceDeg < 90.0;
   return s;
 }
 
@@ -303,6 +306,12 @@ struct MappingPipeline::Impl {
                          scanGoesWithFrame && !rgb ? thermalWithScan : thermalSamples);
     insertPending = false;
     if (centres > 0) {
+      if (visibleMapSamples.reuseDepthPass) {
+        if (rgb) visibleMapCol->recordVisible(stream, voxelMap, *centresBuf, centres, *T_W_I * T_I_C, visibleMapSamples);
+        if (thermal)
+          thermalMapCol->recordVisible(stream, voxelMap, *centresBuf, centres, *T_W_I * T_I_T, thermalMapSamples);
+        voxelMap.recordDeferredNormals(stream, *centresBuf, centres);
+      }
       if (rgb) visibleMapCol->record(stream, voxelMap, *centresBuf, centres, *T_W_I * T_I_C, visible, t, visibleMapSamples);
       if (thermal)
         thermalMapCol->record(stream, voxelMap, *centresBuf, centres, *T_W_I * T_I_T, thermalImages, t, thermalMapSamples);
@@ -360,8 +369,8 @@ struct MappingPipeline::Impl {
     voxelMap.recordCentres(stream, *centresBuf, cone,
                         cfg.mapVoxels == "all" ? gpu::GpuVoxelMap::CentreFilter::All
                                                : gpu::GpuVoxelMap::CentreFilter::Unobserved,
-                        cfg.mapMaxIncidenceDeg < 90.0 ? gpu::GpuVoxelMap::CentreNormals::Required
-                                                      : gpu::GpuVoxelMap::CentreNormals::Off);
+                        visibleMapSamples.reuseDepthPass ? gpu::GpuVoxelMap::CentreNormals::Deferred
+                                                         : gpu::GpuVoxelMap::CentreNormals::Off);
     stream.run();
     const std::size_t n = voxelMap.centreCount();
     addStageTimes(msSince(start), "map_centroids");
