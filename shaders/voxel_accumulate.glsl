@@ -27,7 +27,8 @@ struct AccumulateParams {
   vec4 taps[9]; // the temperature kernel's quadrant: tap (dx, dy) at |dy| (radius + 1) + |dx|
   uvec4 image;  // a raw RGB frame's visible_decode.glsl format and row stride (bytes)
   vec4 incidence;  // x: the least cos(incidence) of a visible point that carries a normal (0: any);
-                   // y != 0: a point without a normal (w < 2) is not sampled (counted oblique)
+                   // y != 0: a point without a normal (w < 2) is not sampled (counted oblique), and
+                   // one with w = 0 (a deferred pass's, that no camera listed) is not even projected
 };
 
 layout(std430, binding = 0) readonly buffer Points { vec4 points[]; };
@@ -150,8 +151,11 @@ void main() {
        nOccluded = 0u, nRgb = 0u, nTemperature = 0u, nHot = 0u, nOutOfView = 0u, nOblique = 0u;
   ItemRange iItems = itemRange(P.window.w);
   for (uint i = iItems.first; i < iItems.end; i += iItems.step) {
-    vec3 p = points[i].xyz;
+    vec4 point = points[i];
+    vec3 p = point.xyz;
     ++nPoints;
+    // A deferred pass's centroid that no camera listed (w = 0): no camera sees it, by this test.
+    if (P.incidence.y != 0.0 && point.w == 0.0) continue;
     ivec3 c;
     uvec3 q;
     if (!isFiniteBits(p.x) || !isFiniteBits(p.y) || !isFiniteBits(p.z) || !voxelOf(p, c, q)) {
@@ -203,10 +207,10 @@ void main() {
           // surfaces around the voxel (the corner it sits on, the background past a silhouette).
           vec3 n;
           bool oblique = false;
-          if (visible && P.incidence.y != 0.0 && !(points[i].w >= 2.0)) {
+          if (visible && P.incidence.y != 0.0 && !(point.w >= 2.0)) {
             oblique = true;  // no normal to judge the angle by
             visible = false;
-          } else if (visible && P.incidence.x > 0.0 && decodeCentreNormal(points[i].w, n)) {
+          } else if (visible && P.incidence.x > 0.0 && decodeCentreNormal(point.w, n)) {
             precise vec3 nc = vec3(M[0][0] * n.x + M[1][0] * n.y + M[2][0] * n.z,
                                    M[0][1] * n.x + M[1][1] * n.y + M[2][1] * n.z,
                                    M[0][2] * n.x + M[1][2] * n.y + M[2][2] * n.z);

@@ -152,6 +152,7 @@ void Colouriser::recordVisible(Stream& stream, GpuVoxelMap& map, const Buffer<gl
   stream.stage("map visible");
   ColouriseSettings listing = settings;
   listing.insertGeometry = false;  // the list kernel touches no voxel
+  listing.requireNormal = false;   // every centroid is tested (their normals come after)
   m.recordAccumulate(stream, points, count, accumulateParams(m, cam, count, 0, listing, nullptr, imagePasses),
                      c.nearestDepth, nullptr, true);
 }
