@@ -294,6 +294,17 @@ TEST_F(VoxelMapTest, CentroidsInAViewCone) {
   for (std::size_t i = 0; i < n; ++i) EXPECT_TRUE(inCone(got[i], 1e-4)) << got[i].x << " " << got[i].y << " " << got[i].z;
 }
 
+// 80k points of the plane z = 0.3 x + 0.1 y + 0.2 over [-1, 1]^2.
+std::vector<glm::vec4> tiltedPlane(std::mt19937& rng) {
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  std::vector<glm::vec4> p;
+  for (int i = 0; i < 80000; ++i) {
+    const float x = u(rng), y = u(rng);
+    p.emplace_back(x, y, 0.3f * x + 0.1f * y + 0.2f, 1.0f);
+  }
+  return p;
+}
+
 // Deferred normals (the mapper's passes): every centroid goes out with w = 0; those a camera sees
 // (its depth test over the centroids) get the normal the Required pass gives them, or 1 where
 // there is none, and only those; sampling them on the same depth pass counts each listed centroid
@@ -301,11 +312,7 @@ TEST_F(VoxelMapTest, CentroidsInAViewCone) {
 TEST_F(VoxelMapTest, DeferredNormalsAreThoseOfWhatTheCameraSees) {
   std::mt19937 rng(6);
   std::uniform_real_distribution<float> u(-1.0f, 1.0f), unit(0.0f, 1.0f);
-  std::vector<glm::vec4> p;
-  for (int i = 0; i < 80000; ++i) {
-    const float x = u(rng), y = u(rng);
-    p.emplace_back(x, y, 0.3f * x + 0.1f * y + 0.2f, 1.0f);
-  }
+  std::vector<glm::vec4> p = tiltedPlane(rng);
   for (int i = 0; i < 8000; ++i) p.emplace_back(0.25f * u(rng), 0.25f * u(rng), 1.5f, 1.0f);  // an occluder
   for (int i = 0; i < 2000; ++i) p.emplace_back(0.512f + 0.004f * unit(rng), 0.512f + 0.004f * unit(rng), 0.6f + unit(rng), 1.0f);
   GpuVoxelMap map(context());
@@ -374,11 +381,7 @@ TEST_F(VoxelMapTest, DeferredNormalsAreThoseOfWhatTheCameraSees) {
 TEST_F(VoxelMapTest, CentroidNormalsMatchTheReferenceAndTheSurface) {
   std::mt19937 rng(5);
   std::uniform_real_distribution<float> u(-1.0f, 1.0f), unit(0.0f, 1.0f);
-  std::vector<glm::vec4> p;
-  for (int i = 0; i < 80000; ++i) {
-    const float x = u(rng), y = u(rng);
-    p.emplace_back(x, y, 0.3f * x + 0.1f * y + 0.2f, 1.0f);
-  }
+  std::vector<glm::vec4> p = tiltedPlane(rng);
   for (int i = 0; i < 2000; ++i) p.emplace_back(2.012f + 0.004f * unit(rng), 2.012f + 0.004f * unit(rng), unit(rng), 1.0f);
   GpuVoxelMap map(context());
   Stream s(context());
