@@ -13,7 +13,8 @@ uvec2 slotKey(uint s) { return texelFetch(slotTexels, int(s)).xy; }
 uvec4 slotGeometry(uint s) { return texelFetch(geometryTexels, int(s)); }
 #include "voxel_centres.glsl"
 // Deferred (withNormals 3): the outputs some camera saw ([0] their count, then their indices;
-// gpu::Colouriser::recordVisible), whose slots `listed` holds at the same index.
+// gpu::Colouriser::recordVisible). Each voxel is found again by its centroid, as the accumulation
+// kernel finds it, in the table as it is now (a scan's points may have grown it since the pass).
 layout(std430, binding = 5) readonly buffer Visible { uint visible[]; };
 
 void main() {
@@ -21,12 +22,12 @@ void main() {
     ItemRange jItems = itemRange(min(visible[0], pc.maxOut));
     for (uint j = jItems.first; j < jItems.end; j += jItems.step) {
       uint i = visible[1u + j];
-      uint s = listed[i];
-      uvec2 k = slotKey(s);
-      uvec4 g = slotGeometry(s);
+      precise vec3 scaled = centres[i].xyz * pc.invVoxelSize;
+      ivec3 v = ivec3(floor(scaled));
+      uint s = findKey(packKey(v), pc.capacity);
       vec3 n;
-      bool has = neighbourhoodNormal(unpackKey(k), offsetOf(g), n);
-      centres[i] = vec4(centroidOf(k, g), has ? encodeCentreNormal(n) : 1.0);
+      bool has = s != kNoSlot && neighbourhoodNormal(v, offsetOf(slotGeometry(s)), n);
+      centres[i].w = has ? encodeCentreNormal(n) : 1.0;
     }
     return;
   }

@@ -18,14 +18,7 @@ void main() {
     if (pc.withNormals == 0u) {
       emitCentre(c, 1.0);
     } else if (pc.withNormals == 3u) {
-      // Deferred: every centroid out now (its normal not computed yet), its slot beside it.
-      uint i = atomicAdd(outCount[0], 1u);
-      if (i < pc.maxOut) {
-        centres[i] = vec4(c, 0.0);
-        listed[i] = s;
-      } else {
-        atomicAdd(outCount[1], 1u);
-      }
+      emitCentre(c, 0.0);  // Deferred: its normal not computed yet
     } else {
       uint i = atomicAdd(outCount[2], 1u);
       if (i < pc.maxOut) listed[i] = s;

@@ -14,7 +14,7 @@
 #include "centre_normal.glsl"
 
 layout(local_size_x_id = 0) in;
-layout(std430, binding = 0) writeonly buffer Out { vec4 centres[]; };
+layout(std430, binding = 0) buffer Out { vec4 centres[]; };  // read back by the deferred normals
 // [0] centroids given an output place (some beyond maxOut), [1] left out (beyond maxOut, or not
 // listed for want of room), [2] slots listed for the normals
 layout(std430, binding = 1) buffer Count { uint outCount[]; };
@@ -28,7 +28,9 @@ layout(push_constant) uniform Push {
   vec4 axis;
   uint onlyUnobserved;  // 1: only voxels without an RGB sample or without a temperature sample
   uint withNormals;  // GpuVoxelMap::CentreNormals: 0 w = 1; 1 w = the normal where there is one; 2 only voxels with
-                     // one; 3 every voxel with w = 0, its slot listed beside it (the normals later)
+                     // one; 3 every voxel with w = 0 (Deferred: the normals later, by position)
+  float invVoxelSize;  // as the accumulation kernel's voxel.y: a centroid falls in the voxel it maps it to
+  uint pad;
 } pc;
 
 const float kPlanarity = 4.0;

@@ -42,7 +42,7 @@ KernelDesc centresDesc() {
 
 KernelDesc centreNormalsDesc() {
   return {"voxel_centre_normals",
-          {Access::Write, Access::ReadWrite, Access::Read, Access::ReadTexels4, Access::ReadTexels4, Access::Read},
+          {Access::ReadWrite, Access::ReadWrite, Access::Read, Access::ReadTexels4, Access::ReadTexels4, Access::Read},
           sizeof(CentresPush), 128, {}};
 }
 
@@ -345,9 +345,10 @@ void GpuVoxelMap::recordCentres(Stream& stream, Buffer<glm::vec4>& out, const Vi
                   glm::vec4(float(cone.apex.x()), float(cone.apex.y()), float(cone.apex.z()),
                             std::isfinite(cone.maxRange) ? float(cone.maxRange) : std::numeric_limits<float>::max()),
                   glm::vec4(glm::vec3(float(cone.axis.x()), float(cone.axis.y()), float(cone.axis.z())), 0.0f),
-                  filter == CentreFilter::Unobserved ? 1u : 0u, static_cast<std::uint32_t>(normals)};
+                  filter == CentreFilter::Unobserved ? 1u : 0u, static_cast<std::uint32_t>(normals),
+                  1.0f / m.config.voxelSize};  // as baseParams' voxel.y
   VoxelTable& t = *m.table;
-  const bool withNormals = normals != CentreNormals::Off;
+  const bool withNormals = normals == CentreNormals::Where || normals == CentreNormals::Required;
   const auto ensure = [&](std::optional<Buffer<std::uint32_t>>& b, std::size_t n, const char* label) {
     if (b && b->size() >= n) return;
     if (b) m.retiredLists.push_back(std::move(*b));  // the stream may still use it
@@ -368,7 +369,7 @@ void GpuVoxelMap::recordCentres(Stream& stream, Buffer<glm::vec4>& out, const Vi
                   {&out, &m.centreCounts, withNormals ? &*m.centreList : &m.dummyU32, &m.dummyU32, &m.dummyU32,
                    &m.dummyU32, &t.slots, &t.owner, &t.geo, &t.colour, &t.temp, &t.extra, &m.counters},
                   push);
-  if (!withNormals || normals == CentreNormals::Deferred) return;
+  if (!withNormals) return;
   stream.stage("voxel normals");
   stream.dispatch(m.centreNormals, m.centreNormals.groupsFor(out.size()),
                   {&out, &m.centreCounts, &*m.centreList, &t.slots, &t.geo, &m.dummyU32}, push);
@@ -381,9 +382,11 @@ void GpuVoxelMap::recordDeferredNormals(Stream& stream, Buffer<glm::vec4>& out, 
     throw GpuError("GpuVoxelMap::recordDeferredNormals: not after a deferred centroid pass into this buffer");
   if (count == 0) return;
   VoxelTable& t = *m.table;
+  CentresPush push = m.centresPush;
+  push.capacity = static_cast<std::uint32_t>(t.capacity);  // the table may have grown since the pass
   stream.stage("voxel normals");
   stream.dispatch(m.centreNormals, m.centreNormals.groupsFor(count),
-                  {&out, &m.centreCounts, &*m.centreList, &t.slots, &t.geo, &*m.visibleList}, m.centresPush);
+                  {&out, &m.centreCounts, &m.dummyU32, &t.slots, &t.geo, &*m.visibleList}, push);
 }
 
 std::size_t GpuVoxelMap::centreCount() const {

@@ -28,8 +28,10 @@ struct CentresPush {
   float voxelSize, cosHalfAngle;
   glm::vec4 apex, axis;
   std::uint32_t onlyUnobserved, withNormals;
+  float invVoxelSize;
+  std::uint32_t pad = 0;
 };
-static_assert(sizeof(CentresPush) == 56);
+static_assert(sizeof(CentresPush) == 64);
 // The accumulation kernel's RGB source (shaders/voxel_accumulate.glsl: kRgbSource).
 inline constexpr std::uint32_t kRgba8Image = 0, kRawImage = 1, kRawBayerImage = 2;
 static_assert(sizeof(AccumulateParams) == 384);

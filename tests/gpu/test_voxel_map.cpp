@@ -307,7 +307,7 @@ std::vector<glm::vec4> tiltedPlane(std::mt19937& rng) {
 
 // Deferred normals (the mapper's passes): every centroid goes out with w = 0; those a camera sees
 // (its depth test over the centroids) get the normal the Required pass gives them, or 1 where
-// there is none, and only those; sampling them on the same depth pass counts each listed centroid
+// there is none, and only those, also when the table has grown in between; sampling them on the same depth pass counts each listed centroid
 // as visible, or oblique where it has no normal, and no other.
 TEST_F(VoxelMapTest, DeferredNormalsAreThoseOfWhatTheCameraSees) {
   std::mt19937 rng(6);
@@ -336,6 +336,13 @@ TEST_F(VoxelMapTest, DeferredNormalsAreThoseOfWhatTheCameraSees) {
   s.run();
   const std::size_t n = map.centreCount();
   ASSERT_EQ(n, map.size());
+  // The table grows between the pass and its normals (as a frame's scan may grow it): the normals
+  // find their voxels by position in the new table.
+  const std::size_t capacity = map.capacity();
+  std::vector<glm::vec4> far;
+  for (int i = 0; i < 200000; ++i) far.emplace_back(100.0f + 0.05f * float(i % 400), 0.05f * float(i / 400), 0.0f, 1.0f);
+  insertAll(context(), map, s, far);
+  ASSERT_GT(map.capacity(), capacity);
   s.begin();
   colouriser.recordVisible(s, map, out, n, T_W_C, st);
   map.recordDeferredNormals(s, out, n);
