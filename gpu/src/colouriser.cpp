@@ -119,7 +119,10 @@ void Colouriser::record(Stream& stream, GpuVoxelMap& map, const Buffer<glm::vec4
     imagePasses = recordDepthPass(stream, points, count, cam, settings);
   }
   GpuVoxelMap::Impl& m = map.impl();
-  m.reserve(stream, count);
+  // Room for as many new voxels as points, except for a deferred map pass's centroids (the only
+  // points that carry requireNormal's normals): their voxels are in the map, and reserving for
+  // every centroid in view grew the table long before its scans filled it.
+  if (!settings.requireNormal) m.reserve(stream, count);
   stream.stage("colourise");
   m.recordAccumulate(stream, points, count, accumulateParams(m, cam, count, stamp, settings, &images, imagePasses),
                      c.nearestDepth, &images);

@@ -51,7 +51,8 @@ struct ColouriseSettings {
   // 90: any angle): a voxel seen that obliquely projects onto the surfaces around it.
   float maxIncidenceDeg = 90.0f;
   // Points whose w carries no normal (GpuVoxelMap::CentreNormals::Deferred centroids that got
-  // none, or that no camera listed) are not sampled; they count as oblique views.
+  // none, or that no camera listed) are not sampled; they count as oblique views. For the map's
+  // own centroids only: no room is reserved for new voxels.
   bool requireNormal = false;
   // The depth pass of this colouriser's last recordVisible() (same points, count and pose) instead
   // of a new one.
