@@ -44,6 +44,11 @@ struct Colouriser::Impl {
 
 namespace {
 
+// The camera at pose T_W_C as the depth pass and the accumulation kernel take it.
+GpuCamera gpuCameraAt(const CameraModel& camera, const Eigen::Isometry3d& T_W_C, const ColouriseSettings& settings) {
+  return toGpuCamera(camera, T_W_C.inverse(), 0.01f, std::max(settings.maxRange * 2.0f, 1.0f));
+}
+
 // The accumulation kernel's parameters (shaders/voxel_accumulate.glsl) for this camera and settings.
 AccumulateParams accumulateParams(const GpuVoxelMap::Impl& m, const GpuCamera& cam, std::size_t count, Nanoseconds stamp,
                                   const ColouriseSettings& settings, const ColouriseImages* images, bool imagePasses) {
@@ -108,7 +113,7 @@ void Colouriser::record(Stream& stream, GpuVoxelMap& map, const Buffer<glm::vec4
   checkImage(images.temperature, 4, "temperature");
   checkImage(images.hotLabel, 4, "hot label");
   if (count == 0) return;
-  const GpuCamera cam = toGpuCamera(c.camera, T_W_C.inverse(), 0.01f, std::max(settings.maxRange * 2.0f, 1.0f));
+  const GpuCamera cam = gpuCameraAt(c.camera, T_W_C, settings);
   bool imagePasses;
   if (settings.reuseDepthPass) {
     if (!c.lastDepth || c.lastDepth->points != &points || c.lastDepth->count != count ||
@@ -148,7 +153,7 @@ void Colouriser::recordVisible(Stream& stream, GpuVoxelMap& map, const Buffer<gl
   checkPointsAndSettings(count, points, settings);
   c.lastDepth.reset();
   if (count == 0) return;
-  const GpuCamera cam = toGpuCamera(c.camera, T_W_C.inverse(), 0.01f, std::max(settings.maxRange * 2.0f, 1.0f));
+  const GpuCamera cam = gpuCameraAt(c.camera, T_W_C, settings);
   const bool imagePasses = recordDepthPass(stream, points, count, cam, settings);
   c.lastDepth = Impl::DepthPass{&points, count, T_W_C, imagePasses};
   GpuVoxelMap::Impl& m = map.impl();
