@@ -8,11 +8,13 @@
 // map's memory: bytes_per_slot = all its GPU buffers / capacity, bytes_per_voxel = the same /
 // voxels held (the table is sized so that a whole frame of new voxels stays under maxLoad).
 // gpuMapCentres / cpuMapCentres: the map's centroid pass with normals (GpuVoxelMap::recordCentres)
-// against its CPU reference, over the voxels of a walled square.
+// against its CPU reference, over the voxels of a walled square; gpuMapPass: the mapper's deferred
+// map pass over the same square, stage by stage.
 #include <benchmark/benchmark.h>
 
 #include <bit>
 #include <ctime>
+#include <map>
 #include <memory>
 #include <random>
 #include <thread>
@@ -202,6 +204,66 @@ void gpuMapCentres(benchmark::State& state) {
   state.SetLabel(ctx.device().name);
 }
 
+// The mapper's deferred map pass (host/src/pipeline/mapping_pipeline.cpp) over the room from its
+// middle, a 1280x1024 camera looking along +x and a little down: the centroids in the camera's
+// cone (recordCentres, Deferred), its depth pass and list of what it sees (recordVisible), their
+// normals (recordDeferredNormals) and the samples of RGB and temperature (record), per stage.
+void gpuMapPass(benchmark::State& state) {
+  gpu::Context& ctx = context();
+  gpu::Stream stream(ctx);
+  const auto room = roomMap(ctx, stream);
+  gpu::GpuVoxelMap& map = *room;
+  const int width = 1280, height = 1024;
+  const CameraModel cam = bench::benchCamera(width, height);
+  const Images im = makeImages(width, height);
+  gpu::Buffer<std::uint32_t> rgb(ctx, im.rgb.size(), "rgb");
+  gpu::Buffer<float> temperature(ctx, im.temperature.size(), "temperature");
+  rgb.upload(im.rgb);
+  temperature.upload(im.temperature);
+  Eigen::Isometry3d T_W_C = Eigen::Isometry3d::Identity();
+  const Eigen::Vector3d z = Eigen::Vector3d(1.0, 0.0, -0.2).normalized(), x(0.0, -1.0, 0.0);
+  T_W_C.linear().col(0) = x;
+  T_W_C.linear().col(1) = z.cross(x);
+  T_W_C.linear().col(2) = z;
+  gpu::ViewCone cone;
+  cone.axis = z;
+  cone.halfAngleRad = std::atan(std::hypot(width / 2.0, height / 2.0) / cam.fx) + 5 * M_PI / 180;
+  gpu::ColouriseSettings st;
+  st.insertGeometry = false;
+  st.depthTolerance = 0.005f;
+  st.maxIncidenceDeg = 45.0f;
+  st.requireNormal = st.reuseDepthPass = true;
+  gpu::Buffer<glm::vec4> out(ctx, map.size(), "centres");
+  gpu::Colouriser colouriser(ctx, cam, map.size());
+  const gpu::ColouriseImages images{&rgb, &temperature, nullptr};
+  std::map<std::string, double> stageMs;
+  double centres = 0;
+  const gpu::VoxelMapCounters before = map.counters();
+  for (auto _ : state) {
+    stream.begin();
+    map.recordCentres(stream, out, cone, gpu::GpuVoxelMap::CentreFilter::All, gpu::GpuVoxelMap::CentreNormals::Deferred);
+    stream.run();
+    const std::size_t n = map.centreCount();
+    centres += double(n);
+    for (const auto& s : stream.stageTimes()) stageMs[s.name] += s.gpuMs;
+    stream.begin();
+    colouriser.recordVisible(stream, map, out, n, T_W_C, st);
+    map.recordDeferredNormals(stream, out, n);
+    colouriser.record(stream, map, out, n, T_W_C, images, 0, st);
+    stream.run();
+    map.sync();
+    for (const auto& s : stream.stageTimes()) stageMs[s.name] += s.gpuMs;
+  }
+  const double it = static_cast<double>(state.iterations());
+  const gpu::VoxelMapCounters after = map.counters();
+  state.SetItemsProcessed(static_cast<std::int64_t>(centres));
+  for (const auto& [name, ms] : stageMs) state.counters[name + " ms"] = ms / it;
+  state.counters["in_cone"] = centres / it;
+  state.counters["visible"] = double(after.visible - before.visible) / it;
+  state.counters["oblique"] = double(after.oblique - before.oblique) / it;
+  state.SetLabel(ctx.device().name);
+}
+
 void cpuMapCentres(benchmark::State& state) {
   gpu::Context& ctx = context();
   gpu::Stream stream(ctx);
@@ -219,6 +281,7 @@ void cpuMapCentres(benchmark::State& state) {
 
 BENCHMARK(gpuMapCentres)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
 BENCHMARK(cpuMapCentres)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
+BENCHMARK(gpuMapPass)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(10);
 BENCHMARK_CAPTURE(gpuColourise, 24k_1280x1024, 24'000, 1280, 1024)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(60);
 BENCHMARK_CAPTURE(gpuColourise, 24k_1280x1024_raw_rgb8, 24'000, 1280, 1024, Frame::RawRgb8)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(60);
 BENCHMARK_CAPTURE(gpuColourise, 24k_640x512_thermal, 24'000, 640, 512, Frame::Thermal)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(60);

@@ -28,7 +28,8 @@ struct AccumulateParams {
   uvec4 image;  // a raw RGB frame's visible_decode.glsl format and row stride (bytes)
   vec4 incidence;  // x: the least cos(incidence) of a visible point that carries a normal (0: any);
                    // y != 0: a point without a normal (w < 2) is not sampled (counted oblique), and
-                   // one with w = 0 (a deferred pass's, that no camera listed) is not even projected
+                   // one with w = 0 (a deferred pass's, that no camera listed) is not even projected;
+                   // z != 0: only the points of VisibleList (at most window.w) are visited
 };
 
 layout(std430, binding = 0) readonly buffer Points { vec4 points[]; };
@@ -47,7 +48,9 @@ layout(binding = 4) uniform usamplerBuffer temperatureTexels;  // float bits
 float temperature(int i) { return uintBitsToFloat(texelFetch(temperatureTexels, i).x); }
 layout(std430, binding = 5) readonly buffer Label { uint label[]; };
 // kListVisible: the points this camera sees, for their normals (gpu::Colouriser::recordVisible):
-// [0] their count, then their indices, each point once over several cameras (seen[i] set).
+// [0] their count, then their indices, each point once over several cameras (seen[i] set). With
+// incidence.z, the points a sampling pass visits: an 8-lane bundle over the whole buffer would run
+// every lane's work wherever one of its points was listed (a third of them, scattered).
 layout(std430, binding = 13) buffer VisibleList { uint visibleList[]; };
 layout(std430, binding = 14) buffer Seen { uint seen[]; };
 
@@ -149,8 +152,10 @@ void main() {
   // outcome costs more than the point's own work on CPU drivers).
   uint nPoints = 0u, nNew = 0u, nUpdated = 0u, nDropped = 0u, nProbeFail = 0u, nProjected = 0u, nVisible = 0u,
        nOccluded = 0u, nRgb = 0u, nTemperature = 0u, nHot = 0u, nOutOfView = 0u, nOblique = 0u;
-  ItemRange iItems = itemRange(P.window.w);
-  for (uint i = iItems.first; i < iItems.end; i += iItems.step) {
+  bool overList = P.incidence.z != 0.0;
+  ItemRange iItems = itemRange(overList ? min(visibleList[0], P.window.w) : P.window.w);
+  for (uint k = iItems.first; k < iItems.end; k += iItems.step) {
+    uint i = overList ? visibleList[1u + k] : k;
     vec4 point = points[i];
     vec3 p = point.xyz;
     ++nPoints;

@@ -38,6 +38,8 @@ struct Colouriser::Impl {
     std::size_t count;
     Eigen::Isometry3d T_W_C;
     bool imagePasses;
+    const GpuVoxelMap* map;      // whose visible list it wrote,
+    std::uint64_t deferredPass;  // for that deferred centroid pass
   };
   std::optional<DepthPass> lastDepth;  // recordVisible's, for ColouriseSettings::reuseDepthPass
 };
@@ -114,23 +116,28 @@ void Colouriser::record(Stream& stream, GpuVoxelMap& map, const Buffer<glm::vec4
   checkImage(images.hotLabel, 4, "hot label");
   if (count == 0) return;
   const GpuCamera cam = gpuCameraAt(c.camera, T_W_C, settings);
+  GpuVoxelMap::Impl& m = map.impl();
   bool imagePasses;
   if (settings.reuseDepthPass) {
     if (!c.lastDepth || c.lastDepth->points != &points || c.lastDepth->count != count ||
-        !c.lastDepth->T_W_C.isApprox(T_W_C, 0.0))
-      throw GpuError("Colouriser: reuseDepthPass without a recordVisible() of the same points and pose before");
+        !c.lastDepth->T_W_C.isApprox(T_W_C, 0.0) || c.lastDepth->map != &map ||
+        c.lastDepth->deferredPass != m.deferredPass)
+      throw GpuError("Colouriser: reuseDepthPass without a recordVisible() of the same points, pose and map pass before");
     imagePasses = c.lastDepth->imagePasses;
   } else {
     imagePasses = recordDepthPass(stream, points, count, cam, settings);
   }
-  GpuVoxelMap::Impl& m = map.impl();
   // Room for as many new voxels as points, except for a deferred map pass's centroids (the only
   // points that carry requireNormal's normals): their voxels are in the map, and reserving for
   // every centroid in view grew the table long before its scans filled it.
   if (!settings.requireNormal) m.reserve(stream, count);
-  stream.stage("colourise");
-  m.recordAccumulate(stream, points, count, accumulateParams(m, cam, count, stamp, settings, &images, imagePasses),
-                     c.nearestDepth, &images);
+  stream.stage(settings.stagePrefix + "colourise");
+  AccumulateParams p = accumulateParams(m, cam, count, stamp, settings, &images, imagePasses);
+  // On recordVisible's depth pass, only the points listed there (by any camera) can be visible.
+  if (settings.reuseDepthPass) p.incidence.z = 1.0f;
+  m.recordAccumulate(stream, points, count, p, c.nearestDepth, &images,
+                     settings.reuseDepthPass ? GpuVoxelMap::Impl::VisibleList::OverList
+                                             : GpuVoxelMap::Impl::VisibleList::None);
 }
 
 void Colouriser::checkPointsAndSettings(std::size_t count, const Buffer<glm::vec4>& points,
@@ -155,14 +162,14 @@ void Colouriser::recordVisible(Stream& stream, GpuVoxelMap& map, const Buffer<gl
   if (count == 0) return;
   const GpuCamera cam = gpuCameraAt(c.camera, T_W_C, settings);
   const bool imagePasses = recordDepthPass(stream, points, count, cam, settings);
-  c.lastDepth = Impl::DepthPass{&points, count, T_W_C, imagePasses};
   GpuVoxelMap::Impl& m = map.impl();
-  stream.stage("map visible");
+  c.lastDepth = Impl::DepthPass{&points, count, T_W_C, imagePasses, &map, m.deferredPass};
+  stream.stage(settings.stagePrefix + "visible");
   ColouriseSettings listing = settings;
   listing.insertGeometry = false;  // the list kernel touches no voxel
   listing.requireNormal = false;   // every centroid is tested (their normals come after)
   m.recordAccumulate(stream, points, count, accumulateParams(m, cam, count, 0, listing, nullptr, imagePasses),
-                     c.nearestDepth, nullptr, true);
+                     c.nearestDepth, nullptr, GpuVoxelMap::Impl::VisibleList::Listing);
 }
 
 bool Colouriser::recordDepthPass(Stream& stream, const Buffer<glm::vec4>& points, std::size_t count,
@@ -170,7 +177,7 @@ bool Colouriser::recordDepthPass(Stream& stream, const Buffer<glm::vec4>& points
   Impl& c = *impl_;
   const std::size_t pixels = std::size_t(c.camera.width) * std::size_t(c.camera.height);
   const auto n = static_cast<std::uint32_t>(count);
-  stream.stage("project");
+  stream.stage(settings.stagePrefix + "project");
   stream.update(c.gpuCamera, &cam, sizeof(cam));
   stream.fill(c.nearestDepth, kEmptyDepthWord);
   stream.dispatch(c.depthPass, c.depthPass.groupsFor(n), {&points, &c.gpuCamera, &c.nearestDepth}, n);
@@ -186,7 +193,7 @@ bool Colouriser::recordDepthPass(Stream& stream, const Buffer<glm::vec4>& points
     const auto w4 = static_cast<std::uint32_t>(c.camera.width / 4), h = static_cast<std::uint32_t>(c.camera.height);
     const auto r = static_cast<std::uint32_t>(settings.neighbourhood);
     const std::uint32_t groups = c.window.groupsFor(pixels / 4);
-    stream.stage("depth window");
+    stream.stage(settings.stagePrefix + "depth window");
     stream.dispatch(c.window, groups, {&c.nearestDepth, &c.rowDepth}, WindowPush{w4, h, r, 0});
     stream.dispatch(c.window, groups, {&c.rowDepth, &c.nearestDepth}, WindowPush{w4, h, r, 1});
   }

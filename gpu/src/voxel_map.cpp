@@ -251,7 +251,7 @@ void GpuVoxelMap::Impl::reserve(Stream& stream, std::size_t incoming) {
 
 void GpuVoxelMap::Impl::recordAccumulate(Stream& stream, const Buffer<glm::vec4>& points, std::size_t count,
                                          const AccumulateParams& p, const RawBuffer& depth,
-                                         const ColouriseImages* images, bool listVisible) {
+                                         const ColouriseImages* images, VisibleList list) {
   if (count > points.size())
     throw GpuError("GpuVoxelMap: " + std::to_string(count) + " points in a buffer of " + std::to_string(points.size()));
   if (count == 0) return;
@@ -268,15 +268,16 @@ void GpuVoxelMap::Impl::recordAccumulate(Stream& stream, const Buffer<glm::vec4>
                                                                                    : kRawImage;
   std::optional<Kernel>& variant = accumulateRaw[source == kRawBayerImage ? 1 : 0];
   if (source != kRgba8Image && !variant) variant.emplace(*ctx, accumulateDesc(int64, source));
+  const bool listVisible = list == VisibleList::Listing;
   if (listVisible && !accumulateList) accumulateList.emplace(*ctx, accumulateDesc(int64, kRgba8Image, true));
-  if (listVisible && (!visibleList || visibleList->size() < count + 1))
+  if (list != VisibleList::None && (!visibleList || visibleList->size() < count + 1))
     throw GpuError("GpuVoxelMap: listing the visible ones of " + std::to_string(count) +
                    " points without a deferred centroid pass of that many (recordCentres, CentreNormals::Deferred)");
   Kernel& kernel = listVisible ? *accumulateList : source == kRgba8Image ? accumulate : *variant;
   VoxelTable& t = *table;
   stream.dispatch(kernel, kernel.groupsFor(count),
                   {&points, &params, &depth, rgb, temperature, label, &t.slots, &t.owner, &t.geo, &t.colour,
-                   &t.temp, &t.extra, &counters, listVisible ? &*visibleList : &dummyU32,
+                   &t.temp, &t.extra, &counters, list != VisibleList::None ? &*visibleList : &dummyU32,
                    listVisible ? &*visibleSeen : &dummyU32},
                   nullptr, 0);
   if (!listVisible) recordFinalize(stream);
@@ -362,6 +363,7 @@ void GpuVoxelMap::recordCentres(Stream& stream, Buffer<glm::vec4>& out, const Vi
   if (normals == CentreNormals::Deferred) {
     ensure(m.visibleList, out.size() + 1, "visible centre list");
     ensure(m.visibleSeen, out.size(), "visible centre flags");
+    ++m.deferredPass;
     stream.fill(*m.visibleList, 0);
     stream.fill(*m.visibleSeen, 0);
   }

@@ -20,7 +20,8 @@ struct AccumulateParams {
   glm::uvec4 table;   // capacity, insert geometry, temperature kernel radius
   glm::vec4 taps[9];  // the temperature kernel's quadrant
   glm::uvec4 image;   // a raw RGB frame's format code (gpu/visible_format.hpp), its row stride
-  glm::vec4 incidence;  // x: the least cos(incidence) of a point with a normal (0: any)
+  glm::vec4 incidence;  // x: the least cos(incidence) of a point with a normal (0: any); y: requireNormal;
+                        // z: only the points of visibleList
 };
 // GpuVoxelMap::recordCentres' push constants (shaders/voxel_centres.glsl: Push).
 struct CentresPush {
@@ -101,8 +102,10 @@ struct GpuVoxelMap::Impl {
   std::vector<Buffer<std::uint32_t>> retiredLists;  // smaller lists kept until the stream completes
   std::size_t centresMaxOut = 0;                    // the last pass's output room
   CentresPush centresPush{};                        // the last pass's
-  // CentreNormals::Deferred: the centroids some camera saw ([0] count, then indices) and a flag each.
+  // CentreNormals::Deferred: the centroids some camera saw ([0] count, then indices) and a flag each;
+  // the pass they belong to (counted up by each deferred pass).
   std::optional<Buffer<std::uint32_t>> visibleList, visibleSeen;
+  std::uint64_t deferredPass = 0;
   std::size_t size = 0, pending = 0;  // voxels at the last sync; points recorded since
   VoxelMapCounters totals;
   std::unordered_map<std::uint64_t, VoxelRecord> hostStore;
@@ -110,10 +113,12 @@ struct GpuVoxelMap::Impl {
   Impl(Context& context, VoxelMapConfig cfg);
   // Grows (records a GPU rehash into `stream`) when `incoming` new voxels could pass maxLoad.
   void reserve(Stream& stream, std::size_t incoming);
-  // Records one accumulation dispatch; params.window.w must hold the count.
+  // Records one accumulation dispatch; params.window.w must hold the count. Listing: the visible
+  // points into visibleList (kListVisible); OverList: only the points visibleList holds.
+  enum class VisibleList { None, Listing, OverList };
   void recordAccumulate(Stream& stream, const Buffer<glm::vec4>& points, std::size_t count,
                         const AccumulateParams& p, const RawBuffer& depth, const ColouriseImages* images,
-                        bool listVisible = false);
+                        VisibleList list = VisibleList::None);
   void recordMerge(Stream& stream, VoxelTable& src, std::size_t srcCount, bool keepAll,
                    const Eigen::Vector3d& centre, double radius, std::uint32_t counterSlot,
                    RawBuffer* evicted = nullptr, std::size_t evictRoom = 0);

@@ -382,6 +382,91 @@ TEST_F(VoxelMapTest, DeferredNormalsAreThoseOfWhatTheCameraSees) {
   EXPECT_THROW(colouriser.record(s, map, out, n, T_W_C, {}, 0, st), GpuError);
 }
 
+// A deferred pass's sampling on recordVisible's depth pass visits only the listed centroids; it
+// colours the map exactly as a walk over every centroid on a depth pass of its own (which skips
+// the unlisted ones, w = 0, by their w), with the same visible and oblique views (a pole's voxels
+// have no normal). A depth pass listed for an earlier deferred pass is refused.
+TEST_F(VoxelMapTest, DeferredSamplingOverTheListEqualsTheWalkOverEveryCentroid) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  std::vector<glm::vec4> p = tiltedPlane(rng);
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  for (int i = 0; i < 8000; ++i) p.emplace_back(0.25f * u(rng), 0.25f * u(rng), 1.5f, 1.0f);  // an occluder
+  // A pole (voxels without a normal: oblique views).
+  for (int i = 0; i < 2000; ++i) p.emplace_back(0.512f + 0.004f * unit(rng), 0.512f + 0.004f * unit(rng), 0.6f + unit(rng), 1.0f);
+  const CameraModel cam{96, 80, 60, 60, 47.5, 39.5, 0, 0, 0, 0, 0};
+  Eigen::Isometry3d T_W_C = Eigen::Isometry3d::Identity();
+  T_W_C.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  T_W_C.translation() = Eigen::Vector3d(0.1, 0.0, 3.0);
+  std::vector<std::uint32_t> rgbWords(std::size_t(cam.width) * cam.height);
+  std::vector<float> temperatures(rgbWords.size());
+  for (std::size_t i = 0; i < rgbWords.size(); ++i) {
+    rgbWords[i] = static_cast<std::uint32_t>(rng());
+    temperatures[i] = 20.0f + float(i % 97) * 0.1f;
+  }
+  Buffer<std::uint32_t> rgb(context(), rgbWords.size(), "rgb");
+  Buffer<float> temperature(context(), temperatures.size(), "temperature");
+  rgb.upload(rgbWords);
+  temperature.upload(temperatures);
+  const ColouriseImages images{&rgb, &temperature, nullptr};
+  Stream s(context());
+  std::vector<VoxelRecord> maps[2];
+  VoxelMapCounters sampled[2];
+  for (int overList = 0; overList < 2; ++overList) {
+    GpuVoxelMap map(context());
+    insertAll(context(), map, s, p);
+    Buffer<glm::vec4> out(context(), map.size(), "centres");
+    Colouriser colouriser(context(), cam, map.size());
+    ColouriseSettings st;
+    st.insertGeometry = false;
+    st.depthTolerance = 0.02f;
+    st.neighbourhood = 1;
+    st.maxIncidenceDeg = 20.0f;  // the plane's normal is 17.5 degrees off the camera's axis: part of it is oblique
+    st.requireNormal = true;
+    s.begin();
+    map.recordCentres(s, out, {}, GpuVoxelMap::CentreFilter::All, GpuVoxelMap::CentreNormals::Deferred);
+    s.run();
+    const std::size_t n = map.centreCount();
+    s.begin();
+    colouriser.recordVisible(s, map, out, n, T_W_C, st);
+    map.recordDeferredNormals(s, out, n);
+    s.run();
+    map.sync();
+    const VoxelMapCounters before = map.counters();
+    st.reuseDepthPass = overList == 1;
+    s.begin();
+    colouriser.record(s, map, out, n, T_W_C, images, 0, st);
+    s.run();
+    map.sync();
+    const VoxelMapCounters after = map.counters();
+    sampled[overList].visible = after.visible - before.visible;
+    sampled[overList].oblique = after.oblique - before.oblique;
+    sampled[overList].rgbSamples = after.rgbSamples - before.rgbSamples;
+    maps[overList] = map.download();
+    if (overList == 1) {
+      s.begin();  // a new deferred pass: the colouriser's list is of the one before
+      map.recordCentres(s, out, {}, GpuVoxelMap::CentreFilter::All, GpuVoxelMap::CentreNormals::Deferred);
+      s.run();
+      EXPECT_THROW(colouriser.record(s, map, out, n, T_W_C, images, 0, st), GpuError);
+    }
+  }
+  EXPECT_GT(sampled[1].visible, 300u) << sampled[1].oblique;
+  EXPECT_GT(sampled[1].oblique, 30u) << sampled[1].visible;
+  EXPECT_EQ(sampled[1].visible, sampled[0].visible);
+  EXPECT_EQ(sampled[1].oblique, sampled[0].oblique);
+  EXPECT_EQ(sampled[1].rgbSamples, sampled[0].rgbSamples);
+  ASSERT_EQ(maps[1].size(), maps[0].size());
+  std::size_t differing = 0, coloured = 0;
+  for (std::size_t i = 0; i < maps[0].size(); ++i) {
+    const VoxelRecord &a = maps[0][i], &b = maps[1][i];
+    differing += !(a.key == b.key && a.geo == b.geo && a.colour == b.colour && a.temp == b.temp &&
+                   a.extra == b.extra && a.time == b.time);
+    coloured += b.coloured();
+  }
+  EXPECT_EQ(differing, 0u);
+  EXPECT_EQ(coloured, sampled[1].visible);
+}
+
 // A tilted plane and a thin pole: the GPU's centroid normals equal the CPU reference's (the
 // closed-form eigenvalues use acos and cos, so within a quantisation step), lie along the plane's
 // normal, and a voxel of the pole (a line, not a plane) has none.

@@ -14,6 +14,7 @@
 #include <glm/vec4.hpp>
 #include <memory>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "core/camera_model.hpp"
@@ -54,9 +55,13 @@ struct ColouriseSettings {
   // none, or that no camera listed) are not sampled; they count as oblique views. For the map's
   // own centroids only: no room is reserved for new voxels.
   bool requireNormal = false;
-  // The depth pass of this colouriser's last recordVisible() (same points, count and pose) instead
-  // of a new one.
+  // The depth pass of this colouriser's last recordVisible() (same points, count and pose, and the
+  // map's deferred pass it listed for) instead of a new one; only the points listed there, by any
+  // camera, are visited (those no camera listed cannot be visible on that depth pass).
   bool reuseDepthPass = false;
+  // Prefixed to the stage names (e.g. "map " for the pipeline's passes over the map's centroids,
+  // so that their timings stand apart from the scans').
+  std::string stagePrefix;
 };
 
 // Images in the camera's pixel grid (width * height, row-major); each may be absent.
@@ -85,7 +90,7 @@ class Colouriser {
   ~Colouriser();
 
   // Stages "project" (depth pass), "depth window" (the neighbourhood minimum, when neighbourhood > 0)
-  // and "colourise" (visibility, sampling, accumulation).
+  // and "colourise" (visibility, sampling, accumulation), each after settings.stagePrefix.
   void record(Stream& stream, GpuVoxelMap& map, const Buffer<glm::vec4>& points, std::size_t count,
               const Eigen::Isometry3d& T_W_C, const ColouriseImages& images, Nanoseconds stamp,
               const ColouriseSettings& settings = {});
@@ -93,7 +98,7 @@ class Colouriser {
   // A deferred map pass's first step (GpuVoxelMap::CentreNormals::Deferred): the depth pass over
   // the centroids and the list of those this camera sees (by the same test as record(), before
   // the incidence limit), for GpuVoxelMap::recordDeferredNormals. Then record() with
-  // reuseDepthPass and requireNormal samples them. Stage "map visible".
+  // reuseDepthPass and requireNormal samples them. Stages "project", "depth window" and "visible".
   void recordVisible(Stream& stream, GpuVoxelMap& map, const Buffer<glm::vec4>& points, std::size_t count,
                      const Eigen::Isometry3d& T_W_C, const ColouriseSettings& settings = {});
 

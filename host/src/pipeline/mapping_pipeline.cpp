@@ -56,6 +56,7 @@ gpu::ColouriseSettings mapPass(gpu::ColouriseSettings s, const PipelineConfig& c
   s.maxIncidenceDeg = float(config.mapMaxIncidenceDeg);
   s.depthTolerance = config.mapDepthTolerance;
   s.requireNormal = s.reuseDepthPass = config.mapMaxIncidenceDeg < 90.0;
+  s.stagePrefix = "map ";
   return s;
 }
 
