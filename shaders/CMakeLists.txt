@@ -16,6 +16,7 @@ thermomap_add_shader_library(thermomap_shaders
     voxel_finalize32.comp
     voxel_centres.comp
     voxel_centre_normals.comp
+    voxel_outside.comp
     splat_int64.comp
     splat_depth32.comp
     splat_colour32.comp

@@ -411,12 +411,26 @@ std::vector<VoxelRecord> readTable(const VoxelTable& t, std::size_t count) {
   return out;
 }
 
-}  // namespace
 
-void GpuVoxelMap::updateActiveRegion(const Eigen::Vector3d& centre, double radius) {
-  Impl& m = *impl_;
-  sync();
-  // Out: rehash the table into a fresh one of the same capacity, keeping what is within the sphere.
+std::size_t countOutside(GpuVoxelMap::Impl& m, const Eigen::Vector3d& centre, double radius) {
+  if (!m.outside) {
+    m.outside.emplace(*m.ctx, KernelDesc{"voxel_outside", {Access::Read, Access::Read, Access::ReadWrite},
+                                         sizeof(OutsidePush), 128, {}});
+    m.outsideCount.emplace(*m.ctx, 1, "voxels outside");
+  }
+  const OutsidePush push{glm::vec4(float(centre.x()), float(centre.y()), float(centre.z()), float(radius * radius)),
+                         static_cast<std::uint32_t>(m.table->capacity), m.config.voxelSize};  // as recordMerge's
+  Stream s(*m.ctx);
+  s.begin();
+  s.stage("voxel outside");
+  s.fill(*m.outsideCount, 0);
+  s.dispatch(*m.outside, m.outside->groupsFor(m.table->capacity), {&m.table->slots, &m.table->geo, &*m.outsideCount}, push);
+  s.run();
+  return m.outsideCount->download()[0];
+}
+
+void streamOut(GpuVoxelMap::Impl& m, const Eigen::Vector3d& centre, double radius) {
+  // Rehash the table into a fresh one of the same capacity, keeping what is within the sphere.
   Stream s(*m.ctx);
   s.begin();
   auto old = std::move(m.table);
@@ -457,7 +471,12 @@ void GpuVoxelMap::updateActiveRegion(const Eigen::Vector3d& centre, double radiu
   // (page faults over 80 bytes a slot) cost more than the rehash itself.
   if (m.ctx->device().type == DeviceType::Cpu) m.spare = std::move(old);
   else old.reset();
-  // In: stored voxels within the sphere.
+  const std::vector<std::uint32_t> zeros(kVoxelCounters, 0u);
+  m.counters.upload(zeros);
+}
+
+void streamIn(GpuVoxelMap::Impl& m, const Eigen::Vector3d& centre, double radius) {
+  // Stored voxels within the sphere.
   std::vector<VoxelRecord> back;
   const double vs = m.config.voxelSize;
   for (auto it = m.hostStore.begin(); it != m.hostStore.end();) {
@@ -469,9 +488,8 @@ void GpuVoxelMap::updateActiveRegion(const Eigen::Vector3d& centre, double radiu
       ++it;
     }
   }
-  std::vector<std::uint32_t> zeros(kVoxelCounters, 0u);
-  m.counters.upload(zeros);
   if (back.empty()) return;
+  const std::vector<std::uint32_t> zeros(kVoxelCounters, 0u);
   const std::size_t n = back.size();
   VoxelTable src(*m.ctx, n, false);
   std::vector<VoxelSlot> slots(n);
@@ -500,6 +518,18 @@ void GpuVoxelMap::updateActiveRegion(const Eigen::Vector3d& centre, double radiu
   m.retiredLists.clear();
   m.totals.restored += n;
   m.counters.upload(zeros);
+}
+
+}  // namespace
+
+bool GpuVoxelMap::updateActiveRegion(const Eigen::Vector3d& centre, double radius, double minOutsideShare) {
+  Impl& m = *impl_;
+  sync();
+  const bool out = minOutsideShare <= 0.0 || m.size == 0 || double(countOutside(m, centre, radius)) >= minOutsideShare * double(m.size);
+  if (out) streamOut(m, centre, radius);
+  else ++m.totals.evictionsDeferred;
+  streamIn(m, centre, radius);
+  return out;
 }
 
 std::vector<VoxelRecord> GpuVoxelMap::download() const {

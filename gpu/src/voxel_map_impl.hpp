@@ -23,6 +23,13 @@ struct AccumulateParams {
   glm::vec4 incidence;  // x: the least cos(incidence) of a point with a normal (0: any); y: requireNormal;
                         // z: only the points of visibleList
 };
+// shaders/voxel_outside.comp: Push.
+struct OutsidePush {
+  glm::vec4 centreRadius2;
+  std::uint32_t capacity;
+  float voxelSize;
+};
+static_assert(sizeof(OutsidePush) == 24);
 // GpuVoxelMap::recordCentres' push constants (shaders/voxel_centres.glsl: Push).
 struct CentresPush {
   std::uint32_t capacity, maxOut;
@@ -98,6 +105,8 @@ struct GpuVoxelMap::Impl {
   std::optional<Kernel> accumulateList;  // kListVisible (made at the first deferred pass)
   Kernel centres, centreNormals;
   Buffer<std::uint32_t> centreCounts;  // voxel_centres.glsl: Count
+  std::optional<Kernel> outside;       // voxel_outside.comp (made at the first update that asks for it)
+  std::optional<Buffer<std::uint32_t>> outsideCount;
   std::optional<Buffer<std::uint32_t>> centreList;  // the slots whose normals are wanted (made at the first such pass)
   std::vector<Buffer<std::uint32_t>> retiredLists;  // smaller lists kept until the stream completes
   std::size_t centresMaxOut = 0;                    // the last pass's output room

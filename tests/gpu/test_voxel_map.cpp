@@ -163,6 +163,51 @@ void streamingKeepsEveryVoxel(Context& ctx, bool force32) {
 }
 
 TEST_F(VoxelMapTest, StreamingOutAndBackInKeepsEveryVoxel) { streamingKeepsEveryVoxel(context(), false); }
+
+// With a least share, an update counts the voxels outside first (as the rehash tests them): below
+// the share nothing leaves and the map is untouched; at it, the same voxels leave as without one.
+TEST_F(VoxelMapTest, FewVoxelsOutsideTheActiveRegionStayUntilTheyAreEnough) {
+  const auto p = cloud(40000, 99, 3.0f, false);
+  Buffer<glm::vec4> b(context(), p.size(), "points");
+  b.upload(p);
+  Stream s(context());
+  const auto filled = [&](GpuVoxelMap& map) {
+    s.begin();
+    map.recordInsert(s, b, p.size(), 0);
+    s.run();
+    map.sync();
+  };
+  GpuVoxelMap always(context()), batched(context());
+  filled(always);
+  filled(batched);
+  const std::vector<VoxelRecord> before = batched.download();
+  // Voxels whose centre lies beyond 3.4 m of the origin: the cloud's corners.
+  const double vs = batched.config().voxelSize;
+  const std::size_t outside = std::size_t(std::count_if(before.begin(), before.end(), [&](const VoxelRecord& r) {
+    const glm::dvec3 c = (glm::dvec3(unpackVoxelKey(r.key)) + 0.5) * vs;
+    return glm::length(c) > 3.4;
+  }));
+  const double share = double(outside) / double(before.size());
+  ASSERT_GT(outside, 100u);
+  ASSERT_LT(share, 0.2);
+  EXPECT_FALSE(batched.updateActiveRegion(Eigen::Vector3d::Zero(), 3.4, share * 1.01));
+  EXPECT_EQ(batched.counters().evictionsDeferred, 1u);
+  EXPECT_EQ(batched.counters().evicted, 0u);
+  EXPECT_EQ(batched.hostStoreSize(), 0u);
+  EXPECT_EQ(batched.size(), before.size());
+  const std::vector<VoxelRecord> kept = batched.download();
+  ASSERT_EQ(kept.size(), before.size());
+  EXPECT_TRUE(std::equal(kept.begin(), kept.end(), before.begin(), [](const VoxelRecord& a, const VoxelRecord& c) {
+    return a.key == c.key && a.geo == c.geo && a.colour == c.colour && a.temp == c.temp && a.extra == c.extra;
+  }));
+  EXPECT_TRUE(batched.updateActiveRegion(Eigen::Vector3d::Zero(), 3.4, share * 0.99));
+  EXPECT_TRUE(always.updateActiveRegion(Eigen::Vector3d::Zero(), 3.4));
+  EXPECT_EQ(batched.counters().evicted, outside);
+  EXPECT_EQ(always.counters().evicted, outside);
+  EXPECT_EQ(batched.hostStoreSize(), outside);
+  EXPECT_EQ(batched.size(), before.size() - outside);
+  EXPECT_EQ(always.counters().evictionsDeferred, 0u);
+}
 TEST_F(VoxelMapTest, StreamingOnThe32BitPathKeepsEveryVoxel) { streamingKeepsEveryVoxel(context(), true); }
 
 // A map made ahead of its data takes its time base later (the pipeline makes the map with itself

@@ -23,7 +23,7 @@ TEST(PipelineConfig, DefaultsAndEverySection) {
   EXPECT_FLOAT_EQ(d.fusion.alpha, 0.6f);
   EXPECT_EQ(d.deblurIterations, 8);
   const PipelineConfig c = parsePipelineYaml(
-      "map: {voxel_size: 0.1, active_radius: 30}\n"
+      "map: {voxel_size: 0.1, active_radius: 30, evict_min_share: 0}\n"
       "fusion: {k: 2.0, alpha: 0.5, colormap: inferno, w_hot: 0.8}\n"
       "colourise: {depth_tolerance: 0.1, neighbourhood: 3, deblur_iterations: 0, map_voxels_every: 5, map_voxels: unobserved,\n"
       "            map_max_incidence_deg: 60, map_depth_tolerance: 0.01}\n"
@@ -33,6 +33,8 @@ TEST(PipelineConfig, DefaultsAndEverySection) {
       "p.yaml");
   EXPECT_FLOAT_EQ(c.map.voxelSize, 0.1f);
   EXPECT_DOUBLE_EQ(c.activeRadius, 30);
+  EXPECT_DOUBLE_EQ(c.evictMinShare, 0);
+  EXPECT_DOUBLE_EQ(d.evictMinShare, 0.05);
   EXPECT_FLOAT_EQ(c.fusion.k, 2.0f);
   EXPECT_EQ(c.colormap, "inferno");
   EXPECT_NE(c.fusion.colormap, d.fusion.colormap);
@@ -75,6 +77,7 @@ TEST(PipelineConfig, BadInputNamesTheFileAndField) {
   EXPECT_NE(errorOf("mapp: {}").find("mapp: unknown key"), std::string::npos);
   EXPECT_NE(errorOf("map: {voxel_size: fine}").find("map.voxel_size: has a bad value 'fine'"), std::string::npos);
   EXPECT_NE(errorOf("map: {voxel_size: -1}").find("map.voxel_size"), std::string::npos);
+  EXPECT_NE(errorOf("map: {evict_min_share: 1}").find("map.evict_min_share: must be in [0, 1)"), std::string::npos);
   EXPECT_NE(errorOf("fusion: {colormap: rainbow}").find("fusion.colormap"), std::string::npos);
   EXPECT_NE(errorOf("anomalies: {hot_probability: 2}").find("anomalies.hot_probability"), std::string::npos);
   EXPECT_NE(errorOf("anomalies: {ring_m: 0}").find("anomalies.ring_m"), std::string::npos);

@@ -75,6 +75,7 @@ struct VoxelMapCounters {
   std::uint64_t evicted = 0;   // voxels streamed out to the host store
   std::uint64_t restored = 0;  // voxels streamed back in from the host store
   std::uint64_t grows = 0;     // rehashes into a larger table
+  std::uint64_t evictionsDeferred = 0;  // active-region updates that left the few voxels outside in place
   // Camera work (Colouriser): projected into the image, visible, occluded (depth test), out of
   // view (range or border margin), and samples taken.
   // Oblique: visible map centroids whose normal is too steep to the view (ColouriseSettings::maxIncidenceDeg).
@@ -136,8 +137,11 @@ class GpuVoxelMap {
   void recordDeferredNormals(Stream& stream, Buffer<glm::vec4>& out, std::size_t count);
 
   // Synchronous: voxels whose centre is farther than radius from centre go to the host store;
-  // stored voxels within the radius come back to the GPU.
-  void updateActiveRegion(const Eigen::Vector3d& centre, double radius);
+  // stored voxels within the radius come back to the GPU. With minOutsideShare > 0 the voxels
+  // outside are counted first, and they go out only when they are at least that share of the
+  // GPU's voxels (streaming out is a rehash of the whole table; counted in
+  // VoxelMapCounters::evictionsDeferred otherwise). Returns whether they went out.
+  bool updateActiveRegion(const Eigen::Vector3d& centre, double radius, double minOutsideShare = 0.0);
   std::size_t hostStoreSize() const;
 
   // GPU voxels and the host store, merged by key, sorted by key. Synchronous.

@@ -53,6 +53,9 @@ struct PipelineConfig {
   gpu::VoxelMapConfig map = mapDefaults();  // voxel_size (0.05 m), initial_capacity (2^20), max_load
   double activeRadius = 60.0;           // m: voxels farther from the sensor go to the host store
   int activeRegionEvery = 50;           // scans between active-region updates (a synchronous transfer)
+  // map.evict_min_share: an update streams the voxels outside the radius out only when they are at
+  // least this share of the GPU's voxels (each time: 0); fewer stay until a later update.
+  double evictMinShare = 0.05;
   bool refineCentroids = true;          // map.refine_centroids: exported centroids onto their local plane
   gpu::FusionConfig fusion;             // fusion.* (the mapper runs its mapping mode: thermal grid only)
   std::string colormap = "ironbow";     // fusion.colormap

@@ -200,7 +200,7 @@ struct MappingPipeline::Impl {
       scansSinceRegion = 0;
       flushInsert();
       const auto regionStart = Clock::now();
-      voxelMap.updateActiveRegion(s.T_W_I.translation(), cfg.activeRadius);
+      voxelMap.updateActiveRegion(s.T_W_I.translation(), cfg.activeRadius, cfg.evictMinShare);
       StageTiming& region = stages["active_region"];
       region.cpuMs += msSince(regionStart);
       ++region.calls;

@@ -216,6 +216,7 @@ nlohmann::json runMapping(gpu::Context& context, const MapRunOptions& o) {
                              {"map_points", mc.points},
                              {"map_dropped_points", mc.dropped},
                              {"evicted_voxels", mc.evicted},
+                             {"evictions_deferred", mc.evictionsDeferred},
                              {"refined_centroids", refined},
                              {"restored_voxels", mc.restored},
                              {"oblique_views", mc.oblique},

@@ -20,6 +20,7 @@ void PipelineConfig::validate() const {
   if (!(map.maxLoad > 0.1 && map.maxLoad < 0.95)) fail("map.max_load", "must be in (0.1, 0.95)");
   if (!(activeRadius > 0)) fail("map.active_radius", "must be positive");
   if (activeRegionEvery < 1) fail("map.active_region_every", "must be at least 1");
+  if (!(evictMinShare >= 0 && evictMinShare < 1)) fail("map.evict_min_share", "must be in [0, 1)");
   if (!(pairToleranceS >= 0 && pairToleranceS < 1)) fail("frames.pair_tolerance", "must be in [0, 1) s");
   if (!(colourise.minRange >= 0 && colourise.maxRange > colourise.minRange))
     fail("colourise.max_range", "must be above colourise.min_range >= 0");
@@ -79,6 +80,7 @@ PipelineConfig parsePipelineYaml(const std::string& text, const std::string& sou
     m.read("max_load", c.map.maxLoad);
     m.read("active_radius", c.activeRadius);
     m.read("active_region_every", c.activeRegionEvery);
+    m.read("evict_min_share", c.evictMinShare);
     m.read("refine_centroids", c.refineCentroids);
     m.finish();
   }

@@ -1,0 +1,40 @@
+#version 460
+// The voxels of the map's table outside the active sphere (gpu::GpuVoxelMap::updateActiveRegion),
+// counted before the rehash that would stream them out: it costs a pass over the whole table, and
+// waits while few lie out there. The same test as voxel_merge.glsl's: the voxel's centre against
+// the sphere, for voxels that hold points (the rehash drops the others).
+#extension GL_GOOGLE_include_directive : require
+#include "common.glsl"
+
+layout(local_size_x_id = 0) in;
+layout(std430, binding = 0) readonly buffer Slots { uvec4 slots[]; };  // key (2 words), times
+layout(std430, binding = 1) readonly buffer Geo { uvec4 geo[]; };      // x: the voxel's points
+layout(std430, binding = 2) buffer Outside { uint outside; };
+layout(push_constant) uniform Push {
+  vec4 centreRadius2;  // sphere centre (world), radius^2
+  uint capacity;
+  float voxelSize;
+} pc;
+
+#include "voxel_key.glsl"
+uvec2 slotKey(uint s) { return slots[s].xy; }
+
+shared uint s_outside;
+
+void main() {
+  if (gl_LocalInvocationIndex == 0u) s_outside = 0u;
+  barrier();
+  uint n = 0u;
+  ItemRange sItems = itemRange(pc.capacity);
+  for (uint s = sItems.first; s < sItems.end; s += sItems.step) {
+    uvec2 k = slots[s].xy;
+    if (k == kEmptyKey || geo[s].x == 0u) continue;
+    precise vec3 centre = (vec3(unpackKey(k)) + 0.5) * pc.voxelSize;
+    precise vec3 d = centre - pc.centreRadius2.xyz;
+    precise float d2 = (d.x * d.x + d.y * d.y) + d.z * d.z;
+    if (!(d2 <= pc.centreRadius2.w)) ++n;
+  }
+  if (n != 0u) atomicAdd(s_outside, n);
+  barrier();
+  if (gl_LocalInvocationIndex == 0u && s_outside != 0u) atomicAdd(outside, s_outside);
+}
