@@ -512,6 +512,50 @@ TEST_F(VoxelMapTest, DeferredSamplingOverTheListEqualsTheWalkOverEveryCentroid) 
   EXPECT_EQ(coloured, sampled[1].visible);
 }
 
+// A deferred pass's sampling (requireNormal: its points are the map's own centroids) reserves no
+// room for new voxels, so a map whose voxels could not all be new again once more does not grow;
+// the same sampling of points that may be new does.
+TEST_F(VoxelMapTest, ADeferredPassReservesNoRoomForNewVoxels) {
+  std::vector<glm::vec4> p;  // one point a voxel: the insertion's reserve leaves the table near full
+  for (int i = 0; i < 40; ++i)
+    for (int j = 0; j < 40; ++j) {
+      const float x = -1.0f + 0.05f * float(i) + 0.025f, y = -1.0f + 0.05f * float(j) + 0.025f;
+      p.emplace_back(x, y, 0.3f * x + 0.1f * y + 0.2f, 1.0f);
+    }
+  VoxelMapConfig cfg;
+  cfg.initialCapacity = 4096;
+  const CameraModel cam{96, 80, 60, 60, 47.5, 39.5, 0, 0, 0, 0, 0};
+  Eigen::Isometry3d T_W_C = Eigen::Isometry3d::Identity();
+  T_W_C.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  T_W_C.translation() = Eigen::Vector3d(0.1, 0.0, 3.0);
+  Stream s(context());
+  for (const bool requireNormal : {true, false}) {
+    GpuVoxelMap map(context(), cfg);
+    insertAll(context(), map, s, p);
+    const std::size_t capacity = map.capacity();
+    ASSERT_GT(2.0 * double(map.size()), cfg.maxLoad * double(capacity)) << "room for the voxels once more";
+    Buffer<glm::vec4> out(context(), map.size(), "centres");
+    Colouriser colouriser(context(), cam, map.size());
+    ColouriseSettings st;
+    st.insertGeometry = false;
+    st.requireNormal = requireNormal;
+    st.reuseDepthPass = true;
+    s.begin();
+    map.recordCentres(s, out, {}, GpuVoxelMap::CentreFilter::All, GpuVoxelMap::CentreNormals::Deferred);
+    s.run();
+    const std::size_t n = map.centreCount();
+    s.begin();
+    colouriser.recordVisible(s, map, out, n, T_W_C, st);
+    map.recordDeferredNormals(s, out, n);
+    colouriser.record(s, map, out, n, T_W_C, {}, 0, st);
+    s.run();
+    map.sync();
+    EXPECT_GT(map.counters().visible, 100u);
+    if (requireNormal) EXPECT_EQ(map.capacity(), capacity);
+    else EXPECT_GT(map.capacity(), capacity);
+  }
+}
+
 // A tilted plane and a thin pole: the GPU's centroid normals equal the CPU reference's (the
 // closed-form eigenvalues use acos and cos, so within a quantisation step), lie along the plane's
 // normal, and a voxel of the pole (a line, not a plane) has none.
