@@ -411,7 +411,6 @@ std::vector<VoxelRecord> readTable(const VoxelTable& t, std::size_t count) {
   return out;
 }
 
-
 std::size_t countOutside(GpuVoxelMap::Impl& m, const Eigen::Vector3d& centre, double radius) {
   if (!m.outside) {
     m.outside.emplace(*m.ctx, KernelDesc{"voxel_outside", {Access::Read, Access::Read, Access::ReadWrite},
@@ -424,7 +423,8 @@ std::size_t countOutside(GpuVoxelMap::Impl& m, const Eigen::Vector3d& centre, do
   s.begin();
   s.stage("voxel outside");
   s.fill(*m.outsideCount, 0);
-  s.dispatch(*m.outside, m.outside->groupsFor(m.table->capacity), {&m.table->slots, &m.table->geo, &*m.outsideCount}, push);
+  s.dispatch(*m.outside, m.outside->groupsFor(m.table->capacity), {&m.table->slots, &m.table->geo, &*m.outsideCount},
+             push);
   s.run();
   return m.outsideCount->download()[0];
 }
@@ -525,7 +525,8 @@ void streamIn(GpuVoxelMap::Impl& m, const Eigen::Vector3d& centre, double radius
 bool GpuVoxelMap::updateActiveRegion(const Eigen::Vector3d& centre, double radius, double minOutsideShare) {
   Impl& m = *impl_;
   sync();
-  const bool out = minOutsideShare <= 0.0 || m.size == 0 || double(countOutside(m, centre, radius)) >= minOutsideShare * double(m.size);
+  const bool out = minOutsideShare <= 0.0 || m.size == 0 ||
+                   double(countOutside(m, centre, radius)) >= minOutsideShare * double(m.size);
   if (out) streamOut(m, centre, radius);
   else ++m.totals.evictionsDeferred;
   streamIn(m, centre, radius);
