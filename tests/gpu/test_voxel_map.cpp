@@ -164,8 +164,9 @@ void streamingKeepsEveryVoxel(Context& ctx, bool force32) {
 
 TEST_F(VoxelMapTest, StreamingOutAndBackInKeepsEveryVoxel) { streamingKeepsEveryVoxel(context(), false); }
 
-// With a least share, an update counts the voxels outside first (as the rehash tests them): below
-// the share nothing leaves and the map is untouched; at it, the same voxels leave as without one.
+// With a least share, an update counts the voxels outside first (as the rehash tests them; the
+// count equals the host's): below the share nothing leaves and the map is untouched; at it, the
+// same voxels leave as without one.
 TEST_F(VoxelMapTest, FewVoxelsOutsideTheActiveRegionStayUntilTheyAreEnough) {
   const auto p = cloud(40000, 99, 3.0f, false);
   Buffer<glm::vec4> b(context(), p.size(), "points");
@@ -190,7 +191,9 @@ TEST_F(VoxelMapTest, FewVoxelsOutsideTheActiveRegionStayUntilTheyAreEnough) {
   const double share = double(outside) / double(before.size());
   ASSERT_GT(outside, 100u);
   ASSERT_LT(share, 0.2);
-  EXPECT_FALSE(batched.updateActiveRegion(Eigen::Vector3d::Zero(), 3.4, share * 1.01));
+  // Half a voxel above and below the host's count: the GPU's count is exactly that.
+  const double half = 0.5 / double(before.size());
+  EXPECT_FALSE(batched.updateActiveRegion(Eigen::Vector3d::Zero(), 3.4, share + half));
   EXPECT_EQ(batched.counters().evictionsDeferred, 1u);
   EXPECT_EQ(batched.counters().evicted, 0u);
   EXPECT_EQ(batched.hostStoreSize(), 0u);
@@ -200,7 +203,7 @@ TEST_F(VoxelMapTest, FewVoxelsOutsideTheActiveRegionStayUntilTheyAreEnough) {
   EXPECT_TRUE(std::equal(kept.begin(), kept.end(), before.begin(), [](const VoxelRecord& a, const VoxelRecord& c) {
     return a.key == c.key && a.geo == c.geo && a.colour == c.colour && a.temp == c.temp && a.extra == c.extra;
   }));
-  EXPECT_TRUE(batched.updateActiveRegion(Eigen::Vector3d::Zero(), 3.4, share * 0.99));
+  EXPECT_TRUE(batched.updateActiveRegion(Eigen::Vector3d::Zero(), 3.4, share - half));
   EXPECT_TRUE(always.updateActiveRegion(Eigen::Vector3d::Zero(), 3.4));
   EXPECT_EQ(batched.counters().evicted, outside);
   EXPECT_EQ(always.counters().evicted, outside);
@@ -350,26 +353,53 @@ std::vector<glm::vec4> tiltedPlane(std::mt19937& rng) {
   return p;
 }
 
+// The tilted plane, a square occluder 1.3 m above it and a thin pole (voxels without a normal).
+std::vector<glm::vec4> planeOccluderAndPole(std::mt19937& rng) {
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f), unit(0.0f, 1.0f);
+  std::vector<glm::vec4> p = tiltedPlane(rng);
+  for (int i = 0; i < 8000; ++i) p.emplace_back(0.25f * u(rng), 0.25f * u(rng), 1.5f, 1.0f);
+  for (int i = 0; i < 2000; ++i) p.emplace_back(0.512f + 0.004f * unit(rng), 0.512f + 0.004f * unit(rng), 0.6f + unit(rng), 1.0f);
+  return p;
+}
+
+// Looking down from 3 m onto the middle of the plane (the camera's z along -z of the world), with
+// pixels about as large as the occluder's voxels there (so that its centroids cover it).
+const CameraModel kDownCamera{96, 80, 60, 60, 47.5, 39.5, 0, 0, 0, 0, 0};
+Eigen::Isometry3d lookingDown() {
+  Eigen::Isometry3d T_W_C = Eigen::Isometry3d::Identity();
+  T_W_C.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  T_W_C.translation() = Eigen::Vector3d(0.1, 0.0, 3.0);
+  return T_W_C;
+}
+
+// A deferred map pass up to its normals, as the mapper records it: the centroids (their own
+// submission, for the count), then the camera's list and the listed ones' normals, recorded into
+// `s` and not yet run. Returns the count.
+std::size_t recordDeferredPass(GpuVoxelMap& map, Stream& s, Buffer<glm::vec4>& out, Colouriser& colouriser,
+                               const Eigen::Isometry3d& T_W_C, const ColouriseSettings& st) {
+  s.begin();
+  map.recordCentres(s, out, {}, GpuVoxelMap::CentreFilter::All, GpuVoxelMap::CentreNormals::Deferred);
+  s.run();
+  const std::size_t n = map.centreCount();
+  s.begin();
+  colouriser.recordVisible(s, map, out, n, T_W_C, st);
+  map.recordDeferredNormals(s, out, n);
+  return n;
+}
+
 // Deferred normals (the mapper's passes): every centroid goes out with w = 0; those a camera sees
 // (its depth test over the centroids) get the normal the Required pass gives them, or 1 where
 // there is none, and only those, also when the table has grown in between; sampling them on the same depth pass counts each listed centroid
 // as visible, or oblique where it has no normal, and no other.
 TEST_F(VoxelMapTest, DeferredNormalsAreThoseOfWhatTheCameraSees) {
   std::mt19937 rng(6);
-  std::uniform_real_distribution<float> u(-1.0f, 1.0f), unit(0.0f, 1.0f);
-  std::vector<glm::vec4> p = tiltedPlane(rng);
-  for (int i = 0; i < 8000; ++i) p.emplace_back(0.25f * u(rng), 0.25f * u(rng), 1.5f, 1.0f);  // an occluder
-  for (int i = 0; i < 2000; ++i) p.emplace_back(0.512f + 0.004f * unit(rng), 0.512f + 0.004f * unit(rng), 0.6f + unit(rng), 1.0f);
+  const std::vector<glm::vec4> p = planeOccluderAndPole(rng);
   GpuVoxelMap map(context());
   Stream s(context());
   insertAll(context(), map, s, p);
   const std::vector<glm::vec4> required = sortedCentres(context(), map, s, GpuVoxelMap::CentreNormals::Required);
-  // Looking down from 3 m onto the middle of the plane (the camera's z along -z of the world), with
-  // pixels about as large as the occluder's voxels there (so that its centroids cover it).
-  const CameraModel cam{96, 80, 60, 60, 47.5, 39.5, 0, 0, 0, 0, 0};
-  Eigen::Isometry3d T_W_C = Eigen::Isometry3d::Identity();
-  T_W_C.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
-  T_W_C.translation() = Eigen::Vector3d(0.1, 0.0, 3.0);
+  const CameraModel& cam = kDownCamera;
+  Eigen::Isometry3d T_W_C = lookingDown();
   Buffer<glm::vec4> out(context(), map.size(), "centres");
   Colouriser colouriser(context(), cam, map.size());
   ColouriseSettings st;
@@ -431,50 +461,40 @@ TEST_F(VoxelMapTest, DeferredNormalsAreThoseOfWhatTheCameraSees) {
 // colours the map exactly as a walk over every centroid on a depth pass of its own (which skips
 // the unlisted ones, w = 0, by their w), with the same visible and oblique views (a pole's voxels
 // have no normal). A depth pass listed for an earlier deferred pass is refused.
-TEST_F(VoxelMapTest, DeferredSamplingOverTheListEqualsTheWalkOverEveryCentroid) {
+void samplingOverTheListEqualsTheWalk(Context& ctx, bool force32) {
   std::mt19937 rng(7);
-  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
-  std::vector<glm::vec4> p = tiltedPlane(rng);
-  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
-  for (int i = 0; i < 8000; ++i) p.emplace_back(0.25f * u(rng), 0.25f * u(rng), 1.5f, 1.0f);  // an occluder
-  // A pole (voxels without a normal: oblique views).
-  for (int i = 0; i < 2000; ++i) p.emplace_back(0.512f + 0.004f * unit(rng), 0.512f + 0.004f * unit(rng), 0.6f + unit(rng), 1.0f);
-  const CameraModel cam{96, 80, 60, 60, 47.5, 39.5, 0, 0, 0, 0, 0};
-  Eigen::Isometry3d T_W_C = Eigen::Isometry3d::Identity();
-  T_W_C.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
-  T_W_C.translation() = Eigen::Vector3d(0.1, 0.0, 3.0);
+  const std::vector<glm::vec4> p = planeOccluderAndPole(rng);
+  const CameraModel& cam = kDownCamera;
+  const Eigen::Isometry3d T_W_C = lookingDown();
   std::vector<std::uint32_t> rgbWords(std::size_t(cam.width) * cam.height);
   std::vector<float> temperatures(rgbWords.size());
   for (std::size_t i = 0; i < rgbWords.size(); ++i) {
     rgbWords[i] = static_cast<std::uint32_t>(rng());
     temperatures[i] = 20.0f + float(i % 97) * 0.1f;
   }
-  Buffer<std::uint32_t> rgb(context(), rgbWords.size(), "rgb");
-  Buffer<float> temperature(context(), temperatures.size(), "temperature");
+  Buffer<std::uint32_t> rgb(ctx, rgbWords.size(), "rgb");
+  Buffer<float> temperature(ctx, temperatures.size(), "temperature");
   rgb.upload(rgbWords);
   temperature.upload(temperatures);
   const ColouriseImages images{&rgb, &temperature, nullptr};
-  Stream s(context());
+  Stream s(ctx);
   std::vector<VoxelRecord> maps[2];
   VoxelMapCounters sampled[2];
   for (int overList = 0; overList < 2; ++overList) {
-    GpuVoxelMap map(context());
-    insertAll(context(), map, s, p);
-    Buffer<glm::vec4> out(context(), map.size(), "centres");
-    Colouriser colouriser(context(), cam, map.size());
+    VoxelMapConfig cfg;
+    cfg.forceTwoPass32 = force32;
+    GpuVoxelMap map(ctx, cfg);
+    ASSERT_EQ(map.int64Path(), !force32 && ctx.device().features.bufferInt64Atomics);
+    insertAll(ctx, map, s, p);
+    Buffer<glm::vec4> out(ctx, map.size(), "centres");
+    Colouriser colouriser(ctx, cam, map.size());
     ColouriseSettings st;
     st.insertGeometry = false;
     st.depthTolerance = 0.02f;
     st.neighbourhood = 1;
     st.maxIncidenceDeg = 20.0f;  // the plane's normal is 17.5 degrees off the camera's axis: part of it is oblique
     st.requireNormal = true;
-    s.begin();
-    map.recordCentres(s, out, {}, GpuVoxelMap::CentreFilter::All, GpuVoxelMap::CentreNormals::Deferred);
-    s.run();
-    const std::size_t n = map.centreCount();
-    s.begin();
-    colouriser.recordVisible(s, map, out, n, T_W_C, st);
-    map.recordDeferredNormals(s, out, n);
+    const std::size_t n = recordDeferredPass(map, s, out, colouriser, T_W_C, st);
     s.run();
     map.sync();
     const VoxelMapCounters before = map.counters();
@@ -512,6 +532,13 @@ TEST_F(VoxelMapTest, DeferredSamplingOverTheListEqualsTheWalkOverEveryCentroid) 
   EXPECT_EQ(coloured, sampled[1].visible);
 }
 
+TEST_F(VoxelMapTest, DeferredSamplingOverTheListEqualsTheWalkOverEveryCentroid) {
+  samplingOverTheListEqualsTheWalk(context(), false);
+}
+TEST_F(VoxelMapTest, DeferredSamplingOverTheListOnThe32BitPathEqualsTheWalk) {
+  samplingOverTheListEqualsTheWalk(context(), true);
+}
+
 // A deferred pass's sampling (requireNormal: its points are the map's own centroids) reserves no
 // room for new voxels, so a map whose voxels could not all be new again once more does not grow;
 // the same sampling of points that may be new does.
@@ -524,10 +551,7 @@ TEST_F(VoxelMapTest, ADeferredPassReservesNoRoomForNewVoxels) {
     }
   VoxelMapConfig cfg;
   cfg.initialCapacity = 4096;
-  const CameraModel cam{96, 80, 60, 60, 47.5, 39.5, 0, 0, 0, 0, 0};
-  Eigen::Isometry3d T_W_C = Eigen::Isometry3d::Identity();
-  T_W_C.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
-  T_W_C.translation() = Eigen::Vector3d(0.1, 0.0, 3.0);
+  const Eigen::Isometry3d T_W_C = lookingDown();
   Stream s(context());
   for (const bool requireNormal : {true, false}) {
     GpuVoxelMap map(context(), cfg);
@@ -535,18 +559,12 @@ TEST_F(VoxelMapTest, ADeferredPassReservesNoRoomForNewVoxels) {
     const std::size_t capacity = map.capacity();
     ASSERT_GT(2.0 * double(map.size()), cfg.maxLoad * double(capacity)) << "room for the voxels once more";
     Buffer<glm::vec4> out(context(), map.size(), "centres");
-    Colouriser colouriser(context(), cam, map.size());
+    Colouriser colouriser(context(), kDownCamera, map.size());
     ColouriseSettings st;
     st.insertGeometry = false;
     st.requireNormal = requireNormal;
     st.reuseDepthPass = true;
-    s.begin();
-    map.recordCentres(s, out, {}, GpuVoxelMap::CentreFilter::All, GpuVoxelMap::CentreNormals::Deferred);
-    s.run();
-    const std::size_t n = map.centreCount();
-    s.begin();
-    colouriser.recordVisible(s, map, out, n, T_W_C, st);
-    map.recordDeferredNormals(s, out, n);
+    const std::size_t n = recordDeferredPass(map, s, out, colouriser, T_W_C, st);
     colouriser.record(s, map, out, n, T_W_C, {}, 0, st);
     s.run();
     map.sync();
