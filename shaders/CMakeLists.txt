@@ -27,6 +27,7 @@ thermomap_add_shader_library(thermomap_shaders
     fusion_maps.comp
     fusion_register.comp
     fusion_register_subgroup.comp
+    fusion_visible.comp
     fusion_histogram.comp
     fusion_threshold.comp
     fusion_mask.comp

@@ -67,6 +67,15 @@ uint packRgba(vec3 c) {
 }
 vec3 unpackRgb(uint p) { return vec3(float(p & 255u), float((p >> 8) & 255u), float((p >> 16) & 255u)); }
 
+// The paper's blend of one pixel, I_fused = w I_thermal + (1 - w) I_visible, where I_thermal is
+// the colour map's entry (packed RGBA8) at colourLevel of the smoothed normalised temperature.
+uint colourLevel(float s) { return uint(roundEven(clamp(s, 0.0, 1.0) * 255.0)); }
+uint blendPixel(uint visible, uint thermal, float w) {
+  precise float wv = 1.0 - w;
+  precise vec3 c = unpackRgb(thermal) * w + unpackRgb(visible) * wv;
+  return packRgba(c);
+}
+
 // Float <-> uint key whose unsigned order is the float order (for atomicMax on signed values).
 uint orderedKey(float f) {
   uint b = floatBitsToUint(f);
@@ -103,6 +112,16 @@ uint packAbsolute(ivec2 q, uvec2 size) {
 ivec2 unpackAbsolute(uint w) { return ivec2(int(w & 0xffffu), int(w >> 16)) - 64; }
 ivec2 unpackRelative(uint w, uvec2 pixel) {
   return ivec2(pixel) * 32 + ivec2(int(w << 16) >> 16, int(w) >> 16);
+}
+
+// Output pixel p0 + i of a quad starting at (x, y): the quad may run into the next row.
+uvec2 quadPixel(uint x, uint y, uint i, uint width) {
+  uvec2 pixel = uvec2(x + i, y);
+  while (pixel.x >= width) {
+    pixel.x -= width;
+    ++pixel.y;
+  }
+  return pixel;
 }
 
 void bilinearTaps(ivec2 q, out ivec2 base, out vec4 w) {

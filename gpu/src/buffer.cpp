@@ -55,19 +55,22 @@ void RawBuffer::Impl::allocate(Context::Impl& ctx, std::size_t bytes, VkBufferUs
   throw VulkanError("vkAllocateMemory", last, "buffer '" + label + "', " + mib(bytes));
 }
 
-VkBufferView RawBuffer::Impl::texelView(std::size_t bytes, bool fourWords) const {
-  VkBufferView& v = fourWords ? view4 : view;
+VkBufferView RawBuffer::Impl::texelView(std::size_t bytes, Access access) const {
+  const bool fourWords = access == Access::ReadTexels4, rgb8 = access == Access::ReadTexelsRgb8;
+  VkBufferView& v = fourWords ? view4 : rgb8 ? viewRgb8 : view;
   if (v) return v;
-  const std::uint64_t texelBytes = fourWords ? 16 : 4;
+  if (rgb8 && !context->info.features.rgb8TexelBuffers)
+    throw GpuError("buffer '" + label + "': this device (or context) has no R8G8B8_UINT texel buffers");
+  const std::uint64_t texelBytes = fourWords ? 16 : rgb8 ? 3 : 4;
   const std::uint64_t texels = std::max<std::size_t>(bytes, 16) / texelBytes;
   const std::uint64_t limit = context->info.limits.maxTexelBufferElements;
   if (texels > limit)
-    throw GpuError("buffer '" + label + "': " + std::to_string(texels) + (fourWords ? " 16-byte" : "") +
+    throw GpuError("buffer '" + label + "': " + std::to_string(texels) + (fourWords ? " 16-byte" : rgb8 ? " 3-byte" : "") +
                    " texels, above this device's maxTexelBufferElements of " + std::to_string(limit) +
                    " for a texel-buffer binding");
   VkBufferViewCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
   info.buffer = buffer;
-  info.format = fourWords ? VK_FORMAT_R32G32B32A32_UINT : VK_FORMAT_R32_UINT;
+  info.format = fourWords ? VK_FORMAT_R32G32B32A32_UINT : rgb8 ? VK_FORMAT_R8G8B8_UINT : VK_FORMAT_R32_UINT;
   info.offset = 0;
   info.range = texels * texelBytes;
   check(vkCreateBufferView(context->device, &info, nullptr, &v), "vkCreateBufferView", "buffer '" + label + "'");

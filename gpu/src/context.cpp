@@ -157,6 +157,9 @@ DeviceInfo queryDevice(VkPhysicalDevice physical, std::uint32_t index) {
   info.features.storageBuffer16Bit = f11.storageBuffer16BitAccess;
   info.features.shaderFloat16 = f12.shaderFloat16;
   info.features.timestamps = timestampBits > 0 && l.timestampPeriod > 0;
+  VkFormatProperties rgb8{};
+  vkGetPhysicalDeviceFormatProperties(physical, VK_FORMAT_R8G8B8_UINT, &rgb8);
+  info.features.rgb8TexelBuffers = (rgb8.bufferFeatures & VK_FORMAT_FEATURE_UNIFORM_TEXEL_BUFFER_BIT) != 0;
   return info;
 }
 
@@ -233,9 +236,10 @@ ContextOptions ContextOptions::fromEnvironment() {
     if (item == "int64-atomics") options.disableInt64Atomics = true;
     else if (item == "subgroups") options.disableSubgroups = true;
     else if (item == "host-visible") options.forceStaging = true;
+    else if (item == "rgb8-texels") options.disableRgb8Texels = true;
     else if (!item.empty())
       throw InputError("THERMOMAP_DISABLE: unknown feature '" + item +
-                       "' (known: int64-atomics, subgroups, host-visible)");
+                       "' (known: int64-atomics, subgroups, host-visible, rgb8-texels)");
   }
   return options;
 }
@@ -280,6 +284,7 @@ Context::Context(ContextOptions options) : impl_(std::make_unique<Impl>()) {
   DeviceFeatures& f = s.info.features;
   if (s.options.disableInt64Atomics) f.bufferInt64Atomics = false;
   if (s.options.disableSubgroups) f.subgroupShuffle = f.subgroupArithmetic = false;
+  if (s.options.disableRgb8Texels) f.rgb8TexelBuffers = false;
   if (s.options.maxStorageBufferRange)
     s.info.limits.maxStorageBufferRange = std::min(s.info.limits.maxStorageBufferRange, s.options.maxStorageBufferRange);
 

@@ -23,7 +23,8 @@ constexpr std::uint64_t kCpuMinItemsPerGroup = 2048;
 std::string cacheKey(const KernelDesc& d) {
   std::ostringstream key;
   key << d.shader << '|' << d.bindings.size() << '|' << d.pushConstantBytes << '|' << d.localSize << '|';
-  for (Access a : d.bindings) key << (a == Access::ReadTexels ? 't' : a == Access::ReadTexels4 ? 'T' : 's');
+  for (Access a : d.bindings)
+    key << (a == Access::ReadTexels ? 't' : a == Access::ReadTexels4 ? 'T' : a == Access::ReadTexelsRgb8 ? 'r' : 's');
   for (std::uint32_t s : d.specialization) key << '|' << s;
   return key.str();
 }

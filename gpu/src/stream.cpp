@@ -252,7 +252,7 @@ void Stream::dispatch(const Kernel& kernel, std::uint32_t groups, std::initializ
     writes[i].dstBinding = static_cast<std::uint32_t>(i);
     writes[i].descriptorCount = 1;
     if (isTexels(d.bindings[i])) {
-      views[i] = b->impl().texelView(b->bytes(), d.bindings[i] == Access::ReadTexels4);
+      views[i] = b->impl().texelView(b->bytes(), d.bindings[i]);
       writes[i].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
       writes[i].pTexelBufferView = &views[i];
     } else {

@@ -38,6 +38,25 @@ KernelDesc desc(const char* shader, std::vector<Access> bindings, std::uint32_t 
 }
 
 std::size_t words(std::size_t bytes) { return (bytes + 3) / 4; }
+
+KernelDesc withVisibleTexels(KernelDesc d, std::size_t binding, bool rgb8) {
+  d.bindings[binding] = rgb8 ? Access::ReadTexelsRgb8 : Access::ReadTexels;
+  d.specialization.resize(2, 0u);
+  d.specialization[1] = rgb8 ? 1u : 0u;  // kVisibleRgb8 (constant_id 2)
+  return d;
+}
+
+// A kernel that samples the visible frame (shaders/fusion_visible.glsl) from the texels at
+// `binding`: the decoded RGBA8 frame, or the raw rgb8/bgr8 bytes where the device has 3-byte
+// texels.
+struct VisibleSampler {
+  Kernel decoded;
+  std::optional<Kernel> rgb8;
+  VisibleSampler(Context& c, const KernelDesc& d, std::size_t binding, bool rgb8Texels)
+      : decoded(c, withVisibleTexels(d, binding, false)),
+        rgb8(rgb8Texels ? std::optional<Kernel>(std::in_place, c, withVisibleTexels(d, binding, true)) : std::nullopt) {}
+  const Kernel& operator()(bool raw) const { return raw ? *rgb8 : decoded; }
+};
 // Visible-grid buffers that the four-pixel kernels access as vec4/uvec4.
 std::size_t quadPadded(std::size_t pixels) { return (pixels + 3) / 4 * 4; }
 
@@ -117,13 +136,18 @@ struct ThermalFusion::Impl {
   std::size_t vgrid;  // pixels of each visible-grid buffer (0 in mapping mode)
   GpuFusionParams params{};
   bool first = true, resetRequested = false, lastReset = false;
+  bool rawVisible = false;  // the last frame is sampled from its raw bytes (visibleRgba not decoded)
   bool mapsFromSceneDepth = false;  // the maps hold the scene-depth warp (reused until a depth image)
   std::int64_t lastStamp = 0;
 
   // Before the kernels: the radiometric and registration kernels reduce the temperatures they write
   // into its partials, in the variant its path needs.
   ImageStatsReducer stats;
-  Kernel decode, radiometric, maps, registerK, histogram, thresholdK, mask, merge, regionStats, finalize, blend, thermalMask;
+  Kernel decode, radiometric, maps, registerK, histogram, thresholdK;
+  VisibleSampler mask;
+  Kernel merge, regionStats, finalize;
+  VisibleSampler blend, visible;  // blend: the hot pixels; visible: visibleUndistorted() on request
+  Kernel thermalMask;
 
   Buffer<GpuFusionParams> paramsBuf;
   Buffer<std::uint32_t> visibleRaw, thermalRaw;
@@ -150,26 +174,31 @@ struct ThermalFusion::Impl {
                                   sizeof(RadiometricPush), kGroup, {full ? 0u : 1u}}),
         maps(c, desc("fusion_maps", {Access::Read, Access::Read, Access::Write}, sizeof(FlagPush))),
         registerK(c, desc(stats.subgroups() ? "fusion_register_subgroup" : "fusion_register",
-                          {Access::Read, Access::ReadTexels, Access::ReadTexels, Access::Read, Access::Read, Access::Write,
-                           Access::Write, Access::Write},
-                          0)),
+                          {Access::Read, Access::ReadTexels, Access::Read, Access::Write, Access::Write}, 0)),
         histogram(c, desc("fusion_histogram", {Access::Read, Access::Read, Access::Read, Access::ReadWrite},
                           sizeof(CountPush))),
         thresholdK(c, desc("fusion_threshold", {Access::Read, Access::Read, Access::Read, Access::ReadWrite},
                            sizeof(FlagPush), 1)),
-        mask(c, desc("fusion_mask",
-                     {Access::Read, Access::Read, Access::ReadWrite, Access::ReadWrite, Access::Write, Access::Write},
-                     sizeof(FlagPush))),
-        merge(c, desc("fusion_cc_merge", {Access::Read, Access::ReadWrite, Access::Read, Access::Read}, 0)),
+        mask(c,
+             KernelDesc{"fusion_mask",
+                        {Access::Read, Access::Read, Access::ReadWrite, Access::ReadWrite, Access::Write, Access::Write,
+                         Access::Read, Access::ReadTexels, Access::Write, Access::ReadTexels},
+                        sizeof(FlagPush), kGroup, {cfg.blend ? 1u : 0u}},
+             9, full && c.device().features.rgb8TexelBuffers),
+        merge(c, desc("fusion_cc_merge", {Access::Read, Access::ReadWrite, Access::Read, Access::Read, Access::Read}, 0)),
         regionStats(c, desc("fusion_region_stats",
                             {Access::Read, Access::ReadWrite, Access::ReadWrite, Access::ReadWrite, Access::Read,
                              Access::ReadWrite, Access::Read},
                             0)),
         finalize(c, desc("fusion_region_finalize", {Access::Read, Access::ReadWrite, Access::ReadWrite}, 0)),
-        blend(c, desc("fusion_blend",
-                      {Access::Read, Access::Read, Access::Read, Access::Read, Access::Read, Access::Read, Access::Read,
-                       Access::Read, Access::Write, Access::Write},
-                      0)),
+        blend(c,
+              desc("fusion_blend",
+                   {Access::Read, Access::ReadTexels, Access::Read, Access::Read, Access::Read, Access::Read, Access::Read,
+                    Access::ReadWrite, Access::ReadWrite, Access::Read, Access::Read, Access::Read},
+                   0),
+              1, full && c.device().features.rgb8TexelBuffers),
+        visible(c, desc("fusion_visible", {Access::Read, Access::ReadTexels, Access::Read, Access::Write}, 0), 1,
+                full && c.device().features.rgb8TexelBuffers),
         thermalMask(c, desc("fusion_thermal_mask", {Access::Read, Access::Read, Access::Read, Access::Write}, 0)),
         paramsBuf(c, 1, "fusion params"),
         visibleRaw(c, words(visibleFrameBytes(vw, vh)), "visible raw"),
@@ -306,7 +335,11 @@ void ThermalFusion::record(Stream& s, const Image& visible, const Image& thermal
   const std::uint32_t resetFlag = reset ? 1u : 0u;
   f.visibleFormat = visible.format;
   f.visibleStride = visible.stride;
-  if (f.full) {
+  // rgb8 and bgr8 rows without padding are registered from the raw bytes where the device has
+  // 3-byte texels: the decode pass, a fifth of the chain on lavapipe, is not needed.
+  f.rawVisible = f.mask.rgb8 && (visible.format == PixelFormat::Rgb8 || visible.format == PixelFormat::Bgr8) &&
+                 visible.stride == 3 * std::size_t(f.vw);
+  if (f.full && !f.rawVisible) {
     s.stage("fusion_decode");
     s.dispatch(f.decode, f.decode.groupsFor(vpix), {&f.visibleRaw, &f.visibleRgba},
                DecodePush{std::uint32_t(f.vw), std::uint32_t(f.vh), std::uint32_t(visible.stride), vformat});
@@ -338,17 +371,22 @@ void ThermalFusion::record(Stream& s, const Image& visible, const Image& thermal
     f.mapsFromSceneDepth = depthImage == nullptr;
   }
   const std::uint32_t registerGroups = std::min(f.registerK.groupsFor((vpix + 3) / 4), ImageStatsReducer::kMaxPartials);
-  s.dispatch(f.registerK, registerGroups,
-             {&f.paramsBuf, &f.visibleRgba, &f.thermalT, &f.rgbMap, &f.thermalMap, &f.visibleUndist, &f.temperature,
-              &f.stats.partials()},
+  s.dispatch(f.registerK, registerGroups, {&f.paramsBuf, &f.thermalT, &f.thermalMap, &f.temperature, &f.stats.partials()},
              nullptr, 0);
   f.stats.recordMerge(s, registerGroups);
   recordThreshold(f, s, f.temperature, vpix, resetFlag);
   s.stage("fusion_mask");
-  s.dispatch(f.mask, f.mask.groupsFor((vpix + 3) / 4),
-             {&f.paramsBuf, &f.temperature, &f.state, &f.smoothed, &f.labels, &f.hotList}, FlagPush{resetFlag});
+  // The mask pass blends every pixel as outside the hot regions; their hot labels: none (a fill
+  // is a memset on CPU devices, far cheaper than a shader's stores).
+  if (f.config.blend) s.fill(f.hotLabel, 0);
+  const Buffer<std::uint32_t>& visibleTexels = f.rawVisible ? f.visibleRaw : f.visibleRgba;
+  const Kernel& mask = f.mask(f.rawVisible);
+  s.dispatch(mask, mask.groupsFor((vpix + 3) / 4),
+             {&f.paramsBuf, &f.temperature, &f.state, &f.smoothed, &f.labels, &f.hotList, &f.rgbMap, &f.lut, &f.fused,
+              &visibleTexels},
+             FlagPush{resetFlag});
   s.stage("fusion_cc_merge");
-  s.dispatch(f.merge, f.merge.groupsFor(vpix), {&f.paramsBuf, &f.labels, &f.hotList, &f.state}, nullptr, 0);
+  s.dispatch(f.merge, f.merge.groupsFor(vpix), {&f.paramsBuf, &f.labels, &f.hotList, &f.state, &f.smoothed}, nullptr, 0);
   s.stage("fusion_region_stats");
   s.fill(f.regionOf, kNoLabel);
   s.fill(f.regionsBuf, 0);
@@ -357,9 +395,11 @@ void ThermalFusion::record(Stream& s, const Image& visible, const Image& thermal
   s.dispatch(f.finalize, 1, {&f.paramsBuf, &f.regionsBuf, &f.state}, nullptr, 0);
   if (f.config.blend) {
     s.stage("fusion_blend");
-    s.dispatch(f.blend, f.blend.groupsFor(vpix),
-               {&f.paramsBuf, &f.visibleUndist, &f.smoothed, &f.temperature, &f.labels, &f.regionOf, &f.regionsBuf,
-                &f.lut, &f.fused, &f.hotLabel},
+    // The mask pass blended every pixel as outside the regions; the kept regions' hot pixels here.
+    const Kernel& blend = f.blend(f.rawVisible);
+    s.dispatch(blend, blend.groupsFor(vpix),
+               {&f.paramsBuf, &visibleTexels, &f.smoothed, &f.labels, &f.regionOf, &f.regionsBuf, &f.lut, &f.fused,
+                &f.hotLabel, &f.hotList, &f.state, &f.rgbMap},
                nullptr, 0);
   }
   s.stage("fusion_thermal_mask");
@@ -449,15 +489,28 @@ Image ThermalFusion::fused() const {
   const Impl& f = visibleGrid(*impl_, "fused()");
   return rgbImage(f.fused, f.vw, f.vh);
 }
+// Not a per-frame product: the frame's passes sample the visible image where they use it, so it
+// is registered here, on request, from the last frame's texels.
 Image ThermalFusion::visibleUndistorted() const {
-  const Impl& f = visibleGrid(*impl_, "visibleUndistorted()");
+  visibleGrid(*impl_, "visibleUndistorted()");
+  Impl& f = *impl_;
+  const Kernel& k = f.visible(f.rawVisible);
+  Stream s(f.ctx);
+  s.begin();
+  s.dispatch(k, k.groupsFor((std::uint32_t(f.vw * f.vh) + 3) / 4),
+             {&f.paramsBuf, f.rawVisible ? &f.visibleRaw : &f.visibleRgba, &f.rgbMap, &f.visibleUndist}, nullptr, 0);
+  s.run();
   return rgbImage(f.visibleUndist, f.vw, f.vh);
 }
 
 Image ThermalFusion::hotMask() const {
-  const auto labels = downloadPixels(visibleGrid(*impl_, "hotMask()").labels, impl_->vw, impl_->vh);
-  Image img(impl_->vw, impl_->vh, PixelFormat::Gray8);
-  for (std::size_t i = 0; i < labels.size(); ++i) img.data[i] = labels[i] == kNoLabel ? 0 : 255;
+  // The mask pass's own decision: its list of hot pixels (labels are written at hot pixels only).
+  const Impl& f = visibleGrid(*impl_, "hotMask()");
+  const std::uint32_t n = f.state.download().at(0).hotPixels;
+  std::vector<std::uint32_t> hot(n);
+  f.hotList.download(std::span<std::uint32_t>(hot));
+  Image img(f.vw, f.vh, PixelFormat::Gray8);
+  for (std::uint32_t p : hot) img.data[p] = 255;
   return img;
 }
 
@@ -472,9 +525,12 @@ std::vector<std::uint32_t> ThermalFusion::thermalHotMask() const {
 const Buffer<float>& ThermalFusion::temperatureGpu() const { return visibleGrid(*impl_, "temperatureGpu()").temperature; }
 const Buffer<std::uint32_t>& ThermalFusion::hotLabelGpu() const { return visibleGrid(*impl_, "hotLabelGpu()").hotLabel; }
 const Buffer<std::uint32_t>& ThermalFusion::fusedGpu() const { return visibleGrid(*impl_, "fusedGpu()").fused; }
-const Buffer<std::uint32_t>& ThermalFusion::visibleGpu() const { return visibleGrid(*impl_, "visibleGpu()").visibleUndist; }
 const Buffer<std::uint32_t>& ThermalFusion::visibleDecodedGpu() const {
-  return visibleGrid(*impl_, "visibleDecodedGpu()").visibleRgba;
+  const Impl& f = visibleGrid(*impl_, "visibleDecodedGpu()");
+  if (f.rawVisible)
+    throw std::logic_error("ThermalFusion::visibleDecodedGpu(): the last frame was registered from its raw rgb8/bgr8 bytes "
+                           "and not decoded (DeviceFeatures::rgb8TexelBuffers; THERMOMAP_DISABLE=rgb8-texels decodes it)");
+  return f.visibleRgba;
 }
 const Buffer<std::uint32_t>& ThermalFusion::visibleRawGpu() const { return impl_->visibleRaw; }
 PixelFormat ThermalFusion::visibleRawFormat() const { return impl_->visibleFormat; }

@@ -37,7 +37,8 @@ void printDevices(std::ostream& out, const std::vector<gpu::DeviceInfo>& devices
         << ", float32 atomic min/max " << yesNo(f.bufferFloat32AtomicMinMax) << "\n"
         << "                        8-bit storage " << yesNo(f.storageBuffer8Bit) << ", 16-bit storage "
         << yesNo(f.storageBuffer16Bit) << ", float16 " << yesNo(f.shaderFloat16) << ", subgroup shuffle "
-        << yesNo(f.subgroupShuffle) << ", subgroup arithmetic " << yesNo(f.subgroupArithmetic) << "\n";
+        << yesNo(f.subgroupShuffle) << ", subgroup arithmetic " << yesNo(f.subgroupArithmetic)
+        << ", rgb8 texel buffers " << yesNo(f.rgb8TexelBuffers) << "\n";
   }
 }
 

@@ -79,8 +79,10 @@ TEST(Context, OptionsSwitchFeaturesOffAndLowerLimits) {
   ContextOptions o = test::validatedOptions();
   o.disableInt64Atomics = true;
   o.disableSubgroups = true;
+  o.disableRgb8Texels = true;
   o.maxStorageBufferRange = 1 << 20;
   Context context(o);
+  EXPECT_FALSE(context.device().features.rgb8TexelBuffers);
   EXPECT_FALSE(context.device().features.bufferInt64Atomics);
   EXPECT_FALSE(context.device().features.subgroupShuffle);
   EXPECT_FALSE(context.device().features.subgroupArithmetic);
@@ -89,9 +91,10 @@ TEST(Context, OptionsSwitchFeaturesOffAndLowerLimits) {
 }
 
 TEST(Context, EnvironmentSetsDeviceValidationAndDisabledFeatures) {
-  setenv("THERMOMAP_DISABLE", "int64-atomics,host-visible", 1);
+  setenv("THERMOMAP_DISABLE", "int64-atomics,host-visible,rgb8-texels", 1);
   ContextOptions o = ContextOptions::fromEnvironment();
   EXPECT_TRUE(o.disableInt64Atomics);
+  EXPECT_TRUE(o.disableRgb8Texels);
   EXPECT_TRUE(o.forceStaging);
   EXPECT_FALSE(o.disableSubgroups);
   EXPECT_TRUE(o.validation);  // THERMOMAP_VALIDATION=1 in the test environment

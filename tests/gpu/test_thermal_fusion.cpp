@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -174,6 +175,58 @@ TEST_F(ThermalFusionTest, VisibleDecodingMatchesCvtColor) {
   run(fusion, registered);
   const cv::Rect inner(1, 1, w - 2, vh - 2);
   EXPECT_LE(maxAbsDiff(asMat(fusion.visibleUndistorted())(inner), reference::decodeVisible(f.visible)(inner)), 0.0);
+}
+
+// rgb8 and bgr8 frames are registered from their raw bytes (3-byte texels) where the device has
+// them: every product equals the decode path's bit for bit, with and without camera geometry,
+// and rows with padding still take the decode pass.
+TEST_F(ThermalFusionTest, RawRgb8FramesRegisterAsTheirDecodedImage) {
+  if (!context().device().features.rgb8TexelBuffers) GTEST_SKIP() << "no R8G8B8_UINT texel buffers on this device";
+  ContextOptions o = test::validatedOptions();
+  o.disableRgb8Texels = true;
+  Context decodeOnly(o);
+  ASSERT_FALSE(decodeOnly.device().features.rgb8TexelBuffers);
+  const FusionConfig c = testConfig();
+  for (PixelFormat fmt : {PixelFormat::Rgb8, PixelFormat::Bgr8})
+    for (bool geometric : {true, false}) {
+      SCOPED_TRACE(std::string(encodingName(fmt)) + (geometric ? ", geometry" : ", registered"));
+      const int t_w = geometric ? tw : vw, t_h = geometric ? th : vh;
+      std::optional<FusionGeometry> g;
+      if (geometric) g = testGeometry(vw, vh, tw, th);
+      Frames f = syntheticFrames(vw, vh, t_w, t_h, 0, fmt);
+      auto stages = [&](Context& ctx, ThermalFusion& fusion, const Frames& frames) {
+        Stream s(ctx);
+        s.begin();
+        fusion.record(s, frames.visible, frames.thermal);
+        s.run();
+        std::vector<std::string> names;
+        for (const auto& st : s.stageTimes()) names.push_back(st.name);
+        return names;
+      };
+      ThermalFusion raw(context(), vw, vh, t_w, t_h, c, g), decoded(decodeOnly, vw, vh, t_w, t_h, c, g);
+      const auto rawStages = stages(context(), raw, f), decodedStages = stages(decodeOnly, decoded, f);
+      EXPECT_EQ(std::count(rawStages.begin(), rawStages.end(), "fusion_decode"), 0);
+      EXPECT_EQ(std::count(decodedStages.begin(), decodedStages.end(), "fusion_decode"), 1);
+      EXPECT_LE(maxAbsDiff(asMat(raw.visibleUndistorted()), asMat(decoded.visibleUndistorted())), 0.0);
+      EXPECT_LE(maxAbsDiff(asMat(raw.fused()), asMat(decoded.fused())), 0.0);
+      const cv::Mat tr = asMat(raw.temperature()), td = asMat(decoded.temperature());
+      EXPECT_EQ(std::memcmp(tr.data, td.data, tr.total() * sizeof(float)), 0);
+      EXPECT_EQ(raw.hotLabels(), decoded.hotLabels());
+      EXPECT_THROW(raw.visibleDecodedGpu(), std::logic_error);
+      EXPECT_NO_THROW(decoded.visibleDecodedGpu());
+      // Padded rows: decoded again, the same image.
+      Frames padded = f;
+      const std::size_t row = std::size_t(vw) * 3;
+      padded.visible.stride = row + 4;
+      padded.visible.data.assign(padded.visible.stride * std::size_t(vh), 0x5a);
+      for (int y = 0; y < vh; ++y)
+        std::copy_n(f.visible.data.begin() + std::ptrdiff_t(std::size_t(y) * row), row,
+                    padded.visible.data.begin() + std::ptrdiff_t(std::size_t(y) * padded.visible.stride));
+      ThermalFusion paddedFusion(context(), vw, vh, t_w, t_h, c, g);
+      const auto paddedStages = stages(context(), paddedFusion, padded);
+      EXPECT_EQ(std::count(paddedStages.begin(), paddedStages.end(), "fusion_decode"), 1);
+      EXPECT_LE(maxAbsDiff(asMat(paddedFusion.fused()), asMat(decoded.fused())), 0.0);
+    }
 }
 
 TEST_F(ThermalFusionTest, RadiometricModelsMatchTheReference) {
@@ -346,7 +399,8 @@ TEST_F(ThermalFusionTest, ThermalGridProductsMatchTheReference) {
   EXPECT_EQ(lean.thermalHotMask(), fusion.thermalHotMask());
   EXPECT_EQ(cv::countNonZero(asMat(lean.thermalTemperature()) != asMat(fusion.thermalTemperature())), 0);
   for (const auto& st : s.stageTimes()) EXPECT_NE(st.name, "fusion_blend");
-  EXPECT_EQ(s.stageTimes().size(), 9u);
+  // The decode pass runs only where the rgb8 frame cannot be registered from its raw bytes.
+  EXPECT_EQ(s.stageTimes().size(), context().device().features.rgb8TexelBuffers ? 8u : 9u);
 }
 
 TEST_F(ThermalFusionTest, MappingModeThresholdComesFromTheThermalGrid) {
@@ -427,6 +481,7 @@ TEST_F(ThermalFusionTest, SmoothingMaskRegionsAndBlendStageByStage) {
   ThermalFusion fusion(context(), vw, vh, tw, th, c, g);
   cv::Mat smoothed;
   float thresholdSmoothed = 0;
+  std::uint32_t smallestArea = ~0u;
   for (int frame = 0; frame < 5; ++frame) {
     SCOPED_TRACE("frame " + std::to_string(frame));
     run(fusion, syntheticFrames(vw, vh, tw, th, frame));
@@ -468,9 +523,35 @@ TEST_F(ThermalFusionTest, SmoothingMaskRegionsAndBlendStageByStage) {
     for (std::size_t i = 0; i < labels.size(); ++i) labelMismatch += int(labels[i]) != ref.labels.at<int>(int(i));
     EXPECT_EQ(labelMismatch, 0u);
 
-    // Stage 6: colour map and blend.
+    // Stage 6: colour map and blend. The mask pass blends every pixel as outside the regions and
+    // the blend pass corrects the kept regions' hot pixels: hot pixels of dropped components
+    // (below the minimum area) must keep w_base.
     const cv::Mat fused = reference::blend(asMat(fusion.visibleUndistorted()), gpuSmoothed, temperature, ref.labels, c);
     EXPECT_LE(maxAbsDiff(asMat(fusion.fused()), fused), 1.0);
+    for (const HotRegion& r : regions) smallestArea = std::min(smallestArea, r.areaPx);
+  }
+  // The same frame with a minimum area that drops the smallest component (its hot pixels keep
+  // w_base), and with a global weight: fused and hot labels as the reference has them.
+  FusionConfig dropping = c;
+  dropping.minRegionArea = smallestArea + 1;
+  FusionConfig global = dropping;
+  global.perPixelWeight = false;
+  const Frames f = syntheticFrames(vw, vh, tw, th, 0);
+  for (const FusionConfig& variant : {dropping, global}) {
+    SCOPED_TRACE(variant.perPixelWeight ? "per-pixel weights" : "global weight");
+    ThermalFusion one(context(), vw, vh, tw, th, variant, g);
+    run(one, f);
+    const cv::Mat temperature = asMat(one.temperature()), mask = asMat(one.hotMask());
+    const reference::Regions ref = reference::hotRegions(mask, temperature, int(variant.minRegionArea));
+    EXPECT_GT(cv::countNonZero(mask & (ref.labels == 0)), 0) << "a hot component below the minimum area";
+    EXPECT_GT(cv::countNonZero(ref.labels), 100);
+    const cv::Mat fused = reference::blend(asMat(one.visibleUndistorted()), asMat(one.normalised()), temperature,
+                                           ref.labels, variant);
+    EXPECT_LE(maxAbsDiff(asMat(one.fused()), fused), 1.0);
+    const auto labels = one.hotLabels();
+    std::size_t labelMismatch = 0;
+    for (std::size_t k = 0; k < labels.size(); ++k) labelMismatch += int(labels[k]) != ref.labels.at<int>(int(k));
+    EXPECT_EQ(labelMismatch, 0u);
   }
 }
 
@@ -502,7 +583,9 @@ TEST_F(ThermalFusionTest, WholeChainOverTwentyFramesAtThePapersSizes) {
     EXPECT_GE(double(cv::countNonZero(diff.reshape(1) <= 1)) / double(diff.total() * 3), 0.9999);
   }
   const auto times = s.stageTimes();
-  EXPECT_EQ(times.size(), 10u);  // one timed stage per step of the chain (the thermal-grid mask last)
+  // One timed stage per step of the chain (the thermal-grid mask last); the rgb8 frame is decoded
+  // in a pass of its own only where it cannot be registered from its raw bytes.
+  EXPECT_EQ(times.size(), context().device().features.rgb8TexelBuffers ? 9u : 10u);
 }
 
 TEST_F(ThermalFusionTest, RealPairsAgreeWithTheReference) {

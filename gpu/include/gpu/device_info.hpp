@@ -35,6 +35,7 @@ struct DeviceFeatures {
   bool subgroupShuffle = false;     // basic + shuffle in compute shaders
   bool subgroupArithmetic = false;  // basic + arithmetic in compute shaders
   bool timestamps = false;          // on the compute queue
+  bool rgb8TexelBuffers = false;    // uniform texel buffers of R8G8B8_UINT (Access::ReadTexelsRgb8)
 };
 
 struct DeviceInfo {

@@ -18,8 +18,12 @@ class Context;
 // ReadTexels4 binds it as texels of four 32-bit words (`uniform usamplerBuffer` over RGBA32UI):
 // one fetch reads a 16-byte record, which CPU drivers load per lane and transpose instead of
 // gathering each word.
-enum class Access { Read, Write, ReadWrite, ReadTexels, ReadTexels4 };
-inline bool isTexels(Access a) { return a == Access::ReadTexels || a == Access::ReadTexels4; }
+// ReadTexelsRgb8 binds it as texels of three bytes (R8G8B8_UINT): an rgb8 or bgr8 frame read
+// where it is sampled, with no pass that unpacks it first (DeviceFeatures::rgb8TexelBuffers).
+enum class Access { Read, Write, ReadWrite, ReadTexels, ReadTexels4, ReadTexelsRgb8 };
+inline bool isTexels(Access a) {
+  return a == Access::ReadTexels || a == Access::ReadTexels4 || a == Access::ReadTexelsRgb8;
+}
 
 struct KernelDesc {
   std::string shader;

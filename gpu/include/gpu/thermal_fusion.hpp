@@ -3,7 +3,9 @@
 // counts -> degrees C; registration into the undistorted visible grid; adaptive threshold
 // (mu + k sigma between robust percentiles); temporal smoothing of the normalised image and the
 // threshold; hot mask; 8-connected hot regions with statistics; colour map and weighted blend.
-// State (smoothed image, smoothed threshold) stays on the GPU between frames.
+// State (smoothed image, smoothed threshold) stays on the GPU between frames. The visible image
+// is sampled through its undistortion map where a pass needs it (the blend), from the camera's
+// raw rgb8/bgr8 bytes where the device has 3-byte texels, and is not stored per frame.
 #include <Eigen/Geometry>
 #include <array>
 #include <cstdint>
@@ -101,7 +103,7 @@ class ThermalFusion {
   Image normalised() const;           // Float32 0..1, smoothed
   Image hotMask() const;              // Gray8 0/255: smoothed value above the smoothed threshold
   Image fused() const;                // Rgb8
-  Image visibleUndistorted() const;   // Rgb8
+  Image visibleUndistorted() const;   // Rgb8, the last frame (registered on request)
   std::vector<std::uint32_t> hotLabels() const;  // region id per pixel, 0 = none
   // In the thermal camera's own (distorted) grid: degrees C after the radiometric conversion, and
   // the hot mask (1 where the normalised temperature is above the smoothed threshold; no area
@@ -115,8 +117,9 @@ class ThermalFusion {
   const Buffer<float>& temperatureGpu() const;
   const Buffer<std::uint32_t>& hotLabelGpu() const;
   const Buffer<std::uint32_t>& fusedGpu() const;    // packed RGBA8
-  const Buffer<std::uint32_t>& visibleGpu() const;  // packed RGBA8, undistorted
-  const Buffer<std::uint32_t>& visibleDecodedGpu() const;  // packed RGBA8, the camera's own grid
+  // Packed RGBA8 in the camera's own grid. Throws std::logic_error after a frame that was
+  // registered from its raw bytes (rgb8/bgr8 without row padding, DeviceFeatures::rgb8TexelBuffers).
+  const Buffer<std::uint32_t>& visibleDecodedGpu() const;
   // The last visible frame as its camera sent it (rows visibleRawStride() bytes apart), in either
   // mode: the mapper's colouriser samples it (ColouriseImages::rgbRaw).
   const Buffer<std::uint32_t>& visibleRawGpu() const;

@@ -1,0 +1,28 @@
+#version 460
+// The undistorted visible image (fusion_visible.glsl), four pixels per invocation, for
+// ThermalFusion::visibleUndistorted(): run on request, not per frame.
+#extension GL_GOOGLE_include_directive : require
+#include "fusion.glsl"
+
+layout(local_size_x_id = 0) in;
+layout(std430, binding = 0) readonly buffer Params { FusionParams params; };
+#define VISIBLE_TEXELS_BINDING 1
+#include "fusion_visible.glsl"
+layout(std430, binding = 2) readonly buffer RgbMap { uvec4 rgb_map[]; };
+layout(std430, binding = 3) writeonly buffer Out { uvec4 rgb_out[]; };
+
+void main() {
+  uvec2 vsize = params.visible.size.xy;
+  uint total = vsize.x * vsize.y;
+  bool geometric = params.mode.w != 0u;
+  ItemRange qItems = itemRange((total + 3u) / 4u);
+  for (uint q = qItems.first; q < qItems.end; q += qItems.step) {
+    uint p0 = 4u * q;
+    uvec4 rm = geometric ? rgb_map[q] : uvec4(0u);
+    uint y = p0 / vsize.x, x = p0 - y * vsize.x;
+    rgb_out[q] = uvec4(visibleUndistorted(p0, rm.x, uvec2(x, y), vsize, geometric),
+                       visibleUndistorted(p0 + 1u, rm.y, quadPixel(x, y, 1u, vsize.x), vsize, geometric),
+                       visibleUndistorted(p0 + 2u, rm.z, quadPixel(x, y, 2u, vsize.x), vsize, geometric),
+                       visibleUndistorted(p0 + 3u, rm.w, quadPixel(x, y, 3u, vsize.x), vsize, geometric));
+  }
+}
