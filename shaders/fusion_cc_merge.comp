@@ -25,12 +25,19 @@ void main() {
   for (uint i = iItems.first; i < iItems.end; i += iItems.step) {
     uint p = hot_list[i];
     uint y = p / w, x = p - y * w;
-    if (x > 0u && hotAt(p - 1u, threshold)) unite(p, p - 1u);
+    // Only the links the other pixels' own links do not already make: with the pixel above hot,
+    // the upper left and upper right are its left and right neighbours (their own links join
+    // them to it); with the left pixel hot, the upper left is its upper neighbour.
+    bool left = x > 0u && hotAt(p - 1u, threshold);
+    if (left) unite(p, p - 1u);
     if (y > 0u) {
       uint up = p - w;
-      if (x > 0u && hotAt(up - 1u, threshold)) unite(p, up - 1u);
-      if (hotAt(up, threshold)) unite(p, up);
-      if (x + 1u < w && hotAt(up + 1u, threshold)) unite(p, up + 1u);
+      if (hotAt(up, threshold)) {
+        unite(p, up);
+      } else {
+        if (!left && x > 0u && hotAt(up - 1u, threshold)) unite(p, up - 1u);
+        if (x + 1u < w && hotAt(up + 1u, threshold)) unite(p, up + 1u);
+      }
     }
   }
 }
