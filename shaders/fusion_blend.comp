@@ -1,9 +1,9 @@
 #version 460
 // Fusion stage 6b: the blend's hot pixels. The mask pass (fusion_mask.comp, stage 4) blended
-// every pixel as if it lay outside the kept hot regions (w_base, or w_global) and wrote hot label
-// 0, since the regions are not known yet; here the hot pixels of kept regions get their region id
-// and, with per-pixel weights, I_fused = w_hot I_thermal + (1 - w_hot) I_visible. Visits only the
-// hot pixel list.
+// every pixel as if it lay outside the kept hot regions (w_base, or w_global), since the regions
+// are not known yet, and the host cleared the hot labels; here the hot pixels of kept regions get
+// their region id and, with per-pixel weights, I_fused = w_hot I_thermal + (1 - w_hot) I_visible
+// (the visible pixel sampled again, fusion_visible.glsl). Visits only the hot pixel list.
 #extension GL_GOOGLE_include_directive : require
 #include "fusion.glsl"
 

@@ -335,8 +335,8 @@ void ThermalFusion::record(Stream& s, const Image& visible, const Image& thermal
   const std::uint32_t resetFlag = reset ? 1u : 0u;
   f.visibleFormat = visible.format;
   f.visibleStride = visible.stride;
-  // rgb8 and bgr8 rows without padding are registered from the raw bytes where the device has
-  // 3-byte texels: the decode pass, a fifth of the chain on lavapipe, is not needed.
+  // rgb8 and bgr8 rows without padding are sampled from their raw bytes where the device has
+  // 3-byte texels: the decode pass, a seventh of the chain on lavapipe, is not needed.
   f.rawVisible = f.mask.rgb8 && (visible.format == PixelFormat::Rgb8 || visible.format == PixelFormat::Bgr8) &&
                  visible.stride == 3 * std::size_t(f.vw);
   if (f.full && !f.rawVisible) {
@@ -510,7 +510,8 @@ Image ThermalFusion::hotMask() const {
   std::vector<std::uint32_t> hot(n);
   f.hotList.download(std::span<std::uint32_t>(hot));
   Image img(f.vw, f.vh, PixelFormat::Gray8);
-  for (std::uint32_t p : hot) img.data[p] = 255;
+  for (std::uint32_t p : hot)
+    if (p < img.data.size()) img.data[p] = 255;
   return img;
 }
 
@@ -528,7 +529,7 @@ const Buffer<std::uint32_t>& ThermalFusion::fusedGpu() const { return visibleGri
 const Buffer<std::uint32_t>& ThermalFusion::visibleDecodedGpu() const {
   const Impl& f = visibleGrid(*impl_, "visibleDecodedGpu()");
   if (f.rawVisible)
-    throw std::logic_error("ThermalFusion::visibleDecodedGpu(): the last frame was registered from its raw rgb8/bgr8 bytes "
+    throw std::logic_error("ThermalFusion::visibleDecodedGpu(): the last frame was sampled from its raw rgb8/bgr8 bytes "
                            "and not decoded (DeviceFeatures::rgb8TexelBuffers; THERMOMAP_DISABLE=rgb8-texels decodes it)");
   return f.visibleRgba;
 }

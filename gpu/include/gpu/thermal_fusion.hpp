@@ -118,7 +118,7 @@ class ThermalFusion {
   const Buffer<std::uint32_t>& hotLabelGpu() const;
   const Buffer<std::uint32_t>& fusedGpu() const;    // packed RGBA8
   // Packed RGBA8 in the camera's own grid. Throws std::logic_error after a frame that was
-  // registered from its raw bytes (rgb8/bgr8 without row padding, DeviceFeatures::rgb8TexelBuffers).
+  // sampled from its raw bytes (rgb8/bgr8 without row padding, DeviceFeatures::rgb8TexelBuffers).
   const Buffer<std::uint32_t>& visibleDecodedGpu() const;
   // The last visible frame as its camera sent it (rows visibleRawStride() bytes apart), in either
   // mode: the mapper's colouriser samples it (ColouriseImages::rgbRaw).
