@@ -74,12 +74,7 @@ void main() {
     s.w = maskPixel(p + 3u, total, v.w, previous.w, tmin, range, alpha, threshold);
     smoothed[q] = s;
     if (kBlend) {
-      uvec4 rm = geometric ? rgb_map[q] : uvec4(0u);
-      uint y = p / vsize.x, x = p - y * vsize.x;
-      uvec4 rgb = uvec4(visibleUndistorted(p, rm.x, uvec2(x, y), vsize, geometric),
-                        visibleUndistorted(p + 1u, rm.y, quadPixel(x, y, 1u, vsize.x), vsize, geometric),
-                        visibleUndistorted(p + 2u, rm.z, quadPixel(x, y, 2u, vsize.x), vsize, geometric),
-                        visibleUndistorted(p + 3u, rm.w, quadPixel(x, y, 3u, vsize.x), vsize, geometric));
+      uvec4 rgb = visibleUndistortedQuad(p, geometric ? rgb_map[q] : uvec4(0u), vsize, geometric);
       fused[q] = uvec4(fusedPixel(rgb.x, s.x, v.x, w), fusedPixel(rgb.y, s.y, v.y, w), fusedPixel(rgb.z, s.z, v.z, w),
                        fusedPixel(rgb.w, s.w, v.w, w));
     }

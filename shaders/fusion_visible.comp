@@ -17,12 +17,6 @@ void main() {
   bool geometric = params.mode.w != 0u;
   ItemRange qItems = itemRange((total + 3u) / 4u);
   for (uint q = qItems.first; q < qItems.end; q += qItems.step) {
-    uint p0 = 4u * q;
-    uvec4 rm = geometric ? rgb_map[q] : uvec4(0u);
-    uint y = p0 / vsize.x, x = p0 - y * vsize.x;
-    rgb_out[q] = uvec4(visibleUndistorted(p0, rm.x, uvec2(x, y), vsize, geometric),
-                       visibleUndistorted(p0 + 1u, rm.y, quadPixel(x, y, 1u, vsize.x), vsize, geometric),
-                       visibleUndistorted(p0 + 2u, rm.z, quadPixel(x, y, 2u, vsize.x), vsize, geometric),
-                       visibleUndistorted(p0 + 3u, rm.w, quadPixel(x, y, 3u, vsize.x), vsize, geometric));
+    rgb_out[q] = visibleUndistortedQuad(4u * q, geometric ? rgb_map[q] : uvec4(0u), vsize, geometric);
   }
 }

@@ -47,4 +47,13 @@ uint visibleUndistorted(uint p, uint packed, uvec2 pixel, uvec2 vsize, bool geom
   return packRgba(c);
 }
 
+// The four pixels p0 .. p0+3 of a quad (the four-pixel kernels); `packed` holds their map entries.
+uvec4 visibleUndistortedQuad(uint p0, uvec4 packed, uvec2 vsize, bool geometric) {
+  uint y = p0 / vsize.x, x = p0 - y * vsize.x;
+  return uvec4(visibleUndistorted(p0, packed.x, uvec2(x, y), vsize, geometric),
+               visibleUndistorted(p0 + 1u, packed.y, quadPixel(x, y, 1u, vsize.x), vsize, geometric),
+               visibleUndistorted(p0 + 2u, packed.z, quadPixel(x, y, 2u, vsize.x), vsize, geometric),
+               visibleUndistorted(p0 + 3u, packed.w, quadPixel(x, y, 3u, vsize.x), vsize, geometric));
+}
+
 #endif

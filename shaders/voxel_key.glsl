@@ -35,6 +35,16 @@ uint hashBrick(uvec2 brick) {
 }
 uint hashKey(uvec2 k) { return hashBrick(brickOf(k)) | placeInBrick(k); }
 
+// The active region's test (voxel_merge.glsl streams out, voxel_outside.comp counts): the voxel's
+// centre outside the sphere (centre, radius^2). One function, so that the count and the rehash
+// agree voxel for voxel.
+bool outsideSphere(uvec2 k, float voxelSize, vec4 centreRadius2) {
+  precise vec3 centre = (vec3(unpackKey(k)) + 0.5) * voxelSize;
+  precise vec3 d = centre - centreRadius2.xyz;
+  precise float d2 = (d.x * d.x + d.y * d.y) + d.z * d.z;
+  return !(d2 <= centreRadius2.w);
+}
+
 uvec2 slotKey(uint s);  // the key stored in slot s (defined by the includer)
 
 // The slot of key k, or kNoSlot (plain reads: for kernels that run after the insertions).

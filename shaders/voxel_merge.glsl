@@ -48,10 +48,7 @@ void main() {
     uvec4 g = srcGeo[i];
     if (k == kEmptyKey || g.x == 0u) continue;
     if (M.info.y == 0u) {
-      precise vec3 centre = (vec3(unpackKey(k)) + 0.5) * M.voxel.x;
-      precise vec3 d = centre - M.centreRadius2.xyz;
-      precise float d2 = (d.x * d.x + d.y * d.y) + d.z * d.z;
-      if (!(d2 <= M.centreRadius2.w)) {
+      if (outsideSphere(k, M.voxel.x, M.centreRadius2)) {
         atomicAdd(counters[cEvicted], 1u);
         evict(i, slot, g);
         continue;

@@ -1,8 +1,8 @@
 #version 460
 // The voxels of the map's table outside the active sphere (gpu::GpuVoxelMap::updateActiveRegion),
 // counted before the rehash that would stream them out: it costs a pass over the whole table, and
-// waits while few lie out there. The same test as voxel_merge.glsl's: the voxel's centre against
-// the sphere, for voxels that hold points (the rehash drops the others).
+// waits while few lie out there. The same test as voxel_merge.glsl's (voxel_key.glsl:
+// outsideSphere), for voxels that hold points (the rehash drops the others).
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 
@@ -27,12 +27,9 @@ void main() {
   uint n = 0u;
   ItemRange sItems = itemRange(pc.capacity);
   for (uint s = sItems.first; s < sItems.end; s += sItems.step) {
-    uvec2 k = slots[s].xy;
+    uvec2 k = slotKey(s);
     if (k == kEmptyKey || geo[s].x == 0u) continue;
-    precise vec3 centre = (vec3(unpackKey(k)) + 0.5) * pc.voxelSize;
-    precise vec3 d = centre - pc.centreRadius2.xyz;
-    precise float d2 = (d.x * d.x + d.y * d.y) + d.z * d.z;
-    if (!(d2 <= pc.centreRadius2.w)) ++n;
+    if (outsideSphere(k, pc.voxelSize, pc.centreRadius2)) ++n;
   }
   if (n != 0u) atomicAdd(s_outside, n);
   barrier();
