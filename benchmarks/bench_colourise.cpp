@@ -102,6 +102,7 @@ void gpuColourise(benchmark::State& state, std::size_t n, int width, int height,
     map.sync();
   }
   double gpuMs = 0, projectMs = 0, windowMs = 0;
+  std::map<std::string, double> stageMs;
   const double cpu0 = processCpuMs();
   for (auto _ : state) {
     stream.begin();
@@ -110,10 +111,12 @@ void gpuColourise(benchmark::State& state, std::size_t n, int width, int height,
     map.sync();
     for (const auto& s : stream.stageTimes()) {
       gpuMs += s.gpuMs;
+      stageMs[s.name] += s.gpuMs;
       if (s.name == "project") projectMs += s.gpuMs;
       if (s.name == "depth window") windowMs += s.gpuMs;
     }
   }
+  for (const auto& [name, ms] : stageMs) state.counters[name + " ms"] = ms / static_cast<double>(state.iterations());
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * n));
   state.counters["process_cpu_ms"] = (processCpuMs() - cpu0) / static_cast<double>(state.iterations());
   state.counters["gpu_ms"] = gpuMs / static_cast<double>(state.iterations());

@@ -14,7 +14,11 @@ layout(std430, binding = 3) buffer Histogram { uint histogram[]; };
 layout(push_constant) uniform Push { uint count; } pc;
 
 const uint kBins = 1024u;
-shared uint s_hist[kBins];
+// kRows > 1 (its work-group size; CPU devices): each invocation counts into a row of its own with
+// plain increments, and the rows are summed at the end. On lavapipe a shared-memory atomic is a
+// locked instruction per lane, which made the histogram cost as much as a full-image pass.
+layout(constant_id = 1) const uint kRows = 1u;
+shared uint s_hist[kBins * kRows];
 
 uint binOf(float v, float lo, float hi) {
   if (!(hi > lo)) return 0u;
@@ -22,22 +26,32 @@ uint binOf(float v, float lo, float hi) {
   return min(uint(max(f, 0.0)), kBins - 1u);
 }
 
+void count(uint row, float v, float lo, float hi) {
+  uint b = row + binOf(v, lo, hi);
+  if (kRows > 1u) s_hist[b] += 1u;
+  else atomicAdd(s_hist[b], 1u);
+}
+
 void main() {
-  for (uint b = gl_LocalInvocationIndex; b < kBins; b += gl_WorkGroupSize.x) s_hist[b] = 0u;
+  for (uint b = gl_LocalInvocationIndex; b < kBins * kRows; b += gl_WorkGroupSize.x) s_hist[b] = 0u;
   barrier();
   uint total = pc.count;
   float lo = stats.mn, hi = stats.mx;
   uint quads = (total + 3u) / 4u;
+  uint row = kRows > 1u ? gl_LocalInvocationIndex * kBins : 0u;
   ItemRange qItems = itemRange(quads);
   for (uint q = qItems.first; q < qItems.end; q += qItems.step) {
     vec4 v = t[q];  // one 16-byte load for four pixels
     uint p = 4u * q;
-    if (p < total && isFiniteBits(v.x)) atomicAdd(s_hist[binOf(v.x, lo, hi)], 1u);
-    if (p + 1u < total && isFiniteBits(v.y)) atomicAdd(s_hist[binOf(v.y, lo, hi)], 1u);
-    if (p + 2u < total && isFiniteBits(v.z)) atomicAdd(s_hist[binOf(v.z, lo, hi)], 1u);
-    if (p + 3u < total && isFiniteBits(v.w)) atomicAdd(s_hist[binOf(v.w, lo, hi)], 1u);
+    if (p < total && isFiniteBits(v.x)) count(row, v.x, lo, hi);
+    if (p + 1u < total && isFiniteBits(v.y)) count(row, v.y, lo, hi);
+    if (p + 2u < total && isFiniteBits(v.z)) count(row, v.z, lo, hi);
+    if (p + 3u < total && isFiniteBits(v.w)) count(row, v.w, lo, hi);
   }
   barrier();
-  for (uint b = gl_LocalInvocationIndex; b < kBins; b += gl_WorkGroupSize.x)
-    if (s_hist[b] != 0u) atomicAdd(histogram[b], s_hist[b]);
+  for (uint b = gl_LocalInvocationIndex; b < kBins; b += gl_WorkGroupSize.x) {
+    uint sum = 0u;
+    for (uint r = 0u; r < kRows; ++r) sum += s_hist[r * kBins + b];
+    if (sum != 0u) atomicAdd(histogram[b], sum);
+  }
 }

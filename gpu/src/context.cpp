@@ -160,6 +160,7 @@ DeviceInfo queryDevice(VkPhysicalDevice physical, std::uint32_t index) {
   VkFormatProperties rgb8{};
   vkGetPhysicalDeviceFormatProperties(physical, VK_FORMAT_R8G8B8_UINT, &rgb8);
   info.features.rgb8TexelBuffers = (rgb8.bufferFeatures & VK_FORMAT_FEATURE_UNIFORM_TEXEL_BUFFER_BIT) != 0;
+  info.features.privateSharedRows = info.type == DeviceType::Cpu && info.limits.maxComputeSharedMemorySize >= 32768;
   return info;
 }
 
@@ -237,9 +238,10 @@ ContextOptions ContextOptions::fromEnvironment() {
     else if (item == "subgroups") options.disableSubgroups = true;
     else if (item == "host-visible") options.forceStaging = true;
     else if (item == "rgb8-texels") options.disableRgb8Texels = true;
+    else if (item == "private-rows") options.disablePrivateSharedRows = true;
     else if (!item.empty())
       throw InputError("THERMOMAP_DISABLE: unknown feature '" + item +
-                       "' (known: int64-atomics, subgroups, host-visible, rgb8-texels)");
+                       "' (known: int64-atomics, subgroups, host-visible, rgb8-texels, private-rows)");
   }
   return options;
 }
@@ -285,6 +287,7 @@ Context::Context(ContextOptions options) : impl_(std::make_unique<Impl>()) {
   if (s.options.disableInt64Atomics) f.bufferInt64Atomics = false;
   if (s.options.disableSubgroups) f.subgroupShuffle = f.subgroupArithmetic = false;
   if (s.options.disableRgb8Texels) f.rgb8TexelBuffers = false;
+  if (s.options.disablePrivateSharedRows) f.privateSharedRows = false;
   if (s.options.maxStorageBufferRange)
     s.info.limits.maxStorageBufferRange = std::min(s.info.limits.maxStorageBufferRange, s.options.maxStorageBufferRange);
 

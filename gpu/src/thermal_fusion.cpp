@@ -39,6 +39,17 @@ KernelDesc desc(const char* shader, std::vector<Access> bindings, std::uint32_t 
 
 std::size_t words(std::size_t bytes) { return (bytes + 3) / 4; }
 
+// shaders/fusion_histogram.comp: with DeviceFeatures::privateSharedRows, 8 invocations a group,
+// each counting into a shared row of its own (kRows: 8 x 1024 bins, 32 KiB); elsewhere the shared
+// atomics of a wide group.
+KernelDesc histogramDesc(Context& c) {
+  constexpr std::uint32_t kRows = 8;
+  std::vector<Access> b = {Access::Read, Access::Read, Access::Read, Access::ReadWrite};
+  if (c.device().features.privateSharedRows)
+    return {"fusion_histogram", std::move(b), sizeof(CountPush), kRows, {kRows}};
+  return desc("fusion_histogram", std::move(b), sizeof(CountPush));
+}
+
 KernelDesc withVisibleTexels(KernelDesc d, std::size_t binding, bool rgb8) {
   d.bindings[binding] = rgb8 ? Access::ReadTexelsRgb8 : Access::ReadTexels;
   d.specialization.resize(2, 0u);
@@ -175,8 +186,7 @@ struct ThermalFusion::Impl {
         maps(c, desc("fusion_maps", {Access::Read, Access::Read, Access::Write}, sizeof(FlagPush))),
         registerK(c, desc(stats.subgroups() ? "fusion_register_subgroup" : "fusion_register",
                           {Access::Read, Access::ReadTexels, Access::Read, Access::Write, Access::Write}, 0)),
-        histogram(c, desc("fusion_histogram", {Access::Read, Access::Read, Access::Read, Access::ReadWrite},
-                          sizeof(CountPush))),
+        histogram(c, histogramDesc(c)),
         thresholdK(c, desc("fusion_threshold", {Access::Read, Access::Read, Access::Read, Access::ReadWrite},
                            sizeof(FlagPush), 1)),
         mask(c,

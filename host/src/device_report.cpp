@@ -38,7 +38,8 @@ void printDevices(std::ostream& out, const std::vector<gpu::DeviceInfo>& devices
         << "                        8-bit storage " << yesNo(f.storageBuffer8Bit) << ", 16-bit storage "
         << yesNo(f.storageBuffer16Bit) << ", float16 " << yesNo(f.shaderFloat16) << ", subgroup shuffle "
         << yesNo(f.subgroupShuffle) << ", subgroup arithmetic " << yesNo(f.subgroupArithmetic)
-        << ", rgb8 texel buffers " << yesNo(f.rgb8TexelBuffers) << "\n";
+        << ", rgb8 texel buffers " << yesNo(f.rgb8TexelBuffers) << ", private shared rows "
+        << yesNo(f.privateSharedRows) << "\n";
   }
 }
 

@@ -5,10 +5,16 @@
 // The fake camera's Mono8 pattern is pixel(x, y) = (x + y + block id) mod 255, scaled by
 // 1 + gain + log10(exposure / 10 ms) and clamped to 255; it stamps frames with the host's
 // real-time clock, so the mapped stamps must agree with the host clock.
+#include <arpa/inet.h>
 #include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <thread>
 #include <vector>
 
@@ -312,4 +318,84 @@ TEST(AravisCamera, OpensBySerialNumberAndNamesTheDevicesFoundWhenNoneMatches) {
     EXPECT_NE(what.find("no camera has the address, serial number or device id 'NOSUCH42'"), std::string::npos) << what;
     EXPECT_NE(what.find("Aravis-Fake-GV01 (serial GV01, GigEVision at 127.0.0.1)"), std::string::npos) << what;
   }
+}
+
+namespace {
+
+// RFC 1071 checksum.
+std::uint16_t internetChecksum(const std::uint8_t* data, std::size_t n) {
+  std::uint32_t sum = 0;
+  for (std::size_t i = 0; i + 1 < n; i += 2) sum += std::uint32_t(data[i]) << 8 | data[i + 1];
+  if (n % 2) sum += std::uint32_t(data[n - 1]) << 8;
+  while (sum >> 16) sum = (sum & 0xffff) + (sum >> 16);
+  return static_cast<std::uint16_t>(~sum);
+}
+
+// ICMP port-unreachable errors on loopback, as a LiDAR streaming to a port nobody has bound yet
+// causes. Each quotes a UDP datagram 127.0.0.1 -> 127.0.0.1 whose IP id's high byte is 0x82: read
+// as GVSP (Aravis' packet socket before its filter is attached), that is a trailer with the
+// extended-id flag and packet id 0x7F000001 (the quoted destination address).
+class IcmpErrorFlood {
+ public:
+  IcmpErrorFlood() : socket_(::socket(AF_INET, SOCK_RAW, IPPROTO_ICMP)) {
+    if (socket_ >= 0) sender_ = std::thread([this] { run(); });
+  }
+  ~IcmpErrorFlood() {
+    stop_ = true;
+    if (sender_.joinable()) sender_.join();
+    if (socket_ >= 0) ::close(socket_);
+  }
+  bool running() const { return socket_ >= 0; }
+  std::uint64_t sent() const { return sent_; }
+
+ private:
+  void run() {
+    sockaddr_in to{};
+    to.sin_family = AF_INET;
+    to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    std::uint8_t id = 0;
+    while (!stop_) {
+      std::uint8_t p[36] = {3, 3};  // type 3 code 3, checksum, unused; then the quoted datagram
+      std::uint8_t* ip = p + 8;
+      const std::uint8_t quoted[20] = {0x45, 0, 0, 36, 0x82, id++, 0x40, 0, 64, 17, 0, 0, 127, 0, 0, 1, 127, 0, 0, 1};
+      std::memcpy(ip, quoted, sizeof(quoted));
+      const std::uint16_t ipSum = internetChecksum(ip, 20);
+      ip[10] = std::uint8_t(ipSum >> 8);
+      ip[11] = std::uint8_t(ipSum);
+      const std::uint8_t udp[8] = {0x9c, 0x40, 0x4e, 0x20, 0, 16, 0, 0};  // 40000 -> 20000
+      std::memcpy(ip + 20, udp, sizeof(udp));
+      const std::uint16_t sum = internetChecksum(p, sizeof(p));
+      p[2] = std::uint8_t(sum >> 8);
+      p[3] = std::uint8_t(sum);
+      if (::sendto(socket_, p, sizeof(p), 0, reinterpret_cast<const sockaddr*>(&to), sizeof(to)) > 0) ++sent_;
+      if (sent_ % 64 == 0) std::this_thread::sleep_for(1ms);
+    }
+  }
+
+  int socket_;
+  std::atomic<bool> stop_{false};
+  std::atomic<std::uint64_t> sent_{0};
+  std::thread sender_;
+};
+
+}  // namespace
+
+// Stray packets on the link while a stream starts are not frames. (With Aravis' packet-socket
+// receiver, AravisCameraOptions::packetSocket, this aborted the process within a few openings.)
+TEST(AravisCamera, IcmpErrorsOnTheLinkWhileTheStreamStartsAreNotFrames) {
+  THERMOMAP_REQUIRE_FAKE_GV_CAMERA();
+  test::FakeGvCamera fake;
+  IcmpErrorFlood flood;
+  if (!flood.running()) GTEST_SKIP() << "no raw ICMP socket (needs CAP_NET_RAW)";
+  drivers::AravisCameraOptions o;
+  o.device = "127.0.0.1";
+  o.pixelFormat = PixelFormat::Gray8;
+  o.frameRateHz = 50;
+  for (int i = 0; i < 8; ++i) {
+    drivers::AravisCamera camera(o);
+    const std::vector<Image> frames = grab(camera, 2, 3000ms);
+    ASSERT_EQ(frames.size(), 2u) << "opening " << i;
+    for (const Image& f : frames) EXPECT_EQ(patternErrors(f), 0);
+  }
+  EXPECT_GT(flood.sent(), 1000u);
 }

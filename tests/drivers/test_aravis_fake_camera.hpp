@@ -4,6 +4,7 @@
 // tests that use it hold the ctest RESOURCE_LOCK "aravis_fake_camera".
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -39,6 +40,7 @@ class FakeGvCamera {
     if (portBound()) ADD_FAILURE() << "UDP port 3956 is already taken: another fake camera is running";
     pid_ = ::fork();
     if (pid_ == 0) {
+      ::prctl(PR_SET_PDEATHSIG, SIGKILL);  // a test that crashes must not leave the port taken
       std::freopen("/dev/null", "w", stdout);
       std::freopen("/dev/null", "w", stderr);
       const std::string loss = std::to_string(loss_);

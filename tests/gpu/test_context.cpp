@@ -73,6 +73,7 @@ TEST(Context, EnumeratesLavapipeWithItsLimitsAndFeatures) {
   EXPECT_TRUE(it->features.bufferInt64Atomics);  // lavapipe has them; the fallbacks are forced below
   EXPECT_TRUE(it->features.subgroupShuffle);
   EXPECT_TRUE(it->features.timestamps);
+  EXPECT_TRUE(it->features.privateSharedRows);  // a CPU device with 32 KiB of shared memory
 }
 
 TEST(Context, OptionsSwitchFeaturesOffAndLowerLimits) {
@@ -80,9 +81,11 @@ TEST(Context, OptionsSwitchFeaturesOffAndLowerLimits) {
   o.disableInt64Atomics = true;
   o.disableSubgroups = true;
   o.disableRgb8Texels = true;
+  o.disablePrivateSharedRows = true;
   o.maxStorageBufferRange = 1 << 20;
   Context context(o);
   EXPECT_FALSE(context.device().features.rgb8TexelBuffers);
+  EXPECT_FALSE(context.device().features.privateSharedRows);
   EXPECT_FALSE(context.device().features.bufferInt64Atomics);
   EXPECT_FALSE(context.device().features.subgroupShuffle);
   EXPECT_FALSE(context.device().features.subgroupArithmetic);
@@ -91,10 +94,11 @@ TEST(Context, OptionsSwitchFeaturesOffAndLowerLimits) {
 }
 
 TEST(Context, EnvironmentSetsDeviceValidationAndDisabledFeatures) {
-  setenv("THERMOMAP_DISABLE", "int64-atomics,host-visible,rgb8-texels", 1);
+  setenv("THERMOMAP_DISABLE", "int64-atomics,host-visible,rgb8-texels,private-rows", 1);
   ContextOptions o = ContextOptions::fromEnvironment();
   EXPECT_TRUE(o.disableInt64Atomics);
   EXPECT_TRUE(o.disableRgb8Texels);
+  EXPECT_TRUE(o.disablePrivateSharedRows);
   EXPECT_TRUE(o.forceStaging);
   EXPECT_FALSE(o.disableSubgroups);
   EXPECT_TRUE(o.validation);  // THERMOMAP_VALIDATION=1 in the test environment

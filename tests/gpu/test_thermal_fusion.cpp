@@ -363,6 +363,32 @@ TEST_F(ThermalFusionTest, ThresholdStatisticsAndPercentiles) {
   EXPECT_LT(t.tAdaptive, 1.0f);
 }
 
+// The histogram's two kernels (per-invocation shared rows on CPU devices, shared atomics
+// elsewhere) count alike: the percentiles at eight levels equal the reference's.
+TEST_F(ThermalFusionTest, HistogramKernelsGiveTheReferencePercentiles) {
+  ContextOptions o = test::validatedOptions();
+  o.disablePrivateSharedRows = true;
+  Context atomics(o);
+  ASSERT_FALSE(atomics.device().features.privateSharedRows);
+  const Frames f = syntheticFrames(vw, vh, tw, th, 0);
+  for (const auto& [lo, hi] : {std::pair{0.01f, 0.99f}, {0.1f, 0.9f}, {0.3f, 0.7f}, {0.45f, 0.55f}})
+    for (Context* ctx : {&context(), &atomics}) {
+      SCOPED_TRACE(std::to_string(lo) + (ctx == &atomics ? ", shared atomics" : ", default kernel"));
+      FusionConfig c = testConfig();
+      c.pLow = lo;
+      c.pHigh = hi;
+      ThermalFusion fusion(*ctx, vw, vh, tw, th, c, testGeometry(vw, vh, tw, th));
+      Stream s(*ctx);
+      s.begin();
+      fusion.record(s, f.visible, f.thermal);
+      s.run();
+      const cv::Mat temperature = asMat(fusion.temperature());
+      EXPECT_EQ(fusion.threshold().tMin, reference::histogramQuantile(temperature, lo));
+      EXPECT_EQ(fusion.threshold().tMax, reference::histogramQuantile(temperature, hi));
+    }
+  test::expectNoValidationMessages(atomics);
+}
+
 TEST_F(ThermalFusionTest, ThermalGridProductsMatchTheReference) {
   // The mapper samples temperature and the hot mask through the thermal camera itself.
   const FusionConfig c = testConfig();

@@ -37,6 +37,14 @@ struct AravisCameraOptions {
   int bufferCount = 8;
   std::size_t queueCapacity = 8;  // frames waiting for pop(); more are dropped and counted
   bool packetResend = true;       // GigE Vision: ask the camera to resend lost GVSP packets
+  // GigE Vision, run as root: Aravis' packet-socket receiver (a kernel ring, less copying). Off by
+  // default: Aravis 0.8 parses whatever reaches the ring before it attaches its packet filter, and
+  // an ICMP error on the link (a port-unreachable quoting 127.0.0.1) was once read as a frame
+  // trailer of 0x7F000002 packets: a 34 GB allocation that aborted the process.
+  bool packetSocket = false;
+  // GigE Vision: the stream's UDP receive buffer (the kernel caps it at net.core.rmem_max). A
+  // burst of a whole frame must fit: Aravis' default (one payload) lost packets on loopback.
+  std::size_t socketBufferBytes = 8u << 20;
   std::chrono::milliseconds frameTimeout{2000};  // free-run: silence this long = camera lost
   std::chrono::milliseconds reconnectBackoffMin{100}, reconnectBackoffMax{2000};
   // Called on the grab thread for each complete frame instead of queueing it (keep it short).

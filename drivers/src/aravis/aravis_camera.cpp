@@ -2,12 +2,15 @@
 
 #include <arpa/inet.h>
 #include <arv.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
 
 #include <algorithm>
 #include <atomic>
 #include <condition_variable>
 #include <cstring>
 #include <deque>
+#include <filesystem>
 #include <mutex>
 #include <set>
 #include <thread>
@@ -126,6 +129,33 @@ std::mutex& aravisDiscoveryMutex() {
 }
 
 std::string text(const char* s) { return s ? s : "?"; }
+
+// Aravis applies a GigE Vision stream's socket-buffer size when the first frame begins, after that
+// frame's burst has met the kernel's default (net.core.rmem_default, 208 KiB here): on a loaded
+// machine a 512x512 frame lost half its packets, every time the first after opening. The
+// stream's UDP socket is found by its local port (Aravis does not expose it) and sized now.
+void sizeStreamSocket(ArvStream* stream, std::size_t bytes) {
+  const guint16 port = arv_gv_stream_get_port(ARV_GV_STREAM(stream));
+  const int size = static_cast<int>(std::min<std::size_t>(bytes, 1u << 30));
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator("/proc/self/fd", ec)) {
+    int fd = -1;
+    try {
+      fd = std::stoi(entry.path().filename().string());
+    } catch (const std::exception&) {
+      continue;
+    }
+    sockaddr_in address{};
+    socklen_t length = sizeof(address);
+    int type = 0;
+    socklen_t typeLength = sizeof(type);
+    if (::getsockname(fd, reinterpret_cast<sockaddr*>(&address), &length) != 0 || address.sin_family != AF_INET ||
+        ntohs(address.sin_port) != port || ::getsockopt(fd, SOL_SOCKET, SO_TYPE, &type, &typeLength) != 0 ||
+        type != SOCK_DGRAM)
+      continue;
+    ::setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &size, sizeof(size));  // capped at net.core.rmem_max
+  }
+}
 
 // Aravis opens a camera by IP address, device id ("Vendor-Model-Serial"), "Vendor-Serial", user
 // id or MAC address, but not by the bare serial number printed on the camera: that one is
@@ -256,11 +286,17 @@ struct AravisCamera::Impl {
       const guint payload = arv_camera_get_payload(cam, &error);
       check(error, "PayloadSize");
 
+      // Before the stream exists: Aravis picks its receiver when it creates the stream.
+      if (arv_camera_is_gv_device(cam) && !opt.packetSocket)
+        arv_camera_gv_set_stream_options(cam, ARV_GV_STREAM_OPTION_PACKET_SOCKET_DISABLED);
       str = arv_camera_create_stream(cam, nullptr, nullptr, &error);
       if (!str) throw InputError(name + ": cannot create stream: " + takeMessage(error));
       if (ARV_IS_GV_STREAM(str))
         g_object_set(str, "packet-resend",
-                     opt.packetResend ? ARV_GV_STREAM_PACKET_RESEND_ALWAYS : ARV_GV_STREAM_PACKET_RESEND_NEVER, nullptr);
+                     opt.packetResend ? ARV_GV_STREAM_PACKET_RESEND_ALWAYS : ARV_GV_STREAM_PACKET_RESEND_NEVER,
+                     "socket-buffer", ARV_GV_STREAM_SOCKET_BUFFER_FIXED, "socket-buffer-size",
+                     static_cast<gint>(std::min<std::size_t>(opt.socketBufferBytes, 1u << 30)), nullptr);
+      if (ARV_IS_GV_STREAM(str) && !opt.packetSocket) sizeStreamSocket(str, opt.socketBufferBytes);
       for (int i = 0; i < std::max(1, opt.bufferCount); ++i) arv_stream_push_buffer(str, arv_buffer_new_allocate(payload));
       arv_camera_set_acquisition_mode(cam, ARV_ACQUISITION_MODE_CONTINUOUS, &error);
       check(error, "AcquisitionMode Continuous");

@@ -18,11 +18,13 @@ struct ContextOptions {
   bool disableInt64Atomics = false;   // exercise the 32-bit fallbacks on any device
   bool disableSubgroups = false;      // exercise the shared-memory fallbacks
   bool disableRgb8Texels = false;     // exercise the decode passes of 3-byte frames
+  bool disablePrivateSharedRows = false;  // exercise the shared atomics that CPU devices avoid
   bool forceStaging = false;          // device-local memory and staging copies everywhere
   std::uint64_t maxStorageBufferRange = 0;  // non-zero: lower the device limit (tests of chunking)
 
   // THERMOMAP_DEVICE (device), THERMOMAP_VALIDATION=1 (validation) and
-  // THERMOMAP_DISABLE=int64-atomics,subgroups,host-visible,rgb8-texels (the switches above).
+  // THERMOMAP_DISABLE=int64-atomics,subgroups,host-visible,rgb8-texels,private-rows (the switches
+  // above).
   static ContextOptions fromEnvironment();
 };
 

@@ -36,6 +36,9 @@ struct DeviceFeatures {
   bool subgroupArithmetic = false;  // basic + arithmetic in compute shaders
   bool timestamps = false;          // on the compute queue
   bool rgb8TexelBuffers = false;    // uniform texel buffers of R8G8B8_UINT (Access::ReadTexelsRgb8)
+  // CPU devices with 32 KiB of shared memory: counts go into a shared row per invocation, with
+  // plain increments (fusion_histogram.comp). A shared atomic there is a locked instruction per lane.
+  bool privateSharedRows = false;
 };
 
 struct DeviceInfo {
