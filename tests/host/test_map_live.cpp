@@ -225,6 +225,14 @@ TEST(MapLive, OusterAndThermalCameraIntoOneMap) {
   EXPECT_GE(c["thermal_only_frames"].get<int>(), 5);  // no RGB camera: thermal frames colour alone
   EXPECT_GT(c["voxels_with_temperature"].get<int>(), 500);
   EXPECT_EQ(c["rgb_frames"], 0);
+  // The map's memory: nothing streamed out, so the GPU holds every exported voxel.
+  const nlohmann::json& mem = s["map_memory"];
+  EXPECT_EQ(mem["gpu_voxels"], c["voxels"]) << mem.dump();
+  EXPECT_EQ(mem["host_store_voxels"], 0);
+  EXPECT_GE(mem["bytes_per_slot"].get<double>(), 80.0);
+  EXPECT_NEAR(mem["bytes_per_gpu_voxel"].get<double>(),
+              mem["gpu_bytes"].get<double>() / mem["gpu_voxels"].get<double>(), 1e-9);
+  EXPECT_LE(mem["gpu_voxels"].get<double>(), 0.75 * mem["slots"].get<double>());  // maxLoad
   // The sensor lay still.
   std::size_t poses = 0;
   EXPECT_LT(maxTravel(out / "trajectory.tum", &poses), 0.05);

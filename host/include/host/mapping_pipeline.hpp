@@ -39,6 +39,12 @@ struct PipelineCounters {
   std::map<std::string, std::uint64_t> skipped;                // reason -> count (sources included)
 };
 
+// The voxel map's memory: every GPU buffer of its table, its slots, the voxels on the GPU (as of
+// the last sync) and in the host store.
+struct MapMemory {
+  std::size_t gpuBytes = 0, slots = 0, gpuVoxels = 0, hostStoreVoxels = 0;
+};
+
 class MappingPipeline {
  public:
   MappingPipeline(gpu::Context& context, const Rig& rig, const PipelineConfig& config,
@@ -57,6 +63,7 @@ class MappingPipeline {
 
   const PipelineCounters& counters() const;
   gpu::VoxelMapCounters mapCounters() const;
+  MapMemory mapMemory() const;
   const std::map<std::string, StageTiming>& stages() const;
   const Trajectory& trajectory() const;  // T_W_I per mapped scan
   std::size_t framesProcessed() const;   // camera frame events (pairs count once)

@@ -487,6 +487,10 @@ const PipelineCounters& MappingPipeline::counters() const {
 gpu::VoxelMapCounters MappingPipeline::mapCounters() const {
   return impl_->voxelMap.counters();
 }
+MapMemory MappingPipeline::mapMemory() const {
+  const gpu::GpuVoxelMap& m = impl_->voxelMap;
+  return {m.gpuBytes(), m.capacity(), m.size(), m.hostStoreSize()};
+}
 const std::map<std::string, StageTiming>& MappingPipeline::stages() const { return impl_->stages; }
 const Trajectory& MappingPipeline::trajectory() const { return impl_->trajectory; }
 std::size_t MappingPipeline::framesProcessed() const { return impl_->frames; }

@@ -236,6 +236,13 @@ nlohmann::json runMapping(gpu::Context& context, const MapRunOptions& o) {
     for (const auto& [key, value] : inputCounters.items()) counters[key] = value;
   }
   summary["counters"] = counters;
+  const MapMemory mem = pipeline.mapMemory();
+  summary["map_memory"] = {{"gpu_bytes", mem.gpuBytes},
+                           {"slots", mem.slots},
+                           {"gpu_voxels", mem.gpuVoxels},
+                           {"host_store_voxels", mem.hostStoreVoxels},
+                           {"bytes_per_slot", double(mem.gpuBytes) / double(std::max<std::size_t>(mem.slots, 1))},
+                           {"bytes_per_gpu_voxel", double(mem.gpuBytes) / double(std::max<std::size_t>(mem.gpuVoxels, 1))}};
   summary["outputs"] = files;
 
   std::filesystem::path truth = o.truth;
