@@ -15,6 +15,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <fstream>
 #include <thread>
 #include <vector>
 
@@ -170,6 +171,12 @@ TEST(AravisCamera, SoftwareTriggerExposesOneFramePerTrigger) {
   o.device = "127.0.0.1";
   o.trigger = drivers::TriggerMode::Software;
   drivers::AravisCamera camera(o);
+  // Sized before the first frame (Aravis itself sizes it only when a frame begins): the asked
+  // size or the kernel's cap, whichever is less; Linux reports twice what it grants.
+  std::size_t rmemMax = 0;
+  std::ifstream("/proc/sys/net/core/rmem_max") >> rmemMax;
+  ASSERT_GT(rmemMax, 0u);
+  EXPECT_GE(camera.receiveBufferBytes(), std::min(o.socketBufferBytes, rmemMax)) << "rmem_max " << rmemMax;
   EXPECT_FALSE(camera.pop(700ms)) << "a triggered camera streamed without a trigger";
   int delivered = 0;
   for (int i = 0; i < 3; ++i) {

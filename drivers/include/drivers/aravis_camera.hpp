@@ -89,6 +89,10 @@ class AravisCamera {
   bool connected() const;
   std::string description() const;  // "Aravis Fake GV01 at 127.0.0.1: 512x512 Mono8"
   Nanoseconds clockOffset() const;   // host - device clock, ns
+  // GigE Vision with the plain socket: the kernel's receive buffer for the stream, as granted
+  // when it opened (before the first frame; Linux counts its bookkeeping in, about twice what was
+  // asked, up to twice net.core.rmem_max). 0 otherwise.
+  std::size_t receiveBufferBytes() const;
 
  private:
   struct Impl;

@@ -134,7 +134,8 @@ std::string text(const char* s) { return s ? s : "?"; }
 // frame's burst has met the kernel's default (net.core.rmem_default, 208 KiB here): on a loaded
 // machine a 512x512 frame lost half its packets, every time the first after opening. The
 // stream's UDP socket is found by its local port (Aravis does not expose it) and sized now.
-void sizeStreamSocket(ArvStream* stream, std::size_t bytes) {
+// Returns the kernel's receive buffer for it afterwards (0: not found).
+std::size_t sizeStreamSocket(ArvStream* stream, std::size_t bytes) {
   const guint16 port = arv_gv_stream_get_port(ARV_GV_STREAM(stream));
   const int size = static_cast<int>(std::min<std::size_t>(bytes, 1u << 30));
   std::error_code ec;
@@ -154,7 +155,12 @@ void sizeStreamSocket(ArvStream* stream, std::size_t bytes) {
         type != SOCK_DGRAM)
       continue;
     ::setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &size, sizeof(size));  // capped at net.core.rmem_max
+    int granted = 0;
+    socklen_t grantedLength = sizeof(granted);
+    if (::getsockopt(fd, SOL_SOCKET, SO_RCVBUF, &granted, &grantedLength) == 0 && granted > 0)
+      return static_cast<std::size_t>(granted);
   }
+  return 0;
 }
 
 // Aravis opens a camera by IP address, device id ("Vendor-Model-Serial"), "Vendor-Serial", user
@@ -207,6 +213,7 @@ struct AravisCamera::Impl {
   ArvStream* stream = nullptr;
   gulong lostHandler = 0;
   std::string description;
+  std::size_t receiveBuffer = 0;  // under cameraMutex
   std::atomic<bool> controlLost{false};
 
   mutable std::mutex queueMutex;
@@ -296,7 +303,8 @@ struct AravisCamera::Impl {
                      opt.packetResend ? ARV_GV_STREAM_PACKET_RESEND_ALWAYS : ARV_GV_STREAM_PACKET_RESEND_NEVER,
                      "socket-buffer", ARV_GV_STREAM_SOCKET_BUFFER_FIXED, "socket-buffer-size",
                      static_cast<gint>(std::min<std::size_t>(opt.socketBufferBytes, 1u << 30)), nullptr);
-      if (ARV_IS_GV_STREAM(str) && !opt.packetSocket) sizeStreamSocket(str, opt.socketBufferBytes);
+      const std::size_t granted =
+          ARV_IS_GV_STREAM(str) && !opt.packetSocket ? sizeStreamSocket(str, opt.socketBufferBytes) : 0;
       for (int i = 0; i < std::max(1, opt.bufferCount); ++i) arv_stream_push_buffer(str, arv_buffer_new_allocate(payload));
       arv_camera_set_acquisition_mode(cam, ARV_ACQUISITION_MODE_CONTINUOUS, &error);
       check(error, "AcquisitionMode Continuous");
@@ -315,6 +323,7 @@ struct AravisCamera::Impl {
                     (format ? format : "?");
       camera = cam;
       stream = str;
+      receiveBuffer = granted;
       controlLost = false;
       lostHandler = g_signal_connect(arv_camera_get_device(cam), "control-lost", G_CALLBACK(onControlLost), this);
     } catch (...) {
@@ -524,6 +533,11 @@ bool AravisCamera::connected() const {
 std::string AravisCamera::description() const {
   std::lock_guard lock(impl_->cameraMutex);
   return impl_->description;
+}
+
+std::size_t AravisCamera::receiveBufferBytes() const {
+  std::lock_guard lock(impl_->cameraMutex);
+  return impl_->receiveBuffer;
 }
 
 Nanoseconds AravisCamera::clockOffset() const { return impl_->offset; }
