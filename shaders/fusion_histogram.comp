@@ -17,6 +17,8 @@ const uint kBins = 1024u;
 // kRows > 1 (its work-group size; CPU devices): each invocation counts into a row of its own with
 // plain increments, and the rows are summed at the end. On lavapipe a shared-memory atomic is a
 // locked instruction per lane, which made the histogram cost as much as a full-image pass.
+// The host gives such a kernel a work-group size of exactly kRows (thermal_fusion.cpp:
+// histogramDesc): more invocations would count past the rows.
 layout(constant_id = 1) const uint kRows = 1u;
 shared uint s_hist[kBins * kRows];
 

@@ -173,10 +173,11 @@ TEST(AravisCamera, SoftwareTriggerExposesOneFramePerTrigger) {
   drivers::AravisCamera camera(o);
   // Sized before the first frame (Aravis itself sizes it only when a frame begins): the asked
   // size or the kernel's cap, whichever is less; Linux reports twice what it grants.
+  // Without the sysctl (a network namespace of its own), at least more than the usual default.
   std::size_t rmemMax = 0;
   std::ifstream("/proc/sys/net/core/rmem_max") >> rmemMax;
-  ASSERT_GT(rmemMax, 0u);
-  EXPECT_GE(camera.receiveBufferBytes(), std::min(o.socketBufferBytes, rmemMax)) << "rmem_max " << rmemMax;
+  if (rmemMax > 0) EXPECT_GE(camera.receiveBufferBytes(), std::min(o.socketBufferBytes, rmemMax)) << "rmem_max " << rmemMax;
+  else EXPECT_GT(camera.receiveBufferBytes(), 212992u);
   EXPECT_FALSE(camera.pop(700ms)) << "a triggered camera streamed without a trigger";
   int delivered = 0;
   for (int i = 0; i < 3; ++i) {
@@ -361,7 +362,7 @@ class IcmpErrorFlood {
     to.sin_family = AF_INET;
     to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
     std::uint8_t id = 0;
-    while (!stop_) {
+    for (std::uint64_t tries = 1; !stop_; ++tries) {
       std::uint8_t p[36] = {3, 3};  // type 3 code 3, checksum, unused; then the quoted datagram
       std::uint8_t* ip = p + 8;
       const std::uint8_t quoted[20] = {0x45, 0, 0, 36, 0x82, id++, 0x40, 0, 64, 17, 0, 0, 127, 0, 0, 1, 127, 0, 0, 1};
@@ -375,7 +376,7 @@ class IcmpErrorFlood {
       p[2] = std::uint8_t(sum >> 8);
       p[3] = std::uint8_t(sum);
       if (::sendto(socket_, p, sizeof(p), 0, reinterpret_cast<const sockaddr*>(&to), sizeof(to)) > 0) ++sent_;
-      if (sent_ % 64 == 0) std::this_thread::sleep_for(1ms);
+      if (tries % 8 == 0) std::this_thread::sleep_for(1ms);  // about 8000 a second: a flood, not a load
     }
   }
 

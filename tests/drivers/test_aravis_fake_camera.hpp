@@ -38,9 +38,11 @@ class FakeGvCamera {
   void start() {
     if (pid_ > 0) return;
     if (portBound()) ADD_FAILURE() << "UDP port 3956 is already taken: another fake camera is running";
+    const pid_t parent = ::getpid();
     pid_ = ::fork();
     if (pid_ == 0) {
       ::prctl(PR_SET_PDEATHSIG, SIGKILL);  // a test that crashes must not leave the port taken
+      if (::getppid() != parent) ::_exit(1);  // it crashed before the line above
       std::freopen("/dev/null", "w", stdout);
       std::freopen("/dev/null", "w", stderr);
       const std::string loss = std::to_string(loss_);

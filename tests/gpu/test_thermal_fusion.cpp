@@ -370,6 +370,7 @@ TEST_F(ThermalFusionTest, HistogramKernelsGiveTheReferencePercentiles) {
   o.disablePrivateSharedRows = true;
   Context atomics(o);
   ASSERT_FALSE(atomics.device().features.privateSharedRows);
+  ASSERT_TRUE(context().device().features.privateSharedRows) << "lavapipe: the shared rows";
   const Frames f = syntheticFrames(vw, vh, tw, th, 0);
   for (const auto& [lo, hi] : {std::pair{0.01f, 0.99f}, {0.1f, 0.9f}, {0.3f, 0.7f}, {0.45f, 0.55f}})
     for (Context* ctx : {&context(), &atomics}) {

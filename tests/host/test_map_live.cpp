@@ -229,9 +229,8 @@ TEST(MapLive, OusterAndThermalCameraIntoOneMap) {
   const nlohmann::json& mem = s["map_memory"];
   EXPECT_EQ(mem["gpu_voxels"], c["voxels"]) << mem.dump();
   EXPECT_EQ(mem["host_store_voxels"], 0);
-  EXPECT_GE(mem["bytes_per_slot"].get<double>(), 80.0);
-  EXPECT_NEAR(mem["bytes_per_gpu_voxel"].get<double>(),
-              mem["gpu_bytes"].get<double>() / mem["gpu_voxels"].get<double>(), 1e-9);
+  EXPECT_GE(mem["bytes_per_slot"].get<double>(), 80.0);  // five 16-byte arrays, and more buffers
+  EXPECT_GE(mem["bytes_per_gpu_voxel"].get<double>(), 80.0 / 0.75);
   EXPECT_LE(mem["gpu_voxels"].get<double>(), 0.75 * mem["slots"].get<double>());  // maxLoad
   // The sensor lay still.
   std::size_t poses = 0;

@@ -44,6 +44,7 @@ struct AravisCameraOptions {
   bool packetSocket = false;
   // GigE Vision: the stream's UDP receive buffer (the kernel caps it at net.core.rmem_max). A
   // burst of a whole frame must fit: Aravis' default (one payload) lost packets on loopback.
+  // 0 leaves it to Aravis (sized to the payload once the first frame begins).
   std::size_t socketBufferBytes = 8u << 20;
   std::chrono::milliseconds frameTimeout{2000};  // free-run: silence this long = camera lost
   std::chrono::milliseconds reconnectBackoffMin{100}, reconnectBackoffMax{2000};

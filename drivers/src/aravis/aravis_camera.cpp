@@ -6,6 +6,7 @@
 #include <sys/socket.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <atomic>
 #include <condition_variable>
 #include <cstring>
@@ -133,26 +134,34 @@ std::string text(const char* s) { return s ? s : "?"; }
 // Aravis applies a GigE Vision stream's socket-buffer size when the first frame begins, after that
 // frame's burst has met the kernel's default (net.core.rmem_default, 208 KiB here): on a loaded
 // machine a 512x512 frame lost half its packets, every time the first after opening. The
-// stream's UDP socket is found by its local port (Aravis does not expose it) and sized now.
-// Returns the kernel's receive buffer for it afterwards (0: not found).
-std::size_t sizeStreamSocket(ArvStream* stream, std::size_t bytes) {
+// stream's UDP socket (Aravis does not expose it) is found by its local address, the interface
+// Aravis bound it to, and port, and sized now. Returns the kernel's receive buffer for it
+// afterwards (0: not found).
+std::size_t sizeStreamSocket(ArvCamera* camera, ArvStream* stream, std::size_t bytes) {
   const guint16 port = arv_gv_stream_get_port(ARV_GV_STREAM(stream));
+  in_addr interface{};
+  interface.s_addr = htonl(INADDR_ANY);
+  if (GSocketAddress* a = arv_gv_device_get_interface_address(ARV_GV_DEVICE(arv_camera_get_device(camera))))
+    if (G_IS_INET_SOCKET_ADDRESS(a)) {
+      GInetAddress* ip = g_inet_socket_address_get_address(G_INET_SOCKET_ADDRESS(a));
+      if (g_inet_address_get_family(ip) == G_SOCKET_FAMILY_IPV4)
+        std::memcpy(&interface, g_inet_address_to_bytes(ip), sizeof(interface));
+    }
   const int size = static_cast<int>(std::min<std::size_t>(bytes, 1u << 30));
   std::error_code ec;
-  for (const auto& entry : std::filesystem::directory_iterator("/proc/self/fd", ec)) {
-    int fd = -1;
-    try {
-      fd = std::stoi(entry.path().filename().string());
-    } catch (const std::exception&) {
-      continue;
-    }
+  std::filesystem::directory_iterator it("/proc/self/fd", ec), end;
+  for (; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.empty() || name.find_first_not_of("0123456789") != std::string::npos) continue;
+    const int fd = std::atoi(name.c_str());
     sockaddr_in address{};
     socklen_t length = sizeof(address);
     int type = 0;
     socklen_t typeLength = sizeof(type);
     if (::getsockname(fd, reinterpret_cast<sockaddr*>(&address), &length) != 0 || address.sin_family != AF_INET ||
-        ntohs(address.sin_port) != port || ::getsockopt(fd, SOL_SOCKET, SO_TYPE, &type, &typeLength) != 0 ||
-        type != SOCK_DGRAM)
+        ntohs(address.sin_port) != port ||
+        (address.sin_addr.s_addr != interface.s_addr && address.sin_addr.s_addr != htonl(INADDR_ANY)) ||
+        ::getsockopt(fd, SOL_SOCKET, SO_TYPE, &type, &typeLength) != 0 || type != SOCK_DGRAM)
       continue;
     ::setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &size, sizeof(size));  // capped at net.core.rmem_max
     int granted = 0;
@@ -298,13 +307,16 @@ struct AravisCamera::Impl {
         arv_camera_gv_set_stream_options(cam, ARV_GV_STREAM_OPTION_PACKET_SOCKET_DISABLED);
       str = arv_camera_create_stream(cam, nullptr, nullptr, &error);
       if (!str) throw InputError(name + ": cannot create stream: " + takeMessage(error));
-      if (ARV_IS_GV_STREAM(str))
+      const bool gv = ARV_IS_GV_STREAM(str);
+      if (gv)
         g_object_set(str, "packet-resend",
-                     opt.packetResend ? ARV_GV_STREAM_PACKET_RESEND_ALWAYS : ARV_GV_STREAM_PACKET_RESEND_NEVER,
-                     "socket-buffer", ARV_GV_STREAM_SOCKET_BUFFER_FIXED, "socket-buffer-size",
+                     opt.packetResend ? ARV_GV_STREAM_PACKET_RESEND_ALWAYS : ARV_GV_STREAM_PACKET_RESEND_NEVER, nullptr);
+      if (gv && opt.socketBufferBytes > 0)
+        g_object_set(str, "socket-buffer", ARV_GV_STREAM_SOCKET_BUFFER_FIXED, "socket-buffer-size",
                      static_cast<gint>(std::min<std::size_t>(opt.socketBufferBytes, 1u << 30)), nullptr);
-      const std::size_t granted =
-          ARV_IS_GV_STREAM(str) && !opt.packetSocket ? sizeStreamSocket(str, opt.socketBufferBytes) : 0;
+      const std::size_t granted = gv && !opt.packetSocket && opt.socketBufferBytes > 0
+                                      ? sizeStreamSocket(cam, str, opt.socketBufferBytes)
+                                      : 0;
       for (int i = 0; i < std::max(1, opt.bufferCount); ++i) arv_stream_push_buffer(str, arv_buffer_new_allocate(payload));
       arv_camera_set_acquisition_mode(cam, ARV_ACQUISITION_MODE_CONTINUOUS, &error);
       check(error, "AcquisitionMode Continuous");
@@ -350,6 +362,7 @@ struct AravisCamera::Impl {
   void close(bool gone = false) {
     std::lock_guard lock(cameraMutex);
     if (!camera) return;
+    receiveBuffer = 0;
     if (lostHandler) g_signal_handler_disconnect(arv_camera_get_device(camera), lostHandler);
     lostHandler = 0;
     if (!gone) arv_camera_stop_acquisition(camera, nullptr);

@@ -242,7 +242,8 @@ nlohmann::json runMapping(gpu::Context& context, const MapRunOptions& o) {
                            {"gpu_voxels", mem.gpuVoxels},
                            {"host_store_voxels", mem.hostStoreVoxels},
                            {"bytes_per_slot", double(mem.gpuBytes) / double(std::max<std::size_t>(mem.slots, 1))},
-                           {"bytes_per_gpu_voxel", double(mem.gpuBytes) / double(std::max<std::size_t>(mem.gpuVoxels, 1))}};
+                           {"bytes_per_gpu_voxel", mem.gpuVoxels > 0 ? nlohmann::json(double(mem.gpuBytes) / double(mem.gpuVoxels))
+                                                                      : nlohmann::json(nullptr)}};
   summary["outputs"] = files;
 
   std::filesystem::path truth = o.truth;
