@@ -101,7 +101,7 @@ void gpuColourise(benchmark::State& state, std::size_t n, int width, int height,
     stream.run();
     map.sync();
   }
-  double gpuMs = 0, projectMs = 0, windowMs = 0;
+  double gpuMs = 0;
   std::map<std::string, double> stageMs;
   const double cpu0 = processCpuMs();
   for (auto _ : state) {
@@ -112,16 +112,14 @@ void gpuColourise(benchmark::State& state, std::size_t n, int width, int height,
     for (const auto& s : stream.stageTimes()) {
       gpuMs += s.gpuMs;
       stageMs[s.name] += s.gpuMs;
-      if (s.name == "project") projectMs += s.gpuMs;
-      if (s.name == "depth window") windowMs += s.gpuMs;
     }
   }
   for (const auto& [name, ms] : stageMs) state.counters[name + " ms"] = ms / static_cast<double>(state.iterations());
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * n));
   state.counters["process_cpu_ms"] = (processCpuMs() - cpu0) / static_cast<double>(state.iterations());
   state.counters["gpu_ms"] = gpuMs / static_cast<double>(state.iterations());
-  state.counters["depth_pass_ms"] = projectMs / static_cast<double>(state.iterations());
-  state.counters["window_ms"] = windowMs / static_cast<double>(state.iterations());
+  state.counters["depth_pass_ms"] = stageMs["project"] / static_cast<double>(state.iterations());
+  state.counters["window_ms"] = stageMs["depth window"] / static_cast<double>(state.iterations());
   state.counters["voxels"] = double(map.size());
   state.counters["visible"] = double(map.counters().visible) / double(state.iterations());
   // Honest memory: every GPU buffer of the table, per slot and per voxel held.

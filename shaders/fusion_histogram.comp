@@ -28,8 +28,8 @@ uint binOf(float v, float lo, float hi) {
   return min(uint(max(f, 0.0)), kBins - 1u);
 }
 
-void count(uint row, float v, float lo, float hi) {
-  uint b = row + binOf(v, lo, hi);
+void count(uint rowStart, float v, float lo, float hi) {
+  uint b = rowStart + binOf(v, lo, hi);
   if (kRows > 1u) s_hist[b] += 1u;
   else atomicAdd(s_hist[b], 1u);
 }
@@ -40,15 +40,15 @@ void main() {
   uint total = pc.count;
   float lo = stats.mn, hi = stats.mx;
   uint quads = (total + 3u) / 4u;
-  uint row = kRows > 1u ? gl_LocalInvocationIndex * kBins : 0u;
+  uint rowStart = kRows > 1u ? gl_LocalInvocationIndex * kBins : 0u;
   ItemRange qItems = itemRange(quads);
   for (uint q = qItems.first; q < qItems.end; q += qItems.step) {
     vec4 v = t[q];  // one 16-byte load for four pixels
     uint p = 4u * q;
-    if (p < total && isFiniteBits(v.x)) count(row, v.x, lo, hi);
-    if (p + 1u < total && isFiniteBits(v.y)) count(row, v.y, lo, hi);
-    if (p + 2u < total && isFiniteBits(v.z)) count(row, v.z, lo, hi);
-    if (p + 3u < total && isFiniteBits(v.w)) count(row, v.w, lo, hi);
+    if (p < total && isFiniteBits(v.x)) count(rowStart, v.x, lo, hi);
+    if (p + 1u < total && isFiniteBits(v.y)) count(rowStart, v.y, lo, hi);
+    if (p + 2u < total && isFiniteBits(v.z)) count(rowStart, v.z, lo, hi);
+    if (p + 3u < total && isFiniteBits(v.w)) count(rowStart, v.w, lo, hi);
   }
   barrier();
   for (uint b = gl_LocalInvocationIndex; b < kBins; b += gl_WorkGroupSize.x) {
