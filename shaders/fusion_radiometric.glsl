@@ -2,7 +2,9 @@
 // or 16 bit) to degrees C in the thermal grid. Identity keeps the count (display units); linear is
 // gain * count + offset; Planck inverts S = R1 / (R2 (exp(B / T) - F)) - O after removing the
 // reflected signal with the emissivity. A count that the model cannot invert becomes NaN (an
-// invalid pixel). With kMoments (mapping mode, whose threshold statistics are those of this grid)
+// invalid pixel), as does a result outside [-273.15, 1e6] C (below absolute zero, or beyond what
+// the region statistics sum exactly, Inf included): every later statistic skips it. With kMoments
+// (mapping mode, whose threshold statistics are those of this grid)
 // each work group also writes the Moments partial of what it converted (moments_group.glsl).
 #include "fusion.glsl"
 #include "moments.glsl"
@@ -33,7 +35,11 @@ struct Model {
   vec4 b;  // Planck: O, emissivity, reflected signal
 };
 
-float toCelsius(uint count, Model m) {
+// The valid temperatures (gpu/include/gpu/thermal_fusion.hpp kMinValidC, kMaxValidC).
+const float kMinValidC = -273.15;
+const float kMaxValidC = 1.0e6;
+
+float modelCelsius(uint count, Model m) {
   float s = float(count);
   if (m.kind == kRadiometricLinear) {
     precise float lin = m.a.x * s + m.a.y;
@@ -47,6 +53,12 @@ float toCelsius(uint count, Model m) {
     return (object + O > 0.0 && arg > 1.0) ? B / log(arg) - 273.15 : kNaN;
   }
   return s;
+}
+
+// The bit test first: a compiler may take comparisons with NaN as false or true alike.
+float toCelsius(uint count, Model m) {
+  float t = modelCelsius(count, m);
+  return isFiniteBits(t) && t >= kMinValidC && t <= kMaxValidC ? t : kNaN;
 }
 
 void main() {

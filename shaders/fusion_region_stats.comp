@@ -2,7 +2,9 @@
 // Fusion stage 5b: every hot pixel finds its root (and points straight at it, for the blend);
 // the first pixel of a component to arrive takes a region slot for it; per region the area,
 // bounding box, centroid sums, temperature sum and maximum, all in integers (exact, independent
-// of thread order). Visits the hot pixel list; each invocation walks a run of consecutive list
+// of thread order). The temperature sum is 64-bit all the way: a valid pixel (the radiometric
+// stage keeps -273.15..1e6 C) is up to about 1.0003e9 mK, so even a run's partial needs two
+// words. Visits the hot pixel list; each invocation walks a run of consecutive list
 // entries (neighbouring pixels, as groups append them in order) and flushes its partial sums
 // only when the region changes, so big regions cost few atomics.
 #extension GL_GOOGLE_include_directive : require
@@ -33,7 +35,7 @@ uint slotOf(uint root) {
 }
 
 struct Partial {
-  uint slot, area, minX, minY, maxX, maxY, sumX, sumY, sumT, maxKey;
+  uint slot, area, minX, minY, maxX, maxY, sumX, sumY, sumTLo, sumTHi, maxKey;
 };
 
 void flush(Partial a) {
@@ -46,7 +48,8 @@ void flush(Partial a) {
   atomicMax(regions[r].max_y, a.maxY);
   ATOMIC_ADD64(regions[r].sum_x_lo, regions[r].sum_x_hi, a.sumX);
   ATOMIC_ADD64(regions[r].sum_y_lo, regions[r].sum_y_hi, a.sumY);
-  ATOMIC_ADD64(regions[r].sum_t_lo, regions[r].sum_t_hi, a.sumT);
+  ATOMIC_ADD64(regions[r].sum_t_lo, regions[r].sum_t_hi, a.sumTLo);
+  if (a.sumTHi != 0u) atomicAdd(regions[r].sum_t_hi, a.sumTHi);
   atomicMax(regions[r].max_t_key, a.maxKey);
 }
 
@@ -56,7 +59,7 @@ void main() {
   uint runs = (total + kRun - 1u) / kRun;
   ItemRange runItems = itemRange(runs);
   for (uint run = runItems.first; run < runItems.end; run += runItems.step) {
-    Partial a = Partial(kNoLabel, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u);
+    Partial a = Partial(kNoLabel, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u);
     uint end = min(total, (run + 1u) * kRun);
     for (uint i = run * kRun; i < end; ++i) {
       uint p = hot_list[i];
@@ -65,7 +68,7 @@ void main() {
       uint slot = slotOf(root);
       if (slot != a.slot) {
         flush(a);
-        a = Partial(slot, 0u, 0xffffffffu, 0xffffffffu, 0u, 0u, 0u, 0u, 0u, 0u);
+        a = Partial(slot, 0u, 0xffffffffu, 0xffffffffu, 0u, 0u, 0u, 0u, 0u, 0u, 0u);
       }
       uint y = p / w, x = p - y * w;
       float v = t[p];  // hot pixels are valid
@@ -76,7 +79,10 @@ void main() {
       a.maxY = max(a.maxY, y);
       a.sumX += x;
       a.sumY += y;
-      a.sumT += uint(max(roundEven((v + 273.15) * 1000.0), 0.0));  // millikelvin
+      // Millikelvin; the clamp only absorbs float rounding at absolute zero.
+      uint mk = uint(max(roundEven((v + 273.15) * 1000.0), 0.0));
+      a.sumTLo += mk;
+      if (a.sumTLo < mk) ++a.sumTHi;  // carry
       a.maxKey = max(a.maxKey, orderedKey(v));
     }
     flush(a);

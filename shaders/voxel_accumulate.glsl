@@ -57,7 +57,7 @@ layout(std430, binding = 14) buffer Seen { uint seen[]; };
 uint visibleWord(uint i) { return rgb[i]; }
 #include "visible_decode.glsl"
 
-shared uint s_tally[17];
+shared uint s_tally[19];
 
 // The RGB image's kind, one kernel each (gpu/src/voxel_map.cpp): decoding code that a dispatch
 // does not run still slows it on CPU drivers. 0: RGBA8; 1: a raw mono8, rgb8 or bgr8 frame
@@ -145,13 +145,13 @@ float temperatureAt(int px, int py, int W, int H) {
 }
 
 void main() {
-  if (gl_LocalInvocationIndex < 17u) s_tally[gl_LocalInvocationIndex] = 0u;
+  if (gl_LocalInvocationIndex < 19u) s_tally[gl_LocalInvocationIndex] = 0u;
   barrier();
   uint W = P.cam.size.x, H = P.cam.size.y;
   // Per-thread tallies, merged into shared memory once at the end (an atomic per point and
   // outcome costs more than the point's own work on CPU drivers).
   uint nPoints = 0u, nNew = 0u, nUpdated = 0u, nDropped = 0u, nProbeFail = 0u, nProjected = 0u, nVisible = 0u,
-       nOccluded = 0u, nRgb = 0u, nTemperature = 0u, nHot = 0u, nOutOfView = 0u, nOblique = 0u;
+       nOccluded = 0u, nRgb = 0u, nTemperature = 0u, nHot = 0u, nOutOfView = 0u, nOblique = 0u, nSaturated = 0u;
   bool overList = P.incidence.z != 0.0;
   ItemRange iItems = itemRange(overList ? min(visibleList[0], P.window.w) : P.window.w);
   for (uint k = iItems.first; k < iItems.end; k += iItems.step) {
@@ -249,7 +249,12 @@ void main() {
       continue;
     }
     if (isNew) ++nNew; else ++nUpdated;
-    if (P.table.y != 0u) ADD_GEOMETRY(s, 1u, q.x, q.y, q.z)
+    // A voxel's sums stop at the limits (voxel_table.glsl): the sample is counted, not added.
+    // (Threads of one dispatch may pass the test together: the limits leave room for that.)
+    if (P.table.y != 0u) {
+      if (slotPoints(s) < kPointLimit) ADD_GEOMETRY(s, 1u, q.x, q.y, q.z)
+      else ++nSaturated;
+    }
     // Every time write of one dispatch carries the same value (this dispatch's time), so the
     // thread that created the slot may store both words plainly: whatever it races with writes
     // the same numbers. Others test before the atomic (times change once per frame per voxel; a
@@ -274,13 +279,19 @@ void main() {
       // One call per channel (no loop over a vector index: CPU drivers would spill the vector).
       uvec3 sampled = uvec3(bilinear(c00, c10, c01, c11, 0u, ax, ay), bilinear(c00, c10, c01, c11, 8u, ax, ay),
                             bilinear(c00, c10, c01, c11, 16u, ax, ay));
-      ADD_U64(colour[s].rg, w * sampled.x, w * sampled.y);
-      ADD_U64(colour[s].bw, w * sampled.z, w);
-      ++nRgb;
+      if (slotColourWeight(s) < kColourWeightLimit) {
+        ADD_U64(colour[s].rg, w * sampled.x, w * sampled.y);
+        ADD_U64(colour[s].bw, w * sampled.z, w);
+        ++nRgb;
+      } else {
+        ++nSaturated;
+      }
     }
     if (P.flags.z != 0u) {
       float t = temperatureAt(px, py, int(W), int(H));
-      if (isFiniteBits(t)) {
+      if (isFiniteBits(t) && abs(slotTemperatureSum(s)) >= kTemperatureSumLimit) {
+        ++nSaturated;
+      } else if (isFiniteBits(t)) {
         precise float scaled = floor(t * 100.0 + 0.5);
         int tq = int(clamp(scaled, -1048576.0, 1048576.0));
         uint mag = uint(abs(tq));
@@ -307,8 +318,8 @@ void main() {
   TALLY(cPoints, nPoints) TALLY(cNewVoxels, nNew) TALLY(cUpdated, nUpdated) TALLY(cDropped, nDropped)
   TALLY(cProbeFail, nProbeFail) TALLY(cProjected, nProjected) TALLY(cVisible, nVisible) TALLY(cOccluded, nOccluded)
   TALLY(cRgb, nRgb) TALLY(cTemperature, nTemperature) TALLY(cHot, nHot) TALLY(cOutOfView, nOutOfView)
-  TALLY(cOblique, nOblique)
+  TALLY(cOblique, nOblique) TALLY(cSaturated, nSaturated)
   barrier();
-  if (gl_LocalInvocationIndex < 17u && s_tally[gl_LocalInvocationIndex] != 0u)
+  if (gl_LocalInvocationIndex < 19u && s_tally[gl_LocalInvocationIndex] != 0u)
     atomicAdd(counters[gl_LocalInvocationIndex], s_tally[gl_LocalInvocationIndex]);
 }

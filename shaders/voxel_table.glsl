@@ -55,7 +55,15 @@ const uint kSettled = 0xffffffffu;
 const uint cPoints = 0u, cNewVoxels = 1u, cUpdated = 2u, cDropped = 3u, cProbeFail = 4u, cProjected = 5u,
            cVisible = 6u, cOccluded = 7u, cRgb = 8u, cTemperature = 9u, cHot = 10u, cOutOfView = 11u,
            cMergeNew = 12u, cMergeExisting = 13u, cEvicted = 14u, cRehashNew = 15u,
-           cOblique = 16u, cEvictListed = 17u;
+           cOblique = 16u, cEvictListed = 17u, cSaturated = 18u;
+
+// A voxel stops taking a kind of sample once its sums reach these (gpu/voxel_map.hpp:
+// kVoxelPointLimit and the others, which say why), so that no 32-bit sum wraps.
+
+// A slot holds a voxel when it has points or camera observations (extra.w): a camera's samples
+// of points the map was not given (ColouriseSettings::insertGeometry off) make voxels without
+// points, which keep their samples through growth and streaming like any other.
+bool voxelPresent(uint points, uint observations) { return points != 0u || observations != 0u; }
 
 uvec2 ownerKey(uint ownerId);  // the key of this dispatch's item ownerId - 1
 
@@ -116,7 +124,13 @@ uint insertKey(uvec2 k, uint ownerId, uint capacity, out bool isNew) {
     if ((QY) != 0u || (QZ) != 0u) ADD_U64(geo[S].yz, QY, QZ);    \
   }
 
+const uint kPointLimit = 1u << 20, kColourWeightLimit = 1u << 22;
+const int kTemperatureSumLimit = 1 << 29;
+
 #ifdef VOXEL_INT64
+uint slotPoints(uint s) { return uint(geo[s].countX); }
+uint slotColourWeight(uint s) { return uint(colour[s].bw >> 32); }
+int slotTemperatureSum(uint s) { return int(uint(temp[s].countSum >> 32)); }
 uvec4 slotGeometry(uint s) {
   uint64_t a = geo[s].countX, b = geo[s].yz;
   return uvec4(uint(a), uint(a >> 32), uint(b), uint(b >> 32));
@@ -129,6 +143,9 @@ uvec2 slotKey(uint s) {
 // the atomics (true only for 2^32 observations: the caller just keeps the read alive).
 bool readCameraLines(uint s) { return (colour[s].bw & temp[s].countSum & extra[s].hotObs) == ~uint64_t(0); }
 #else
+uint slotPoints(uint s) { return geo[s].countX.x; }
+uint slotColourWeight(uint s) { return colour[s].bw.y; }
+int slotTemperatureSum(uint s) { return int(temp[s].countSum.y); }
 uvec4 slotGeometry(uint s) { return uvec4(geo[s].countX, geo[s].yz); }
 uvec2 slotKey(uint s) { return slots[s].key; }
 bool readCameraLines(uint s) { return (colour[s].bw & temp[s].countSum & extra[s].hotObs) == uvec2(0xffffffffu); }

@@ -72,13 +72,16 @@ thermomap_add_test(test_drivers
   LIBS thermomap_drivers thermomap_core nlohmann_json::nlohmann_json)
 target_compile_definitions(test_drivers PRIVATE THERMOMAP_BAG_SUMMARY="${CMAKE_CURRENT_SOURCE_DIR}/drivers/bag_summary.py")
 # PCL's own CMake config re-finds all of VTK (rendering, X11, GLEW) and breaks the configure, so
-# its PCD reader is found by hand: headers and libpcl_io / libpcl_common only.
+# its PCD and PLY readers are found by hand: headers and libpcl_io / libpcl_io_ply (the PLY
+# parser under pcl::PLYReader) / libpcl_common only.
 find_path(THERMOMAP_PCL_INCLUDE pcl/io/pcd_io.h PATH_SUFFIXES pcl-1.14 pcl-1.13 pcl-1.12 pcl-1.11)
 find_library(THERMOMAP_PCL_IO pcl_io)
+find_library(THERMOMAP_PCL_IO_PLY pcl_io_ply)
 find_library(THERMOMAP_PCL_COMMON pcl_common)
-if(THERMOMAP_PCL_INCLUDE AND THERMOMAP_PCL_IO AND THERMOMAP_PCL_COMMON)
+if(THERMOMAP_PCL_INCLUDE AND THERMOMAP_PCL_IO AND THERMOMAP_PCL_IO_PLY AND THERMOMAP_PCL_COMMON)
   thermomap_add_test(test_export SOURCES host/test_export.cpp
-                     LIBS thermomap_host ${THERMOMAP_PCL_IO} ${THERMOMAP_PCL_COMMON} ${VTK_LIBRARIES})
+                     LIBS thermomap_host ${THERMOMAP_PCL_IO} ${THERMOMAP_PCL_IO_PLY} ${THERMOMAP_PCL_COMMON}
+                          ${VTK_LIBRARIES})
   target_include_directories(test_export SYSTEM PRIVATE ${THERMOMAP_PCL_INCLUDE})
   target_compile_definitions(test_export PRIVATE THERMOMAP_SHARED_DATA="${THERMOMAP_SHARED_DATA}")
 else()

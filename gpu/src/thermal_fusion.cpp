@@ -111,6 +111,13 @@ void requireSize(const Image& img, int w, int h, const char* what) {
     throw InputError(std::string("fusion: ") + what + " image data is shorter than its size and stride");
 }
 
+void requireCameraSize(const CameraModel& camera, int w, int h, const char* which) {
+  if (camera.width != w || camera.height != h)
+    throw InputError(std::string("fusion: the ") + which + " camera file describes " + std::to_string(camera.width) + "x" +
+                     std::to_string(camera.height) + " images, the frames are " + std::to_string(w) + "x" +
+                     std::to_string(h));
+}
+
 float planckSignal(const Radiometry& r, double celsius) {
   return static_cast<float>(r.R1 / (r.R2 * (std::exp(r.B / (celsius + 273.15)) - r.F)) - r.O);
 }
@@ -125,6 +132,9 @@ void FusionConfig::validate() const {
   require(alpha > 0.0f && alpha <= 1.0f, "alpha", "must be in (0, 1]");
   require(pLow >= 0.0f && pHigh <= 1.0f && pLow < pHigh, "percentiles", "need 0 <= low < high <= 1");
   require(std::isfinite(fixedMin) && std::isfinite(fixedMax), "fixed range", "must be finite");
+  // Percentile mode ignores the fixed range; a fixed one with no width would normalise nothing.
+  require(percentileRange || fixedMin < fixedMax, "fixed range",
+          "needs T_min < T_max (got " + std::to_string(fixedMin) + ", " + std::to_string(fixedMax) + ")");
   for (float w : {wHot, wBase, wGlobal}) require(w >= 0.0f && w <= 1.0f, "blend weight", "must be in [0, 1]");
   require(maxRegions > 0 && maxRegions <= 65536, "max regions", "must be in 1..65536");
   require(std::isfinite(sceneDepth) && sceneDepth > 0.0f, "scene depth", "must be positive");
@@ -247,9 +257,8 @@ ThermalFusion::ThermalFusion(Context& context, int visibleWidth, int visibleHeig
   if (geometry) {
     geometry->visible.validate();
     geometry->thermal.validate();
-    if (geometry->visible.width != visibleWidth || geometry->visible.height != visibleHeight ||
-        geometry->thermal.width != thermalWidth || geometry->thermal.height != thermalHeight)
-      throw InputError("fusion: camera files describe other image sizes than the frames");
+    requireCameraSize(geometry->visible, visibleWidth, visibleHeight, "visible");
+    requireCameraSize(geometry->thermal, thermalWidth, thermalHeight, "thermal");
     if (config.visibleGridProducts && (thermalWidth > 2044 || thermalHeight > 2044))
       throw InputError("fusion: thermal images of more than 2044 pixels a side are not supported for registration (" +
                        std::to_string(thermalWidth) + "x" + std::to_string(thermalHeight) + ")");

@@ -28,7 +28,8 @@ KernelDesc accumulateDesc(bool int64, std::uint32_t rgbSource, bool listVisible 
 }
 
 KernelDesc mergeDesc(bool int64) {
-  std::vector<Access> b = {Access::Read, Access::ReadWrite, Access::Read, Access::Read, Access::Read, Access::Read};
+  // The source's geometry and extra words are written: merged voxels are marked gone.
+  std::vector<Access> b = {Access::Read, Access::ReadWrite, Access::Read, Access::Read, Access::ReadWrite, Access::Read};
   b.insert(b.end(), kTableAccess.begin(), kTableAccess.end());
   b.push_back(Access::Write);  // voxel_merge.glsl: Evicted
   return {int64 ? "voxel_merge_int64" : "voxel_merge_32", b, 0, 128, {}};
@@ -137,17 +138,38 @@ void addPairs64(glm::uvec4& g, const glm::uvec4& add) {
   add64(g.z, g.w, add.z, add.w);
 }
 
-void mergeVoxel(VoxelRecord& a, const VoxelRecord& b) {
-  addPairs64(a.geo, b.geo);
-  addPairs64(a.colour, b.colour);
-  addPairs64(a.temp, b.temp);
-  a.extra.x = std::max(a.extra.x, b.extra.x);
-  a.extra.y = std::max(a.extra.y, b.extra.y);
-  glm::uvec4 counts(0u, 0u, a.extra.z, a.extra.w);
-  addPairs64(counts, {0u, 0u, b.extra.z, b.extra.w});
-  a.extra.z = counts.z;
-  a.extra.w = counts.w;
+int mergeVoxel(VoxelRecord& a, const VoxelRecord& b) {
+  int keptOne = 0;
+  if (std::uint64_t(a.geo.x) + b.geo.x <= 2ull * kVoxelPointLimit) {
+    addPairs64(a.geo, b.geo);
+  } else {
+    ++keptOne;
+    if (b.geo.x > a.geo.x) a.geo = b.geo;
+  }
+  if (std::uint64_t(a.colour.w) + b.colour.w <= 2ull * kVoxelColourWeightLimit) {
+    addPairs64(a.colour, b.colour);
+  } else {
+    ++keptOne;
+    if (b.colour.w > a.colour.w) a.colour = b.colour;
+  }
+  const std::int64_t tempSum = std::int64_t(std::int32_t(a.temp.y)) + std::int32_t(b.temp.y);
+  if (std::abs(tempSum) <= 2ll * kVoxelTemperatureSumLimit) {
+    addPairs64(a.temp, b.temp);
+    a.extra.x = std::max(a.extra.x, b.extra.x);
+    a.extra.y = std::max(a.extra.y, b.extra.y);
+    a.extra.z += b.extra.z;  // hot samples, at most the temperature samples: no carry
+  } else {
+    ++keptOne;
+    if (b.temp.x > a.temp.x) {
+      a.temp = b.temp;
+      a.extra.x = b.extra.x;
+      a.extra.y = b.extra.y;
+      a.extra.z = b.extra.z;
+    }
+  }
+  a.extra.w += b.extra.w;  // observations
   a.time = glm::min(a.time, b.time);
+  return keptOne;
 }
 
 VoxelTable::VoxelTable(Context& context, std::size_t cap, bool withOwner)
@@ -191,6 +213,7 @@ GpuVoxelMap::Impl::Impl(Context& context, VoxelMapConfig cfg)
   if (!(cfg.maxLoad > 0.05 && cfg.maxLoad < 0.95)) throw GpuError("GpuVoxelMap: maxLoad must be in (0.05, 0.95)");
   if (!int64) finalize.emplace(context, KernelDesc{"voxel_finalize32", {Access::ReadWrite}, 4, 256, {}});
   maxCapacity = std::bit_floor(std::min({maxBindableElements(context, sizeof(glm::uvec4)), std::size_t(1) << 31}));
+  if (cfg.maxCapacity != 0) maxCapacity = std::min(maxCapacity, std::bit_floor(std::max<std::size_t>(cfg.maxCapacity, 64)));
   table = std::make_unique<VoxelTable>(context, std::min(maxCapacity, powerOfTwoAtLeast(cfg.initialCapacity)), !int64);
   Stream s(context);
   s.begin();
@@ -330,6 +353,7 @@ void GpuVoxelMap::sync() {
   t.rgbSamples += c[cRgb];
   t.temperatureSamples += c[cTemperature];
   t.hotSamples += c[cHot];
+  t.saturated += c[cSaturated];
   m.size += c[cNewVoxels];
   m.pending = 0;
   m.retired.clear();
@@ -399,13 +423,16 @@ std::size_t GpuVoxelMap::centresLeftOut() const { return impl_->centreCounts.dow
 
 namespace {
 
+// shaders/voxel_table.glsl: voxelPresent
+bool present(const glm::uvec4& geo, const glm::uvec4& extra) { return geo.x != 0 || extra.w != 0; }
+
 std::vector<VoxelRecord> readTable(const VoxelTable& t, std::size_t count) {
   const auto slots = t.slots.download();
   const auto geo = t.geo.download(), colour = t.colour.download(), temp = t.temp.download(),
              extra = t.extra.download();
   std::vector<VoxelRecord> out;
   for (std::size_t i = 0; i < std::min(count, t.capacity); ++i) {
-    if (slots[i].key == kEmptyVoxelKey || geo[i].x == 0) continue;
+    if (slots[i].key == kEmptyVoxelKey || !present(geo[i], extra[i])) continue;
     out.push_back({slots[i].key, geo[i], colour[i], temp[i], extra[i], slots[i].time});
   }
   return out;
@@ -413,7 +440,7 @@ std::vector<VoxelRecord> readTable(const VoxelTable& t, std::size_t count) {
 
 std::size_t countOutside(GpuVoxelMap::Impl& m, const Eigen::Vector3d& centre, double radius) {
   if (!m.outside) {
-    m.outside.emplace(*m.ctx, KernelDesc{"voxel_outside", {Access::Read, Access::Read, Access::ReadWrite},
+    m.outside.emplace(*m.ctx, KernelDesc{"voxel_outside", {Access::Read, Access::Read, Access::ReadWrite, Access::Read},
                                          sizeof(OutsidePush), 128, {}});
     m.outsideCount.emplace(*m.ctx, 1, "voxels outside");
   }
@@ -423,8 +450,8 @@ std::size_t countOutside(GpuVoxelMap::Impl& m, const Eigen::Vector3d& centre, do
   s.begin();
   s.stage("voxel outside");
   s.fill(*m.outsideCount, 0);
-  s.dispatch(*m.outside, m.outside->groupsFor(m.table->capacity), {&m.table->slots, &m.table->geo, &*m.outsideCount},
-             push);
+  s.dispatch(*m.outside, m.outside->groupsFor(m.table->capacity),
+             {&m.table->slots, &m.table->geo, &*m.outsideCount, &m.table->extra}, push);
   s.run();
   return m.outsideCount->download()[0];
 }
@@ -446,7 +473,7 @@ void streamOut(GpuVoxelMap::Impl& m, const Eigen::Vector3d& centre, double radiu
   const auto c = m.counters.download();
   const auto store = [&](const VoxelRecord& r) {
     auto [it, fresh] = m.hostStore.try_emplace(r.key, r);
-    if (!fresh) mergeVoxel(it->second, r);
+    if (!fresh) m.totals.saturatedMerges += mergeVoxel(it->second, r);
   };
   const std::size_t listed = std::min<std::size_t>(c[cEvictListed], room);
   std::vector<glm::uvec4> words(5 * listed);
@@ -476,17 +503,28 @@ void streamOut(GpuVoxelMap::Impl& m, const Eigen::Vector3d& centre, double radiu
 }
 
 void streamIn(GpuVoxelMap::Impl& m, const Eigen::Vector3d& centre, double radius) {
-  // Stored voxels within the sphere.
-  std::vector<VoxelRecord> back;
+  // Stored voxels within the sphere, nearest first.
+  std::vector<std::pair<double, std::uint64_t>> within;
   const double vs = m.config.voxelSize;
-  for (auto it = m.hostStore.begin(); it != m.hostStore.end();) {
-    const glm::dvec3 ctr = (glm::dvec3(unpackVoxelKey(it->first)) + 0.5) * vs;
-    if ((Eigen::Vector3d(ctr.x, ctr.y, ctr.z) - centre).norm() < radius) {
-      back.push_back(it->second);
-      it = m.hostStore.erase(it);
-    } else {
-      ++it;
-    }
+  for (const auto& [key, record] : m.hostStore) {
+    const glm::dvec3 ctr = (glm::dvec3(unpackVoxelKey(key)) + 0.5) * vs;
+    const double d = (Eigen::Vector3d(ctr.x, ctr.y, ctr.z) - centre).norm();
+    if (d < radius) within.emplace_back(d, key);
+  }
+  // A table at maxCapacity takes them only up to maxLoad: the merge must find a slot for every
+  // one (a voxel that found none would be lost); the farther ones wait in the store.
+  const auto room = static_cast<std::size_t>(std::max(0.0, m.config.maxLoad * double(m.maxCapacity) - double(m.size)));
+  if (within.size() > room) {
+    std::sort(within.begin(), within.end());
+    m.totals.restoresDeferred += within.size() - room;
+    within.resize(room);
+  }
+  std::vector<VoxelRecord> back;
+  back.reserve(within.size());
+  for (const auto& [d, key] : within) {
+    auto it = m.hostStore.find(key);
+    back.push_back(it->second);
+    m.hostStore.erase(it);
   }
   if (back.empty()) return;
   const std::vector<std::uint32_t> zeros(kVoxelCounters, 0u);
@@ -512,6 +550,9 @@ void streamIn(GpuVoxelMap::Impl& m, const Eigen::Vector3d& centre, double radius
   m.recordMerge(in, src, n, true, centre, radius, cMergeNew);
   in.run();
   const auto c2 = m.counters.download();
+  // Below maxLoad every probe finds a slot; a failure would be a bug, so it fails loudly.
+  if (c2[cProbeFail] != 0)
+    throw GpuError("GpuVoxelMap: " + std::to_string(c2[cProbeFail]) + " stored voxels found no slot streaming back in");
   m.size += c2[cMergeNew];
   m.pending = 0;
   m.retired.clear();

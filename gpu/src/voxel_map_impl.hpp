@@ -64,7 +64,7 @@ static_assert(offsetof(MergeParams, centreRadius2) == 16);
 // shaders/voxel_table.glsl counter slots.
 enum VoxelCounter : std::uint32_t {
   cPoints, cNewVoxels, cUpdated, cDropped, cProbeFail, cProjected, cVisible, cOccluded, cRgb, cTemperature,
-  cHot, cOutOfView, cMergeNew, cMergeExisting, cEvicted, cRehashNew, cOblique, cEvictListed, kVoxelCounters
+  cHot, cOutOfView, cMergeNew, cMergeExisting, cEvicted, cRehashNew, cOblique, cEvictListed, cSaturated, kVoxelCounters
 };
 
 // shaders/voxel_table.glsl: KeySlot

@@ -7,7 +7,10 @@
 #include <cstring>
 #include <fstream>
 #include <iterator>
+#include <limits>
+#include <new>
 #include <sstream>
+#include <stdexcept>
 
 #include "core/error.hpp"
 #include "host/map_export.hpp"
@@ -55,6 +58,26 @@ struct Field {
   int count = 1;
 };
 
+// An ascii value takes at least one character and one separator (the last one in the file may
+// go without), so `bytes` of ascii data hold at most this many values.
+std::size_t maxAsciiValues(std::size_t bytes) { return bytes / 2 + bytes % 2; }
+
+// LZF's longest back reference (3 bytes) expands to 264 bytes: the most that a compressed block
+// can decode to, checked before anything of the announced size is allocated.
+constexpr std::size_t kLzfMaxExpansion = 88;
+
+// A bad_alloc (a huge but self-consistent file) names the file instead of escaping bare.
+template <class Read>
+auto namingFileOnAllocationFailure(const std::string& what, const std::filesystem::path& path, Read read) {
+  try {
+    return read();
+  } catch (const std::bad_alloc&) {
+    throw InputError(what + " '" + path.string() + "': out of memory while reading it");
+  } catch (const std::length_error&) {
+    throw InputError(what + " '" + path.string() + "': out of memory while reading it");
+  }
+}
+
 std::vector<glm::vec4> readPcd(const std::filesystem::path& path) {
   const auto bytes = slurp(path);
   std::size_t pos = 0;
@@ -99,8 +122,12 @@ std::vector<glm::vec4> readPcd(const std::filesystem::path& path) {
       data = items.empty() ? "?" : items[0];
     }
   }
-  if (points == 0) points = width * height;
-  std::size_t stride = 0;
+  if (points == 0) {
+    if (height != 0 && width > std::numeric_limits<std::size_t>::max() / height)
+      throw bad("WIDTH " + std::to_string(width) + " x HEIGHT " + std::to_string(height) + " overflows");
+    points = width * height;
+  }
+  std::size_t stride = 0, valuesPerPoint = 0;
   int ix = -1, iy = -1, iz = -1, ii = -1;
   std::vector<std::size_t> offset;
   for (std::size_t i = 0; i < fields.size(); ++i) {
@@ -110,7 +137,8 @@ std::vector<glm::vec4> readPcd(const std::filesystem::path& path) {
         f.count < 1)
       throw bad("field '" + f.name + "' has an unsupported TYPE/SIZE/COUNT");
     offset.push_back(stride);
-    stride += static_cast<std::size_t>(f.size * f.count);
+    stride += static_cast<std::size_t>(f.size) * static_cast<std::size_t>(f.count);  // no int overflow
+    valuesPerPoint += static_cast<std::size_t>(f.count);
     const int k = static_cast<int>(i);
     if (f.name == "x") ix = k;
     if (f.name == "y") iy = k;
@@ -118,6 +146,37 @@ std::vector<glm::vec4> readPcd(const std::filesystem::path& path) {
     if (f.name == "intensity") ii = k;
   }
   if (ix < 0 || iy < 0 || iz < 0) throw bad("no x y z fields");
+  pos = std::min(pos, bytes.size());  // DATA may be the last line, without a newline
+  const std::size_t dataBytes = bytes.size() - pos;
+  // The header's POINTS is checked against the data really there before the points are
+  // allocated: a corrupt count must be an error naming it, not gigabytes or a bare bad_alloc.
+  const std::string announced = "POINTS " + std::to_string(points);
+  std::uint32_t compressed = 0, raw = 0;
+  if (data == "ascii") {
+    if (points > maxAsciiValues(dataBytes) / valuesPerPoint)
+      throw bad(announced + " of " + std::to_string(valuesPerPoint) + " values cannot fit in the " +
+                std::to_string(dataBytes) + " bytes of ascii data (each value takes at least 2 bytes)");
+  } else if (data == "binary") {
+    if (points > dataBytes / stride)
+      throw bad(announced + " of " + std::to_string(stride) + " bytes is more than the " + std::to_string(dataBytes) +
+                " bytes of binary data hold (" + std::to_string(dataBytes / stride) + " points)");
+  } else if (data == "binary_compressed") {
+    if (dataBytes < 8) throw bad("binary_compressed data has no size words");
+    std::memcpy(&compressed, &bytes[pos], 4);
+    std::memcpy(&raw, &bytes[pos + 4], 4);
+    if (compressed > dataBytes - 8)
+      throw bad("binary_compressed compressed size " + std::to_string(compressed) + " exceeds the " +
+                std::to_string(dataBytes - 8) + " bytes after the size words");
+    if (points > std::numeric_limits<std::uint32_t>::max() / stride || raw != points * stride)
+      throw bad("binary_compressed uncompressed size " + std::to_string(raw) + " does not match " + announced +
+                " of " + std::to_string(stride) + " bytes");
+    if (raw / kLzfMaxExpansion > compressed)
+      throw bad("binary_compressed uncompressed size " + std::to_string(raw) + " (" + announced + " of " +
+                std::to_string(stride) + " bytes) cannot come from " + std::to_string(compressed) +
+                " compressed bytes (LZF expands at most " + std::to_string(kLzfMaxExpansion) + "x)");
+  } else {
+    throw bad("unsupported DATA '" + data + "' (ascii, binary, binary_compressed)");
+  }
   std::vector<glm::vec4> out(points);
   const auto setPoint = [&](std::size_t p, int field, double v) {
     if (field == ix) out[p].x = static_cast<float>(v);
@@ -142,22 +201,11 @@ std::vector<glm::vec4> readPcd(const std::filesystem::path& path) {
           if (c == 0) setPoint(p, static_cast<int>(f), v);
         }
   } else if (data == "binary") {
-    if (bytes.size() - pos < points * stride)
-      throw bad("binary data is " + std::to_string(bytes.size() - pos) + " bytes, " + std::to_string(points) +
-                " points need " + std::to_string(points * stride));
     for (std::size_t p = 0; p < points; ++p)
       for (int f : wanted)
         if (f >= 0) setPoint(p, f, scalarAt(&bytes[pos + p * stride + offset[std::size_t(f)]], fields[std::size_t(f)].kind,
                                             fields[std::size_t(f)].size, false));
-  } else if (data == "binary_compressed") {
-    if (bytes.size() - pos < 8) throw bad("binary_compressed data has no size words");
-    std::uint32_t compressed, raw;
-    std::memcpy(&compressed, &bytes[pos], 4);
-    std::memcpy(&raw, &bytes[pos + 4], 4);
-    if (compressed > bytes.size() - pos - 8) throw bad("compressed size " + std::to_string(compressed) + " exceeds the file");
-    if (raw != points * stride)
-      throw bad("uncompressed size " + std::to_string(raw) + " does not match " + std::to_string(points) + " points of " +
-                std::to_string(stride) + " bytes");
+  } else {
     std::vector<std::uint8_t> soa;
     try {
       soa = lzfDecompress(&bytes[pos + 8], compressed, raw);
@@ -167,14 +215,12 @@ std::vector<glm::vec4> readPcd(const std::filesystem::path& path) {
     // Field-major: all values of field 0, then field 1, ...
     std::size_t base = 0;
     for (std::size_t f = 0; f < fields.size(); ++f) {
-      const std::size_t fb = static_cast<std::size_t>(fields[f].size * fields[f].count);
+      const std::size_t fb = static_cast<std::size_t>(fields[f].size) * static_cast<std::size_t>(fields[f].count);
       if (std::find(std::begin(wanted), std::end(wanted), int(f)) != std::end(wanted))
         for (std::size_t p = 0; p < points; ++p)
           setPoint(p, static_cast<int>(f), scalarAt(&soa[base + p * fb], fields[f].kind, fields[f].size, false));
       base += fb * points;
     }
-  } else {
-    throw bad("unsupported DATA '" + data + "' (ascii, binary, binary_compressed)");
   }
   return out;
 }
@@ -182,6 +228,9 @@ std::vector<glm::vec4> readPcd(const std::filesystem::path& path) {
 }  // namespace
 
 std::vector<std::uint8_t> lzfDecompress(const std::uint8_t* in, std::size_t size, std::size_t expected) {
+  if (expected / kLzfMaxExpansion > size)
+    throw InputError("corrupt LZF data: " + std::to_string(expected) + " bytes expected from " + std::to_string(size) +
+                     " compressed bytes, more than LZF's " + std::to_string(kLzfMaxExpansion) + "x expansion");
   std::vector<std::uint8_t> out;
   out.reserve(expected);
   std::size_t ip = 0;
@@ -213,7 +262,9 @@ std::vector<std::uint8_t> lzfDecompress(const std::uint8_t* in, std::size_t size
   return out;
 }
 
-PlyVertices readPlyVertices(const std::filesystem::path& path) {
+namespace {
+
+PlyVertices parsePlyVertices(const std::filesystem::path& path) {
   const auto bytes = slurp(path);
   const auto bad = [&](const std::string& why) { return InputError("PLY '" + path.string() + "': " + why); };
   std::size_t pos = 0;
@@ -263,6 +314,25 @@ PlyVertices readPlyVertices(const std::filesystem::path& path) {
     throw bad("the first element must be 'vertex'");
   const Element& v = elements[0];
   if (v.hasList) throw bad("list properties in 'vertex' are not supported");
+  const auto hasProp = [&](const char* name) {
+    return std::any_of(v.props.begin(), v.props.end(), [&](const Prop& p) { return p.name == name; });
+  };
+  if (!hasProp("x") || !hasProp("y") || !hasProp("z")) throw bad("vertex has no x y z");
+  if (format != "ascii" && format != "binary_little_endian" && format != "binary_big_endian")
+    throw bad("unknown format '" + format + "'");
+  pos = std::min(pos, bytes.size());  // end_header may be the last line, without a newline
+  const std::size_t dataBytes = bytes.size() - pos;
+  std::size_t stride = 0;
+  for (const Prop& p : v.props) stride += static_cast<std::size_t>(p.size);
+  // The announced count is checked against the data really there before the columns are
+  // allocated: a corrupt count must be an error naming it, not gigabytes or a bare bad_alloc.
+  const std::string announced = "element vertex " + std::to_string(v.count);
+  if (format == "ascii" && v.count > maxAsciiValues(dataBytes) / v.props.size())
+    throw bad(announced + " of " + std::to_string(v.props.size()) + " properties cannot fit in the " +
+              std::to_string(dataBytes) + " bytes of ascii data (each value takes at least 2 bytes)");
+  if (format != "ascii" && v.count > dataBytes / stride)
+    throw bad("binary data of " + std::to_string(dataBytes) + " bytes holds fewer than the " + std::to_string(v.count) +
+              " vertices of " + std::to_string(stride) + " bytes that '" + announced + "' announces");
   PlyVertices out;
   out.count = v.count;
   for (const Prop& p : v.props) out.columns[p.name].resize(v.count);
@@ -274,11 +344,7 @@ PlyVertices readPlyVertices(const std::filesystem::path& path) {
         if (!(in >> d)) throw bad("ascii data ends at vertex " + std::to_string(i));
         out.columns[p.name][i] = d;
       }
-  } else if (format == "binary_little_endian" || format == "binary_big_endian") {
-    std::size_t stride = 0;
-    for (const Prop& p : v.props) stride += static_cast<std::size_t>(p.size);
-    if ((bytes.size() - pos) / std::max<std::size_t>(stride, 1) < v.count)
-      throw bad("binary data holds fewer than the " + std::to_string(v.count) + " vertices the header announces");
+  } else {
     std::vector<std::vector<double>*> cols;
     for (const Prop& p : v.props) cols.push_back(&out.columns[p.name]);
     const bool big = format == "binary_big_endian";
@@ -289,14 +355,19 @@ PlyVertices readPlyVertices(const std::filesystem::path& path) {
         off += static_cast<std::size_t>(v.props[k].size);
       }
     }
-  } else {
-    throw bad("unknown format '" + format + "'");
   }
-  if (!out.find("x") || !out.find("y") || !out.find("z")) throw bad("vertex has no x y z");
   return out;
 }
 
-std::vector<glm::vec4> readCloud(const std::filesystem::path& path) {
+}  // namespace
+
+PlyVertices readPlyVertices(const std::filesystem::path& path) {
+  return namingFileOnAllocationFailure("PLY", path, [&] { return parsePlyVertices(path); });
+}
+
+namespace {
+
+std::vector<glm::vec4> parseCloud(const std::filesystem::path& path) {
   const std::string e = lower(path.extension().string());
   if (e == ".pcd") return readPcd(path);
   if (e == ".bin") {
@@ -322,6 +393,12 @@ std::vector<glm::vec4> readCloud(const std::filesystem::path& path) {
   throw InputError("cloud '" + path.string() + "': unknown extension (use .pcd, .ply or .bin)");
 }
 
+}  // namespace
+
+std::vector<glm::vec4> readCloud(const std::filesystem::path& path) {
+  return namingFileOnAllocationFailure("cloud", path, [&] { return parseCloud(path); });
+}
+
 std::vector<MapPoint> readMapPly(const std::filesystem::path& path) {
   const PlyVertices v = readPlyVertices(path);
   const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -341,6 +418,7 @@ std::vector<MapPoint> readMapPly(const std::filesystem::path& path) {
     p.hotProbability = float(col("hot_probability", i, 0));
     p.observations = std::uint32_t(col("observations", i, 0));
     p.points = std::uint32_t(col("points", i, 1));
+    if (const auto* c = v.find("coloured")) p.rgbSampled = (*c)[i] != 0;
   }
   return out;
 }
@@ -384,6 +462,49 @@ std::vector<double> numbers(const YAML::Node& node, const std::string& where, st
   return out;
 }
 
+std::string numberText(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+// ROS camera_info's distortion_model (absent in OpenCV FileStorage: plumb_bob).
+std::string distortionModel(const YAML::Node& y, const std::string& where) {
+  if (!y["distortion_model"]) return "plumb_bob";
+  try {
+    return y["distortion_model"].as<std::string>();
+  } catch (const YAML::Exception& e) {
+    throw InputError(where + " field 'distortion_model': " + e.what());
+  }
+}
+
+// The core camera is a pinhole with radial-tangential distortion (k1 k2 p1 p2 k3) and no skew.
+// A model that reduces to it exactly (rational_polynomial with k4 = k5 = k6 = 0) is read; any
+// other is an error rather than a silently different lens.
+void checkDistortion(const std::string& where, const std::string& model, const std::vector<double>& D) {
+  const std::string field = where + " field 'distortion_coefficients'";
+  const bool rationalTail = D.size() == 8 && (D[5] != 0 || D[6] != 0 || D[7] != 0);
+  if (model == "plumb_bob") {
+    if (D.size() != 4 && D.size() != 5 && D.size() != 8 && D.size() != 0)
+      throw InputError(field + ": " + std::to_string(D.size()) + " numbers (4, 5 or 8)");
+    if (rationalTail) throw InputError(field + ": the rational model (k4..k6) is not supported");
+  } else if (model == "rational_polynomial") {
+    if (D.size() != 8)
+      throw InputError(field + ": " + std::to_string(D.size()) +
+                       " numbers for distortion_model 'rational_polynomial' (8: k1 k2 p1 p2 k3 k4 k5 k6)");
+    if (rationalTail)
+      throw InputError(field + ": distortion_model 'rational_polynomial' has k4 k5 k6 = " + numberText(D[5]) + " " +
+                       numberText(D[6]) + " " + numberText(D[7]) +
+                       "; the camera model supports only k1 k2 p1 p2 k3 (k4..k6 must be 0)");
+  } else if (model == "equidistant" || model == "fisheye") {
+    throw InputError(where + " field 'distortion_model': '" + model +
+                     "' (fisheye) is not supported; the camera model is pinhole with radial-tangential distortion");
+  } else {
+    throw InputError(where + " field 'distortion_model': unknown value '" + model +
+                     "' (plumb_bob, or rational_polynomial with k4..k6 = 0)");
+  }
+}
+
 }  // namespace
 
 CameraModel readCameraYaml(const std::filesystem::path& path) {
@@ -399,11 +520,11 @@ CameraModel readCameraYaml(const std::filesystem::path& path) {
     throw InputError(f + ": image_width/image_height: " + e.what());
   }
   const auto K = numbers(y["camera_matrix"], f + " field 'camera_matrix'", 9);
+  if (K[1] != 0)
+    throw InputError(f + " field 'camera_matrix': skew K[0][1] = " + numberText(K[1]) +
+                     " is not zero; the camera model has no skew");
   const auto D = numbers(y["distortion_coefficients"], f + " field 'distortion_coefficients'", 0);
-  if (D.size() != 4 && D.size() != 5 && D.size() != 8 && D.size() != 0)
-    throw InputError(f + " field 'distortion_coefficients': " + std::to_string(D.size()) + " numbers (4, 5 or 8)");
-  if (D.size() == 8 && (D[5] != 0 || D[6] != 0 || D[7] != 0))
-    throw InputError(f + " field 'distortion_coefficients': the rational model (k4..k6) is not supported");
+  checkDistortion(f, distortionModel(y, f), D);
   c.fx = K[0];
   c.fy = K[4];
   c.cx = K[2];

@@ -26,6 +26,25 @@ void checkSize(const cv::Mat& m, const CameraModel& c, const std::filesystem::pa
                      std::to_string(c.height));
 }
 
+// The counts of the passes after `before` (the counters are running totals).
+gpu::VoxelMapCounters difference(const gpu::VoxelMapCounters& after, const gpu::VoxelMapCounters& before) {
+  gpu::VoxelMapCounters d = after;
+  d.points -= before.points;
+  d.inserted -= before.inserted;
+  d.updated -= before.updated;
+  d.dropped -= before.dropped;
+  d.projected -= before.projected;
+  d.visible -= before.visible;
+  d.occluded -= before.occluded;
+  d.outOfView -= before.outOfView;
+  d.oblique -= before.oblique;
+  d.rgbSamples -= before.rgbSamples;
+  d.temperatureSamples -= before.temperatureSamples;
+  d.hotSamples -= before.hotSamples;
+  d.saturated -= before.saturated;
+  return d;
+}
+
 }  // namespace
 
 ColouriseInputs loadColouriseInputs(const ColouriseFiles& f) {
@@ -44,6 +63,11 @@ ColouriseInputs loadColouriseInputs(const ColouriseFiles& f) {
                                               (std::uint32_t(c[0]) << 16) | 0xff000000u;
     }
   const bool anyThermal = !f.thermal.empty() || !f.thermalCamera.empty() || !f.thermalExtrinsic.empty();
+  if (!anyThermal) {
+    if (f.thermalScale) throw UsageError("--thermal-scale needs a thermal image (--thermal)");
+    if (f.thermalOffset) throw UsageError("--thermal-offset needs a thermal image (--thermal)");
+    if (f.hotThreshold) throw UsageError("--hot-threshold needs a thermal image (--thermal)");
+  }
   if (anyThermal) {
     if (f.thermal.empty() || f.thermalCamera.empty() || f.thermalExtrinsic.empty())
       throw UsageError("--thermal, --thermal-camera and --thermal-extrinsic go together");
@@ -52,8 +76,8 @@ ColouriseInputs loadColouriseInputs(const ColouriseFiles& f) {
     const cv::Mat t = readImage(f.thermal, cv::IMREAD_ANYDEPTH | cv::IMREAD_GRAYSCALE);
     checkSize(t, *in.thermalCamera, f.thermal, f.thermalCamera);
     const bool sixteen = t.depth() == CV_16U;
-    const double scale = f.thermalScale != 0 ? f.thermalScale : (sixteen ? 0.01 : 1.0);
-    const double offset = f.thermalScale != 0 ? f.thermalOffset : (sixteen ? -273.15 : 0.0);
+    const double scale = f.thermalScale.value_or(sixteen ? 0.01 : 1.0);
+    const double offset = f.thermalOffset.value_or(sixteen ? -273.15 : 0.0);
     in.temperature.resize(std::size_t(t.cols) * t.rows);
     for (int y = 0; y < t.rows; ++y)
       for (int x = 0; x < t.cols; ++x) {
@@ -81,9 +105,16 @@ ColouriseResult colourise(gpu::Context& context, const ColouriseInputs& in, floa
   cfg.initialCapacity = std::size_t(double(n * (in.thermalCamera ? 2 : 1)) / 0.75) + 1;  // no growth
   gpu::GpuVoxelMap map(context, cfg);
   gpu::Colouriser rgbColouriser(context, in.camera, n);
+  // One submission per camera, so that each camera's counters stand on their own: both passes
+  // count the scan's points.
+  ColouriseResult r;
   gpu::Stream stream(context);
   stream.begin();
   rgbColouriser.record(stream, map, points, n, in.T_W_C, {&rgb, nullptr, nullptr}, 0, settings);
+  stream.run();
+  map.sync();
+  r.stages = stream.stageTimes();
+  r.rgbCounters = map.counters();
   std::optional<gpu::Buffer<float>> temperature;
   std::optional<gpu::Buffer<std::uint32_t>> label;
   std::optional<gpu::Colouriser> thermal;
@@ -97,13 +128,17 @@ ColouriseResult colourise(gpu::Context& context, const ColouriseInputs& in, floa
     thermal.emplace(context, *in.thermalCamera, n);
     gpu::ColouriseSettings samplesOnly = settings;
     samplesOnly.insertGeometry = false;
+    stream.begin();
     thermal->record(stream, map, points, n, in.T_W_T, {nullptr, &*temperature, label ? &*label : nullptr}, 0,
                     samplesOnly);
+    stream.run();
+    map.sync();
+    for (gpu::StageTime st : stream.stageTimes()) {
+      st.name = "thermal " + st.name;
+      r.stages.push_back(st);
+    }
+    r.thermalCounters = difference(map.counters(), r.rgbCounters);
   }
-  stream.run();
-  map.sync();
-  ColouriseResult r;
-  r.stages = stream.stageTimes();
   r.voxels = map.download();
   r.counters = map.counters();
   return r;

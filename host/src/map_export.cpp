@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstring>
@@ -64,6 +65,12 @@ void put(std::vector<char>& out, T v) {
   out.insert(out.end(), b, b + sizeof(T));
 }
 
+// The `coloured` property goes into files whose points know it; maps built without it (e.g. an
+// intensity map) keep the layout they had, and readers of either keep guessing from the colour.
+bool knowsRgbSamples(const std::vector<MapPoint>& points) {
+  return std::any_of(points.begin(), points.end(), [](const MapPoint& p) { return p.rgbSampled.has_value(); });
+}
+
 std::string extensionOf(const std::filesystem::path& p) {
   std::string e = p.extension().string();
   for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
@@ -80,6 +87,7 @@ std::vector<MapPoint> compactMap(const std::vector<gpu::VoxelRecord>& voxels, do
     MapPoint p;
     p.position = glm::vec3(v.centroid(voxelSize));
     p.rgb = v.rgb();
+    p.rgbSampled = v.coloured();
     p.temperature = static_cast<float>(v.temperatureMean());
     p.temperatureStd = static_cast<float>(v.temperatureStd());
     p.temperatureMin = static_cast<float>(v.temperatureMin());
@@ -115,10 +123,12 @@ void writePly(const std::filesystem::path& path, const std::vector<MapPoint>& po
     << "property float temperature\nproperty float temperature_std\nproperty float temperature_min\n"
     << "property float temperature_max\nproperty float hot_probability\n"
     << "property uint observations\nproperty uint points\n";
+  const bool withColoured = knowsRgbSamples(points);
+  if (withColoured) h << "property uchar coloured\n";
   for (const ScalarField& s : scalars) h << "property float " << s.first << "\n";
   h << "end_header\n";
   std::vector<char> body;
-  body.reserve(points.size() * (43 + 4 * scalars.size()));
+  body.reserve(points.size() * (44 + 4 * scalars.size()));
   for (std::size_t i = 0; i < points.size(); ++i) {
     const MapPoint& p = points[i];
     put(body, p.position.x);
@@ -134,6 +144,7 @@ void writePly(const std::filesystem::path& path, const std::vector<MapPoint>& po
     put(body, p.hotProbability);
     put(body, p.observations);
     put(body, p.points);
+    if (withColoured) put(body, std::uint8_t{p.coloured()});
     for (const ScalarField& s : scalars) put(body, s.second[i]);
   }
   atomicWrite(path, [&](const std::filesystem::path& tmp) { writeBytes(tmp, path, h.str(), body); });

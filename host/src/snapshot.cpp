@@ -25,11 +25,22 @@ std::uint32_t pack(int r, int g, int b) {
          (std::uint32_t(std::clamp(b, 0, 255)) << 16) | 0xff000000u;
 }
 
-// The temperature colours: the shared inferno map (host/colormap.hpp), as `thermomap fuse` uses.
+std::array<int, 3> unpack(std::uint32_t c) { return {int(c & 255u), int((c >> 8) & 255u), int((c >> 16) & 255u)}; }
+
+// The temperature colours: the shared inferno map (host/colormap.hpp).
 std::array<int, 3> colourMap(double t) {
   static const std::array<std::uint32_t, 256> lut = colormapLut(Colormap::Inferno);
-  const std::uint32_t c = lut[std::size_t(std::lround(std::clamp(t, 0.0, 1.0) * 255.0))];
-  return {int(c & 255u), int((c >> 8) & 255u), int((c >> 16) & 255u)};
+  return unpack(lut[std::size_t(std::lround(std::clamp(t, 0.0, 1.0) * 255.0))]);
+}
+
+// The fusion's blend of one pixel (shaders/fusion.glsl blendPixel): I_thermal is the colour map's
+// entry at the round-to-even level of the normalised temperature, the sum in float, rounded to even.
+std::uint32_t fusedColour(std::uint32_t visible, const std::array<std::uint32_t, 256>& lut, float normalised, float w) {
+  const float level = std::nearbyint(std::clamp(normalised, 0.0f, 1.0f) * 255.0f);
+  const std::array<int, 3> t = unpack(lut[std::size_t(level)]), v = unpack(visible);
+  const float wv = 1.0f - w;
+  const auto mix = [&](std::size_t k) { return int(std::nearbyint(float(t[k]) * w + float(v[k]) * wv)); };
+  return pack(mix(0), mix(1), mix(2));
 }
 
 std::vector<std::string> split(const std::string& s, char sep) {
@@ -127,23 +138,28 @@ Snapshot renderSnapshot(gpu::Context& context, const std::vector<MapPoint>& poin
   if (!o.semantic.empty() && o.semantic.size() != points.size())
     throw InputError("snapshot: " + std::to_string(o.semantic.size()) + " semantic labels for " +
                      std::to_string(points.size()) + " points");
+  const std::array<std::uint32_t, 256> fusedLut = colormapLut(o.fusedColormap);
   std::vector<glm::vec4> splats;
   splats.reserve(points.size());
   for (std::size_t i = 0; i < points.size(); ++i) {
     const MapPoint& p = points[i];
-    std::uint32_t c = pack(p.rgb.x, p.rgb.y, p.rgb.z);
+    const std::uint32_t visible = p.coloured() ? pack(p.rgb.x, p.rgb.y, p.rgb.z) : kUncolouredGrey;
     const bool hasT = std::isfinite(p.temperature);
-    const auto tc = hasT ? colourMap((p.temperature - s.rangeLo) / (s.rangeHi - s.rangeLo)) : std::array<int, 3>{};
+    const float normalised = (p.temperature - s.rangeLo) / (s.rangeHi - s.rangeLo);
+    std::uint32_t c = visible;
     switch (o.mode) {
       case RenderMode::Rgb:
-        if (p.observations == 0) c = pack(110, 110, 110);
         break;
       case RenderMode::Temperature:
-        c = hasT ? pack(tc[0], tc[1], tc[2]) : pack(90, 90, 90);
+        if (hasT) {
+          const auto tc = colourMap(normalised);
+          c = pack(tc[0], tc[1], tc[2]);
+        } else {
+          c = pack(90, 90, 90);
+        }
         break;
       case RenderMode::Fused:
-        if (p.observations == 0 && !hasT) c = pack(110, 110, 110);
-        else if (hasT) c = pack((p.rgb.x + tc[0]) / 2, (p.rgb.y + tc[1]) / 2, (p.rgb.z + tc[2]) / 2);
+        if (hasT) c = fusedColour(visible, fusedLut, normalised, p.hotProbability >= 0.5f ? o.wHot : o.wBase);
         break;
       case RenderMode::Semantic: {
         const int label = o.semantic.empty() ? (p.hotProbability >= 0.5f ? 1 : 0) : o.semantic[i];

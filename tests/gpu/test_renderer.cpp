@@ -1,6 +1,8 @@
 // The splatting renderer against its CPU reference and on a cube of known colours.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <random>
 
 #include "gpu/context.hpp"
@@ -93,6 +95,86 @@ void matchesReference(Context& ctx, SplatRenderer::AtomicPath path) {
 TEST_F(RendererTest, Int64PathMatchesTheCpuReferenceExactly) { matchesReference(context(), SplatRenderer::AtomicPath::Int64); }
 TEST_F(RendererTest, TwoPass32PathMatchesTheCpuReferenceExactly) {
   matchesReference(context(), SplatRenderer::AtomicPath::TwoPass32);
+}
+
+// Eye-dome lighting on: the GPU's log and exp against the C library's, so within 1 per channel;
+// and the lighting must actually shade a good share of the covered pixels.
+void matchesReferenceWithEyeDomeLighting(Context& ctx, SplatRenderer::AtomicPath path) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(-3, 3);
+  std::vector<glm::vec4> p(30000);
+  for (auto& q : p) q = {u(rng), u(rng), u(rng), packColour(static_cast<std::uint32_t>(rng()) | 0x808080u)};
+  RenderView v = RenderView::lookAt({1, -2, -9}, {0, 0, 0}, {0, -1, 0}, 160, 120, 50.0);
+  v.splatSize = 0.1;
+  v.edl = 0.3f;
+  SplatRenderer r(ctx, v.width, v.height, path);
+  const auto gpu = r.render(p, v), cpu = reference::renderSplats(p, v);
+  RenderView unlit = v;
+  unlit.edl = 0;
+  const auto flat = reference::renderSplats(p, unlit);
+  ASSERT_EQ(gpu.size(), cpu.size());
+  int worst = 0;
+  std::size_t shaded = 0, covered = 0;
+  for (std::size_t i = 0; i < gpu.size(); ++i) {
+    for (int k = 0; k < 4; ++k)
+      worst = std::max(worst, std::abs(int((gpu[i] >> (8 * k)) & 255u) - int((cpu[i] >> (8 * k)) & 255u)));
+    covered += flat[i] != v.background;
+    shaded += cpu[i] != flat[i];
+  }
+  EXPECT_LE(worst, 1) << "largest channel difference";
+  EXPECT_GT(covered, gpu.size() / 3);
+  EXPECT_GT(shaded, covered / 4) << "eye-dome lighting shaded too few pixels to test it";
+}
+
+TEST_F(RendererTest, EyeDomeLightingMatchesTheCpuReferenceWithin1OnInt64Path) {
+  matchesReferenceWithEyeDomeLighting(context(), SplatRenderer::AtomicPath::Int64);
+}
+TEST_F(RendererTest, EyeDomeLightingMatchesTheCpuReferenceWithin1OnTwoPass32Path) {
+  matchesReferenceWithEyeDomeLighting(context(), SplatRenderer::AtomicPath::TwoPass32);
+}
+
+// Two fronto-parallel planes seen orthographically: white x < 0 at z = 0, green x >= 0 half a
+// metre behind. Eye-dome lighting darkens only the far side of the depth step (a pixel is shaded
+// by its neighbours that are nearer); flat areas, whose neighbours share their depth, keep their
+// colour exactly.
+TEST_F(RendererTest, EyeDomeLightingDarkensTheFarSideOfADepthStepOnly) {
+  std::vector<glm::vec4> p;
+  for (int i = -80; i < 80; ++i)
+    for (int j = -80; j <= 80; ++j) {
+      const float x = 0.0125f * float(i), y = 0.0125f * float(j);
+      p.push_back(x < 0 ? glm::vec4(x, y, 0.0f, packColour(kWhite)) : glm::vec4(x, y, 0.5f, packColour(kGreen)));
+    }
+  RenderView v = frontView(true);  // 40 px per metre: the step is a column near x = 99.5
+  v.edl = 0.3f;
+  SplatRenderer r(context(), v.width, v.height);
+  const auto img = r.render(p, v);
+  std::size_t darkGreen = 0, offStep = 0, whiteChanged = 0, greenFlat = 0;
+  int darkest = 255;
+  for (int y = 0; y < v.height; ++y)
+    for (int x = 0; x < v.width; ++x) {
+      const std::uint32_t c = img[std::size_t(y) * v.width + x];
+      if (c == v.background) continue;
+      const int red = int(c & 255u), green = int((c >> 8) & 255u);
+      if (red > 0) {
+        whiteChanged += c != kWhite;  // the near side: never shaded
+        continue;
+      }
+      if (c == kGreen) {
+        ++greenFlat;
+        continue;
+      }
+      ++darkGreen;
+      darkest = std::min(darkest, green);
+      offStep += std::abs(double(x) - 99.5) > 3.0;
+    }
+  EXPECT_EQ(whiteChanged, 0u);
+  EXPECT_GT(greenFlat, 2000u) << "the far plane's flat area keeps its colour";
+  // One column of step pixels along the plane's 2 m height (80 px), shaded by
+  // exp(-0.3 * 100 * (ln 5.5 - ln 5)) = 0.057 where one neighbour is nearer.
+  EXPECT_GE(darkGreen, 78u);
+  EXPECT_LE(darkGreen, 3u * 82u);
+  EXPECT_EQ(offStep, 0u) << "shaded pixels away from the step";
+  EXPECT_LE(darkest, 20) << "255 x 0.057 = 15";
 }
 
 TEST_F(RendererTest, BadViewsAreClearErrors) {

@@ -8,10 +8,14 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <map>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
+#include <sstream>
 
 #include "core/error.hpp"
 #include "gpu/stream.hpp"
@@ -129,6 +133,65 @@ void expectTemperatureClose(const cv::Mat& gpu, const cv::Mat& ref, double tol) 
   EXPECT_EQ(nanMismatch, 0u);
   EXPECT_LE(worst, tol);
   EXPECT_GT(valid, gpu.total() / 2);
+}
+
+// 255 where the value is NaN.
+cv::Mat nanMask(const cv::Mat& m) {
+  cv::Mat out(m.size(), CV_8U, cv::Scalar(0));
+  for (int i = 0; i < int(m.total()); ++i) out.data[i] = std::isnan(m.at<float>(i)) ? 255 : 0;
+  return out;
+}
+
+// Pixels whose GPU hot label differs from the reference's (CV_32S, 0 = none).
+std::size_t labelMismatches(const std::vector<std::uint32_t>& gpu, const cv::Mat& ref) {
+  std::size_t n = gpu.size() == ref.total() ? 0 : std::max(gpu.size(), ref.total());
+  for (std::size_t i = 0; i < std::min(gpu.size(), ref.total()); ++i) n += int(gpu[i]) != ref.at<int>(int(i));
+  return n;
+}
+
+// GPU regions and hot labels against the reference's up to renumbering: the labels must be a
+// bijection between the two label sets over the hot pixels (no pixel labelled by one side only),
+// and each pair of matched regions must agree in area, bounding box, centroid and temperatures.
+void expectRegionsMatch(const std::vector<HotRegion>& gpu, const std::vector<std::uint32_t>& gpuLabels,
+                        const reference::Regions& ref, double temperatureTol) {
+  ASSERT_EQ(gpu.size(), ref.regions.size());
+  ASSERT_EQ(gpuLabels.size(), ref.labels.total());
+  std::map<std::uint32_t, int> toRef;
+  std::map<int, std::uint32_t> toGpu;
+  std::size_t conflicts = 0;
+  for (std::size_t i = 0; i < gpuLabels.size(); ++i) {
+    const std::uint32_t g = gpuLabels[i];
+    const int r = ref.labels.at<int>(int(i));
+    if (g == 0 && r == 0) continue;
+    if (g == 0 || r == 0) {
+      ++conflicts;
+      continue;
+    }
+    conflicts += toRef.emplace(g, r).first->second != r;
+    conflicts += toGpu.emplace(r, g).first->second != g;
+  }
+  EXPECT_EQ(conflicts, 0u) << "hot labels are no renumbering of the reference's";
+  EXPECT_EQ(toRef.size(), gpu.size()) << "regions without pixels";
+  for (const auto& [g, r] : toRef) {
+    ASSERT_LE(g, gpu.size());
+    ASSERT_LE(std::size_t(r), ref.regions.size());
+    const HotRegion &a = gpu[g - 1], &b = ref.regions[std::size_t(r - 1)];
+    SCOPED_TRACE("GPU region " + std::to_string(g) + " = reference region " + std::to_string(r));
+    EXPECT_EQ(a.id, g);
+    EXPECT_EQ(a.areaPx, b.areaPx);
+    EXPECT_EQ(std::tie(a.x, a.y, a.w, a.h), std::tie(b.x, b.y, b.w, b.h));
+    EXPECT_NEAR(a.cx, b.cx, 1e-9);
+    EXPECT_NEAR(a.cy, b.cy, 1e-9);
+    EXPECT_NEAR(a.maxC, b.maxC, temperatureTol);
+    EXPECT_NEAR(a.meanC, b.meanC, temperatureTol);
+  }
+}
+
+// The thermal-grid hot mask (1 hot / 0) as a 0/255 image, as reference::hotMask gives it.
+cv::Mat thermalMaskImage(const std::vector<std::uint32_t>& hot, int w, int h) {
+  cv::Mat mask(h, w, CV_8U, cv::Scalar(0));
+  for (int i = 0; i < std::min(w * h, int(hot.size())); ++i) mask.data[i] = hot[std::size_t(i)] ? 255 : 0;
+  return mask;
 }
 
 class ThermalFusionTest : public test::GpuTest {
@@ -319,7 +382,10 @@ TEST_F(ThermalFusionTest, OddSizesMatchTheReference) {
   const cv::Mat mask = asMat(fusion.hotMask());
   EXPECT_EQ(cv::countNonZero(mask != reference::hotMask(smoothed, temperature, t.tAdaptiveSmoothed)), 0);
   EXPECT_GT(cv::countNonZero(mask), 20);
-  EXPECT_EQ(fusion.hotLabels().size(), std::size_t(w) * h);
+  // Hot labels across the padded last quad and quads that run across rows: cv's raster numbering.
+  const reference::Regions refRegions = reference::hotRegions(mask, temperature, int(c.minRegionArea));
+  EXPECT_GE(refRegions.regions.size(), 2u);
+  EXPECT_EQ(labelMismatches(fusion.hotLabels(), refRegions.labels), 0u);
   // Mapping mode on the odd thermal grid (its last quad is padding for the histogram).
   FusionConfig mapping = c;
   mapping.visibleGridProducts = false;
@@ -332,7 +398,13 @@ TEST_F(ThermalFusionTest, OddSizesMatchTheReference) {
   EXPECT_NEAR(lean.threshold().tMin, in.tMin, 1e-3);
   EXPECT_NEAR(lean.threshold().tMax, in.tMax, 1e-3);
   EXPECT_EQ(lean.threshold().validPixels, std::uint32_t(tw2 * th2));
-  EXPECT_EQ(lean.thermalHotMask().size(), std::size_t(tw2) * th2);
+  // Its thermal-grid mask, the padded last quad included, as the reference has it with its threshold.
+  const FusionThreshold lt = lean.threshold();
+  const cv::Mat leanMask = thermalMaskImage(lean.thermalHotMask(), tw2, th2);
+  const cv::Mat refLeanMask =
+      reference::hotMask(reference::normalise(thermalC, lt.tMin, lt.tMax), thermalC, lt.tAdaptiveSmoothed);
+  EXPECT_EQ(cv::countNonZero(leanMask != refLeanMask), 0);
+  EXPECT_GT(cv::countNonZero(leanMask), 5);
 }
 
 TEST_F(ThermalFusionTest, ThresholdStatisticsAndPercentiles) {
@@ -364,17 +436,24 @@ TEST_F(ThermalFusionTest, ThresholdStatisticsAndPercentiles) {
 }
 
 // The histogram's two kernels (per-invocation shared rows on CPU devices, shared atomics
-// elsewhere) count alike: the percentiles at eight levels equal the reference's.
+// elsewhere) count alike: the percentiles at eight levels equal the reference's. The shared
+// atomics run on every device (forced off the shared rows); the shared rows only where the
+// default context has them (DeviceFeatures::privateSharedRows: CPU devices). The property
+// "histogram_kernels" says which ran.
 TEST_F(ThermalFusionTest, HistogramKernelsGiveTheReferencePercentiles) {
   ContextOptions o = test::validatedOptions();
   o.disablePrivateSharedRows = true;
   Context atomics(o);
   ASSERT_FALSE(atomics.device().features.privateSharedRows);
-  ASSERT_TRUE(context().device().features.privateSharedRows) << "lavapipe: the shared rows";
+  std::vector<std::pair<Context*, std::string>> kernels = {{&atomics, "shared atomics"}};
+  if (context().device().features.privateSharedRows) kernels.emplace_back(&context(), "private shared rows");
+  std::string covered;
+  for (const auto& kernel : kernels) covered += (covered.empty() ? "" : ", ") + kernel.second;
+  RecordProperty("histogram_kernels", covered);
   const Frames f = syntheticFrames(vw, vh, tw, th, 0);
   for (const auto& [lo, hi] : {std::pair{0.01f, 0.99f}, {0.1f, 0.9f}, {0.3f, 0.7f}, {0.45f, 0.55f}})
-    for (Context* ctx : {&context(), &atomics}) {
-      SCOPED_TRACE(std::to_string(lo) + (ctx == &atomics ? ", shared atomics" : ", default kernel"));
+    for (const auto& [ctx, kernelName] : kernels) {
+      SCOPED_TRACE(std::to_string(lo) + ", " + kernelName + " (covered: " + covered + ")");
       FusionConfig c = testConfig();
       c.pLow = lo;
       c.pHigh = hi;
@@ -600,11 +679,31 @@ TEST_F(ThermalFusionTest, WholeChainOverTwentyFramesAtThePapersSizes) {
     expectTemperatureClose(asMat(fusion.temperature()), ref.registered.temperature, 1e-3);
     EXPECT_NEAR(t.mu, ref.inputs.mu, 1e-5 * std::abs(ref.inputs.mu));
     EXPECT_NEAR(t.tAdaptiveSmoothed, ref.tAdaptiveSmoothed, 1e-5);
-    // Thresholds from float (GPU) and double (OpenCV) statistics differ in the last bits, which
-    // may flip pixels lying exactly at the threshold: allow one in ten thousand.
+    EXPECT_NEAR(t.tMin, ref.inputs.tMin, 1e-3);
+    EXPECT_NEAR(t.tMax, ref.inputs.tMax, 1e-3);
+    // The normalised, smoothed image: the same float operations on temperatures that agree to a
+    // few ulp (lavapipe: 6e-8 apart at most).
+    EXPECT_LE(maxAbsDiff(asMat(fusion.normalised()), ref.smoothed), 1e-6);
+    // Thresholds from float (GPU) and double (OpenCV) statistics differ in the last bits (1.2e-7
+    // seen on lavapipe, more where a GPU sums in another order), which may flip a pixel whose
+    // smoothed value lies at the threshold: at most one in ten thousand, each within 1e-6 of it.
     const cv::Mat mask = asMat(fusion.hotMask());
-    EXPECT_LE(cv::countNonZero(mask != ref.mask), int(mask.total() / 10000));
-    EXPECT_EQ(fusion.regions().size(), ref.regions.regions.size());
+    const cv::Mat mismatch = mask != ref.mask;
+    const int mismatches = cv::countNonZero(mismatch);
+    EXPECT_LE(mismatches, int(mask.total() / 10000));
+    double worstTie = 0;
+    for (int i = 0; i < int(mismatch.total()); ++i)
+      if (mismatch.data[i])
+        worstTie = std::max(worstTie, std::abs(double(ref.smoothed.at<float>(i)) - double(ref.tAdaptiveSmoothed)));
+    EXPECT_LE(worstTie, 1e-6);
+    // Hot labels up to renumbering and every region's statistics: against the reference's own
+    // regions where the masks agree (every frame on lavapipe), else against the reference's
+    // labelling of the GPU's mask, so that a tie pixel cannot hide a labelling error.
+    const reference::Regions expected =
+        mismatches == 0 ? ref.regions
+                        : reference::hotRegions(mask, ref.registered.temperature, int(c.minRegionArea));
+    EXPECT_GE(expected.regions.size(), 3u);
+    expectRegionsMatch(fusion.regions(), fusion.hotLabels(), expected, 1e-3);
     cv::Mat diff;
     cv::absdiff(asMat(fusion.fused()), ref.fused, diff);
     EXPECT_GE(double(cv::countNonZero(diff.reshape(1) <= 1)) / double(diff.total() * 3), 0.9999);
@@ -636,16 +735,44 @@ TEST_F(ThermalFusionTest, RealPairsAgreeWithTheReference) {
     reference::FusionChain chain(c, std::nullopt);
     const auto ref = chain.step(visible, thermal, true);
     EXPECT_LE(maxAbsDiff(asMat(fusion.temperature()), ref.registered.temperature), 0.0);
-    const cv::Mat mask = asMat(fusion.hotMask());
-    EXPECT_LE(cv::countNonZero(mask != ref.mask), int(mask.total() / 10000));
-    const auto regions = fusion.regions();
-    EXPECT_EQ(regions.size(), ref.regions.regions.size());
+    // The same temperatures: the same histogram, so the same percentiles bit for bit.
     const FusionThreshold t = fusion.threshold();
-    std::printf("%s: mu %.2f sigma %.2f T_min %.2f T_max %.2f T_adaptive %.3f, %zu hot regions:", name.c_str(),
-                double(t.mu), double(t.sigma), double(t.tMin), double(t.tMax), double(t.tAdaptive), regions.size());
+    EXPECT_EQ(t.validPixels, std::uint32_t(ir.total()));
+    EXPECT_NEAR(t.mu, ref.inputs.mu, 1e-5 * std::abs(ref.inputs.mu));
+    EXPECT_NEAR(t.sigma, ref.inputs.sigma, 1e-5 * ref.inputs.sigma);
+    EXPECT_EQ(t.tMin, ref.inputs.tMin);
+    EXPECT_EQ(t.tMax, ref.inputs.tMax);
+    EXPECT_NEAR(t.tAdaptive, ref.tAdaptive, 1e-5);
+    EXPECT_NEAR(t.tAdaptiveSmoothed, ref.tAdaptiveSmoothed, 1e-5);
+    EXPECT_LE(maxAbsDiff(asMat(fusion.normalised()), ref.smoothed), 1e-6);
+    // Display values are whole numbers: a pixel at the threshold is a tie of float vs double
+    // statistics (as in the 20-frame chain), each within 1e-6 of it.
+    const cv::Mat mask = asMat(fusion.hotMask());
+    const cv::Mat mismatch = mask != ref.mask;
+    const int mismatches = cv::countNonZero(mismatch);
+    EXPECT_LE(mismatches, int(mask.total() / 10000));
+    for (int i = 0; i < int(mismatch.total()); ++i)
+      if (mismatch.data[i]) {
+        EXPECT_LE(std::abs(double(ref.smoothed.at<float>(i)) - double(ref.tAdaptiveSmoothed)), 1e-6) << "pixel " << i;
+      }
+    const reference::Regions expected =
+        mismatches == 0 ? ref.regions : reference::hotRegions(mask, ref.registered.temperature, int(c.minRegionArea));
+    const auto regions = fusion.regions();
+    if (!ref.regions.regions.empty()) {
+      EXPECT_FALSE(regions.empty()) << "the reference finds hot regions";
+    }
+    expectRegionsMatch(regions, fusion.hotLabels(), expected, 1e-3);
+    EXPECT_LE(maxAbsDiff(asMat(fusion.fused()), ref.fused), 1.0);
+    std::ostringstream line;
+    line << std::fixed << std::setprecision(2) << "mu " << t.mu << " sigma " << t.sigma << " T_min " << t.tMin
+         << " T_max " << t.tMax << " T_adaptive " << std::setprecision(3) << t.tAdaptive << ", " << regions.size()
+         << " hot regions:";
     for (const HotRegion& r : regions)
-      std::printf(" [#%u %u px at (%.0f, %.0f) max %.0f]", r.id, r.areaPx, r.cx, r.cy, double(r.maxC));
-    std::printf("\n");
+      line << std::setprecision(0) << " [#" << r.id << " " << r.areaPx << " px, bbox " << r.x << "," << r.y << " "
+           << r.w << "x" << r.h << ", centroid (" << r.cx << ", " << r.cy << "), max " << r.maxC << ", mean "
+           << std::setprecision(1) << r.meanC << "]";
+    std::cout << name << ": " << line.str() << "\n";
+    RecordProperty(name, line.str());
     ++pairs;
   }
   EXPECT_EQ(pairs, 5);
@@ -696,15 +823,7 @@ TEST_F(ThermalFusionTest, DegenerateFramesGiveDefinedOutputs) {
     EXPECT_FALSE(hasNaN(asMat(fusion.normalised())));
     EXPECT_FALSE(hasNaN(asMat(fusion.fused())));
   }
-  // Fixed T_min = T_max: defined (empty mask).
-  c.percentileRange = false;
-  c.fixedMin = c.fixedMax = 25.0f;
-  {
-    ThermalFusion fusion(context(), vw, vh, vw, vh, c);
-    run(fusion, syntheticFrames(vw, vh, vw, vh, 0));
-    EXPECT_EQ(fusion.threshold().tAdaptive, 0.0f);
-    EXPECT_EQ(cv::countNonZero(asMat(fusion.hotMask())), 0);
-  }
+  // A fixed T_min >= T_max is a config error naming the field (BadInputIsAClearError).
   // Counts the Planck model cannot invert become NaN temperatures: they are invalid pixels and
   // no NaN reaches the statistics, the mask, the normalised image or the fused image.
   c = testConfig();
@@ -729,10 +848,236 @@ TEST_F(ThermalFusionTest, DegenerateFramesGiveDefinedOutputs) {
   EXPECT_EQ(asMat(fusion.hotMask()).at<std::uint8_t>(0, 0), 0);
 }
 
+// Region temperature sums are exact over the whole valid range: a 600000 C spot (one 16-pixel run
+// of it holds 9.6e9 mK, beyond 32 bits) has the reference's mean, and its maximum is no lower.
+TEST_F(ThermalFusionTest, RegionMeanIsExactForExtremeTemperatures) {
+  FusionConfig c = testConfig();
+  c.radiometry.gain = 10.0;       // 10 K per count
+  c.radiometry.offset = -1000.0;  // count 100 = 0 C, count 60100 = 600000 C
+  cv::Mat counts(vh, vw, CV_16U);
+  for (int y = 0; y < vh; ++y)
+    for (int x = 0; x < vw; ++x) counts.at<std::uint16_t>(y, x) = std::uint16_t(102 + (x * 3 + y) % 5);  // 20..60 C
+  for (int y = 100; y < 140; ++y)
+    for (int x = 150; x < 190; ++x) counts.at<std::uint16_t>(y, x) = std::uint16_t(60100 + (x + 2 * y) % 9);
+  Frames f = syntheticFrames(vw, vh, vw, vh, 0);
+  f.thermal = toImage(counts, PixelFormat::Gray16);
+  ThermalFusion fusion(context(), vw, vh, vw, vh, c);
+  run(fusion, f);
+  const cv::Mat temperature = asMat(fusion.temperature());
+  const cv::Mat expectedT = reference::radiometric(f.thermal, c.radiometry);
+  expectTemperatureClose(temperature, expectedT, 0.125);  // two float ulp at 6e5 (an FMA or not)
+  EXPECT_EQ(fusion.threshold().validPixels, std::uint32_t(vw * vh));
+  const cv::Mat mask = asMat(fusion.hotMask());
+  const reference::Regions ref = reference::hotRegions(mask, expectedT, int(c.minRegionArea));
+  const auto regions = fusion.regions();
+  ASSERT_EQ(regions.size(), 1u);
+  ASSERT_EQ(ref.regions.size(), 1u);
+  EXPECT_EQ(regions[0].areaPx, 40u * 40u);
+  EXPECT_NEAR(double(regions[0].meanC), double(ref.regions[0].meanC), 1e-3 * std::abs(double(ref.regions[0].meanC)));
+  EXPECT_GT(regions[0].meanC, 600000.0f);
+  EXPECT_EQ(regions[0].maxC, ref.regions[0].maxC);
+  EXPECT_GE(regions[0].maxC, regions[0].meanC);
+}
+
+// Temperatures below absolute zero (a linear mapping with a wrong offset) are invalid pixels,
+// like a count the Planck model cannot invert: counted out of valid_pixels, NaN in the temperature
+// images, never hot, no NaN in the other products. Identity's display units all stay valid.
+TEST_F(ThermalFusionTest, TemperaturesBelowAbsoluteZeroAreInvalid) {
+  FusionConfig c = testConfig();
+  c.radiometry.offset = -300.0;  // count 0 = -300 C; the synthetic counts 3800..6500: -262..-235 C
+  Frames f = syntheticFrames(vw, vh, vw, vh, 0);
+  for (int y = 0; y < 40; ++y)
+    for (int x = 0; x < vw; ++x) f.thermal.row<std::uint16_t>(y)[x] = std::uint16_t(x % 2 ? 0 : 2684);  // -300, -273.16 C
+  ThermalFusion fusion(context(), vw, vh, vw, vh, c);
+  run(fusion, f);
+  const cv::Mat expectedT = reference::radiometric(f.thermal, c.radiometry);
+  EXPECT_TRUE(std::isnan(expectedT.at<float>(0, 0)) && std::isnan(expectedT.at<float>(0, 1)));
+  const cv::Mat temperature = asMat(fusion.temperature());
+  expectTemperatureClose(temperature, expectedT, 1e-3);
+  expectTemperatureClose(asMat(fusion.thermalTemperature()), expectedT, 1e-3);
+  const FusionThreshold t = fusion.threshold();
+  EXPECT_EQ(t.validPixels, std::uint32_t(vw * (vh - 40)));
+  const reference::ThresholdInputs in = reference::thresholdInputs(expectedT, c);
+  EXPECT_NEAR(t.mu, in.mu, 1e-5 * std::abs(in.mu));
+  EXPECT_EQ(t.tMin, in.tMin);
+  EXPECT_GT(t.tMin, -273.15f);
+  EXPECT_FALSE(hasNaN(asMat(fusion.normalised())));
+  EXPECT_FALSE(hasNaN(asMat(fusion.fused())));
+  const cv::Mat mask = asMat(fusion.hotMask());
+  EXPECT_EQ(cv::countNonZero(mask(cv::Rect(0, 0, vw, 40))), 0);
+  EXPECT_EQ(cv::countNonZero(thermalMaskImage(fusion.thermalHotMask(), vw, vh)(cv::Rect(0, 0, vw, 40))), 0);
+  const reference::Regions ref = reference::hotRegions(mask, expectedT, int(c.minRegionArea));
+  EXPECT_GE(ref.regions.size(), 3u);
+  expectRegionsMatch(fusion.regions(), fusion.hotLabels(), ref, 1e-3);
+  for (const HotRegion& r : fusion.regions()) EXPECT_GE(r.maxC, r.meanC);
+  // Identity: counts 0 and 65535 are display units, valid.
+  c.radiometry = Radiometry{};
+  Frames extremes = f;
+  extremes.thermal.row<std::uint16_t>(0)[0] = 65535;
+  ThermalFusion identity(context(), vw, vh, vw, vh, c);
+  run(identity, extremes);
+  EXPECT_EQ(identity.threshold().validPixels, std::uint32_t(vw * vh));
+  EXPECT_EQ(asMat(identity.temperature()).at<float>(0, 0), 65535.0f);
+  EXPECT_EQ(asMat(identity.temperature()).at<float>(0, 1), 0.0f);
+}
+
+// A gain that overflows float (Inf) or leaves the valid range: those pixels are invalid and the
+// rest defines the result (one valid value: sigma 0, no hot pixels); nothing non-finite leaks.
+TEST_F(ThermalFusionTest, InfiniteTemperaturesAreInvalidPixels) {
+  FusionConfig c = testConfig();
+  c.radiometry.gain = 1e38;  // count 0 = 20 C; 1..3: 1e38..3e38 C; from 4 on: Inf in float
+  c.radiometry.offset = 20.0;
+  Frames f = syntheticFrames(vw, vh, vw, vh, 0);
+  for (int y = 0; y < vh; ++y)
+    for (int x = 0; x < vw; ++x) f.thermal.row<std::uint16_t>(y)[x] = std::uint16_t(y < 200 ? 0 : (x % 4 == 0 ? 2 : 5000));
+  ThermalFusion fusion(context(), vw, vh, vw, vh, c);
+  run(fusion, f);
+  const cv::Mat expectedT = reference::radiometric(f.thermal, c.radiometry);
+  const cv::Mat thermalC = asMat(fusion.thermalTemperature());
+  EXPECT_TRUE(std::isnan(thermalC.at<float>(vh - 1, 1))) << thermalC.at<float>(vh - 1, 1);  // Inf -> invalid
+  EXPECT_TRUE(std::isnan(thermalC.at<float>(vh - 1, 0))) << thermalC.at<float>(vh - 1, 0);  // 2e38 -> invalid
+  expectTemperatureClose(thermalC, expectedT, 0.0);
+  expectTemperatureClose(asMat(fusion.temperature()), expectedT, 0.0);
+  const FusionThreshold t = fusion.threshold();
+  EXPECT_EQ(t.validPixels, std::uint32_t(vw * 200));
+  EXPECT_EQ(t.mu, 20.0f);
+  EXPECT_EQ(t.sigma, 0.0f);
+  EXPECT_EQ(t.tMin, 20.0f);
+  EXPECT_EQ(t.tMax, 20.0f);
+  EXPECT_EQ(t.tAdaptive, 0.0f);
+  EXPECT_EQ(t.tAdaptiveSmoothed, 0.0f);
+  EXPECT_EQ(cv::countNonZero(asMat(fusion.hotMask())), 0);
+  const std::vector<std::uint32_t> thermalHot = fusion.thermalHotMask();
+  EXPECT_EQ(std::count(thermalHot.begin(), thermalHot.end(), 1u), 0);
+  EXPECT_TRUE(fusion.regions().empty());
+  EXPECT_FALSE(hasNaN(asMat(fusion.normalised())));
+  EXPECT_FALSE(hasNaN(asMat(fusion.fused())));
+}
+
+// An invalid thermal pixel next to valid ones, registered through the camera geometry: every
+// visible pixel whose bilinear taps give it weight is invalid (as the reference has it), the
+// others keep their values, and the statistics count exactly those pixels out.
+TEST_F(ThermalFusionTest, InvalidThermalPixelSpreadsThroughTheRegistrationTaps) {
+  FusionConfig c = testConfig();
+  c.radiometry.offset = -300.0;  // count 0 = -300 C: invalid; the synthetic counts stay valid
+  const FusionGeometry g = testGeometry(vw, vh, tw, th);
+  Frames f = syntheticFrames(vw, vh, tw, th, 0);
+  ThermalFusion clean(context(), vw, vh, tw, th, c, g), holed(context(), vw, vh, tw, th, c, g);
+  run(clean, f);
+  f.thermal.row<std::uint16_t>(64)[80] = 0;
+  run(holed, f);
+  const reference::Registered ref = reference::registerPair(reference::decodeVisible(f.visible),
+                                                            reference::radiometric(f.thermal, c.radiometry), g,
+                                                            c.sceneDepth);
+  const cv::Mat t = asMat(holed.temperature()), before = asMat(clean.temperature());
+  expectTemperatureClose(t, ref.temperature, 1e-3);
+  const cv::Mat lost = nanMask(t) & ~nanMask(before);  // NaN now, valid before
+  const int n = cv::countNonZero(lost);
+  // The visible grid has about twice the thermal resolution: a thermal pixel is a tap of the
+  // visible pixels within one thermal pixel of it, some 3x3 to 5x5 of them.
+  EXPECT_GE(n, 9);
+  EXPECT_LE(n, 25);
+  const cv::Rect box = cv::boundingRect(lost);
+  EXPECT_LE(box.width, 5);
+  EXPECT_LE(box.height, 5);
+  EXPECT_EQ(holed.threshold().validPixels + std::uint32_t(n), clean.threshold().validPixels);
+  // Elsewhere the same values.
+  EXPECT_LE(maxAbsDiff(t, before, ~nanMask(t)), 0.0);
+  EXPECT_GT(cv::countNonZero(~nanMask(t)), vw * vh / 2);
+}
+
+// The Planck model against an independent forward model: counts from the camera equation with an
+// emissivity below 1 and a reflected temperature, S = eps S(T_obj) + (1 - eps) S(T_refl),
+// S(T) = R1 / (R2 (exp(B / T_K) - F)) - O: the fusion gives T_obj back within 10 mK.
+TEST_F(ThermalFusionTest, PlanckModelRecoversObjectTemperatures) {
+  FusionConfig c = testConfig();
+  Radiometry& r = c.radiometry;
+  r.model = RadiometricModel::Planck;
+  r.R1 = 16556.0;
+  r.R2 = 0.0126;
+  r.B = 1428.0;
+  r.F = 1.0;
+  r.O = -1000.0;
+  r.emissivity = 0.9;
+  r.reflectedC = 25.0;
+  const auto signal = [&](double celsius) { return r.R1 / (r.R2 * (std::exp(r.B / (celsius + 273.15)) - r.F)) - r.O; };
+  const auto objectC = [&](int x, int y) { return -20.0 + 160.0 * double(x + vw * y) / double(vw * vh); };
+  cv::Mat counts(vh, vw, CV_16U);
+  cv::Mat truth(vh, vw, CV_64F);
+  for (int y = 0; y < vh; ++y)
+    for (int x = 0; x < vw; ++x) {
+      // Object temperatures -20..140 C over the image.
+      const double measured = r.emissivity * signal(objectC(x, y)) + (1.0 - r.emissivity) * signal(r.reflectedC);
+      const double count = std::round(measured);
+      ASSERT_LE(count, 65535.0);
+      counts.at<std::uint16_t>(y, x) = std::uint16_t(count);
+      // The object temperature whose signal gives exactly this count (inverted in double).
+      const double object = (count - (1.0 - r.emissivity) * signal(r.reflectedC)) / r.emissivity;
+      truth.at<double>(y, x) = r.B / std::log(r.R1 / (r.R2 * (object + r.O)) + r.F) - 273.15;
+    }
+  Frames f = syntheticFrames(vw, vh, vw, vh, 0);
+  f.thermal = toImage(counts, PixelFormat::Gray16);
+  ThermalFusion fusion(context(), vw, vh, vw, vh, c);
+  run(fusion, f);
+  const cv::Mat t = asMat(fusion.thermalTemperature());
+  double worst = 0, worstTrue = 0;
+  for (int y = 0; y < vh; ++y)
+    for (int x = 0; x < vw; ++x) {
+      worst = std::max(worst, std::abs(double(t.at<float>(y, x)) - objectC(x, y)));
+      worstTrue = std::max(worstTrue, std::abs(double(t.at<float>(y, x)) - truth.at<double>(y, x)));
+    }
+  // Rounding to whole counts costs up to 0.5 / (eps dS/dT) = 5 mK at -20 C (dS/dT ~ 105 / K).
+  EXPECT_LE(worst, 1e-2) << "object temperature from the rounded counts";
+  EXPECT_LE(worstTrue, 2e-3) << "exact inversion of each count (float arithmetic)";
+  EXPECT_EQ(fusion.threshold().validPixels, std::uint32_t(vw * vh));
+}
+
 TEST_F(ThermalFusionTest, BadInputIsAClearError) {
   const FusionConfig c = testConfig();
   EXPECT_THROW(ThermalFusion(context(), 0, 10, 10, 10, c), InputError);
   EXPECT_THROW(ThermalFusion(context(), 64, 48, 32, 24, c), InputError);  // no geometry, other sizes
+  for (const auto& [w, h] : {std::pair{0, 24}, {32, 0}}) {  // zero thermal sizes, with camera files or without
+    const std::string size = "thermal " + std::to_string(w) + "x" + std::to_string(h);
+    for (bool geometric : {true, false}) {
+      try {
+        ThermalFusion f(context(), 64, 48, w, h, c,
+                        geometric ? std::optional<FusionGeometry>(testGeometry(64, 48, 32, 24)) : std::nullopt);
+        FAIL() << size;
+      } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find(size), std::string::npos) << e.what();
+      }
+    }
+  }
+  try {  // camera files of other sizes than the frames: both named
+    ThermalFusion f(context(), 64, 48, 32, 24, c, testGeometry(64, 48, 40, 30));
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("thermal camera file describes 40x30 images, the frames are 32x24"),
+              std::string::npos)
+        << e.what();
+  }
+  try {
+    ThermalFusion f(context(), 64, 48, 32, 24, c, testGeometry(80, 48, 32, 24));
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("visible camera file describes 80x48 images, the frames are 64x48"),
+              std::string::npos)
+        << e.what();
+  }
+  for (const auto& [lo, hi] : {std::pair{30.0f, 30.0f}, {40.0f, 20.0f}}) {
+    FusionConfig fixed = c;
+    fixed.percentileRange = false;
+    fixed.fixedMin = lo;
+    fixed.fixedMax = hi;
+    try {
+      fixed.validate();
+      FAIL() << lo << ", " << hi;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("fixed range needs T_min < T_max"), std::string::npos) << e.what();
+    }
+    fixed.percentileRange = true;  // the fixed range unused: no error
+    EXPECT_NO_THROW(fixed.validate());
+  }
   FusionConfig badAlpha = c;
   badAlpha.alpha = 0.0f;
   try {

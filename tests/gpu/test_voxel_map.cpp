@@ -68,6 +68,7 @@ void expectSameCounters(const VoxelMapCounters& g, const VoxelMapCounters& e) {
   EXPECT_EQ(g.rgbSamples, e.rgbSamples);
   EXPECT_EQ(g.temperatureSamples, e.temperatureSamples);
   EXPECT_EQ(g.hotSamples, e.hotSamples);
+  EXPECT_EQ(g.saturated, e.saturated);
 }
 
 // Batches into a map that starts at 1024 slots: 10x that many voxels and more, so it must grow.
@@ -682,19 +683,30 @@ Scene scene(const CameraModel& cam, std::uint32_t seed) {
   return s;
 }
 
+// A Scene's points and images on the GPU.
+struct SceneBuffers {
+  SceneBuffers(Context& ctx, const Scene& sc)
+      : points(ctx, sc.points.size(), "points"),
+        rgb(ctx, sc.rgb.size(), "rgb"),
+        label(ctx, sc.label.size(), "label"),
+        temperature(ctx, sc.temperature.size(), "temperature") {
+    points.upload(sc.points);
+    rgb.upload(sc.rgb);
+    label.upload(sc.label);
+    temperature.upload(sc.temperature);
+  }
+  Buffer<glm::vec4> points;
+  Buffer<std::uint32_t> rgb, label;
+  Buffer<float> temperature;
+};
+
 void colouriseMatchesReference(Context& ctx, bool force32,
                                ColouriseSettings::Window window = ColouriseSettings::Window::Auto,
                                int neighbourhood = 2, int margin = 2, std::vector<float> temperatureKernel = {}) {
   const CameraModel cam = smallCamera();
   const Scene sc = scene(cam, 5);
-  const std::size_t n = sc.points.size(), px = sc.rgb.size();
-  Buffer<glm::vec4> points(ctx, n, "points");
-  points.upload(sc.points);
-  Buffer<std::uint32_t> rgb(ctx, px, "rgb"), label(ctx, px, "label");
-  Buffer<float> temperature(ctx, px, "temperature");
-  rgb.upload(sc.rgb);
-  label.upload(sc.label);
-  temperature.upload(sc.temperature);
+  const std::size_t n = sc.points.size();
+  SceneBuffers g(ctx, sc);
   VoxelMapConfig cfg;
   cfg.forceTwoPass32 = force32;
   GpuVoxelMap map(ctx, cfg);
@@ -710,7 +722,7 @@ void colouriseMatchesReference(Context& ctx, bool force32,
   Eigen::Isometry3d T = cameraPose();
   for (int frame = 0; frame < 2; ++frame) {
     stream.begin();
-    colouriser.record(stream, map, points, n, T, {&rgb, &temperature, &label}, Nanoseconds(frame) * 50'000'000, st);
+    colouriser.record(stream, map, g.points, n, T, {&g.rgb, &g.temperature, &g.label}, Nanoseconds(frame) * 50'000'000, st);
     stream.run();
     map.sync();
     ref.colourise(sc.points, toGpuCamera(cam, T.inverse(), 0.01f, 16.0f), {&sc.rgb, &sc.temperature, &sc.label},
@@ -721,7 +733,7 @@ void colouriseMatchesReference(Context& ctx, bool force32,
   ColouriseSettings samplesOnly = st;
   samplesOnly.insertGeometry = false;
   stream.begin();
-  colouriser.record(stream, map, points, n, T, {nullptr, &temperature, nullptr}, 200'000'000, samplesOnly);
+  colouriser.record(stream, map, g.points, n, T, {nullptr, &g.temperature, nullptr}, 200'000'000, samplesOnly);
   stream.run();
   map.sync();
   ref.colourise(sc.points, toGpuCamera(cam, T.inverse(), 0.01f, 16.0f), {nullptr, &sc.temperature, nullptr},
@@ -762,6 +774,197 @@ TEST_F(ColouriserTest, TemperatureKernelMatchesTheCpuReferenceExactly) {
 TEST_F(ColouriserTest, Fallback32PathMatchesTheCpuReferenceExactly) {
   colouriseMatchesReference(context(), true, ColouriseSettings::Window::PerPoint);
   colouriseMatchesReference(context(), true, ColouriseSettings::Window::ImagePasses);
+}
+
+// A camera's samples of points the map was never given make voxels without points; they keep
+// their samples through growth, streaming out and back in, like every other voxel.
+void sampleOnlyVoxelsAreKept(Context& ctx, bool force32) {
+  const CameraModel cam = smallCamera();
+  const Scene sc = scene(cam, 13);
+  const std::size_t n = sc.points.size();
+  SceneBuffers g(ctx, sc);
+  VoxelMapConfig cfg;
+  cfg.initialCapacity = 1024;
+  cfg.forceTwoPass32 = force32;
+  GpuVoxelMap map(ctx, cfg);
+  reference::VoxelMapReference ref(cfg.voxelSize);
+  Colouriser colouriser(ctx, cam, n);
+  ColouriseSettings st;
+  st.insertGeometry = false;
+  const Eigen::Isometry3d T = cameraPose();
+  Stream stream(ctx);
+  stream.begin();
+  colouriser.record(stream, map, g.points, n, T, {&g.rgb, &g.temperature, &g.label}, 0, st);
+  stream.run();
+  map.sync();
+  ref.colourise(sc.points, toGpuCamera(cam, T.inverse(), 0.01f, 16.0f), {&sc.rgb, &sc.temperature, &sc.label}, 0, st);
+  const std::size_t sampleOnly = map.size();
+  ASSERT_GT(sampleOnly, 1000u);
+  for (const VoxelRecord& v : map.download()) ASSERT_EQ(v.geo.x, 0u) << "no points were inserted";
+  // Far away geometry makes the table grow past its first capacity.
+  const auto far = cloud(100000, 21, 3.0f, false);  // more than the table had room for
+  std::vector<glm::vec4> shifted = far;
+  for (glm::vec4& v : shifted) v.x -= 50.0f;
+  Buffer<glm::vec4> farPoints(ctx, shifted.size(), "far points");
+  farPoints.upload(shifted);
+  const std::size_t capacityBefore = map.capacity();
+  stream.begin();
+  map.recordInsert(stream, farPoints, shifted.size(), 1'000'000);
+  stream.run();
+  map.sync();
+  ref.insert(shifted, map.timeMs(1'000'000));
+  EXPECT_GT(map.capacity(), capacityBefore);
+  compareMaps(map.download(), ref, true);
+  // Out to the host store (the camera's voxels lie 1-8 m along +x, the far ones at -50 m) and back.
+  map.updateActiveRegion(Eigen::Vector3d(-50, 0, 0), 10.0);
+  EXPECT_GE(map.hostStoreSize(), sampleOnly);
+  compareMaps(map.download(), ref, true);
+  map.updateActiveRegion(Eigen::Vector3d(0, 0, 0), 200.0);
+  EXPECT_EQ(map.hostStoreSize(), 0u);
+  compareMaps(map.download(), ref, true);
+  expectSameCounters(map.counters(), ref.counters());
+}
+
+TEST_F(ColouriserTest, SampleOnlyVoxelsKeepTheirSamplesThroughGrowthAndStreaming) {
+  sampleOnlyVoxelsAreKept(context(), false);
+  sampleOnlyVoxelsAreKept(context(), true);
+}
+
+// Points on one plane inside one voxel, the camera 1 m before it: every point is visible.
+std::vector<glm::vec4> voxelPatch(std::size_t n, std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(0.001f, 0.049f);
+  std::vector<glm::vec4> p(n);
+  for (auto& v : p) v = {u(rng), u(rng), 1.0125f, 1.0f};
+  return p;
+}
+
+// A voxel's point count, colour weight and temperature sum stop at their limits (a long static
+// capture would otherwise wrap the 32-bit sums); what is left out is counted. Each limit is
+// crossed by a dispatch of one point, so the GPU and the reference agree exactly.
+TEST_F(ColouriserTest, AVoxelStopsTakingSamplesAtItsLimits) {
+  Context& ctx = context();
+  {
+    SCOPED_TRACE("points");
+    GpuVoxelMap map(ctx);
+    reference::VoxelMapReference ref(map.config().voxelSize);
+    const auto p = voxelPatch(kVoxelPointLimit + 1000, 3);
+    Stream s(ctx);
+    std::size_t done = 0;
+    for (std::size_t count : {std::size_t(kVoxelPointLimit - 1), std::size_t(1), std::size_t(1000)}) {
+      const std::vector<glm::vec4> batch(p.begin() + std::ptrdiff_t(done), p.begin() + std::ptrdiff_t(done + count));
+      insertAll(ctx, map, s, batch);
+      ref.insert(batch, 0);
+      done += count;
+    }
+    const auto v = map.download();
+    ASSERT_EQ(v.size(), 1u);
+    EXPECT_EQ(v[0].geo.x, kVoxelPointLimit);
+    EXPECT_EQ(map.counters().saturated, 1000u);
+    compareMaps(v, ref, true);
+    expectSameCounters(map.counters(), ref.counters());
+    const glm::dvec3 c = v[0].centroid(map.config().voxelSize);
+    EXPECT_NEAR(c.x, 0.025, 1e-3) << "sums that wrapped would move the centroid";
+    EXPECT_NEAR(c.z, 1.0125, 1e-3);
+  }
+  SCOPED_TRACE("temperature and colour");
+  const CameraModel cam = smallCamera();
+  const std::size_t px = std::size_t(cam.width) * cam.height;
+  Buffer<std::uint32_t> rgb(ctx, px, "rgb"), label(ctx, px, "label");
+  Buffer<float> temperature(ctx, px, "temperature");
+  const std::vector<std::uint32_t> grey(px, 0xff808080u), labels(px, 1u);
+  const std::vector<float> hot(px, 1000.0f);  // 100000 in 1/100 C: the sum's limit after 5369 samples
+  rgb.upload(grey);
+  label.upload(labels);
+  temperature.upload(hot);
+  const std::size_t most = 70000;
+  const auto p = voxelPatch(most, 4);
+  Buffer<glm::vec4> points(ctx, most, "points");
+  points.upload(p);
+  GpuVoxelMap map(ctx);
+  reference::VoxelMapReference ref(map.config().voxelSize);
+  Colouriser colouriser(ctx, cam, most);
+  const ColouriseSettings st;
+  const Eigen::Isometry3d T = Eigen::Isometry3d::Identity();  // looking along +z at the patch
+  Stream s(ctx);
+  const auto colourise = [&](std::size_t count) {
+    s.begin();
+    colouriser.record(s, map, points, count, T, {&rgb, &temperature, &label}, 0, st);
+    s.run();
+    map.sync();
+    ref.colourise(std::vector<glm::vec4>(p.begin(), p.begin() + std::ptrdiff_t(count)),
+                  toGpuCamera(cam, T.inverse(), 0.01f, 16.0f), {&grey, &hot, &labels}, 0, st);
+  };
+  // Batches that cannot reach a limit (at most 63 weight and 100000 a sample), then one point.
+  const auto approach = [&](auto remaining, std::int64_t perSample) {
+    for (int i = 0; i < 64; ++i) {
+      const std::int64_t room = remaining(map.download().at(0));
+      if (room <= 0) return;
+      const auto count = std::size_t(std::clamp<std::int64_t>((room - 1) / perSample, 1, std::int64_t(most)));
+      colourise(count);
+    }
+    FAIL() << "the limit was not reached";
+  };
+  colourise(1);
+  approach([](const VoxelRecord& v) { return std::int64_t(kVoxelTemperatureSumLimit) - std::int32_t(v.temp.y); }, 100000);
+  approach([](const VoxelRecord& v) { return std::int64_t(kVoxelColourWeightLimit) - std::int64_t(v.colour.w); }, 63);
+  colourise(100);
+  const auto v = map.download();
+  ASSERT_EQ(v.size(), 1u);
+  EXPECT_GE(v[0].colour.w, kVoxelColourWeightLimit);
+  EXPECT_LT(v[0].colour.w, kVoxelColourWeightLimit + 64);
+  EXPECT_GE(std::int32_t(v[0].temp.y), kVoxelTemperatureSumLimit);
+  EXPECT_LT(std::int32_t(v[0].temp.y), kVoxelTemperatureSumLimit + 100000);
+  EXPECT_EQ(v[0].rgb(), glm::u8vec3(128, 128, 128)) << "sums that wrapped would change the colour";
+  EXPECT_NEAR(v[0].temperatureMean(), 1000.0, 1e-9);
+  EXPECT_DOUBLE_EQ(v[0].hotProbability(), 1.0);
+  EXPECT_GT(map.counters().saturated, 100u);
+  compareMaps(v, ref, true);
+  expectSameCounters(map.counters(), ref.counters());
+}
+
+// A table that may not grow past maxCapacity counts the points it has no slot for, and leaves
+// stored voxels in the host store when bringing them back would fill it past maxLoad.
+TEST_F(VoxelMapTest, AMapAtItsMaxCapacityCountsWhatItCannotHoldAndKeepsTheStore) {
+  Context& ctx = context();
+  VoxelMapConfig cfg;
+  cfg.initialCapacity = 256;
+  cfg.maxCapacity = 1024;
+  GpuVoxelMap map(ctx, cfg);
+  EXPECT_EQ(map.maxCapacity(), 1024u);
+  std::vector<glm::vec4> p;  // 2000 voxels, one point each (their centres)
+  for (int i = 0; i < 2000; ++i)
+    p.push_back({(float(i % 50) + 0.5f) * cfg.voxelSize, (float(i / 50) + 0.5f) * cfg.voxelSize, 0.025f, 1.0f});
+  Stream s(ctx);
+  insertAll(ctx, map, s, p);
+  EXPECT_EQ(map.capacity(), 1024u);
+  EXPECT_EQ(map.size(), 1024u);
+  EXPECT_EQ(map.counters().inserted, 1024u);
+  EXPECT_EQ(map.counters().dropped, 2000u - 1024u) << "no slot: counted, not lost silently";
+  const auto held = map.download();
+  ASSERT_EQ(held.size(), 1024u);
+  map.updateActiveRegion(Eigen::Vector3d(100, 0, 0), 1.0);  // everything out
+  EXPECT_EQ(map.size(), 0u);
+  EXPECT_EQ(map.hostStoreSize(), 1024u);
+  map.updateActiveRegion(Eigen::Vector3d(0, 0, 0), 100.0);  // all within: room for 768
+  EXPECT_EQ(map.size(), 768u);
+  EXPECT_EQ(map.hostStoreSize(), 256u);
+  EXPECT_EQ(map.counters().restoresDeferred, 256u);
+  const auto after = map.download();
+  ASSERT_EQ(after.size(), held.size());
+  for (std::size_t i = 0; i < held.size(); ++i) {
+    EXPECT_EQ(after[i].key, held[i].key);
+    EXPECT_EQ(after[i].geo, held[i].geo);
+  }
+  // New voxels fill the table; the stored ones then stay in the store rather than find no slot.
+  std::vector<glm::vec4> more;
+  for (int i = 0; i < 500; ++i) more.push_back({(float(i) + 0.5f) * cfg.voxelSize, 0.025f, 1.025f, 1.0f});
+  insertAll(ctx, map, s, more);
+  EXPECT_EQ(map.size(), 1024u);
+  map.updateActiveRegion(Eigen::Vector3d(0, 0, 0), 100.0);
+  EXPECT_EQ(map.hostStoreSize(), 256u);
+  EXPECT_EQ(map.counters().restoresDeferred, 512u);
+  EXPECT_EQ(map.download().size(), 1024u + 256u);
 }
 
 // The benchmark's CPU path (two threads, the GPU's table layout and atomics) equals the reference.

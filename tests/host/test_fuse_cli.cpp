@@ -163,4 +163,49 @@ TEST(FuseCli, BadInputIsOneClearLine) {
   EXPECT_NE(alpha.output.find("alpha"), std::string::npos) << alpha.output;
 }
 
+// Option values out of range: usage errors (exit code 2) naming the option and the value, before
+// any image is read or a GPU opened.
+TEST(FuseCli, OptionValuesOutOfRangeNameTheOption) {
+  const fs::path in = scratch("ranges_in"), out = scratch("ranges");
+  cv::Mat counts(24, 32, CV_16U, cv::Scalar(3000));
+  counts(cv::Rect(10, 8, 8, 6)).setTo(9000);
+  cv::Mat visible(24, 32, CV_8UC3, cv::Scalar(40, 80, 120));
+  cv::imwrite((in / "t.png").string(), counts);
+  cv::imwrite((in / "v.png").string(), visible);
+  const std::string pair = "fuse --thermal " + (in / "t.png").string() + " --visible " + (in / "v.png").string();
+  auto fuse = [&](const std::string& args) { return runThermomap(pair + " " + args + " --out " + out.string()); };
+  const struct {
+    const char* args;
+    const char* message;
+  } cases[] = {
+      {"--fixed-range 30,20", "--fixed-range '30,20': MIN must be below MAX"},
+      {"--fixed-range 25,25", "--fixed-range '25,25': MIN must be below MAX"},
+      {"--w-global 1.5", "--w-global 1.5: must be in [0, 1]"},
+      {"--w-global -0.5", "--w-global -0.5: must be in [0, 1]"},  // no longer taken as "not set"
+      {"--w-global -1", "--w-global -1: must be in [0, 1]"},
+      {"--w-hot 2", "--w-hot 2: must be in [0, 1]"},
+      {"--period 0", "--period 0: must be a positive, finite number of seconds"},
+      {"--period -0.1", "--period -0.1: must be a positive, finite number of seconds"},
+      {"--period inf", "--period inf: must be a positive, finite number of seconds"},
+      {"--period nan", "--period nan: must be a positive, finite number of seconds"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.args);
+    const auto r = fuse(c.args);
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find(c.message), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(out / "fused.png"));
+  }
+  // The bounds themselves are valid: a global weight of 0 keeps the visible image as it is.
+  const auto zero = fuse("--w-global 0 --fixed-range 0,100 --period 0.05");
+  ASSERT_EQ(zero.code, 0) << zero.output;
+  cv::Mat fused = cv::imread((out / "fused.png").string(), cv::IMREAD_COLOR);
+  ASSERT_FALSE(fused.empty());
+  EXPECT_EQ(cv::norm(fused, visible, cv::NORM_INF), 0.0);
+  const auto one = fuse("--w-global 1");
+  ASSERT_EQ(one.code, 0) << one.output;
+  fused = cv::imread((out / "fused.png").string(), cv::IMREAD_COLOR);
+  EXPECT_GT(cv::norm(fused, visible, cv::NORM_INF), 0.0) << "a weight of 1 is the colour map alone";
+}
+
 }  // namespace

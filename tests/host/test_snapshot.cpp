@@ -5,6 +5,8 @@
 
 #include "core/error.hpp"
 #include "gpu/context.hpp"
+#include "gpu/thermal_fusion.hpp"
+#include "host/colormap.hpp"
 #include "host/snapshot.hpp"
 #include "support/gpu_test.hpp"
 
@@ -67,6 +69,75 @@ TEST_F(SnapshotTest, ModesColourTheWallAsExpected) {
   EXPECT_GE((hot >> 8) & 0xff, 245u);
   EXPECT_NEAR(double(hot >> 16), 162.0, 8.0);
   EXPECT_LT(at(t, barX, bottom) & 0xff, 10u) << "near black";
+}
+
+SnapshotOptions frontView(RenderMode mode) {
+  SnapshotOptions o;
+  o.view = "front";  // orthographic, looking along +y: x to the right, z up, about 70 px per metre
+  o.width = 320;
+  o.height = 200;
+  o.edl = 0;
+  o.mode = mode;
+  return o;
+}
+
+// Voxels seen only by the thermal camera have observations but no RGB sample (and a black mean
+// colour): grey in rgb mode, not black. A sampled black stays black; points that do not know
+// (an old PLY) are guessed from their colour, as before.
+TEST_F(SnapshotTest, RgbModeGreysVoxelsWithoutAnRgbSample) {
+  std::vector<MapPoint> p = wall();
+  for (MapPoint& m : p) {
+    m.rgbSampled = m.position.x < 0;
+    if (m.position.x >= 0) m.rgb = {0, 0, 0};  // thermal only
+  }
+  const Snapshot s = renderSnapshot(context(), p, frontView(RenderMode::Rgb), 0.05);
+  EXPECT_EQ(at(s, 130, 100), 0x1ec80au) << "coloured";
+  EXPECT_EQ(at(s, 190, 100), kUncolouredGrey & 0xffffffu) << "thermal only: neutral grey";
+  for (MapPoint& m : p) m.rgb = {0, 0, 0};
+  const Snapshot black = renderSnapshot(context(), p, frontView(RenderMode::Rgb), 0.05);
+  EXPECT_EQ(at(black, 130, 100), 0x000000u) << "an RGB sample of black is black";
+  EXPECT_EQ(at(black, 190, 100), kUncolouredGrey & 0xffffffu);
+  for (MapPoint& m : p) m.rgbSampled.reset();
+  const Snapshot unknown = renderSnapshot(context(), p, frontView(RenderMode::Rgb), 0.05);
+  EXPECT_EQ(at(unknown, 190, 100), kUncolouredGrey & 0xffffffu) << "observed but black, not known: uncoloured";
+}
+
+// The fusion's blend, I_fused = w I_thermal + (1 - w) I_visible, w = w_hot 0.7 where the hot
+// probability >= 0.5 and w_base 0.3 elsewhere; I_thermal = the fusion's colour map (ironbow) at
+// the level round(255 (T - lo) / (hi - lo)). Bands of the wall, left to right (0.5 m each):
+// 20 C not hot, 60 C hot, no temperature, 60 C hot without an RGB sample.
+TEST_F(SnapshotTest, FusedModeIsTheFusionsWeightedBlend) {
+  std::vector<MapPoint> p = wall();
+  const glm::u8vec3 rgb{10, 200, 30};
+  for (MapPoint& m : p) {
+    const int band = int(std::floor((m.position.x + 1.0f) / 0.5f));
+    m.rgbSampled = band != 3;
+    m.rgb = band == 3 ? glm::u8vec3(0, 0, 0) : rgb;
+    m.temperature = band == 0 ? 20.0f : band == 2 ? std::nanf("") : 60.0f;
+    m.hotProbability = band == 0 || band == 2 ? 0.0f : band == 1 ? 0.5f : 1.0f;
+  }
+  SnapshotOptions o = frontView(RenderMode::Fused);
+  o.range = std::make_pair(0.0f, 100.0f);
+  EXPECT_EQ(o.wHot, gpu::FusionConfig{}.wHot);
+  EXPECT_EQ(o.wBase, gpu::FusionConfig{}.wBase);
+  const Snapshot s = renderSnapshot(context(), p, o, 0.05);
+  const auto lut = colormapLut(Colormap::Ironbow);
+  const auto blend = [&](std::uint32_t thermal, glm::u8vec3 visible, double w) {
+    std::uint32_t out = 0;
+    for (int k = 0; k < 3; ++k) {
+      const double v = w * double((thermal >> (8 * k)) & 255u) + (1 - w) * double(visible[k]);
+      out |= std::uint32_t(std::lround(v)) << (8 * k);
+    }
+    return out;
+  };
+  const std::uint32_t at20 = lut[51], at60 = lut[153];  // 0.2 and 0.6 of 255
+  const glm::u8vec3 grey{110, 110, 110};
+  EXPECT_EQ(at(s, 108, 100), blend(at20, rgb, 0.3)) << "not hot: w_base";
+  EXPECT_EQ(at(s, 143, 100), blend(at60, rgb, 0.7)) << "hot probability 0.5 is hot: w_hot";
+  EXPECT_EQ(at(s, 177, 100), 0x1ec80au) << "no temperature: the mean colour";
+  EXPECT_EQ(at(s, 212, 100), blend(at60, grey, 0.7)) << "no RGB sample: blended with the neutral grey";
+  o.wHot = 1.0f;
+  EXPECT_EQ(at(renderSnapshot(context(), p, o, 0.05), 143, 100), at60 & 0xffffffu) << "w_hot 1: the colour map alone";
 }
 
 TEST_F(SnapshotTest, SectionsAndBadOptions) {

@@ -56,7 +56,7 @@ cv::Mat radiometric(const Image& t, const gpu::Radiometry& r) {
         const float arg = float(r.R1) / (float(r.R2) * (object + float(r.O))) + float(r.F);
         v = (object + float(r.O) > 0.0f && arg > 1.0f) ? float(r.B) / std::log(arg) - 273.15f : NAN;
       }
-      out.at<float>(y, x) = v;
+      out.at<float>(y, x) = v >= gpu::kMinValidC && v <= gpu::kMaxValidC ? v : NAN;  // NaN fails both
     }
   return out;
 }

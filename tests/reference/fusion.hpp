@@ -13,7 +13,9 @@
 namespace thermomap::reference {
 
 cv::Mat decodeVisible(const Image& visible);                           // CV_8UC3, RGB order
-cv::Mat radiometric(const Image& thermal, const gpu::Radiometry& r);  // CV_32F, thermal grid
+// CV_32F, thermal grid; NaN where the model cannot invert the count or the result lies outside
+// gpu::kMinValidC..kMaxValidC (an invalid pixel).
+cv::Mat radiometric(const Image& thermal, const gpu::Radiometry& r);
 
 struct Registered {
   cv::Mat rgb;          // CV_8UC3 RGB, undistorted visible grid

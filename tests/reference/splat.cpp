@@ -12,6 +12,28 @@ namespace {
 
 bool finiteBits(float x) { return (std::bit_cast<std::uint32_t>(x) & 0x7f800000u) != 0x7f800000u; }
 
+constexpr std::uint32_t kNoDepth = 0xffffffffu;
+std::uint32_t depthBits(std::uint64_t word) { return std::uint32_t(word >> 32); }
+
+// Mirrors shaders/splat_resolve.comp's eye-dome lighting: the pixel darkened by
+// exp(-100 strength * sum over its covered 4-neighbours of max(0, log depth - log their depth)).
+std::uint32_t eyeDomeLit(const std::vector<std::uint64_t>& frame, int W, int H, int x, int y, float strength) {
+  const std::uint64_t word = frame[std::size_t(y) * W + x];
+  const float ld = std::log(std::bit_cast<float>(depthBits(word)));
+  float sum = 0.0f;
+  constexpr int offs[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+  for (const auto& o : offs) {
+    const int xn = x + o[0], yn = y + o[1];
+    if (xn < 0 || yn < 0 || xn >= W || yn >= H) continue;
+    const std::uint32_t dn = depthBits(frame[std::size_t(yn) * W + xn]);
+    if (dn != kNoDepth) sum += std::max(0.0f, ld - std::log(std::bit_cast<float>(dn)));
+  }
+  const float shade = std::exp(-strength * 100.0f * sum);
+  const std::uint32_t c = std::uint32_t(word);
+  const auto channel = [&](int k) { return std::uint32_t(float((c >> (8 * k)) & 0xffu) * shade + 0.5f); };
+  return channel(0) | (channel(1) << 8) | (channel(2) << 16) | 0xff000000u;
+}
+
 }  // namespace
 
 // Mirrors splatOf() and FOR_EACH_COVERED_PIXEL in shaders/splat.glsl.
@@ -48,9 +70,16 @@ std::vector<std::uint32_t> renderSplats(const std::vector<glm::vec4>& points, co
         f = std::min(f, word);
       }
   }
+  // The resolve pass.
+  const float edl = S.splat.w;
   std::vector<std::uint32_t> image(frame.size());
-  for (std::size_t i = 0; i < frame.size(); ++i)
-    image[i] = (frame[i] >> 32) == 0xffffffffu ? S.background.x : (std::uint32_t(frame[i]) | 0xff000000u);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const std::size_t i = std::size_t(y) * W + x;
+      if (depthBits(frame[i]) == kNoDepth) image[i] = S.background.x;
+      else if (edl > 0.0f) image[i] = eyeDomeLit(frame, W, H, x, y, edl);
+      else image[i] = std::uint32_t(frame[i]) | 0xff000000u;
+    }
   return image;
 }
 

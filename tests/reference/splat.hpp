@@ -1,7 +1,8 @@
 #pragma once
 // CPU reference of the splatting renderer (shaders/splat*.comp): the same float operations in
 // the same order, the per-pixel minimum of (depth bits << 32 | colour), then the resolve pass
-// without eye-dome lighting. Matches the GPU bit for bit.
+// with its eye-dome lighting. Matches the GPU bit for bit without eye-dome lighting; with it
+// within 1 per channel (the GPU's log and exp are not the C library's).
 #include <cstdint>
 #include <glm/vec4.hpp>
 #include <vector>

@@ -157,11 +157,23 @@ PointSample samplePoint(const glm::vec4& p, float inv, const gpu::GpuCamera* cam
   return r;
 }
 
-void addSample(gpu::VoxelRecord& v, const PointSample& s, std::uint32_t timeMs, bool insertGeometry) {
-  if (insertGeometry) gpu::addPairs64(v.geo, glm::uvec4(1u, s.q.x, s.q.y, s.q.z));
+int addSample(gpu::VoxelRecord& v, PointSample& s, std::uint32_t timeMs, bool insertGeometry) {
+  int saturated = 0;
+  if (insertGeometry) {
+    if (v.geo.x < gpu::kVoxelPointLimit) gpu::addPairs64(v.geo, glm::uvec4(1u, s.q.x, s.q.y, s.q.z));
+    else ++saturated;
+  }
   v.time.x = std::min(v.time.x, timeMs);
   v.time.y = std::min(v.time.y, ~timeMs);
-  if (!s.visible) return;
+  if (!s.visible) return saturated;
+  if (s.hasRgb && v.colour.w >= gpu::kVoxelColourWeightLimit) {
+    s.hasRgb = false;
+    ++saturated;
+  }
+  if (s.hasTemperature && std::abs(static_cast<std::int32_t>(v.temp.y)) >= gpu::kVoxelTemperatureSumLimit) {
+    s.hasTemperature = false;
+    ++saturated;
+  }
   if (s.hasRgb) gpu::addPairs64(v.colour, glm::uvec4(s.w * s.rgb.x, s.w * s.rgb.y, s.w * s.rgb.z, s.w));
   bool hot = false;
   if (s.hasTemperature) {
@@ -178,6 +190,7 @@ void addSample(gpu::VoxelRecord& v, const PointSample& s, std::uint32_t timeMs, 
   gpu::addPairs64(counts, glm::uvec4(0u, 0u, hot ? 1u : 0u, 1u));
   v.extra.z = counts.z;
   v.extra.w = counts.w;
+  return saturated;
 }
 
 void count(gpu::VoxelMapCounters& n, const PointSample& s, bool touched, bool fresh) {
@@ -200,14 +213,14 @@ void VoxelMapReference::accumulate(const std::vector<glm::vec4>& points, const g
                                    const std::vector<std::uint32_t>* depthBuffer, const ColouriseImagesCpu& images,
                                    std::uint32_t timeMs, const gpu::ColouriseSettings& st) {
   for (const glm::vec4& p : points) {
-    const PointSample s = samplePoint(p, inv_, cam, depthBuffer ? depthBuffer->data() : nullptr, images, st);
+    PointSample s = samplePoint(p, inv_, cam, depthBuffer ? depthBuffer->data() : nullptr, images, st);
     const bool touch = !s.dropped && (st.insertGeometry || s.visible);
     bool fresh = false;
     if (touch) {
       auto [it, isNew] = voxels_.try_emplace(s.key);
       fresh = isNew;
       if (fresh) it->second.key = s.key;
-      addSample(it->second, s, timeMs, st.insertGeometry);
+      counters_.saturated += addSample(it->second, s, timeMs, st.insertGeometry);
     }
     count(counters_, s, touch, fresh);
   }

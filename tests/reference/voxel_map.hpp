@@ -39,7 +39,9 @@ PointSample samplePoint(const glm::vec4& p, float invVoxel, const gpu::GpuCamera
 // shaders/voxel_centres.comp: the voxels' centroids (float, as the GPU computes them), w = 1 or,
 // with normals, the normal from the 26 neighbours where they are planar (encodeCentreNormal).
 std::vector<glm::vec4> voxelCentres(const std::vector<gpu::VoxelRecord>& voxels, float voxelSize, bool normals);
-void addSample(gpu::VoxelRecord& voxel, const PointSample& s, std::uint32_t timeMs, bool insertGeometry);
+// Adds what the voxel's limits let in (gpu::kVoxelPointLimit and the others; `s` then says which
+// samples were added) and returns how many samples they left out.
+int addSample(gpu::VoxelRecord& voxel, PointSample& s, std::uint32_t timeMs, bool insertGeometry);
 void count(gpu::VoxelMapCounters& counters, const PointSample& s, bool touched, bool fresh);
 
 class VoxelMapReference {

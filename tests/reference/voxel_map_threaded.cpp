@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <cstdlib>
 #include <stdexcept>
 #include <thread>
 
@@ -70,7 +71,10 @@ void ThreadedVoxelTable::colourise(const std::vector<glm::vec4>& points, const g
         if (expected == s.key) break;
       }
       Slot& g = slots_[slot];
-      if (st.insertGeometry) {
+      // The voxel's limits as the GPU tests them (gpu::kVoxelPointLimit and the others).
+      const auto low = [](std::uint64_t& w) { return static_cast<std::uint32_t>(std::atomic_ref<std::uint64_t>(w).load(std::memory_order_relaxed)); };
+      const auto high = [](std::uint64_t& w) { return static_cast<std::uint32_t>(std::atomic_ref<std::uint64_t>(w).load(std::memory_order_relaxed) >> 32); };
+      if (st.insertGeometry && low(g.geoA) < gpu::kVoxelPointLimit) {
         add64(g.geoA, 1u, s.q.x);
         if (s.q.y || s.q.z) add64(g.geoB, s.q.y, s.q.z);
       }
@@ -78,12 +82,13 @@ void ThreadedVoxelTable::colourise(const std::vector<glm::vec4>& points, const g
       min(g.notLast, ~timeMs);
       if (!s.visible) continue;
       Camera& v = camera_[slot];
-      if (s.hasRgb) {
+      if (s.hasRgb && high(v.bw) < gpu::kVoxelColourWeightLimit) {
         add64(v.rg, s.w * s.rgb.x, s.w * s.rgb.y);
         add64(v.bw, s.w * s.rgb.z, s.w);
       }
       bool hot = false;
-      if (s.hasTemperature) {
+      const bool temperatureRoom = std::abs(static_cast<std::int32_t>(high(v.countSum))) < gpu::kVoxelTemperatureSumLimit;
+      if (s.hasTemperature && temperatureRoom) {
         const std::uint64_t mag = static_cast<std::uint32_t>(std::abs(s.tq));
         add64(v.countSum, 1u, static_cast<std::uint32_t>(s.tq));
         std::atomic_ref<std::uint64_t>(v.squares).fetch_add(mag * mag, std::memory_order_relaxed);

@@ -24,6 +24,14 @@ class Stream;
 
 enum class RadiometricModel { Identity, Linear, Planck };
 
+// The valid temperatures, degrees C. A converted value outside [kMinValidC, kMaxValidC] (below
+// absolute zero, or Inf from an overflowing gain) is an invalid pixel, like a count the Planck
+// model cannot invert: NaN in temperature(), skipped by every statistic (valid pixels, mu, sigma,
+// percentiles, mask, regions). The bound above keeps region temperature sums exact. Identity's
+// display units (0..65535) are all valid.
+inline constexpr float kMinValidC = -273.15f;
+inline constexpr float kMaxValidC = 1.0e6f;
+
 struct Radiometry {
   RadiometricModel model = RadiometricModel::Identity;  // identity: 8-bit display units stay units
   double gain = 1.0, offset = 0.0;                      // linear: T = gain * count + offset
@@ -37,7 +45,7 @@ struct FusionConfig {
   float k = 1.5f;                     // T_adaptive = (mu + k sigma - T_min) / (T_max - T_min)
   bool percentileRange = true;        // T_min, T_max from percentiles, else fixed
   float pLow = 0.01f, pHigh = 0.99f;  // percentiles (0..1)
-  float fixedMin = 0.0f, fixedMax = 100.0f;
+  float fixedMin = 0.0f, fixedMax = 100.0f;  // degrees C, fixedMin < fixedMax where used
   float alpha = 0.6f;                 // temporal smoothing weight of the current frame
   std::int64_t resetGapNs = 1'000'000'000;  // smoothing restarts after a longer gap between frames
   bool perPixelWeight = true;         // w_hot inside hot regions, w_base elsewhere; else w_global

@@ -54,7 +54,19 @@ struct VoxelRecord {
   std::uint32_t firstMs() const { return time.x; }
   std::uint32_t lastMs() const { return ~time.y; }
 };
-void mergeVoxel(VoxelRecord& into, const VoxelRecord& from);  // as the GPU merge kernel
+// A voxel stops taking points, RGB samples or temperature samples once its point count, colour
+// weight or |temperature sum| (1/100 C) reaches these; such samples are counted in
+// VoxelMapCounters::saturated. Every sum of the record then stays within its 32 bits, even with
+// the samples of one dispatch that pass the test together and with the merge of two records at
+// their limits: 2^20 points (a static scan's near voxel reaches that after minutes, not a walk's),
+// a weight of 2^22 (66k samples at the full weight 63), a temperature sum of 2^29 (180k samples
+// at 30 C, 5k at 1000 C).
+inline constexpr std::uint32_t kVoxelPointLimit = 1u << 20, kVoxelColourWeightLimit = 1u << 22;
+inline constexpr std::int32_t kVoxelTemperatureSumLimit = 1 << 29;
+// As the GPU merge kernel, for the host store and download(). A part (geometry, colour,
+// temperature with its extremes and hot count) whose merged sums would pass twice its limit keeps
+// the record with more samples alone. Returns how many parts did (VoxelMapCounters::saturatedMerges).
+int mergeVoxel(VoxelRecord& into, const VoxelRecord& from);
 // The GPU adds counts and sums in pairs: (x | y << 32) and (z | w << 32) as two 64-bit sums
 // (geo, colour, temp; extra's z, w). The same on the host.
 void addPairs64(glm::uvec4& sums, const glm::uvec4& add);
@@ -63,6 +75,8 @@ struct VoxelMapConfig {
   float voxelSize = 0.05f;             // metres
   std::size_t initialCapacity = 1 << 16;  // slots, rounded up to a power of two
   double maxLoad = 0.75;               // grow before (voxels + possible new ones) / capacity passes this
+  std::size_t maxCapacity = 0;         // slots the table may grow to (rounded down to a power of
+                                       // two); 0: the largest table the device can bind
   bool forceTwoPass32 = false;         // use the 32-bit insertion path even with 64-bit atomics
   Nanoseconds epoch = 0;               // observation times are stored in ms since this time
 };
@@ -76,11 +90,16 @@ struct VoxelMapCounters {
   std::uint64_t restored = 0;  // voxels streamed back in from the host store
   std::uint64_t grows = 0;     // rehashes into a larger table
   std::uint64_t evictionsDeferred = 0;  // active-region updates that left the few voxels outside in place
+  // Stored voxels within the active region left in the host store because the table, at
+  // maxCapacity, had no room for them below maxLoad (they come back at a later update with room).
+  std::uint64_t restoresDeferred = 0;
   // Camera work (Colouriser): projected into the image, visible, occluded (depth test), out of
   // view (range or border margin), and samples taken.
   // Oblique: visible map centroids whose normal is too steep to the view (ColouriseSettings::maxIncidenceDeg).
   std::uint64_t projected = 0, visible = 0, occluded = 0, outOfView = 0, oblique = 0;
   std::uint64_t rgbSamples = 0, temperatureSamples = 0, hotSamples = 0;
+  std::uint64_t saturated = 0;  // samples left out at a voxel's limits (kVoxelPointLimit and the others)
+  std::uint64_t saturatedMerges = 0;  // parts of host-store merges that kept one side (mergeVoxel)
 };
 
 // The voxels a camera may see: centroids within halfAngleRad of the axis (unit) as seen from

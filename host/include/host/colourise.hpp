@@ -17,8 +17,11 @@ namespace thermomap::host {
 struct ColouriseFiles {
   std::filesystem::path cloud, image, camera, extrinsic;
   std::filesystem::path thermal, thermalCamera, thermalExtrinsic;  // optional, all three together
-  double thermalScale = 0, thermalOffset = 0;  // T = scale * value + offset; 0 scale: 8-bit 1/0, 16-bit 0.01/-273.15
-  std::optional<double> hotThreshold;          // thermal: hot label where T >= threshold
+  // T = scale * value + offset, each defaulting on its own by the image's depth: 8-bit scale 1,
+  // offset 0; 16-bit scale 0.01, offset -273.15 (centikelvin). Given without a thermal image, they
+  // and hotThreshold are a UsageError.
+  std::optional<double> thermalScale, thermalOffset;
+  std::optional<double> hotThreshold;  // thermal: hot label where T >= threshold
 };
 
 struct ColouriseInputs {
@@ -36,7 +39,9 @@ ColouriseInputs loadColouriseInputs(const ColouriseFiles& files);
 
 struct ColouriseResult {
   std::vector<gpu::VoxelRecord> voxels;
-  gpu::VoxelMapCounters counters;
+  gpu::VoxelMapCounters counters;         // the map's totals (points counted by both cameras' passes)
+  gpu::VoxelMapCounters rgbCounters;      // the RGB camera's pass: the scan's points, once
+  std::optional<gpu::VoxelMapCounters> thermalCounters;  // the thermal camera's pass
   std::vector<gpu::StageTime> stages;
 };
 

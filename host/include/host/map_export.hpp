@@ -2,7 +2,9 @@
 // The voxel map as a point cloud file: one point per voxel at its centroid. Formats by extension:
 //   .ply  binary little-endian; vertex properties float x y z, uchar red green blue, float
 //         temperature temperature_std temperature_min temperature_max hot_probability,
-//         uint observations points (CloudCompare and Open3D read these names as scalar fields)
+//         uint observations points (CloudCompare and Open3D read these names as scalar fields),
+//         then uchar coloured (1: the voxel has an RGB sample, 0: none, e.g. seen only by the
+//         thermal camera) where the points know it (MapPoint::rgbSampled; every compactMap map)
 //   .pcd  PCD v0.7 DATA binary; FIELDS x y z rgb temperature temperature_std hot_probability
 //         observations (rgb packed 0x00RRGGBB as PCL's PointXYZRGB reads it)
 //   .vtp  VTK XML PolyData (vtkXMLPolyDataWriter), one vertex cell per point; point data "RGB"
@@ -12,6 +14,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <glm/glm.hpp>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -30,8 +33,12 @@ struct MapPoint {
   // Kept in memory for the semantic layer, not exported:
   std::uint32_t thermalSamples = 0;
   std::uint32_t firstMs = 0, lastMs = 0;  // observation times, ms since the map's epoch
+  // Whether the voxel has an RGB sample (gpu::VoxelRecord::coloured(): a thermal-only voxel has
+  // observations but none). Unknown for points built without it or read from a PLY without the
+  // `coloured` property (files written before it): coloured() then guesses as it always did.
+  std::optional<bool> rgbSampled;
 
-  bool coloured() const { return observations > 0 && (rgb.x | rgb.y | rgb.z) != 0; }  // has an RGB sample
+  bool coloured() const { return rgbSampled ? *rgbSampled : observations > 0 && (rgb.x | rgb.y | rgb.z) != 0; }
 };
 
 // One point per voxel (host store included when given GpuVoxelMap::download()).
@@ -49,7 +56,8 @@ void writeVtp(const std::filesystem::path& path, const std::vector<MapPoint>& po
 void writeMap(const std::filesystem::path& path, const std::vector<MapPoint>& points);
 
 // Reads a PLY written by writePly (or any PLY whose vertices have x y z; missing fields are 0,
-// missing temperatures NaN). InputError naming the file and what is wrong.
+// missing temperatures NaN, rgbSampled from `coloured` where the file has it, else unknown).
+// InputError naming the file and what is wrong.
 std::vector<MapPoint> readMapPly(const std::filesystem::path& path);
 
 }  // namespace thermomap::host

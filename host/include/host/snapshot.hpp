@@ -1,8 +1,13 @@
 #pragma once
 // Off-screen snapshots of a map (gpu::SplatRenderer) written as PNG. Colour modes:
-//   rgb          the voxel's mean colour (uncoloured voxels grey)
+//   rgb          the voxel's mean colour; voxels without an RGB sample (MapPoint::coloured(), e.g.
+//                seen only by the thermal camera) in a neutral grey, kUncolouredGrey
 //   temperature  the inferno colour map (host/colormap.hpp) over [range], a colour bar with degree ticks
-//   fused        RGB blended 50/50 with the temperature colour where a temperature exists
+//   fused        the fusion's blend (gpu::FusionConfig, the paper's I_fused = w I_thermal +
+//                (1 - w) I_visible): I_thermal the fusion's colour map (fusedColormap) of the
+//                temperature over [range], w = wHot for hot voxels (hot probability >= 0.5), wBase
+//                elsewhere; I_visible the mean colour, kUncolouredGrey without an RGB sample; the
+//                mean colour alone without a temperature
 //   semantic     grey geometry; with `semantic` labels the voxels of hot anomalies red and of
 //                cold ones blue, without them (a bare PLY) voxels of hot probability >= 0.5 red
 // Views: front (looking +y), side (looking -x), top (looking down -z), iso, or eye/target.
@@ -15,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "host/colormap.hpp"
 #include "host/map_export.hpp"
 
 namespace thermomap::gpu {
@@ -22,6 +28,10 @@ class Context;
 }
 
 namespace thermomap::host {
+
+// Packed RGBA8 (R in the low byte): grey (110, 110, 110), apart from the background (32) and the
+// semantic mode's geometry (160).
+inline constexpr std::uint32_t kUncolouredGrey = 0xff6e6e6eu;
 
 enum class RenderMode { Rgb, Temperature, Fused, Semantic };
 RenderMode parseRenderMode(const std::string& name);  // UsageError for unknown names
@@ -39,6 +49,10 @@ struct SnapshotOptions {
   std::optional<std::pair<float, float>> range;  // temperature colour range; default 2nd..98th percentile
   bool frameObserved = false;  // frame the view on voxels seen by a camera (when there are >= 100)
   std::vector<std::int8_t> semantic;  // per point: +1 in a hot anomaly, -1 in a cold one, 0 neither
+  // Fused mode: the fusion's weights and colour map (gpu::FusionConfig's w_hot, w_base; the
+  // `thermomap fuse` / fusion.colormap default).
+  float wHot = 0.7f, wBase = 0.3f;
+  Colormap fusedColormap = Colormap::Ironbow;
 };
 
 struct Snapshot {

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <optional>
 
 #include "core/error.hpp"
 #include "gpu/context.hpp"
@@ -20,8 +21,14 @@ struct ColouriseArgs {
   double voxel = 0.05;
   gpu::ColouriseSettings settings;
   std::string out, snapshot, snapshotMode = "rgb", snapshotSize = "1920x1080", snapshotView = "iso";
-  double hotThreshold = std::numeric_limits<double>::quiet_NaN();
+  double thermalScale = 1, thermalOffset = 0, hotThreshold = 0;
+  CLI::Option *thermalScaleGiven = nullptr, *thermalOffsetGiven = nullptr, *hotThresholdGiven = nullptr;
 };
+
+// A value only where its option was given: the defaults depend on the thermal image's depth.
+std::optional<double> given(const CLI::Option* option, double value) {
+  return option->count() > 0 ? std::optional<double>(value) : std::nullopt;
+}
 
 }  // namespace
 
@@ -38,10 +45,12 @@ Command addColouriseCommand(CLI::App& app, const GlobalOptions& options) {
   s.add_option("--thermal", args->files.thermal, "thermal image (8- or 16-bit grey)");
   s.add_option("--thermal-camera", args->files.thermalCamera, "thermal camera YAML");
   s.add_option("--thermal-extrinsic", args->files.thermalExtrinsic, "YAML with T_camera_lidar of the thermal camera");
-  s.add_option("--thermal-scale", args->files.thermalScale,
-               "temperature = scale * value + offset (default: 8-bit 1, 16-bit 0.01 with offset -273.15)");
-  s.add_option("--thermal-offset", args->files.thermalOffset, "see --thermal-scale");
-  s.add_option("--hot-threshold", args->hotThreshold, "label voxels hot where the temperature >= this (C)");
+  args->thermalScaleGiven = s.add_option("--thermal-scale", args->thermalScale,
+                                         "temperature = scale * value + offset (default: 8-bit 1, 16-bit 0.01)");
+  args->thermalOffsetGiven =
+      s.add_option("--thermal-offset", args->thermalOffset, "see --thermal-scale (default: 8-bit 0, 16-bit -273.15)");
+  args->hotThresholdGiven =
+      s.add_option("--hot-threshold", args->hotThreshold, "label voxels hot where the temperature >= this (C)");
   s.add_option("--voxel", args->voxel, "voxel size in metres")->capture_default_str()->check(CLI::Range(0.001, 100.0));
   s.add_option("--min-range", args->settings.minRange, "metres")->capture_default_str();
   s.add_option("--max-range", args->settings.maxRange, "metres")->capture_default_str();
@@ -58,7 +67,9 @@ Command addColouriseCommand(CLI::App& app, const GlobalOptions& options) {
   s.add_option("--snapshot-size", args->snapshotSize, "WIDTHxHEIGHT")->capture_default_str();
   c.run = [&options, args] {
     ColouriseArgs& a = *args;
-    if (!std::isnan(a.hotThreshold)) a.files.hotThreshold = a.hotThreshold;
+    a.files.thermalScale = given(a.thermalScaleGiven, a.thermalScale);
+    a.files.thermalOffset = given(a.thermalOffsetGiven, a.thermalOffset);
+    a.files.hotThreshold = given(a.hotThresholdGiven, a.hotThreshold);
     SnapshotOptions snap;
     if (!a.snapshot.empty()) {
       snap.mode = parseRenderMode(a.snapshotMode);
@@ -84,14 +95,20 @@ Command addColouriseCommand(CLI::App& app, const GlobalOptions& options) {
       coloured += v.coloured();
       warm += v.hasTemperature();
     }
-    const gpu::VoxelMapCounters& k = r.counters;
+    const gpu::VoxelMapCounters& k = r.rgbCounters;  // the scan once (the thermal pass counts it again)
     std::cout << "points " << k.points << " (dropped " << k.dropped << "), in the image " << k.projected
               << ", visible " << k.visible << ", occluded " << k.occluded << ", out of range/margin " << k.outOfView
               << "\n";
+    if (r.thermalCounters) {
+      const gpu::VoxelMapCounters& t = *r.thermalCounters;
+      std::cout << "thermal camera: in the image " << t.projected << ", visible " << t.visible << ", occluded "
+                << t.occluded << ", out of range/margin " << t.outOfView << ", temperature samples "
+                << t.temperatureSamples << ", hot " << t.hotSamples << "\n";
+    }
     std::cout.flush();
     std::printf("voxels %zu (%.3f m), coloured %zu, with temperature %zu -> %s\n", points.size(), a.voxel, coloured,
                 warm, a.out.c_str());
-    for (const auto& st : r.stages) std::printf("  gpu %-12s %8.3f ms\n", st.name.c_str(), st.gpuMs);
+    for (const auto& st : r.stages) std::printf("  gpu %-20s %8.3f ms\n", st.name.c_str(), st.gpuMs);
     if (!a.snapshot.empty()) {
       writePng(a.snapshot, renderSnapshot(context, points, snap, a.voxel));
       std::printf("snapshot -> %s\n", a.snapshot.c_str());

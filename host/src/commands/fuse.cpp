@@ -2,9 +2,12 @@
 // in name order (then with the temporal smoothing), into fused.png, hot_mask.png,
 // temperature.tiff, regions.json and threshold.json.
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <sstream>
 
 #include "core/error.hpp"
 #include "drivers/atomic_file.hpp"
@@ -28,7 +31,8 @@ struct FuseArgs {
   std::string radiometric = "identity";
   std::string colormap = "ironbow";
   std::string fixedRange, percentiles = "0.01,0.99";
-  float k = 1.5f, alpha = 0.6f, depth = 10.0f, wHot = 0.7f, wBase = 0.3f, wGlobal = -1.0f;
+  float k = 1.5f, alpha = 0.6f, depth = 10.0f, wHot = 0.7f, wBase = 0.3f;
+  std::optional<float> wGlobal;  // set: one weight everywhere instead of w_hot / w_base
   std::uint32_t minArea = 20;
   double period = 0.1;
 };
@@ -62,7 +66,28 @@ gpu::Radiometry parseRadiometry(const std::string& spec) {
                    "': expected identity, linear:GAIN,OFFSET or planck:R1,R2,B,F,O[,EMISSIVITY,REFLECTED_C]");
 }
 
+std::string text(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+void requireWeight(float w, const char* option) {
+  if (!(w >= 0.0f && w <= 1.0f)) throw UsageError(std::string(option) + " " + text(w) + ": must be in [0, 1]");
+}
+
+// The options whose bad values would otherwise pass unnoticed or surface as a config field's
+// name: checked here, naming the option.
+void validateOptions(const FuseArgs& a) {
+  requireWeight(a.wHot, "--w-hot");
+  requireWeight(a.wBase, "--w-base");
+  if (a.wGlobal) requireWeight(*a.wGlobal, "--w-global");
+  if (!(std::isfinite(a.period) && a.period > 0.0))
+    throw UsageError("--period " + text(a.period) + ": must be a positive, finite number of seconds");
+}
+
 gpu::FusionConfig makeConfig(const FuseArgs& a) {
+  validateOptions(a);
   gpu::FusionConfig c;
   c.radiometry = parseRadiometry(a.radiometric);
   c.k = a.k;
@@ -70,13 +95,15 @@ gpu::FusionConfig makeConfig(const FuseArgs& a) {
   c.sceneDepth = a.depth;
   c.wHot = a.wHot;
   c.wBase = a.wBase;
-  if (a.wGlobal >= 0.0f) {
+  if (a.wGlobal) {
     c.perPixelWeight = false;
-    c.wGlobal = a.wGlobal;
+    c.wGlobal = *a.wGlobal;
   }
   c.minRegionArea = a.minArea;
   if (!a.fixedRange.empty()) {
     const auto v = parseNumbers(a.fixedRange, "--fixed-range", 2);
+    if (!(v[0] < v[1]))
+      throw UsageError("--fixed-range '" + a.fixedRange + "': MIN must be below MAX (degrees C)");
     c.percentileRange = false;
     c.fixedMin = float(v[0]);
     c.fixedMax = float(v[1]);

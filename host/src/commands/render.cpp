@@ -18,6 +18,7 @@ struct RenderArgs {
   bool ortho = false, perspective = false;
   double fov = 50, splat = 0, voxel = 0.05;
   float edl = 0.3f;
+  const CLI::Option* viewGiven = nullptr;
 };
 
 }  // namespace
@@ -29,9 +30,10 @@ Command addRenderCommand(CLI::App& app, const GlobalOptions& options) {
   CLI::App& s = *c.app;
   s.add_option("map", args->map, "map file (.ply as thermomap writes it)")->required();
   s.add_option("--mode", args->mode, "rgb, temperature, fused, semantic")->capture_default_str();
-  s.add_option("--view", args->view, "front, top, side, iso")->capture_default_str();
-  s.add_option("--eye", args->eye, "camera position x,y,z (with --target)");
-  s.add_option("--target", args->target, "look-at point x,y,z");
+  args->viewGiven = s.add_option("--view", args->view, "front, top, side, iso (or --eye with --target)")
+                        ->capture_default_str();
+  s.add_option("--eye", args->eye, "camera position x,y,z (with --target; instead of --view)");
+  s.add_option("--target", args->target, "look-at point x,y,z (with --eye)");
   s.add_option("--section", args->sections, "clip plane \"nx,ny,nz,d\": keep n.p + d >= 0 (up to 4)");
   s.add_option("--size", args->size, "WIDTHxHEIGHT")->capture_default_str();
   s.add_flag("--ortho", args->ortho, "orthographic projection");
@@ -49,7 +51,11 @@ Command addRenderCommand(CLI::App& app, const GlobalOptions& options) {
     o.view = a.view;
     if (a.ortho && a.perspective) throw UsageError("--ortho and --perspective exclude each other");
     if (a.ortho || a.perspective) o.orthographic = a.ortho;
-    if (a.eye.empty() != a.target.empty()) throw UsageError("--eye and --target go together");
+    if (a.eye.empty() != a.target.empty())
+      throw UsageError(a.eye.empty() ? "--target needs --eye (the camera position)"
+                                     : "--eye needs --target (the look-at point)");
+    if (!a.eye.empty() && a.viewGiven->count() > 0)
+      throw UsageError("--view and --eye/--target are alternatives: give one or the other");
     if (!a.eye.empty()) {
       o.eye = parseVector3(a.eye, "--eye");
       o.target = parseVector3(a.target, "--target");

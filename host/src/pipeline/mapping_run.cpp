@@ -9,6 +9,7 @@
 #include "drivers/sim/playback.hpp"
 #include "drivers/sim/recorder.hpp"
 #include "host/anomalies.hpp"
+#include "host/colormap.hpp"
 #include "host/map_eval.hpp"
 #include "host/map_export.hpp"
 #include "host/mapping_pipeline.hpp"
@@ -45,6 +46,10 @@ void writeSnapshots(gpu::Context& context, const std::filesystem::path& dir, con
     so.width = o.snapshotWidth;
     so.height = o.snapshotHeight;
     so.frameObserved = true;
+    // The fused overview blends as this run's fusion does.
+    so.wHot = o.config.fusion.wHot;
+    so.wBase = o.config.fusion.wBase;
+    so.fusedColormap = parseColormap(o.config.colormap);
     if (s.mode == RenderMode::Semantic) so.semantic = semantic;
     // The cross section: everything below 1.5 m above the floor, seen from above (a floor plan).
     if (s.section) so.sections.push_back(Eigen::Vector4d(0, 0, -1, zLo + 1.5));
@@ -217,6 +222,9 @@ nlohmann::json runMapping(gpu::Context& context, const MapRunOptions& o) {
                              {"map_dropped_points", mc.dropped},
                              {"evicted_voxels", mc.evicted},
                              {"evictions_deferred", mc.evictionsDeferred},
+                             {"restores_deferred", mc.restoresDeferred},
+                             {"saturated_samples", mc.saturated},
+                             {"saturated_merges", mc.saturatedMerges},
                              {"refined_centroids", refined},
                              {"restored_voxels", mc.restored},
                              {"oblique_views", mc.oblique},
