@@ -130,7 +130,7 @@ void Colouriser::record(Stream& stream, GpuVoxelMap& map, const Buffer<glm::vec4
   // Room for as many new voxels as points, except for a deferred map pass's centroids (the only
   // points that carry requireNormal's normals): their voxels are in the map, and reserving for
   // every centroid in view grew the table long before its scans filled it.
-  if (!settings.requireNormal) m.reserve(stream, count);
+  if (!settings.requireNormal) m.reserve(stream, points, count);
   stream.stage(settings.stagePrefix + "colourise");
   AccumulateParams p = accumulateParams(m, cam, count, stamp, settings, &images, imagePasses);
   // On recordVisible's depth pass, only the points listed there (by any camera) can be visible.

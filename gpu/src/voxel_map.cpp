@@ -257,6 +257,17 @@ void GpuVoxelMap::Impl::recordMerge(Stream& stream, VoxelTable& src, std::size_t
   recordFinalize(stream);
 }
 
+void GpuVoxelMap::Impl::reserve(Stream& stream, const RawBuffer& points, std::size_t count) {
+  auto it = std::find_if(reservedFor.begin(), reservedFor.end(), [&](const auto& r) { return r.first == &points; });
+  if (it == reservedFor.end()) {
+    reservedFor.emplace_back(&points, count);
+    reserve(stream, count);
+  } else if (count > it->second) {
+    reserve(stream, count - it->second);
+    it->second = count;
+  }
+}
+
 void GpuVoxelMap::Impl::reserve(Stream& stream, std::size_t incoming) {
   pending += incoming;
   std::size_t cap = table->capacity;
@@ -332,7 +343,7 @@ void GpuVoxelMap::setEpoch(Nanoseconds epoch) {
 }
 
 void GpuVoxelMap::recordInsert(Stream& stream, const Buffer<glm::vec4>& points, std::size_t count, Nanoseconds stamp) {
-  impl_->reserve(stream, count);
+  impl_->reserve(stream, points, count);
   stream.stage("voxel insert");
   impl_->recordAccumulate(stream, points, count, impl_->baseParams(count, stamp), impl_->dummyU32, nullptr);
 }
@@ -356,6 +367,7 @@ void GpuVoxelMap::sync() {
   t.saturated += c[cSaturated];
   m.size += c[cNewVoxels];
   m.pending = 0;
+  m.reservedFor.clear();
   m.retired.clear();
   m.retiredLists.clear();
   const std::vector<std::uint32_t> zeros(kVoxelCounters, 0u);
@@ -380,6 +392,8 @@ void GpuVoxelMap::recordCentres(Stream& stream, Buffer<glm::vec4>& out, const Vi
     b.emplace(*m.ctx, std::max<std::size_t>(n, 1), label);
   };
   if (withNormals) ensure(m.centreList, out.size(), "voxel centre list");
+  // `out` gets new content: a later pass over it may make voxels an earlier one could not.
+  std::erase_if(m.reservedFor, [&](const auto& r) { return r.first == &out; });
   m.centresMaxOut = out.size();
   m.centresPush = push;
   stream.stage("voxel centres");
@@ -555,6 +569,7 @@ void streamIn(GpuVoxelMap::Impl& m, const Eigen::Vector3d& centre, double radius
     throw GpuError("GpuVoxelMap: " + std::to_string(c2[cProbeFail]) + " stored voxels found no slot streaming back in");
   m.size += c2[cMergeNew];
   m.pending = 0;
+  m.reservedFor.clear();
   m.retired.clear();
   m.retiredLists.clear();
   m.totals.restored += n;

@@ -115,13 +115,19 @@ struct GpuVoxelMap::Impl {
   // the pass they belong to (counted up by each deferred pass).
   std::optional<Buffer<std::uint32_t>> visibleList, visibleSeen;
   std::uint64_t deferredPass = 0;
-  std::size_t size = 0, pending = 0;  // voxels at the last sync; points recorded since
+  std::size_t size = 0, pending = 0;  // voxels at the last sync; new voxels the points recorded since could make
   VoxelMapCounters totals;
   std::unordered_map<std::uint64_t, VoxelRecord> hostStore;
 
   Impl(Context& context, VoxelMapConfig cfg);
   // Grows (records a GPU rehash into `stream`) when `incoming` new voxels could pass maxLoad.
   void reserve(Stream& stream, std::size_t incoming);
+  // The same for a pass over points[0, count): the calls over one buffer since the last sync()
+  // can make at most as many new voxels as the most points any of them took, since they all see
+  // the buffer's content at submission (the mapper's second camera colours the first one's scan).
+  // A buffer rewritten on the GPU between two such calls of one stream breaks that bound.
+  void reserve(Stream& stream, const RawBuffer& points, std::size_t count);
+  std::vector<std::pair<const RawBuffer*, std::size_t>> reservedFor;  // since the last sync()
   // Records one accumulation dispatch; params.window.w must hold the count. Listing: the visible
   // points into visibleList (kListVisible); OverList: only the points visibleList holds.
   enum class VisibleList { None, Listing, OverList };

@@ -212,6 +212,44 @@ TEST_F(VoxelMapTest, FewVoxelsOutsideTheActiveRegionStayUntilTheyAreEnough) {
   EXPECT_EQ(batched.size(), before.size() - outside);
   EXPECT_EQ(always.counters().evictionsDeferred, 0u);
 }
+// Passes over one points buffer within a stream reserve room for its points once: they can make
+// no more voxels together than the most points one of them took (the mapper's second camera
+// colours the first one's scan). A buffer the map rewrites (recordCentres) is reserved for again.
+TEST_F(VoxelMapTest, PassesOverOneBufferReserveRoomOnce) {
+  Context& ctx = context();
+  VoxelMapConfig cfg;
+  cfg.initialCapacity = 1024;  // room for 768 voxels below maxLoad
+  GpuVoxelMap map(ctx, cfg);
+  reference::VoxelMapReference ref(cfg.voxelSize);
+  const auto p = cloud(700, 17, 2.0f, false);
+  Buffer<glm::vec4> b(ctx, p.size(), "points");
+  b.upload(p);
+  Stream s(ctx);
+  s.begin();
+  map.recordInsert(s, b, p.size(), 0);
+  map.recordInsert(s, b, p.size(), 1'000'000);
+  s.run();
+  map.sync();
+  ref.insert(p, 0);
+  ref.insert(p, map.timeMs(1'000'000));
+  EXPECT_EQ(map.capacity(), 1024u) << "700 points, twice: room for 700 new voxels";
+  EXPECT_EQ(map.counters().grows, 0u);
+  compareMaps(map.download(), ref, true);
+  const std::size_t voxels = map.size();
+  // The centroids overwrite the buffer in the stream; a pass over them reserves again.
+  s.begin();
+  map.recordInsert(s, b, p.size(), 2'000'000);
+  map.recordCentres(s, b);
+  map.recordInsert(s, b, p.size(), 3'000'000);
+  s.run();
+  map.sync();
+  EXPECT_GT(map.capacity(), 2048u) << "room for the points and the centroids, 1400 new voxels past " << voxels;
+  ref.insert(p, map.timeMs(2'000'000));
+  EXPECT_LT(map.centreCount(), p.size()) << "some voxels hold two points: the buffer's tail keeps its points";
+  ref.insert(b.download(), map.timeMs(3'000'000));  // the centroids, then those points
+  compareMaps(map.download(), ref, true);
+}
+
 TEST_F(VoxelMapTest, StreamingOnThe32BitPathKeepsEveryVoxel) { streamingKeepsEveryVoxel(context(), true); }
 
 // A map made ahead of its data takes its time base later (the pipeline makes the map with itself
