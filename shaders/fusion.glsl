@@ -101,8 +101,8 @@ ivec2 quantisePosition(vec2 pos) { return ivec2(roundEven(pos * 32.0)); }
 // Packed map entries, one uint per pixel so that the register stage loads four pixels' entries
 // with one uvec4 load. Positions are first clamped to [-2, size + 1] pixels: beyond that every tap
 // lies outside the image either way, so the clamp changes no result. Thermal map: absolute,
-// 16 bits per axis offset by 2 pixels (sizes up to 2044). Visible map: the displacement from the
-// output pixel itself, int16 per axis (up to 1023 pixels, checked on the host).
+// 16 bits per axis offset by 2 pixels (sizes up to 2044). (The visible undistortion has no map:
+// fusion_visible.glsl computes it where it samples.)
 const uint kNoPacked = 0xffffffffu;
 ivec2 clampPosition(ivec2 q, uvec2 size) { return clamp(q, ivec2(-64), ivec2(size + 1u) * 32); }
 uint packAbsolute(ivec2 q, uvec2 size) {
@@ -110,9 +110,6 @@ uint packAbsolute(ivec2 q, uvec2 size) {
   return u.x | (u.y << 16);
 }
 ivec2 unpackAbsolute(uint w) { return ivec2(int(w & 0xffffu), int(w >> 16)) - 64; }
-ivec2 unpackRelative(uint w, uvec2 pixel) {
-  return ivec2(pixel) * 32 + ivec2(int(w << 16) >> 16, int(w) >> 16);
-}
 
 // Output pixel p0 + i of a quad starting at (x, y): the quad may run into the next row.
 uvec2 quadPixel(uint x, uint y, uint i, uint width) {

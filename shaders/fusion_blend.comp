@@ -20,7 +20,6 @@ layout(std430, binding = 7) buffer Fused { uint fused[]; };
 layout(std430, binding = 8) buffer HotLabel { uint hot_label[]; };
 layout(std430, binding = 9) readonly buffer HotList { uint hot_list[]; };
 layout(std430, binding = 10) readonly buffer State { Threshold state; };
-layout(std430, binding = 11) readonly buffer RgbMap { uint rgb_map[]; };  // the visible undistortion map
 
 void main() {
   // Read once: the stores below could alias the parameter buffer as far as the compiler knows.
@@ -29,6 +28,7 @@ void main() {
   uint maxRegions = params.sizes.y;
   uvec2 vsize = params.visible.size.xy;
   bool geometric = params.mode.w != 0u;
+  loadVisibleLens();
   ItemRange items = itemRange(state.hot_pixels);
   for (uint i = items.first; i < items.end; i += items.step) {
     uint p = hot_list[i];
@@ -39,7 +39,7 @@ void main() {
     hot_label[p] = id;
     if (!perPixel) continue;
     uint y = p / vsize.x;
-    uint visible = visibleUndistorted(p, geometric ? rgb_map[p] : 0u, uvec2(p - y * vsize.x, y), vsize, geometric);
+    uint visible = visibleUndistorted(p, uvec2(p - y * vsize.x, y), vsize, geometric);
     fused[p] = blendPixel(visible, lut[colourLevel(smoothed[p])], wHot);  // hot pixels are valid
   }
 }

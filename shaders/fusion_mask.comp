@@ -22,10 +22,9 @@ layout(std430, binding = 3) buffer Smoothed { vec4 smoothed[]; };
 // a neighbour's hotness on the smoothed image), so the rest keeps stale values.
 layout(std430, binding = 4) writeonly buffer Labels { uint labels[]; };
 layout(std430, binding = 5) writeonly buffer HotList { uint hot_list[]; };
-layout(std430, binding = 6) readonly buffer RgbMap { uvec4 rgb_map[]; };  // the visible undistortion map
-layout(binding = 7) uniform usamplerBuffer lutTexels;  // the colour map (Access::ReadTexels)
-layout(std430, binding = 8) writeonly buffer Fused { uvec4 fused[]; };
-#define VISIBLE_TEXELS_BINDING 9
+layout(binding = 6) uniform usamplerBuffer lutTexels;  // the colour map (Access::ReadTexels)
+layout(std430, binding = 7) writeonly buffer Fused { uvec4 fused[]; };
+#define VISIBLE_TEXELS_BINDING 8
 #include "fusion_visible.glsl"
 layout(push_constant) uniform Push { uint reset; } pc;
 layout(constant_id = 1) const bool kBlend = false;
@@ -61,6 +60,7 @@ void main() {
   float w = params.mode.z == 1u ? params.blend.y : params.blend.z;
   uvec2 vsize = params.visible.size.xy;
   bool geometric = params.mode.w != 0u;
+  loadVisibleLens();
   uint quads = (total + 3u) / 4u;
   // Four pixels per invocation, each buffer read or written once per quad (the visible-grid
   // buffers hold a multiple of 4 pixels).
@@ -74,7 +74,7 @@ void main() {
     s.w = maskPixel(p + 3u, total, v.w, previous.w, tmin, range, alpha, threshold);
     smoothed[q] = s;
     if (kBlend) {
-      uvec4 rgb = visibleUndistortedQuad(p, geometric ? rgb_map[q] : uvec4(0u), vsize, geometric);
+      uvec4 rgb = visibleUndistortedQuad(p, vsize, geometric);
       fused[q] = uvec4(fusedPixel(rgb.x, s.x, v.x, w), fusedPixel(rgb.y, s.y, v.y, w), fusedPixel(rgb.z, s.z, v.z, w),
                        fusedPixel(rgb.w, s.w, v.w, w));
     }

@@ -8,15 +8,15 @@ layout(local_size_x_id = 0) in;
 layout(std430, binding = 0) readonly buffer Params { FusionParams params; };
 #define VISIBLE_TEXELS_BINDING 1
 #include "fusion_visible.glsl"
-layout(std430, binding = 2) readonly buffer RgbMap { uvec4 rgb_map[]; };
-layout(std430, binding = 3) writeonly buffer Out { uvec4 rgb_out[]; };
+layout(std430, binding = 2) writeonly buffer Out { uvec4 rgb_out[]; };
 
 void main() {
   uvec2 vsize = params.visible.size.xy;
   uint total = vsize.x * vsize.y;
   bool geometric = params.mode.w != 0u;
+  loadVisibleLens();
   ItemRange qItems = itemRange((total + 3u) / 4u);
   for (uint q = qItems.first; q < qItems.end; q += qItems.step) {
-    rgb_out[q] = visibleUndistortedQuad(4u * q, geometric ? rgb_map[q] : uvec4(0u), vsize, geometric);
+    rgb_out[q] = visibleUndistortedQuad(4u * q, vsize, geometric);
   }
 }

@@ -1,5 +1,5 @@
 // The visible image in the undistorted visible grid (the visible half of fusion stage 2):
-// bilinear through the packed undistortion map with a black border (as cv::undistort), or the
+// bilinear at each pixel's distorted source position with a black border (as cv::undistort), or the
 // pixel itself without camera geometry (already registered images). Sampled where a pass needs
 // it (the mask pass's blend, the hot pixels' blend, visibleUndistorted() on request) and never
 // stored per frame: on lavapipe every full-image buffer a pass writes or reads costs about 1.3 ms
@@ -35,25 +35,55 @@ vec3 visibleTap(ivec2 q, uvec2 size) {
   return visibleRgbAt(uint(q.y) * size.x + uint(q.x));
 }
 
-// Output pixel `pixel` (index p) of the undistorted grid; `packed` is its undistortion map entry
-// (used with camera geometry only).
-uint visibleUndistorted(uint p, uint packed, uvec2 pixel, uvec2 vsize, bool geometric) {
+// The visible camera's intrinsics and distortion, read from the parameters once per invocation
+// (loadVisibleLens() before the pixel loop): read per pixel, they cost lavapipe more than the
+// whole undistortion.
+struct VisibleLens {
+  vec4 focalCentre, radial, tangential;
+};
+VisibleLens g_lens;
+void loadVisibleLens() { g_lens = VisibleLens(params.visible.focal_centre, params.visible.radial, params.visible.tangential); }
+
+// The distorted source position of output pixel `pixel` of the undistorted grid (the visible
+// camera's own K), in 1/32 pixel (cv::remap's quantisation) and clamped as clampPosition: the
+// float operations of the CPU reference and of cv::initUndistortRectifyMap's model. Computed where
+// it is used: on lavapipe a map of it (4 bytes a pixel) cost more to read than this arithmetic
+// (the mask pass at 1280x1024: 14.4-16.0 -> 11.8-13.6 ms).
+ivec2 visibleSource(uvec2 pixel, uvec2 vsize) {
+  vec4 fc = g_lens.focalCentre;
+  float k1 = g_lens.radial.x, k2 = g_lens.radial.y, k3 = g_lens.radial.z;
+  float p1 = g_lens.tangential.x, p2 = g_lens.tangential.y;
+  precise float x = (float(pixel.x) - fc.z) / fc.x;
+  precise float y = (float(pixel.y) - fc.w) / fc.y;
+  precise float r2 = x * x + y * y;
+  precise float radial = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3));
+  precise float xy2 = 2.0 * x * y;
+  precise float xd = x * radial + p1 * xy2 + p2 * (r2 + 2.0 * x * x);
+  precise float yd = y * radial + p1 * (r2 + 2.0 * y * y) + p2 * xy2;
+  precise vec2 source = vec2(fc.x * xd + fc.z, fc.y * yd + fc.w);
+  if (!isFiniteBits(source.x) || !isFiniteBits(source.y)) return ivec2(-64);
+  precise vec2 scaled = clamp(source, vec2(-4.0), vec2(vsize) + 4.0) * 32.0;
+  return clampPosition(ivec2(roundEven(scaled)), vsize);
+}
+
+// Output pixel `pixel` (index p) of the undistorted grid.
+uint visibleUndistorted(uint p, uvec2 pixel, uvec2 vsize, bool geometric) {
   if (!geometric) return visibleRgbaAt(min(p, vsize.x * vsize.y - 1u));
   ivec2 base;
   vec4 w;
-  bilinearTaps(unpackRelative(packed, pixel), base, w);
+  bilinearTaps(visibleSource(pixel, vsize), base, w);
   precise vec3 c = visibleTap(base, vsize) * w.x + visibleTap(base + ivec2(1, 0), vsize) * w.y +
                    visibleTap(base + ivec2(0, 1), vsize) * w.z + visibleTap(base + ivec2(1, 1), vsize) * w.w;
   return packRgba(c);
 }
 
-// The four pixels p0 .. p0+3 of a quad (the four-pixel kernels); `packed` holds their map entries.
-uvec4 visibleUndistortedQuad(uint p0, uvec4 packed, uvec2 vsize, bool geometric) {
+// The four pixels p0 .. p0+3 of a quad (the four-pixel kernels).
+uvec4 visibleUndistortedQuad(uint p0, uvec2 vsize, bool geometric) {
   uint y = p0 / vsize.x, x = p0 - y * vsize.x;
-  return uvec4(visibleUndistorted(p0, packed.x, uvec2(x, y), vsize, geometric),
-               visibleUndistorted(p0 + 1u, packed.y, quadPixel(x, y, 1u, vsize.x), vsize, geometric),
-               visibleUndistorted(p0 + 2u, packed.z, quadPixel(x, y, 2u, vsize.x), vsize, geometric),
-               visibleUndistorted(p0 + 3u, packed.w, quadPixel(x, y, 3u, vsize.x), vsize, geometric));
+  return uvec4(visibleUndistorted(p0, uvec2(x, y), vsize, geometric),
+               visibleUndistorted(p0 + 1u, quadPixel(x, y, 1u, vsize.x), vsize, geometric),
+               visibleUndistorted(p0 + 2u, quadPixel(x, y, 2u, vsize.x), vsize, geometric),
+               visibleUndistorted(p0 + 3u, quadPixel(x, y, 3u, vsize.x), vsize, geometric));
 }
 
 #endif

@@ -18,7 +18,13 @@ layout(push_constant) uniform Push {
 
 shared uint s_counts[kNumProjectionOutcomes];
 
+// The camera, read once per invocation (loadCamera(), which beginCounts() calls): read per point,
+// CPU drivers load its 128 bytes lane by lane.
+GpuCamera g_cam;
+void loadCamera() { g_cam = cam; }
+
 void beginCounts() {
+  loadCamera();
   if (gl_LocalInvocationIndex < kNumProjectionOutcomes) s_counts[gl_LocalInvocationIndex] = 0u;
   barrier();
 }
@@ -31,7 +37,7 @@ void endCounts() {
 
 uint projectIndex(uint i, out float depth, out uint pixel) {
   vec2 uv;
-  uint outcome = projectPoint(cam, points[i].xyz, uv, depth, pixel);
+  uint outcome = projectPoint(g_cam, points[i].xyz, uv, depth, pixel);
   if (pc.record != 0u) {
     uv_out[i] = uv;
     atomicAdd(s_counts[outcome], 1u);

@@ -6,6 +6,7 @@
 layout(std430, binding = 2) buffer Depth { uint words[]; };  // [2p] index, [2p+1] depth bits
 
 void main() {
+  loadCamera();
   ItemRange iItems = itemRange(pc.count);
   for (uint i = iItems.first; i < iItems.end; i += iItems.step) {
     float depth;

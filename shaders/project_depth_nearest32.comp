@@ -13,12 +13,13 @@ layout(std430, binding = 2) buffer Depth { uint nearestDepth[]; };
 layout(push_constant) uniform Push { uint count; } pc;
 
 void main() {
+  GpuCamera c = cam;  // read once: read per point, CPU drivers load its 128 bytes lane by lane
   ItemRange iItems = itemRange(pc.count);
   for (uint i = iItems.first; i < iItems.end; i += iItems.step) {
     vec2 uv;
     float depth;
     uint pixel;
-    if (projectPoint(cam, points[i].xyz, uv, depth, pixel) != kProjected) continue;
+    if (projectPoint(c, points[i].xyz, uv, depth, pixel) != kProjected) continue;
     uint bits = floatBitsToUint(depth);
     if (bits < nearestDepth[pixel]) atomicMin(nearestDepth[pixel], bits);
   }

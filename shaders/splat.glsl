@@ -17,6 +17,10 @@ struct SplatParams {
 
 layout(std430, binding = 0) readonly buffer Points { vec4 points[]; };
 layout(std430, binding = 1) readonly buffer Params { SplatParams S; };
+// The parameters, read once per invocation (loadSplatParams() first in main): read per point or
+// pixel, CPU drivers load them lane by lane.
+SplatParams g_s;
+void loadSplatParams() { g_s = S; }
 
 // Pixel centre, depth and radius of point i; false when clipped or behind.
 bool splatOf(uint i, out ivec2 centre, out float depth, out int radius, out uint colour) {
@@ -25,22 +29,22 @@ bool splatOf(uint i, out ivec2 centre, out float depth, out int radius, out uint
   depth = 0.0;
   radius = 0;
   colour = floatBitsToUint(p.w);
-  for (uint k = 0u; k < S.info.w; ++k) {
-    precise float side = ((S.sections[k].x * p.x + S.sections[k].y * p.y) + S.sections[k].z * p.z) + S.sections[k].w;
+  for (uint k = 0u; k < g_s.info.w; ++k) {
+    precise float side = ((g_s.sections[k].x * p.x + g_s.sections[k].y * p.y) + g_s.sections[k].z * p.z) + g_s.sections[k].w;
     if (side < 0.0) return false;
   }
-  mat4 M = S.T_V_W;
+  mat4 M = g_s.T_V_W;
   precise float xv = ((M[0][0] * p.x + M[1][0] * p.y) + M[2][0] * p.z) + M[3][0];
   precise float yv = ((M[0][1] * p.x + M[1][1] * p.y) + M[2][1] * p.z) + M[3][1];
   precise float zv = ((M[0][2] * p.x + M[1][2] * p.y) + M[2][2] * p.z) + M[3][2];
-  if (!(zv > S.splat.z) || !isFiniteBits(xv) || !isFiniteBits(yv)) return false;
-  bool ortho = S.proj.w != 0.0;
-  precise float u = ortho ? S.proj.x * xv + S.proj.y : S.proj.x * (xv / zv) + S.proj.y;
-  precise float v = ortho ? S.proj.x * yv + S.proj.z : S.proj.x * (yv / zv) + S.proj.z;
-  precise float r = ortho ? S.splat.x * S.proj.x * 0.5 : S.splat.x * S.proj.x * 0.5 / zv;
+  if (!(zv > g_s.splat.z) || !isFiniteBits(xv) || !isFiniteBits(yv)) return false;
+  bool ortho = g_s.proj.w != 0.0;
+  precise float u = ortho ? g_s.proj.x * xv + g_s.proj.y : g_s.proj.x * (xv / zv) + g_s.proj.y;
+  precise float v = ortho ? g_s.proj.x * yv + g_s.proj.z : g_s.proj.x * (yv / zv) + g_s.proj.z;
+  precise float r = ortho ? g_s.splat.x * g_s.proj.x * 0.5 : g_s.splat.x * g_s.proj.x * 0.5 / zv;
   if (!(abs(u) < 1e6 && abs(v) < 1e6)) return false;
   centre = ivec2(floor(u + 0.5), floor(v + 0.5));
-  radius = int(min(floor(r + 0.5), S.splat.y));
+  radius = int(min(floor(r + 0.5), g_s.splat.y));
   depth = zv;
   return true;
 }
@@ -52,14 +56,14 @@ bool splatOf(uint i, out ivec2 centre, out float depth, out int radius, out uint
     int r_;                                                                                 \
     uint colour;                                                                            \
     if (splatOf(I, c_, depth, r_, colour)) {                                                \
-      int W_ = int(S.info.x), H_ = int(S.info.y);                                           \
+      int W_ = int(g_s.info.x), H_ = int(g_s.info.y);                                           \
       if (c_.x + r_ >= 0 && c_.y + r_ >= 0 && c_.x - r_ < W_ && c_.y - r_ < H_)             \
         for (int dy = -r_; dy <= r_; ++dy)                                                  \
           for (int dx = -r_; dx <= r_; ++dx) {                                              \
             int x_ = c_.x + dx, y_ = c_.y + dy;                                             \
             if (dx * dx + dy * dy > r_ * r_ + r_ || x_ < 0 || y_ < 0 || x_ >= W_ || y_ >= H_) \
               continue;                                                                     \
-            uint pixel = uint(y_) * S.info.x + uint(x_);                                    \
+            uint pixel = uint(y_) * g_s.info.x + uint(x_);                                    \
             BODY                                                                            \
           }                                                                                 \
     }                                                                                       \

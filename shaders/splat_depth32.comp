@@ -6,7 +6,8 @@
 layout(std430, binding = 2) buffer Frame { uint words[]; };
 
 void main() {
-  ItemRange iItems = itemRange(S.info.z);
+  loadSplatParams();
+  ItemRange iItems = itemRange(g_s.info.z);
   for (uint i = iItems.first; i < iItems.end; i += iItems.step)
     FOR_EACH_COVERED_PIXEL(i, { atomicMin(words[2u * pixel + 1u], floatBitsToUint(depth)); })
 }

@@ -8,7 +8,8 @@
 layout(std430, binding = 2) buffer Frame { uint64_t frame[]; };
 
 void main() {
-  ItemRange iItems = itemRange(S.info.z);
+  loadSplatParams();
+  ItemRange iItems = itemRange(g_s.info.z);
   for (uint i = iItems.first; i < iItems.end; i += iItems.step)
     FOR_EACH_COVERED_PIXEL(i, { atomicMin(frame[pixel], (uint64_t(floatBitsToUint(depth)) << 32) | uint64_t(colour)); })
 }

@@ -54,6 +54,22 @@ layout(std430, binding = 5) readonly buffer Label { uint label[]; };
 layout(std430, binding = 13) buffer VisibleList { uint visibleList[]; };
 layout(std430, binding = 14) buffer Seen { uint seen[]; };
 
+// The parameters every point uses, read once per invocation (loadParams): read per point, CPU
+// drivers load them lane by lane (the depth pass alone: 62 -> 52 ms for 1M points).
+GpuCamera g_cam;
+vec4 g_range, g_voxel, g_incidence;
+uvec4 g_flags, g_window, g_table, g_image;
+void loadParams() {
+  g_cam = P.cam;
+  g_range = P.range;
+  g_voxel = P.voxel;
+  g_incidence = P.incidence;
+  g_flags = P.flags;
+  g_window = P.window;
+  g_table = P.table;
+  g_image = P.image;
+}
+
 uint visibleWord(uint i) { return rgb[i]; }
 #include "visible_decode.glsl"
 
@@ -61,7 +77,7 @@ shared uint s_tally[19];
 
 // The RGB image's kind, one kernel each (gpu/src/voxel_map.cpp): decoding code that a dispatch
 // does not run still slows it on CPU drivers. 0: RGBA8; 1: a raw mono8, rgb8 or bgr8 frame
-// (P.image: format, row stride); 2: a raw Bayer frame.
+// (g_image: format, row stride); 2: a raw Bayer frame.
 layout(constant_id = 1) const uint kRgbSource = 0u;
 // A kernel variant that only lists the visible points (the depth test, no map access, no counts).
 layout(constant_id = 2) const bool kListVisible = false;
@@ -69,14 +85,14 @@ layout(constant_id = 2) const bool kListVisible = false;
 // Texels (xa, y) and (xb, y) of the RGB image as RGBA8.
 uvec2 rgbPair(uint xa, uint xb, uint y, uint W, uint H) {
   if (kRgbSource == 2u)
-    return uvec2(packRgba8(visiblePixel(xa, y, W, H, P.image.y, kFormatBayerRggb8)),
-                 packRgba8(visiblePixel(xb, y, W, H, P.image.y, kFormatBayerRggb8)));
-  if (kRgbSource == 1u) return visiblePixelPair(xa, xb, y, P.image.y, P.image.x);
+    return uvec2(packRgba8(visiblePixel(xa, y, W, H, g_image.y, kFormatBayerRggb8)),
+                 packRgba8(visiblePixel(xb, y, W, H, g_image.y, kFormatBayerRggb8)));
+  if (kRgbSource == 1u) return visiblePixelPair(xa, xb, y, g_image.y, g_image.x);
   return uvec2(rgb[y * W + xa], rgb[y * W + xb]);
 }
 
 bool voxelOf(vec3 p, out ivec3 c, out uvec3 q) {
-  precise vec3 s = p * P.voxel.y;
+  precise vec3 s = p * g_voxel.y;
   vec3 f = floor(s);
   c = ivec3(0);
   q = uvec3(0u);
@@ -109,7 +125,7 @@ uint bilinear(uint c00, uint c10, uint c01, uint c11, uint shift, float ax, floa
 // clamped, invalid taps skipped and the weights renormalised. An invalid pixel stays invalid.
 float temperatureAt(int px, int py, int W, int H) {
   float own = temperature(py * W + px);
-  int R = int(P.table.z);
+  int R = int(g_table.z);
   if (R == 0 || !isFiniteBits(own)) return own;
   if (px >= R && py >= R && px + R < W && py + R < H) {
     precise float sum = 0.0;
@@ -124,7 +140,7 @@ float temperatureAt(int px, int py, int W, int H) {
         sum += P.taps[i >> 2][i & 3] * mirrored;
       }
     if (isFiniteBits(sum)) {
-      precise float t = sum / uintBitsToFloat(P.table.w);
+      precise float t = sum / uintBitsToFloat(g_table.w);
       return t;
     }
   }
@@ -145,22 +161,23 @@ float temperatureAt(int px, int py, int W, int H) {
 }
 
 void main() {
+  loadParams();
   if (gl_LocalInvocationIndex < 19u) s_tally[gl_LocalInvocationIndex] = 0u;
   barrier();
-  uint W = P.cam.size.x, H = P.cam.size.y;
+  uint W = g_cam.size.x, H = g_cam.size.y;
   // Per-thread tallies, merged into shared memory once at the end (an atomic per point and
   // outcome costs more than the point's own work on CPU drivers).
   uint nPoints = 0u, nNew = 0u, nUpdated = 0u, nDropped = 0u, nProbeFail = 0u, nProjected = 0u, nVisible = 0u,
        nOccluded = 0u, nRgb = 0u, nTemperature = 0u, nHot = 0u, nOutOfView = 0u, nOblique = 0u, nSaturated = 0u;
-  bool overList = P.incidence.z != 0.0;
-  ItemRange iItems = itemRange(overList ? min(visibleList[0], P.window.w) : P.window.w);
+  bool overList = g_incidence.z != 0.0;
+  ItemRange iItems = itemRange(overList ? min(visibleList[0], g_window.w) : g_window.w);
   for (uint k = iItems.first; k < iItems.end; k += iItems.step) {
     uint i = overList ? visibleList[1u + k] : k;
     vec4 point = points[i];
     vec3 p = point.xyz;
     ++nPoints;
     // A deferred pass's centroid that no camera listed (w = 0): no camera sees it, by this test.
-    if (P.incidence.y != 0.0 && point.w == 0.0) continue;
+    if (g_incidence.y != 0.0 && point.w == 0.0) continue;
     ivec3 c;
     uvec3 q;
     if (!isFiniteBits(p.x) || !isFiniteBits(p.y) || !isFiniteBits(p.z) || !voxelOf(p, c, q)) {
@@ -172,11 +189,11 @@ void main() {
     int px = 0, py = 0;  // the pixel's column and row
     vec2 uv = vec2(0.0);
     uint w = 0u;
-    if (P.flags.x != 0u) {
+    if (g_flags.x != 0u) {
       float depth;
-      if (projectPoint(P.cam, p, uv, depth, pixel) == kProjected) {
+      if (projectPoint(g_cam, p, uv, depth, pixel) == kProjected) {
         ++nProjected;
-        mat4 M = P.cam.T_C_W;
+        mat4 M = g_cam.T_C_W;
         precise float xc = ((M[0][0] * p.x + M[1][0] * p.y) + M[2][0] * p.z) + M[3][0];
         precise float yc = ((M[0][1] * p.x + M[1][1] * p.y) + M[2][1] * p.z) + M[3][1];
         precise float r = sqrt((xc * xc + yc * yc) + depth * depth);
@@ -185,15 +202,15 @@ void main() {
         precise float fu = floor(uv.x + 0.5), fv = floor(uv.y + 0.5);
         px = int(fu);
         py = int(fv);
-        int m = int(P.window.y);
-        if (r >= P.range.x && r <= P.range.y && px >= m && py >= m && px + m < int(W) && py + m < int(H)) {
+        int m = int(g_window.y);
+        if (r >= g_range.x && r <= g_range.y && px >= m && py >= m && px + m < int(W) && py + m < int(H)) {
           // window.x = 0: the depth image already holds each pixel's window minimum (the image
           // passes). Else the minimum over the window here, skipped where the point is occluded at
           // its own pixel already (the window's minimum is at most the own pixel's, and rounding
           // is monotonic).
           uint nearest = windowDepth(pixel);
-          int rad = int(P.window.x);
-          precise float ownLimit = uintBitsToFloat(nearest) * (1.0 + P.range.z);
+          int rad = int(g_window.x);
+          precise float ownLimit = uintBitsToFloat(nearest) * (1.0 + g_range.z);
           if (rad > 0 && depth <= ownLimit) {
             for (int dy = -rad; dy <= rad; ++dy)
               for (int dx = -rad; dx <= rad; ++dx) {
@@ -202,7 +219,7 @@ void main() {
                   nearest = min(nearest, windowDepth(uint(y) * W + uint(x)));
               }
           }
-          precise float limit = uintBitsToFloat(nearest) * (1.0 + P.range.z);
+          precise float limit = uintBitsToFloat(nearest) * (1.0 + g_range.z);
           visible = depth <= limit;
           if (kListVisible) {
             if (visible && atomicOr(seen[i], 1u) == 0u) visibleList[1u + atomicAdd(visibleList[0], 1u)] = i;
@@ -212,21 +229,21 @@ void main() {
           // surfaces around the voxel (the corner it sits on, the background past a silhouette).
           vec3 n;
           bool oblique = false;
-          if (visible && P.incidence.y != 0.0 && !(point.w >= 2.0)) {
+          if (visible && g_incidence.y != 0.0 && !(point.w >= 2.0)) {
             oblique = true;  // no normal to judge the angle by
             visible = false;
-          } else if (visible && P.incidence.x > 0.0 && decodeCentreNormal(point.w, n)) {
+          } else if (visible && g_incidence.x > 0.0 && decodeCentreNormal(point.w, n)) {
             precise vec3 nc = vec3(M[0][0] * n.x + M[1][0] * n.y + M[2][0] * n.z,
                                    M[0][1] * n.x + M[1][1] * n.y + M[2][1] * n.z,
                                    M[0][2] * n.x + M[1][2] * n.y + M[2][2] * n.z);
             precise float along = abs((nc.x * xc + nc.y * yc) + nc.z * depth);
             precise float len = sqrt((n.x * n.x + n.y * n.y) + n.z * n.z);
-            oblique = along < (P.incidence.x * r) * len;
+            oblique = along < (g_incidence.x * r) * len;
             visible = !oblique;
           }
           if (oblique) ++nOblique; else if (visible) ++nVisible; else ++nOccluded;
           if (visible) {
-            precise float rs = r / P.range.w;
+            precise float rs = r / g_range.w;
             precise float wf = (1.0 / (1.0 + rs * rs)) * (depth / r) * 63.0 + 0.5;
             w = clamp(uint(wf), 1u, 63u);
           }
@@ -235,15 +252,15 @@ void main() {
         }
       }
     }
-    if (P.table.y == 0u && !visible) continue;  // camera samples only
+    if (g_table.y == 0u && !visible) continue;  // camera samples only
     uvec2 key = packKey(c);
     // Warm the geometry line of the key's home slot with a plain read before the atomics below:
     // CPU drivers run atomics one after another, and a cache miss inside each serialises them,
     // while plain reads of all lanes overlap. (The count can never be all ones: that would be
     // 2^32 points in one voxel, so the test only keeps the read alive.)
-    if (slotGeometry(hashKey(key) & (P.table.x - 1u)).x == 0xffffffffu) ++nProbeFail;
+    if (slotGeometry(hashKey(key) & (g_table.x - 1u)).x == 0xffffffffu) ++nProbeFail;
     bool isNew;
-    uint s = insertKey(key, i + 1u, P.table.x, isNew);
+    uint s = insertKey(key, i + 1u, g_table.x, isNew);
     if (s == kNoSlot) {
       ++nProbeFail;
       continue;
@@ -251,7 +268,7 @@ void main() {
     if (isNew) ++nNew; else ++nUpdated;
     // A voxel's sums stop at the limits (voxel_table.glsl): the sample is counted, not added.
     // (Threads of one dispatch may pass the test together: the limits leave room for that.)
-    if (P.table.y != 0u) {
+    if (g_table.y != 0u) {
       if (slotPoints(s) < kPointLimit) ADD_GEOMETRY(s, 1u, q.x, q.y, q.z)
       else ++nSaturated;
     }
@@ -260,16 +277,16 @@ void main() {
     // the same numbers. Others test before the atomic (times change once per frame per voxel; a
     // stale read only costs an atomic that does nothing).
     if (isNew) {
-      slots[s].times = uvec2(P.window.z, ~P.window.z);
+      slots[s].times = uvec2(g_window.z, ~g_window.z);
     } else {
       uvec2 seen = slots[s].times;
-      if (seen.x > P.window.z) atomicMin(slots[s].times.x, P.window.z);
-      if (seen.y > ~P.window.z) atomicMin(slots[s].times.y, ~P.window.z);
+      if (seen.x > g_window.z) atomicMin(slots[s].times.x, g_window.z);
+      if (seen.y > ~g_window.z) atomicMin(slots[s].times.y, ~g_window.z);
     }
     if (!visible) continue;
     if (readCameraLines(s)) ++nProbeFail;  // warms the lines, as above
     uint hot = 0u;
-    if (P.flags.y != 0u) {
+    if (g_flags.y != 0u) {
       precise float x0 = floor(uv.x), y0 = floor(uv.y);
       precise float ax = uv.x - x0, ay = uv.y - y0;
       uint xa = uint(clamp(int(x0), 0, int(W) - 1)), xb = uint(clamp(int(x0) + 1, 0, int(W) - 1));
@@ -287,7 +304,7 @@ void main() {
         ++nSaturated;
       }
     }
-    if (P.flags.z != 0u) {
+    if (g_flags.z != 0u) {
       float t = temperatureAt(px, py, int(W), int(H));
       if (isFiniteBits(t) && abs(slotTemperatureSum(s)) >= kTemperatureSumLimit) {
         ++nSaturated;
@@ -304,7 +321,7 @@ void main() {
         if (extra[s].notMin < ~ordered) atomicMax(extra[s].notMin, ~ordered);
         if (extra[s].maxT < ordered) atomicMax(extra[s].maxT, ordered);
         ++nTemperature;
-        if (P.flags.w != 0u && label[pixel] != 0u) {
+        if (g_flags.w != 0u && label[pixel] != 0u) {
           hot = 1u;
           ++nHot;
         }

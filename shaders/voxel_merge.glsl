@@ -49,28 +49,30 @@ void evict(uint i, uvec4 slot, uvec4 g) {
 uvec2 ownerKey(uint ownerId) { return srcSlots[ownerId - 1u].xy; }
 
 void main() {
-  ItemRange iItems = itemRange(M.info.x);
+  // Read once: read per voxel, CPU drivers load the parameters lane by lane.
+  MergeParams m = M;
+  ItemRange iItems = itemRange(m.info.x);
   for (uint i = iItems.first; i < iItems.end; i += iItems.step) {
     uvec4 slot = srcSlots[i];
     uvec2 k = slot.xy;
     uvec4 g = srcGeo[i];
     uvec4 e = srcExtra[i];
     if (k == kEmptyKey || !voxelPresent(g.x, e.w)) continue;
-    if (M.info.y == 0u) {
-      if (outsideSphere(k, M.voxel.x, M.centreRadius2)) {
+    if (m.info.y == 0u) {
+      if (outsideSphere(k, m.voxel.x, m.centreRadius2)) {
         atomicAdd(counters[cEvicted], 1u);
         evict(i, slot, g);
         continue;
       }
     }
     bool isNew;
-    uint s = insertKey(k, i + 1u, M.info.w, isNew);
+    uint s = insertKey(k, i + 1u, m.info.w, isNew);
     if (s == kNoSlot) {
       atomicAdd(counters[cProbeFail], 1u);
-      if (M.info.y == 0u) evict(i, slot, g);
+      if (m.info.y == 0u) evict(i, slot, g);
       continue;
     }
-    atomicAdd(counters[M.info.z + (isNew ? 0u : 1u)], 1u);
+    atomicAdd(counters[m.info.z + (isNew ? 0u : 1u)], 1u);
     ADD_GEOMETRY(s, g.x, g.y, g.z, g.w)
     uvec4 c = srcColour[i];
     if (c != uvec4(0u)) {
@@ -87,6 +89,6 @@ void main() {
     if (e.w != 0u) ADD_U64(extra[s].hotObs, e.z, e.w);
     atomicMin(slots[s].times.x, slot.z);
     atomicMin(slots[s].times.y, slot.w);
-    if (M.info.y == 0u) clearSource(i);
+    if (m.info.y == 0u) clearSource(i);
   }
 }

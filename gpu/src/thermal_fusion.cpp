@@ -71,38 +71,6 @@ struct VisibleSampler {
 // Visible-grid buffers that the four-pixel kernels access as vec4/uvec4.
 std::size_t quadPadded(std::size_t pixels) { return (pixels + 3) / 4 * 4; }
 
-// The visible undistortion map (the camera's own K), fixed for the life of the fusion: per output
-// pixel the distorted source position in 1/32 pixel (OpenCV's remap quantisation), packed as the
-// int16 displacement from the pixel itself (shaders/fusion.glsl, unpackRelative). The float
-// operations are those of the CPU reference and of cv::initUndistortRectifyMap's model.
-std::vector<std::uint32_t> visibleUndistortionMap(const GpuCamera& cam, int w, int h) {
-  std::vector<std::uint32_t> map(quadPadded(std::size_t(w) * std::size_t(h)), 0u);
-  const float fx = cam.focal_centre.x, fy = cam.focal_centre.y, cx = cam.focal_centre.z, cy = cam.focal_centre.w;
-  const float k1 = cam.radial.x, k2 = cam.radial.y, k3 = cam.radial.z, p1 = cam.tangential.x, p2 = cam.tangential.y;
-  const auto quantise = [](float pos, int size) {
-    // Clamped to [-2, size + 1] pixels as shaders/fusion.glsl clampPosition (no result changes).
-    if (!std::isfinite(pos)) return -64;
-    const float q = std::nearbyint(std::clamp(pos, -4.0f, float(size) + 4.0f) * 32.0f);
-    return std::clamp(static_cast<int>(q), -64, (size + 1) * 32);
-  };
-  for (int v = 0; v < h; ++v)
-    for (int u = 0; u < w; ++u) {
-      const float x = (float(u) - cx) / fx, y = (float(v) - cy) / fy;
-      const float r2 = x * x + y * y;
-      const float radial = 1.0f + r2 * (k1 + r2 * (k2 + r2 * k3));
-      const float xy2 = 2.0f * x * y;
-      const float xd = x * radial + p1 * xy2 + p2 * (r2 + 2.0f * x * x);
-      const float yd = y * radial + p1 * (r2 + 2.0f * y * y) + p2 * xy2;
-      const int dx = quantise(fx * xd + cx, w) - 32 * u, dy = quantise(fy * yd + cy, h) - 32 * v;
-      if (dx < -32768 || dx > 32767 || dy < -32768 || dy > 32767)
-        throw InputError("fusion: the visible camera's distortion moves pixel (" + std::to_string(u) + ", " +
-                         std::to_string(v) + ") by more than 1023 pixels; check its intrinsics");
-      map[std::size_t(v) * std::size_t(w) + std::size_t(u)] =
-          (std::uint32_t(dx) & 0xffffu) | (std::uint32_t(dy) << 16);
-    }
-  return map;
-}
-
 void requireSize(const Image& img, int w, int h, const char* what) {
   if (img.width != w || img.height != h)
     throw InputError(std::string("fusion: ") + what + " image is " + std::to_string(img.width) + "x" +
@@ -176,7 +144,7 @@ struct ThermalFusion::Impl {
   std::size_t visibleStride = 0;
   Buffer<float> depth;
   Buffer<std::uint32_t> visibleRgba, visibleUndist;
-  Buffer<std::uint32_t> rgbMap, thermalMap;  // packed (shaders/fusion.glsl)
+  Buffer<std::uint32_t> thermalMap;  // packed (shaders/fusion.glsl)
   Buffer<float> thermalT, temperature, smoothed;
   Buffer<std::uint32_t> histogramBuf;
   Buffer<GpuThreshold> state;
@@ -202,9 +170,9 @@ struct ThermalFusion::Impl {
         mask(c,
              KernelDesc{"fusion_mask",
                         {Access::Read, Access::Read, Access::ReadWrite, Access::ReadWrite, Access::Write, Access::Write,
-                         Access::Read, Access::ReadTexels, Access::Write, Access::ReadTexels},
+                         Access::ReadTexels, Access::Write, Access::ReadTexels},
                         sizeof(FlagPush), kGroup, {cfg.blend ? 1u : 0u}},
-             9, full && c.device().features.rgb8TexelBuffers),
+             8, full && c.device().features.rgb8TexelBuffers),
         merge(c, desc("fusion_cc_merge", {Access::Read, Access::ReadWrite, Access::Read, Access::Read, Access::Read}, 0)),
         regionStats(c, desc("fusion_region_stats",
                             {Access::Read, Access::ReadWrite, Access::ReadWrite, Access::ReadWrite, Access::Read,
@@ -214,10 +182,10 @@ struct ThermalFusion::Impl {
         blend(c,
               desc("fusion_blend",
                    {Access::Read, Access::ReadTexels, Access::Read, Access::Read, Access::Read, Access::Read, Access::Read,
-                    Access::ReadWrite, Access::ReadWrite, Access::Read, Access::Read, Access::Read},
+                    Access::ReadWrite, Access::ReadWrite, Access::Read, Access::Read},
                    0),
               1, full && c.device().features.rgb8TexelBuffers),
-        visible(c, desc("fusion_visible", {Access::Read, Access::ReadTexels, Access::Read, Access::Write}, 0), 1,
+        visible(c, desc("fusion_visible", {Access::Read, Access::ReadTexels, Access::Write}, 0), 1,
                 full && c.device().features.rgb8TexelBuffers),
         thermalMask(c, desc("fusion_thermal_mask", {Access::Read, Access::Read, Access::Read, Access::Write}, 0)),
         paramsBuf(c, 1, "fusion params"),
@@ -226,7 +194,6 @@ struct ThermalFusion::Impl {
         depth(c, vgrid, "depth"),
         visibleRgba(c, full ? std::size_t(vw) * vh : 1, "visible rgba"),
         visibleUndist(c, quadPadded(vgrid), "visible undistorted"),
-        rgbMap(c, geo ? quadPadded(vgrid) : 0, "visible undistortion map"),
         thermalMap(c, geo ? quadPadded(vgrid) : 0, "thermal registration map"),
         thermalT(c, quadPadded(std::size_t(tw) * std::size_t(th)), "thermal temperature"),
         temperature(c, quadPadded(vgrid), "registered temperature"),
@@ -274,8 +241,6 @@ ThermalFusion::ThermalFusion(Context& context, int visibleWidth, int visibleHeig
     p.visible = p.thermal = toGpuCamera(same, Eigen::Isometry3d::Identity());
   }
   p.T_T_V = p.thermal.T_C_W;
-  if (geometry && config.visibleGridProducts)
-    impl_->rgbMap.upload(std::span<const std::uint32_t>(visibleUndistortionMap(p.visible, visibleWidth, visibleHeight)));
   const Radiometry& r = config.radiometry;
   if (r.model == RadiometricModel::Linear) p.radiometric = {float(r.gain), float(r.offset), 0, 0};
   if (r.model == RadiometricModel::Planck) {
@@ -401,7 +366,7 @@ void ThermalFusion::record(Stream& s, const Image& visible, const Image& thermal
   const Buffer<std::uint32_t>& visibleTexels = f.rawVisible ? f.visibleRaw : f.visibleRgba;
   const Kernel& mask = f.mask(f.rawVisible);
   s.dispatch(mask, mask.groupsFor((vpix + 3) / 4),
-             {&f.paramsBuf, &f.temperature, &f.state, &f.smoothed, &f.labels, &f.hotList, &f.rgbMap, &f.lut, &f.fused,
+             {&f.paramsBuf, &f.temperature, &f.state, &f.smoothed, &f.labels, &f.hotList, &f.lut, &f.fused,
               &visibleTexels},
              FlagPush{resetFlag});
   s.stage("fusion_cc_merge");
@@ -418,7 +383,7 @@ void ThermalFusion::record(Stream& s, const Image& visible, const Image& thermal
     const Kernel& blend = f.blend(f.rawVisible);
     s.dispatch(blend, blend.groupsFor(vpix),
                {&f.paramsBuf, &visibleTexels, &f.smoothed, &f.labels, &f.regionOf, &f.regionsBuf, &f.lut, &f.fused,
-                &f.hotLabel, &f.hotList, &f.state, &f.rgbMap},
+                &f.hotLabel, &f.hotList, &f.state},
                nullptr, 0);
   }
   s.stage("fusion_thermal_mask");
@@ -517,7 +482,7 @@ Image ThermalFusion::visibleUndistorted() const {
   Stream s(f.ctx);
   s.begin();
   s.dispatch(k, k.groupsFor((std::uint32_t(f.vw * f.vh) + 3) / 4),
-             {&f.paramsBuf, f.rawVisible ? &f.visibleRaw : &f.visibleRgba, &f.rgbMap, &f.visibleUndist}, nullptr, 0);
+             {&f.paramsBuf, f.rawVisible ? &f.visibleRaw : &f.visibleRgba, &f.visibleUndist}, nullptr, 0);
   s.run();
   return rgbImage(f.visibleUndist, f.vw, f.vh);
 }

@@ -91,8 +91,7 @@ class ThermalFusion {
  public:
   // Sizes of the frames to come; throws InputError for zero sizes, a bad config, registered
   // images (no geometry) of different sizes, and, with geometry, a thermal image of more than
-  // 2044 pixels a side or a visible distortion that moves a pixel by more than 1023 pixels (the
-  // limits of the packed registration maps).
+  // 2044 pixels a side (the limit of the packed registration map).
   ThermalFusion(Context& context, int visibleWidth, int visibleHeight, int thermalWidth, int thermalHeight,
                 const FusionConfig& config, std::optional<FusionGeometry> geometry = std::nullopt);
   ~ThermalFusion();
