@@ -5,6 +5,7 @@ thermomap_add_shader_library(thermomap_shaders
     project_depth_min32.comp
     project_depth_index32.comp
     project_depth_nearest32.comp
+    project_depth_clear.comp
     project_depth_window.comp
     image_stats_partial_subgroup.comp
     image_stats_partial_shared.comp

@@ -10,6 +10,10 @@ layout(local_size_x_id = 0) in;
 layout(std430, binding = 0) readonly buffer Points { vec4 points[]; };
 layout(std430, binding = 1) readonly buffer Camera { GpuCamera cam; };
 layout(std430, binding = 2) buffer Depth { uint nearestDepth[]; };
+// Each point's pixel (kNoPixel: not projected), so that the next pass empties only these
+// (project_depth_clear.comp).
+layout(std430, binding = 3) writeonly buffer PixelOf { uint pixelOf[]; };
+const uint kNoPixel = 0xffffffffu;
 layout(push_constant) uniform Push { uint count; } pc;
 
 void main() {
@@ -19,7 +23,11 @@ void main() {
     vec2 uv;
     float depth;
     uint pixel;
-    if (projectPoint(c, points[i].xyz, uv, depth, pixel) != kProjected) continue;
+    if (projectPoint(c, points[i].xyz, uv, depth, pixel) != kProjected) {
+      pixelOf[i] = kNoPixel;
+      continue;
+    }
+    pixelOf[i] = pixel;
     uint bits = floatBitsToUint(depth);
     if (bits < nearestDepth[pixel]) atomicMin(nearestDepth[pixel], bits);
   }

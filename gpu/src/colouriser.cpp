@@ -23,8 +23,10 @@ struct Colouriser::Impl {
         nearestDepth(context, std::size_t(std::max(cam.width, 1)) * std::size_t(std::max(cam.height, 1)),
                      "colouriser depth"),
         rowDepth(context, nearestDepth.size(), "colouriser window rows"),
-        depthPass(context, KernelDesc{"project_depth_nearest32", {Access::Read, Access::Read, Access::ReadWrite}, 4,
-                                      128, {}}),
+        pixelOf(context, std::max<std::size_t>(points, 1), "colouriser depth pixels"),
+        depthPass(context, KernelDesc{"project_depth_nearest32",
+                                      {Access::Read, Access::Read, Access::ReadWrite, Access::Write}, 4, 128, {}}),
+        clearPass(context, KernelDesc{"project_depth_clear", {Access::Read, Access::Write}, 4, 128, {}}),
         window(context, KernelDesc{"project_depth_window", {Access::Read, Access::Write}, 16, 128, {}}) {}
   CameraModel camera;
   std::size_t maxPoints;
@@ -32,7 +34,14 @@ struct Colouriser::Impl {
   Buffer<std::uint32_t> nearestDepth;  // per pixel: float bits of the nearest depth, all ones = empty;
                                        // after the window passes, the nearest in the pixel's window
   Buffer<std::uint32_t> rowDepth;      // between the two window passes
-  Kernel depthPass, window;
+  // The depth pass's pixel per point. The next pass empties just those pixels when they are the
+  // only ones the last pass wrote (no window passes) and few (kClearListedShare): a scattered store
+  // costs lavapipe about what 16 pixels of a fill do (a scan of 24k points into 1280x1024: the
+  // colourise call 6.5-6.9 -> 5.6 ms; 1M points into 3840x2160 gain nothing).
+  Buffer<std::uint32_t> pixelOf;
+  std::size_t pixelsListed = 0;  // points of the last recorded pass (streams recorded are run)
+  bool wholeImageDirty = true;   // first pass, or the window passes wrote every pixel
+  Kernel depthPass, clearPass, window;
   struct DepthPass {
     const RawBuffer* points;
     std::size_t count;
@@ -179,8 +188,15 @@ bool Colouriser::recordDepthPass(Stream& stream, const Buffer<glm::vec4>& points
   const auto n = static_cast<std::uint32_t>(count);
   stream.stage(settings.stagePrefix + "project");
   stream.update(c.gpuCamera, &cam, sizeof(cam));
-  stream.fill(c.nearestDepth, kEmptyDepthWord);
-  stream.dispatch(c.depthPass, c.depthPass.groupsFor(n), {&points, &c.gpuCamera, &c.nearestDepth}, n);
+  if (c.wholeImageDirty || c.pixelsListed > pixels / 16) {
+    stream.fill(c.nearestDepth, kEmptyDepthWord);
+  } else if (c.pixelsListed > 0) {
+    const auto listed = static_cast<std::uint32_t>(c.pixelsListed);
+    stream.dispatch(c.clearPass, c.clearPass.groupsFor(listed), {&c.pixelOf, &c.nearestDepth}, listed);
+  }
+  stream.dispatch(c.depthPass, c.depthPass.groupsFor(n), {&points, &c.gpuCamera, &c.nearestDepth, &c.pixelOf}, n);
+  c.pixelsListed = count;
+  c.wholeImageDirty = false;
   // The image passes take four pixels at a time: image widths that are a multiple of 4 and
   // windows of radius <= 4; elsewhere the window is found per point.
   const bool imagePassesFit = settings.neighbourhood > 0 && settings.neighbourhood <= 4 && c.camera.width % 4 == 0;
@@ -196,6 +212,7 @@ bool Colouriser::recordDepthPass(Stream& stream, const Buffer<glm::vec4>& points
     stream.stage(settings.stagePrefix + "depth window");
     stream.dispatch(c.window, groups, {&c.nearestDepth, &c.rowDepth}, WindowPush{w4, h, r, 0});
     stream.dispatch(c.window, groups, {&c.rowDepth, &c.nearestDepth}, WindowPush{w4, h, r, 1});
+    c.wholeImageDirty = true;
   }
   return imagePasses;
 }

@@ -1299,6 +1299,17 @@ TEST_F(ColouriserTest, AFramesDepthsAreGoneByTheNextFrame) {
   const auto [afterPassesSeen, afterPassesHidden] = frame(backBuf, back.size(), W::Auto);
   EXPECT_EQ(afterPassesSeen, backSeen);
   EXPECT_EQ(afterPassesHidden, 0u);
+  // A frame of few points (under a 16th of the pixels): the next one empties just its pixels.
+  const std::vector<glm::vec4> patch = wall(2.0f, 0.5f);
+  ASSERT_LT(16 * patch.size(), std::size_t(cam.width * cam.height));
+  Buffer<glm::vec4> patchBuf(context(), patch.size(), "patch");
+  patchBuf.upload(patch);
+  EXPECT_EQ(frame(patchBuf, patch.size(), W::Auto).first, patch.size());
+  const auto [afterPatchSeen, afterPatchHidden] = frame(backBuf, back.size(), W::Auto);
+  EXPECT_EQ(afterPatchSeen, backSeen);
+  EXPECT_EQ(afterPatchHidden, 0u);
+  EXPECT_EQ(frame(patchBuf, patch.size(), W::Auto).first, patch.size());
+  EXPECT_EQ(frame(patchBuf, patch.size(), W::Auto).first, patch.size()) << "a patch behind nothing";
 }
 
 TEST_F(ColouriserTest, BadInputIsAClearErrorOrCounted) {
