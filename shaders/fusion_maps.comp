@@ -16,21 +16,24 @@ layout(push_constant) uniform Push { uint use_depth; } pc;
 void main() {
   uvec2 vsize = params.visible.size.xy;
   uint total = vsize.x * vsize.y;
+  // Read once: read per pixel, CPU drivers load the parameters lane by lane.
+  GpuCamera thermal = params.thermal;
+  vec4 fc = params.visible.focal_centre;
+  float sceneDepth = params.blend.w;
   ItemRange pItems = itemRange(total);
   for (uint p = pItems.first; p < pItems.end; p += pItems.step) {
     uint v = p / vsize.x, u = p - v * vsize.x;
-    vec4 fc = params.visible.focal_centre;
     precise float x = (float(u) - fc.z) / fc.x;
     precise float y = (float(v) - fc.w) / fc.y;
     uint packed = kNoPacked;
-    float d = pc.use_depth != 0u ? depth[p] : params.blend.w;
+    float d = pc.use_depth != 0u ? depth[p] : sceneDepth;
     if (isFiniteBits(d) && d > 0.0) {
       vec2 tuv;
       float tz;
       uint pixel;
       // projectPoint applies the thermal camera's T_C_W, which holds T_T_V.
-      if (projectPoint(params.thermal, vec3(x * d, y * d, d), tuv, tz, pixel) == kProjected)
-        packed = packAbsolute(quantisePosition(tuv), params.thermal.size.xy);
+      if (projectPoint(thermal, vec3(x * d, y * d, d), tuv, tz, pixel) == kProjected)
+        packed = packAbsolute(quantisePosition(tuv), thermal.size.xy);
     }
     t_map[p] = packed;
   }
