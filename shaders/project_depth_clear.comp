@@ -9,14 +9,15 @@ layout(std430, binding = 0) readonly buffer PixelOf { uint pixelOf[]; };
 layout(std430, binding = 1) writeonly buffer Depth { uint nearestDepth[]; };
 layout(push_constant) uniform Push { uint count; } pc;
 
-const uint kNoPixel = 0xffffffffu;
 const uint kEmptyDepth = 0xffffffffu;
 
 void main() {
   uint count = pc.count;
+  // Not-projected points are listed as all ones, outside the image like anything else left out.
+  uint pixels = uint(nearestDepth.length());
   ItemRange iItems = itemRange(count);
   for (uint i = iItems.first; i < iItems.end; i += iItems.step) {
     uint p = pixelOf[i];
-    if (p != kNoPixel) nearestDepth[p] = kEmptyDepth;
+    if (p < pixels) nearestDepth[p] = kEmptyDepth;
   }
 }

@@ -39,7 +39,9 @@ struct Colouriser::Impl {
   // costs lavapipe about what 16 pixels of a fill do (a scan of 24k points into 1280x1024: the
   // colourise call 6.5-6.9 -> 5.6 ms; 1M points into 3840x2160 gain nothing).
   Buffer<std::uint32_t> pixelOf;
-  std::size_t pixelsListed = 0;  // points of the last recorded pass (streams recorded are run)
+  // The most points of a pass since the last fill: pixelOf[0, pixelsListed) holds every pixel
+  // written since (a superset, even where a recorded stream was never run).
+  std::size_t pixelsListed = 0;
   bool wholeImageDirty = true;   // first pass, or the window passes wrote every pixel
   Kernel depthPass, clearPass, window;
   struct DepthPass {
@@ -190,12 +192,13 @@ bool Colouriser::recordDepthPass(Stream& stream, const Buffer<glm::vec4>& points
   stream.update(c.gpuCamera, &cam, sizeof(cam));
   if (c.wholeImageDirty || c.pixelsListed > pixels / 16) {
     stream.fill(c.nearestDepth, kEmptyDepthWord);
+    c.pixelsListed = 0;
   } else if (c.pixelsListed > 0) {
     const auto listed = static_cast<std::uint32_t>(c.pixelsListed);
     stream.dispatch(c.clearPass, c.clearPass.groupsFor(listed), {&c.pixelOf, &c.nearestDepth}, listed);
   }
   stream.dispatch(c.depthPass, c.depthPass.groupsFor(n), {&points, &c.gpuCamera, &c.nearestDepth, &c.pixelOf}, n);
-  c.pixelsListed = count;
+  c.pixelsListed = std::max(c.pixelsListed, count);
   c.wholeImageDirty = false;
   // The image passes take four pixels at a time: image widths that are a multiple of 4 and
   // windows of radius <= 4; elsewhere the window is found per point.
