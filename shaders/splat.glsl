@@ -56,14 +56,14 @@ bool splatOf(uint i, out ivec2 centre, out float depth, out int radius, out uint
     int r_;                                                                                 \
     uint colour;                                                                            \
     if (splatOf(I, c_, depth, r_, colour)) {                                                \
-      int W_ = int(g_s.info.x), H_ = int(g_s.info.y);                                           \
+      int W_ = int(g_s.info.x), H_ = int(g_s.info.y);                                       \
       if (c_.x + r_ >= 0 && c_.y + r_ >= 0 && c_.x - r_ < W_ && c_.y - r_ < H_)             \
         for (int dy = -r_; dy <= r_; ++dy)                                                  \
           for (int dx = -r_; dx <= r_; ++dx) {                                              \
             int x_ = c_.x + dx, y_ = c_.y + dy;                                             \
             if (dx * dx + dy * dy > r_ * r_ + r_ || x_ < 0 || y_ < 0 || x_ >= W_ || y_ >= H_) \
               continue;                                                                     \
-            uint pixel = uint(y_) * g_s.info.x + uint(x_);                                    \
+            uint pixel = uint(y_) * g_s.info.x + uint(x_);                                  \
             BODY                                                                            \
           }                                                                                 \
     }                                                                                       \

@@ -9,6 +9,12 @@ const uint kNoSlot = 0xffffffffu;
 const int kKeyBias = 1 << 20;
 const uvec2 kEmptyKey = uvec2(0xffffffffu);
 
+// A slot with a key holds a voxel when it has points or camera observations (the extra word's
+// w): a camera's samples of points the map was not given (ColouriseSettings::insertGeometry off)
+// make voxels without points, which keep their samples through growth and streaming like any
+// other.
+bool voxelPresent(uint points, uint observations) { return points != 0u || observations != 0u; }
+
 uvec2 packKey(ivec3 c) {
   uvec3 b = uvec3(c + ivec3(kKeyBias));
   return uvec2(b.x | (b.y << 21), (b.y >> 11) | (b.z << 10));

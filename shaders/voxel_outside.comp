@@ -2,7 +2,7 @@
 // The voxels of the map's table outside the active sphere (gpu::GpuVoxelMap::updateActiveRegion),
 // counted before the rehash that would stream them out: it costs a pass over the whole table, and
 // waits while few lie out there. The same test as voxel_merge.glsl's (voxel_key.glsl:
-// outsideSphere), for the voxels present (voxel_table.glsl: voxelPresent).
+// outsideSphere), for the voxels present (voxel_key.glsl: voxelPresent).
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 
@@ -29,7 +29,7 @@ void main() {
   ItemRange sItems = itemRange(pc.capacity);
   for (uint s = sItems.first; s < sItems.end; s += sItems.step) {
     uvec2 k = slotKey(s);
-    if (k == kEmptyKey || (geo[s].x == 0u && extra[s].w == 0u)) continue;
+    if (k == kEmptyKey || !voxelPresent(geo[s].x, extra[s].w)) continue;
     if (outsideSphere(k, pc.voxelSize, pc.centreRadius2)) ++n;
   }
   if (n != 0u) atomicAdd(s_outside, n);

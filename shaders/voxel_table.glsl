@@ -57,14 +57,6 @@ const uint cPoints = 0u, cNewVoxels = 1u, cUpdated = 2u, cDropped = 3u, cProbeFa
            cMergeNew = 12u, cMergeExisting = 13u, cEvicted = 14u, cRehashNew = 15u,
            cOblique = 16u, cEvictListed = 17u, cSaturated = 18u;
 
-// A voxel stops taking a kind of sample once its sums reach these (gpu/voxel_map.hpp:
-// kVoxelPointLimit and the others, which say why), so that no 32-bit sum wraps.
-
-// A slot holds a voxel when it has points or camera observations (extra.w): a camera's samples
-// of points the map was not given (ColouriseSettings::insertGeometry off) make voxels without
-// points, which keep their samples through growth and streaming like any other.
-bool voxelPresent(uint points, uint observations) { return points != 0u || observations != 0u; }
-
 uvec2 ownerKey(uint ownerId);  // the key of this dispatch's item ownerId - 1
 
 // The slot of key k in a table of `capacity` slots (a power of two), inserting it if absent.
@@ -124,6 +116,8 @@ uint insertKey(uvec2 k, uint ownerId, uint capacity, out bool isNew) {
     if ((QY) != 0u || (QZ) != 0u) ADD_U64(geo[S].yz, QY, QZ);    \
   }
 
+// A voxel stops taking a kind of sample once its sums reach these (gpu/voxel_map.hpp:
+// kVoxelPointLimit and the others, which say why), so that no 32-bit sum wraps.
 const uint kPointLimit = 1u << 20, kColourWeightLimit = 1u << 22;
 const int kTemperatureSumLimit = 1 << 29;
 

@@ -34,10 +34,8 @@ struct Colouriser::Impl {
   Buffer<std::uint32_t> nearestDepth;  // per pixel: float bits of the nearest depth, all ones = empty;
                                        // after the window passes, the nearest in the pixel's window
   Buffer<std::uint32_t> rowDepth;      // between the two window passes
-  // The depth pass's pixel per point. The next pass empties just those pixels when they are the
-  // only ones the last pass wrote (no window passes) and few (kClearListedShare): a scattered store
-  // costs lavapipe about what 16 pixels of a fill do (a scan of 24k points into 1280x1024: the
-  // colourise call 6.5-6.9 -> 5.6 ms; 1M points into 3840x2160 gain nothing).
+  // The depth pass's pixel per point. The next pass empties just those pixels, when no window
+  // pass has written the whole image since the last fill and they are few (kClearListedShare).
   Buffer<std::uint32_t> pixelOf;
   // The most points of a pass since the last fill: pixelOf[0, pixelsListed) holds every pixel
   // written since (a superset, even where a recorded stream was never run).
@@ -56,6 +54,11 @@ struct Colouriser::Impl {
 };
 
 namespace {
+
+// Listed pixels are emptied one by one while they are at most this share of the image, else the
+// image is filled: a scattered store costs lavapipe about what 16 pixels of a fill do (24k points
+// into 1280x1024: the colourise call 6.5-6.9 -> 5.6 ms; 1M points into 3840x2160 gain nothing).
+constexpr std::size_t kClearListedShare = 16;
 
 // The camera at pose T_W_C as the depth pass and the accumulation kernel take it.
 GpuCamera gpuCameraAt(const CameraModel& camera, const Eigen::Isometry3d& T_W_C, const ColouriseSettings& settings) {
@@ -190,7 +193,7 @@ bool Colouriser::recordDepthPass(Stream& stream, const Buffer<glm::vec4>& points
   const auto n = static_cast<std::uint32_t>(count);
   stream.stage(settings.stagePrefix + "project");
   stream.update(c.gpuCamera, &cam, sizeof(cam));
-  if (c.wholeImageDirty || c.pixelsListed > pixels / 16) {
+  if (c.wholeImageDirty || c.pixelsListed > pixels / kClearListedShare) {
     stream.fill(c.nearestDepth, kEmptyDepthWord);
     c.pixelsListed = 0;
   } else if (c.pixelsListed > 0) {

@@ -437,7 +437,7 @@ std::size_t GpuVoxelMap::centresLeftOut() const { return impl_->centreCounts.dow
 
 namespace {
 
-// shaders/voxel_table.glsl: voxelPresent
+// shaders/voxel_key.glsl: voxelPresent
 bool present(const glm::uvec4& geo, const glm::uvec4& extra) { return geo.x != 0 || extra.w != 0; }
 
 std::vector<VoxelRecord> readTable(const VoxelTable& t, std::size_t count) {

@@ -462,12 +462,6 @@ std::vector<double> numbers(const YAML::Node& node, const std::string& where, st
   return out;
 }
 
-std::string numberText(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
 // ROS camera_info's distortion_model (absent in OpenCV FileStorage: plumb_bob).
 std::string distortionModel(const YAML::Node& y, const std::string& where) {
   if (!y["distortion_model"]) return "plumb_bob";

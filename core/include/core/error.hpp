@@ -1,6 +1,7 @@
 #pragma once
 // Error types shared by every wing. The command-line program maps InputError to exit code 1
 // and UsageError to exit code 2; everything else is an internal failure (also exit code 1).
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -17,5 +18,12 @@ class UsageError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+// A value as error messages quote it (std::ostream's default: 6 significant digits).
+inline std::string numberText(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
 
 }  // namespace thermomap

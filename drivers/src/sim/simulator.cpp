@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
-#include <sstream>
 
 #include "core/error.hpp"
 #include "drivers/sim/lidar_pattern.hpp"
@@ -47,12 +46,6 @@ double gammaLevel(double x) {
   return table[i] * (1 - a) + table[i + 1] * a;
 }
 
-std::string number(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
 }  // namespace
 
 struct Simulator::Cameras {
@@ -61,15 +54,15 @@ struct Simulator::Cameras {
 
 void SimOptions::validate() const {
   if (!(std::isfinite(duration) && duration > 0 && duration <= 3600))
-    throw InputError("simulate: duration must be in (0, 3600] seconds, got " + number(duration));
+    throw InputError("simulate: duration must be in (0, 3600] seconds, got " + numberText(duration));
   if (!(std::isfinite(hour) && hour >= 0 && hour < 24))
-    throw InputError("simulate: time of day must be in [00:00, 24:00), got " + number(hour) + " h");
+    throw InputError("simulate: time of day must be in [00:00, 24:00), got " + numberText(hour) + " h");
   if (!(frameDropRate >= 0 && frameDropRate <= 1))
-    throw InputError("simulate: frame_drop_rate must be in [0, 1], got " + number(frameDropRate));
+    throw InputError("simulate: frame_drop_rate must be in [0, 1], got " + numberText(frameDropRate));
   if (!(std::isfinite(staticStart) && staticStart >= 0 && staticStart <= 3600))
-    throw InputError("simulate: static start must be in [0, 3600] seconds, got " + number(staticStart));
+    throw InputError("simulate: static start must be in [0, 3600] seconds, got " + numberText(staticStart));
   if (!(std::isfinite(rampDuration) && rampDuration > 0 && rampDuration <= 60))
-    throw InputError("simulate: ramp duration must be in (0, 60] seconds, got " + number(rampDuration));
+    throw InputError("simulate: ramp duration must be in (0, 60] seconds, got " + numberText(rampDuration));
   for (const Outage& o : outages)
     if (!(o.end > o.start)) throw InputError("simulate: outage end must be after its start");
   rig.validate();

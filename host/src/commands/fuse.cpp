@@ -7,7 +7,6 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <optional>
-#include <sstream>
 
 #include "core/error.hpp"
 #include "drivers/atomic_file.hpp"
@@ -66,14 +65,8 @@ gpu::Radiometry parseRadiometry(const std::string& spec) {
                    "': expected identity, linear:GAIN,OFFSET or planck:R1,R2,B,F,O[,EMISSIVITY,REFLECTED_C]");
 }
 
-std::string text(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
-
 void requireWeight(float w, const char* option) {
-  if (!(w >= 0.0f && w <= 1.0f)) throw UsageError(std::string(option) + " " + text(w) + ": must be in [0, 1]");
+  if (!(w >= 0.0f && w <= 1.0f)) throw UsageError(std::string(option) + " " + numberText(w) + ": must be in [0, 1]");
 }
 
 // The options whose bad values would otherwise pass unnoticed or surface as a config field's
@@ -83,7 +76,7 @@ void validateOptions(const FuseArgs& a) {
   requireWeight(a.wBase, "--w-base");
   if (a.wGlobal) requireWeight(*a.wGlobal, "--w-global");
   if (!(std::isfinite(a.period) && a.period > 0.0))
-    throw UsageError("--period " + text(a.period) + ": must be a positive, finite number of seconds");
+    throw UsageError("--period " + numberText(a.period) + ": must be a positive, finite number of seconds");
 }
 
 gpu::FusionConfig makeConfig(const FuseArgs& a) {
