@@ -1,9 +1,9 @@
 cmake_minimum_required(VERSION 3.25)
 project(thermomap VERSION 0.1.0 LANGUAGES CXX)
 
-# Layered build: one library per wing, linked in the order of docs/DESIGN (core -> gpu | estimator |
-# drivers -> host). Each library exposes only its own include/ folder, so an include that climbs
-# the wrong way does not find its header and fails to build.
+# Layered build: one library per wing, linked in the order of docs/architecture.md (core -> gpu |
+# estimator | drivers -> host -> cli). Each library exposes only its own include/ folder, so an
+# include that climbs the wrong way does not find its header and fails to build.
 
 option(THERMOMAP_WERROR "Treat compiler warnings as errors (CI sets this)" OFF)
 option(THERMOMAP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)

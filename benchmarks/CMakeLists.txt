@@ -13,14 +13,13 @@ add_executable(bench_colourise bench_colourise.cpp)
 target_link_libraries(bench_colourise PRIVATE thermomap_gpu thermomap_reference benchmark::benchmark)
 thermomap_target_defaults(bench_colourise)
 
-# LiDAR-inertial odometry (issue 6); the trajectory evaluation is compiled in from host/ so the
-# benchmark needs none of the GPU side.
-add_executable(bench_lio bench_lio.cpp ${PROJECT_SOURCE_DIR}/host/src/trajectory.cpp ${PROJECT_SOURCE_DIR}/host/src/trajectory_eval.cpp)
-target_include_directories(bench_lio PRIVATE ${PROJECT_SOURCE_DIR}/host/include)
+# LiDAR-inertial odometry; the trajectory evaluation is core's, so the benchmark needs none of the
+# GPU side.
+add_executable(bench_lio bench_lio.cpp)
 target_link_libraries(bench_lio PRIVATE thermomap_lio thermomap_drivers benchmark::benchmark)
 thermomap_target_defaults(bench_lio)
 
-# Targetless LiDAR-camera calibration against the simulator's true rig (issue 7).
+# Targetless LiDAR-camera calibration against the simulator's true rig.
 add_executable(bench_calibration bench_calibration.cpp)
 target_link_libraries(bench_calibration PRIVATE thermomap_estimator thermomap_drivers benchmark::benchmark)
 target_include_directories(bench_calibration PRIVATE ${PROJECT_SOURCE_DIR}/tests)

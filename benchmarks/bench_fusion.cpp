@@ -15,7 +15,7 @@
 #include "gpu/context.hpp"
 #include "gpu/stream.hpp"
 #include "gpu/thermal_fusion.hpp"
-#include "host/colormap.hpp"
+#include "core/colormap.hpp"
 
 namespace {
 
@@ -38,7 +38,7 @@ gpu::FusionConfig config() {
   c.radiometry.model = gpu::RadiometricModel::Linear;
   c.radiometry.gain = 0.01;
   c.radiometry.offset = -20.0;
-  c.colormap = host::colormapLut(host::Colormap::Ironbow);
+  c.colormap = colormapLut(Colormap::Ironbow);
   return c;
 }
 

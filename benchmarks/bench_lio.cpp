@@ -10,8 +10,8 @@
 #include "bench_main.hpp"
 #include "drivers/sim/simulator.hpp"
 #include "estimator/lio/odometry.hpp"
-#include "host/trajectory.hpp"
-#include "host/trajectory_eval.hpp"
+#include "core/trajectory.hpp"
+#include "core/trajectory_eval.hpp"
 
 namespace thermomap {
 namespace {
@@ -27,14 +27,14 @@ drivers::sim::SimOptions options(const std::string& scene, LidarModel lidar, dou
   return o;
 }
 
-host::Trajectory truthOf(const Simulator& sim) {
-  host::Trajectory truth;
+Trajectory truthOf(const Simulator& sim) {
+  Trajectory truth;
   for (const ImuSample& s : sim.imu()) truth.append(s.stamp, sim.T_W_I(toSeconds(s.stamp - sim.options().startStamp)));
   return truth;
 }
 
 struct Run {
-  host::Trajectory estimate;
+  Trajectory estimate;
   std::vector<double> ms;
   std::size_t rootVoxels = 0, storedPoints = 0, planes = 0;
 };
@@ -62,7 +62,7 @@ Run runLio(const Simulator& sim, const std::function<void(int, const estimator::
 }
 
 // IMU only: the same static initialisation, then pure propagation, sampled at the scan ends.
-host::Trajectory deadReckoning(const Simulator& sim, const host::Trajectory& at) {
+Trajectory deadReckoning(const Simulator& sim, const Trajectory& at) {
   estimator::Odometry init(sim.rig());
   const std::vector<ImuSample>& imu = sim.imu();
   std::size_t k = 0;
@@ -73,8 +73,8 @@ host::Trajectory deadReckoning(const Simulator& sim, const host::Trajectory& at)
   estimator::NavState x = init.state();
   std::size_t i = 0;
   while (i + 1 < imu.size() && imu[i + 1].stamp <= x.stamp) ++i;
-  host::Trajectory out;
-  for (const host::StampedPose& p : at.poses()) {
+  Trajectory out;
+  for (const StampedPose& p : at.poses()) {
     for (; i + 1 < imu.size() && imu[i + 1].stamp <= p.stamp; ++i) propagate(x, nullptr, imu[i], imu[i + 1], {});
     out.append(p.stamp, x.pose());
   }
@@ -102,14 +102,14 @@ void perScan(benchmark::State& state, LidarModel lidar) {
 
 void accuracy(benchmark::State& state, std::string scene, LidarModel lidar) {
   const Simulator sim(options(scene, lidar, 60));
-  const host::Trajectory truth = truthOf(sim);
+  const Trajectory truth = truthOf(sim);
   Run run;
   for (auto _ : state) {
     run = runLio(sim);
     state.SetIterationTime(percentile(run.ms, 0.5) * 1e-3);
   }
-  const host::TrajectoryEvaluation e = host::evaluateTrajectory(run.estimate, truth);
-  const host::TrajectoryEvaluation imuOnly = host::evaluateTrajectory(deadReckoning(sim, run.estimate), truth);
+  const TrajectoryEvaluation e = evaluateTrajectory(run.estimate, truth);
+  const TrajectoryEvaluation imuOnly = evaluateTrajectory(deadReckoning(sim, run.estimate), truth);
   state.counters["ate_cm"] = e.ateRmse * 100;
   state.counters["drift_pct"] = e.driftPercent;
   state.counters["rot_deg"] = e.rotationRmseDeg;
@@ -143,7 +143,7 @@ void longRun(benchmark::State& state) {
   state.counters["root_voxels_600s"] = static_cast<double>(run.rootVoxels);
   state.counters["median_ms"] = percentile(run.ms, 0.5);
   state.counters["p95_ms"] = percentile(run.ms, 0.95);
-  const host::TrajectoryEvaluation e = host::evaluateTrajectory(run.estimate, truthOf(sim));
+  const TrajectoryEvaluation e = evaluateTrajectory(run.estimate, truthOf(sim));
   state.counters["ate_cm"] = e.ateRmse * 100;
   state.counters["drift_pct"] = e.driftPercent;
 }

@@ -1,3 +1,4 @@
 thermomap_add_library(thermomap_core
-  SOURCES src/camera_model.cpp src/image.cpp src/sensor_data.cpp src/rig.cpp
+  SOURCES src/camera_model.cpp src/image.cpp src/sensor_data.cpp src/rig.cpp src/trajectory.cpp
+          src/trajectory_eval.cpp src/atomic_file.cpp src/colormap.cpp src/ply.cpp
   PUBLIC_DEPS Eigen3::Eigen)

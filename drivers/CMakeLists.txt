@@ -1,5 +1,5 @@
-# Sources: ROS1 bag writer, rig YAML, the simulated rig (issue 3); Aravis cameras and LiDAR
-# packets come with issue 8.
+# The sources: ROS1 bags, the rig YAML, the simulated rig, Aravis cameras, LiDAR packet decoders
+# and pcap, and the merging of live streams.
 # Debian's ROS packages are catkin CMake packages that run Debian's Python while configuring.
 set(Python3_EXECUTABLE /usr/bin/python3)
 find_package(rosbag_storage REQUIRED)
@@ -12,7 +12,6 @@ find_library(THERMOMAP_PCAP pcap REQUIRED)
 
 thermomap_add_library(thermomap_drivers
   SOURCES
-    src/atomic_file.cpp
     src/bag_reader.cpp
     src/bag_writer.cpp
     src/ouster/decoder.cpp

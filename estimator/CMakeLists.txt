@@ -1,11 +1,11 @@
-# LiDAR-inertial odometry (issue 6, not built yet) and calibration (issue 7: intrinsics so far).
+# Calibration: intrinsics (OpenCV), LiDAR-camera and thermal-visible extrinsics (Ceres).
 thermomap_add_library(thermomap_estimator
   SOURCES src/calib/intrinsics.cpp
   PUBLIC_DEPS thermomap_core
   PRIVATE_DEPS ${OpenCV_LIBS})
 target_include_directories(thermomap_estimator SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
-# Targetless LiDAR-camera extrinsics and thermal-visible alignment (issue 7): Ceres and nanoflann
+# Targetless LiDAR-camera extrinsics and thermal-visible alignment: Ceres and nanoflann
 # stay private (the public headers use Eigen and core types only).
 find_package(Ceres REQUIRED)
 target_sources(thermomap_estimator PRIVATE src/calib/lidar_edges.cpp src/calib/image_edges.cpp
@@ -13,7 +13,7 @@ target_sources(thermomap_estimator PRIVATE src/calib/lidar_edges.cpp src/calib/i
                                            src/calib/lidar_camera_target.cpp)
 target_link_libraries(thermomap_estimator PRIVATE Ceres::ceres)
 
-# LiDAR-inertial odometry (issue 6): plain Eigen, its own library so the pipeline can link it
+# LiDAR-inertial odometry: plain Eigen, its own library so the pipeline can link it
 # without the calibration's OpenCV and Ceres; thermomap_estimator re-exports it.
 thermomap_add_library(thermomap_lio
   SOURCES src/lio/so3.cpp src/lio/imu_propagation.cpp src/lio/voxel_map.cpp src/lio/downsample.cpp

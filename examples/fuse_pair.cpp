@@ -6,7 +6,7 @@
 #include "gpu/context.hpp"
 #include "gpu/stream.hpp"
 #include "gpu/thermal_fusion.hpp"
-#include "host/colormap.hpp"
+#include "core/colormap.hpp"
 #include "host/image_io.hpp"
 
 int main(int argc, char** argv) {
@@ -19,7 +19,7 @@ int main(int argc, char** argv) {
     const Image thermal = host::readThermalImage(argv[1]);
     const Image visible = host::readVisibleImage(argv[2]);
     gpu::FusionConfig config;  // identity radiometry, k = 1.5, percentiles 1% / 99%, alpha 0.6
-    config.colormap = host::colormapLut(host::Colormap::Ironbow);
+    config.colormap = colormapLut(Colormap::Ironbow);
     gpu::Context context;
     gpu::ThermalFusion fusion(context, visible.width, visible.height, thermal.width, thermal.height, config);
     gpu::Stream stream(context);

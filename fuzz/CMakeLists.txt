@@ -1,4 +1,4 @@
-# libFuzzer targets (issue 8), built by clang++-14 straight from our sources (core/ and the
+# libFuzzer targets, built by clang++-14 straight from our sources (core/ and the
 # pure decoders of drivers/, no rosbag or pcap), with AddressSanitizer and UBSan. Each target
 # runs for 5 seconds on its seed corpus in the test suite; new inputs go to a scratch folder in
 # the build tree, not into fuzz/corpus/.

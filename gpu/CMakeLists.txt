@@ -6,6 +6,7 @@ thermomap_add_library(thermomap_gpu
     src/buffer.cpp
     src/kernel.cpp
     src/stream.cpp
+    src/indirect.cpp
     src/gpu_types.cpp
     src/depth_projector.cpp
     src/image_stats.cpp

@@ -1,37 +1,21 @@
+# The top floor's library: the mapping pipeline that composes the wings below, map I/O (PLY, PCD,
+# VTP, PNG, JSON), anomalies, evaluation and comparison. No command-line parser in its headers.
 thermomap_add_library(thermomap_host
   SOURCES
     src/device_report.cpp
-    src/commands/devices.cpp
-    src/commands/colourise.cpp
-    src/commands/render.cpp
     src/map_export.cpp
     src/map_compare.cpp
     src/compare_grid.cpp
-    src/commands/compare.cpp
     src/cloud_io.cpp
+    src/pcd_io.cpp
+    src/kitti_bin.cpp
+    src/ply_vertices.cpp
+    src/camera_yaml.cpp
     src/snapshot.cpp
     src/colourise.cpp
-    src/commands/simulate.cpp
-    src/sim_cli.cpp
-    src/commands/map.cpp
-    src/commands/eval.cpp
-    src/commands/bench.cpp
-    src/colormap.cpp
     src/cli_parse.cpp
     src/image_io.cpp
-    src/commands/fuse.cpp
-    src/commands/calibrate.cpp
-    src/commands/record.cpp
-    src/commands/record_summary.cpp
-    src/commands/live_rig.cpp
-    src/commands/live_map_input.cpp
-    src/pipeline/stamp_merge.cpp
-    src/commands/bag_info.cpp
-    src/commands/convert.cpp
-    src/trajectory.cpp
-    src/trajectory_eval.cpp
-    src/commands/odometry.cpp
-    src/commands/eval_trajectory.cpp
+    src/pipeline/frame_pairer.cpp
     src/pipeline/pipeline_config.cpp
     src/pipeline/given_poses.cpp
     src/pipeline/mapping_pipeline.cpp
@@ -42,12 +26,9 @@ thermomap_add_library(thermomap_host
     src/surface.cpp
     src/eval/scene_mesh.cpp
     src/eval/map_eval.cpp
-    src/calib_lidar_camera.cpp
-    src/calib_thermal_visible.cpp
-  PUBLIC_DEPS thermomap_gpu thermomap_estimator thermomap_drivers thermomap_core CLI11::CLI11
+  PUBLIC_DEPS thermomap_gpu thermomap_estimator thermomap_drivers thermomap_core
   PRIVATE_DEPS ${OpenCV_LIBS} nlohmann_json::nlohmann_json yaml-cpp ${VTK_LIBRARIES})
 target_include_directories(thermomap_host SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
-add_executable(thermomap src/main.cpp)
-target_link_libraries(thermomap PRIVATE thermomap_host CLI11::CLI11)
-thermomap_target_defaults(thermomap)
+# The command-line program, on top of the library.
+add_subdirectory(cli)

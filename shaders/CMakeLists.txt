@@ -1,4 +1,6 @@
+# The product's shaders: shaders::embedded(). Test-only kernels live in tests/gpu/shaders.
 thermomap_add_shader_library(thermomap_shaders
+  FUNCTION embedded
   INCLUDE_DIR ${CMAKE_CURRENT_SOURCE_DIR}
   SHADERS
     project_depth_int64.comp
@@ -36,6 +38,5 @@ thermomap_add_shader_library(thermomap_shaders
     fusion_region_stats.comp
     fusion_region_finalize.comp
     fusion_blend.comp
-    fusion_thermal_mask.comp
-    test_fill_index.comp
-    test_scale.comp)
+    dispatch_args.comp
+    fusion_thermal_mask.comp)

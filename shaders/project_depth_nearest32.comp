@@ -14,11 +14,19 @@ layout(std430, binding = 2) buffer Depth { uint nearestDepth[]; };
 // (project_depth_clear.comp).
 layout(std430, binding = 3) writeonly buffer PixelOf { uint pixelOf[]; };
 const uint kNoPixel = 0xffffffffu;
-layout(push_constant) uniform Push { uint count; } pc;
+// A count left on the GPU by an earlier kernel (gpu::GpuCount), at word pc.countWord; kNoWord:
+// the count is pc.count alone.
+layout(std430, binding = 4) readonly buffer ItemCount { uint itemCount[]; };
+const uint kNoWord = 0xffffffffu;
+layout(push_constant) uniform Push {
+  uint count;  // the points, or with a GPU count its bound
+  uint countWord;
+} pc;
 
 void main() {
   GpuCamera c = cam;  // read once: read per point, CPU drivers load its 128 bytes lane by lane
-  ItemRange iItems = itemRange(pc.count);
+  uint n = pc.countWord == kNoWord ? pc.count : min(pc.count, itemCount[pc.countWord]);
+  ItemRange iItems = itemRange(n);
   for (uint i = iItems.first; i < iItems.end; i += iItems.step) {
     vec2 uv;
     float depth;

@@ -22,10 +22,14 @@ function(thermomap_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ${ARG_PROPERTIES})
 endfunction()
 
-thermomap_add_test(test_core SOURCES core/test_camera_model.cpp core/test_image.cpp LIBS thermomap_core thermomap_reference)
+thermomap_add_test(test_core SOURCES core/test_camera_model.cpp core/test_image.cpp core/test_colormap.cpp core/test_atomic_file.cpp core/test_ply.cpp LIBS thermomap_core thermomap_reference)
+# Kernels only the runtime's tests dispatch: a shader library of their own, not in the product.
+thermomap_add_shader_library(thermomap_test_shaders FUNCTION testShaders INCLUDE_DIR ${PROJECT_SOURCE_DIR}/shaders
+  SHADERS gpu/shaders/test_fill_index.comp gpu/shaders/test_scale.comp gpu/shaders/test_count_below.comp
+          gpu/shaders/test_indirect_fill.comp)
 thermomap_add_test(test_gpu_runtime
-  SOURCES gpu/test_context.cpp gpu/test_buffer.cpp gpu/test_stream.cpp
-  LIBS thermomap_gpu thermomap_shaders Vulkan::Vulkan)
+  SOURCES gpu/test_context.cpp gpu/test_buffer.cpp gpu/test_stream.cpp gpu/test_kernel_reflection.cpp gpu/test_stream_indirect.cpp
+  LIBS thermomap_gpu thermomap_shaders thermomap_test_shaders Vulkan::Vulkan)
 # One test reaches into the runtime's internals to provoke a validation error on purpose.
 target_include_directories(test_gpu_runtime PRIVATE ${PROJECT_SOURCE_DIR}/gpu/src)
 thermomap_add_test(test_gpu_kernels
@@ -36,17 +40,13 @@ target_compile_definitions(test_fusion PRIVATE THERMOMAP_SHARED_DATA="${THERMOMA
 thermomap_add_test(test_estimator SOURCES estimator/test_intrinsics.cpp LIBS thermomap_estimator ${OpenCV_LIBS})
 target_include_directories(test_estimator SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(test_estimator PRIVATE THERMOMAP_SHARED_DATA="${THERMOMAP_SHARED_DATA}")
-# LiDAR-inertial odometry (issue 6): the pieces, then whole simulated walks with noise on.
-# The trajectory evaluation is compiled in from host/ so these tests need none of the GPU side.
+# LiDAR-inertial odometry: the pieces, then whole simulated walks with noise on (the trajectory
+# evaluation is core's: these tests need none of the GPU side).
 thermomap_add_test(test_lio
   SOURCES estimator/test_lio_pieces.cpp estimator/test_lio_sim.cpp estimator/test_lio_input.cpp
-          ${PROJECT_SOURCE_DIR}/host/src/trajectory.cpp
-          ${PROJECT_SOURCE_DIR}/host/src/trajectory_eval.cpp
   LIBS thermomap_lio thermomap_drivers)
-target_include_directories(test_lio PRIVATE ${PROJECT_SOURCE_DIR}/host/include)
-thermomap_add_test(test_lio_cli SOURCES estimator/test_lio_cli.cpp ${PROJECT_SOURCE_DIR}/host/src/trajectory.cpp
+thermomap_add_test(test_lio_cli SOURCES estimator/test_lio_cli.cpp
   LIBS thermomap_drivers nlohmann_json::nlohmann_json)
-target_include_directories(test_lio_cli PRIVATE ${PROJECT_SOURCE_DIR}/host/include)
 target_compile_definitions(test_lio_cli PRIVATE THERMOMAP_EXE="$<TARGET_FILE:thermomap>")
 add_dependencies(test_lio_cli thermomap)
 thermomap_add_test(test_cli SOURCES host/test_cli.cpp host/test_fuse_cli.cpp host/test_calibrate_cli.cpp
@@ -56,14 +56,15 @@ target_compile_definitions(test_cli PRIVATE THERMOMAP_EXE="$<TARGET_FILE:thermom
                                             THERMOMAP_SHARED_DATA="${THERMOMAP_SHARED_DATA}")
 add_dependencies(test_cli thermomap)
 
-# The layer rules of docs/DESIGN: each wing includes only its own headers and those below it.
+# The floors of docs/architecture.md: each wing includes only its own headers and those below
+# it, and no source list compiles another wing's files.
 add_test(NAME layering COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}
                                -P ${PROJECT_SOURCE_DIR}/cmake/check_layering.cmake)
 
 thermomap_add_test(test_voxel_map SOURCES gpu/test_voxel_map.cpp LIBS thermomap_gpu thermomap_reference)
 thermomap_add_test(test_renderer SOURCES gpu/test_renderer.cpp LIBS thermomap_gpu thermomap_reference)
 
-# The simulated rig (issue 3): rig YAML, noise-free geometry and camera truth, the recorded bag
+# The simulated rig: rig YAML, noise-free geometry and camera truth, the recorded bag
 # read back by Debian's python3-rosbag.
 find_package(nlohmann_json 3 REQUIRED)
 thermomap_add_test(test_drivers
@@ -104,7 +105,7 @@ add_test(NAME shader_errors COMMAND ${CMAKE_COMMAND} -DGLSLANG=${GLSLANG_VALIDAT
                                     -DOUT=${CMAKE_CURRENT_BINARY_DIR}/broken_shader.spv
                                     -P ${PROJECT_SOURCE_DIR}/cmake/check_shader_error.cmake)
 
-# Recorded data (issue 8): ROS1 bags of every common convention, Ouster packets, pcap.
+# Recorded data: ROS1 bags of every common convention, Ouster packets, pcap.
 find_package(ZLIB REQUIRED)
 thermomap_add_test(test_bag_reader SOURCES drivers/test_bag_reader.cpp
   LIBS thermomap_drivers thermomap_core nlohmann_json::nlohmann_json ZLIB::ZLIB)
@@ -124,7 +125,7 @@ target_compile_definitions(test_bag_reader_conventions PRIVATE
   THERMOMAP_MAKE_TEST_BAGS="${CMAKE_CURRENT_SOURCE_DIR}/drivers/make_test_bags.py"
   THERMOMAP_SHARED_DATA="${THERMOMAP_SHARED_DATA}")
 
-# Live cameras (issue 8): Aravis' fake GigE Vision camera on 127.0.0.1 has a fixed GVCP port, so
+# Live cameras: Aravis' fake GigE Vision camera on 127.0.0.1 has a fixed GVCP port, so
 # every test that starts one holds the same lock.
 thermomap_add_test(test_aravis SOURCES drivers/test_aravis_camera.cpp LIBS thermomap_drivers thermomap_core
                    PROPERTIES RESOURCE_LOCK aravis_fake_camera)
@@ -139,16 +140,15 @@ target_compile_definitions(test_record_rig PRIVATE THERMOMAP_EXE="$<TARGET_FILE:
   THERMOMAP_RECORD_CHECK="${CMAKE_CURRENT_SOURCE_DIR}/host/record_bag_check.py"
   THERMOMAP_SHARED_DATA="${THERMOMAP_SHARED_DATA}")
 add_dependencies(test_record_rig thermomap)
-# thermomap map --live (issue 9): the replayed Ouster and the fake camera mapped as they arrive.
+# thermomap map --live: the replayed Ouster and the fake camera mapped as they arrive.
 thermomap_add_test(test_map_live SOURCES host/test_map_live.cpp host/test_interrupt_guard.cpp
-  LIBS thermomap_host nlohmann_json::nlohmann_json PROPERTIES RESOURCE_LOCK aravis_fake_camera)
-target_include_directories(test_map_live PRIVATE ${PROJECT_SOURCE_DIR}/host/src)
+  LIBS thermomap_cli nlohmann_json::nlohmann_json PROPERTIES RESOURCE_LOCK aravis_fake_camera)
 target_compile_definitions(test_map_live PRIVATE THERMOMAP_EXE="$<TARGET_FILE:thermomap>"
   THERMOMAP_SHARED_DATA="${THERMOMAP_SHARED_DATA}")
 add_dependencies(test_map_live thermomap)
 thermomap_add_test(test_sensor_sync SOURCES drivers/test_sensor_sync.cpp drivers/test_sensor_sync_clock.cpp LIBS thermomap_drivers thermomap_core)
 
-# LiDAR-camera and thermal-visible calibration (issue 7): the simulator's true rig, the real
+# LiDAR-camera and thermal-visible calibration: the simulator's true rig, the real
 # LiDAR/photo pair, and the calibrate CLI's bad-input errors.
 thermomap_add_test(test_lidar_camera SOURCES estimator/test_lidar_camera_sim.cpp estimator/test_thermal_visible.cpp
   estimator/test_lidar_camera_target.cpp estimator/test_lidar_camera_real.cpp estimator/test_lidar_camera_rings.cpp
@@ -156,7 +156,7 @@ thermomap_add_test(test_lidar_camera SOURCES estimator/test_lidar_camera_sim.cpp
 target_include_directories(test_lidar_camera SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(test_lidar_camera PRIVATE THERMOMAP_SHARED_DATA="${THERMOMAP_SHARED_DATA}")
 
-# The mapping pipeline (issue 9): simulated walks through the whole GPU path, the semantic layer.
+# The mapping pipeline: simulated walks through the whole GPU path, the semantic layer.
 thermomap_add_test(test_mapping SOURCES host/test_mapping_pipeline.cpp host/test_anomalies.cpp host/test_pipeline_config.cpp
           host/test_surface.cpp
   LIBS thermomap_host)
@@ -165,7 +165,11 @@ thermomap_add_test(test_calibrate_extrinsics_cli SOURCES host/test_calibrate_ext
 target_include_directories(test_calibrate_extrinsics_cli SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(test_calibrate_extrinsics_cli PRIVATE THERMOMAP_EXE="$<TARGET_FILE:thermomap>")
 add_dependencies(test_calibrate_extrinsics_cli thermomap)
-# Time-of-day comparison (issue 9): alignment, change maps, the grid and `thermomap compare`.
+# Time-of-day comparison: alignment, change maps, the grid and `thermomap compare`.
 thermomap_add_test(test_map_compare SOURCES host/test_map_compare.cpp LIBS thermomap_host nlohmann_json::nlohmann_json)
 target_compile_definitions(test_map_compare PRIVATE THERMOMAP_EXE="$<TARGET_FILE:thermomap>")
 add_dependencies(test_map_compare thermomap)
+
+# docs/cli.md lists every subcommand and flag that --help prints, and nothing else.
+add_test(NAME cli_docs COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_cli_docs.py
+                               $<TARGET_FILE:thermomap> ${PROJECT_SOURCE_DIR}/docs/cli.md)

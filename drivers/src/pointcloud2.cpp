@@ -69,6 +69,127 @@ Field find(const PointCloud2Layout& layout, std::initializer_list<const char*> n
 
 std::uint16_t ringOf(double v) { return v >= 0 && v <= 65535 ? static_cast<std::uint16_t>(v) : 0; }
 
+// The fields the decoder reads, under the names the common drivers give them.
+struct CloudFields {
+  Field x, y, z, intensity, ring, t, timestamp, time;
+};
+
+CloudFields findFields(const PointCloud2Layout& layout) {
+  CloudFields f;
+  f.x = find(layout, {"x"});
+  f.y = find(layout, {"y"});
+  f.z = find(layout, {"z"});
+  if (!f.x.present) throw InputError("PointCloud2 without x field");
+  if (!f.y.present) throw InputError("PointCloud2 without y field");
+  if (!f.z.present) throw InputError("PointCloud2 without z field");
+  f.intensity = find(layout, {"intensity", "reflectivity", "i"});
+  f.ring = find(layout, {"ring", "line"});
+  f.t = find(layout, {"t"});
+  f.timestamp = find(layout, {"timestamp"});
+  f.time = find(layout, {"time"});
+  return f;
+}
+
+// The rows and columns of points to read, checked against the data size.
+struct PointGrid {
+  std::uint64_t width = 0, height = 0, rowStep = 0;
+};
+
+PointGrid pointGrid(const PointCloud2Layout& layout, std::size_t size) {
+  const std::uint64_t width = layout.width;
+  std::uint64_t height = layout.height;
+  const std::uint64_t count = width * height;
+  if (count > 0) {
+    if (layout.pointStep == 0) throw InputError("PointCloud2 point_step is 0");
+    if (height > 1 && std::uint64_t{layout.rowStep} < width * layout.pointStep)
+      throw InputError("PointCloud2 row_step smaller than width * point_step");
+    const std::uint64_t rowStep = height > 1 ? layout.rowStep : width * layout.pointStep;
+    if ((height - 1) * rowStep + width * layout.pointStep > size)
+      throw InputError("PointCloud2 data shorter than height * row_step");
+  }
+  const std::uint64_t rowStep = height > 1 ? layout.rowStep : width * layout.pointStep;
+  // With width 0 a height of billions would run an empty loop for seconds.
+  if (count == 0) height = 0;
+  return {width, height, rowStep};
+}
+
+// The convention the fields imply; `timestamp` in ns until the first point says otherwise.
+PointTimeSource timeSourceOf(const CloudFields& f) {
+  if (f.t.present) return PointTimeSource::OusterT;
+  if (f.timestamp.present) return PointTimeSource::LivoxTimestampNs;  // or s: decided by PointClock
+  if (f.time.present) return PointTimeSource::VelodyneTimeS;
+  return PointTimeSource::Azimuth;
+}
+
+constexpr double kAzimuthSlack = 0.05;  // rad
+// Absolute times must be positive; relative ones within ~11 days of the header stamp, so no sum
+// or difference below overflows.
+constexpr double kAbsoluteLimit = 9.0e18, kRelativeLimit = 1.0e15;
+
+// Each point's time in ns, absolute (LivoxTimestampNs, HesaiTimestampS) or relative to the
+// header stamp (the others), read point by point in the cloud's order.
+struct PointClock {
+  const CloudFields& f;
+  PointTimeSource source;
+  Nanoseconds headerStamp;
+  double azimuthScanPeriod;  // s
+  bool unitDecided = false;
+  double unitScale = 1.0;  // ns per unit of `timestamp`
+  double startYaw = std::numeric_limits<double>::quiet_NaN();
+
+  double ns(const std::uint8_t* p, bool be, double px, double py) {
+    switch (source) {
+      case PointTimeSource::OusterT: return f.t.read(p, be);
+      case PointTimeSource::LivoxTimestampNs:
+      case PointTimeSource::HesaiTimestampS: return absoluteNs(f.timestamp.read(p, be));
+      case PointTimeSource::VelodyneTimeS: return f.time.read(p, be) * 1e9;
+      case PointTimeSource::Azimuth: return azimuthNs(px, py);
+    }
+    return 0;
+  }
+
+  double absoluteNs(double v) {
+    if (!unitDecided && std::isfinite(v)) {
+      // Livox stamps in ns, Hesai in s: the reading nearer the header stamp is the right one.
+      const double header = static_cast<double>(headerStamp);
+      unitScale = std::abs(v * 1e9 - header) < std::abs(v - header) ? 1e9 : 1.0;
+      source = unitScale == 1.0 ? PointTimeSource::LivoxTimestampNs : PointTimeSource::HesaiTimestampS;
+      unitDecided = true;
+    }
+    return v * unitScale;
+  }
+
+  // One start azimuth for the scan (its first point); points a little behind it (other rings of
+  // the first firing) get small negative offsets rather than a whole turn.
+  double azimuthNs(double px, double py) {
+    const double yaw = std::atan2(py, px);
+    if (std::isnan(startYaw)) startYaw = yaw;
+    double turned = std::fmod(startYaw - yaw, kTwoPi);  // clockwise seen from above
+    if (turned < 0) turned += kTwoPi;
+    if (turned > kTwoPi - kAzimuthSlack) turned -= kTwoPi;
+    return turned / kTwoPi * azimuthScanPeriod * 1e9;
+  }
+};
+
+bool timeWithinLimits(double ns, bool absolute) {
+  return std::isfinite(ns) && (absolute ? (ns >= 0 && ns <= kAbsoluteLimit) : std::abs(ns) <= kRelativeLimit);
+}
+
+// The scan stamp and each point's offset from it.
+void setScanTimes(PointCloud& c, const std::vector<Nanoseconds>& times, Nanoseconds headerStamp, bool absolute) {
+  if (times.empty()) {
+    c.stamp = headerStamp;
+    return;
+  }
+  const auto [lo, hi] = std::minmax_element(times.begin(), times.end());
+  // Relative conventions keep the header stamp as the scan start unless points precede it.
+  c.stamp = absolute ? *lo : std::min(*lo, headerStamp);
+  if (*hi - c.stamp > static_cast<Nanoseconds>(std::numeric_limits<std::uint32_t>::max()))
+    throw InputError("PointCloud2 point times span more than 4.29 s");
+  c.timeOffset.resize(times.size());
+  for (std::size_t i = 0; i < times.size(); ++i) c.timeOffset[i] = static_cast<std::uint32_t>(times[i] - c.stamp);
+}
+
 }  // namespace
 
 const char* name(PointTimeSource source) {
@@ -84,109 +205,40 @@ const char* name(PointTimeSource source) {
 
 DecodedCloud decodePointCloud2(const PointCloud2Layout& layout, const std::uint8_t* data, std::size_t size,
                                const PointCloud2Options& options) {
-  const Field x = find(layout, {"x"}), y = find(layout, {"y"}), z = find(layout, {"z"});
-  if (!x.present) throw InputError("PointCloud2 without x field");
-  if (!y.present) throw InputError("PointCloud2 without y field");
-  if (!z.present) throw InputError("PointCloud2 without z field");
-  const Field intensity = find(layout, {"intensity", "reflectivity", "i"});
-  const Field ring = find(layout, {"ring", "line"});
-  const Field t = find(layout, {"t"}), timestamp = find(layout, {"timestamp"}), time = find(layout, {"time"});
-
-  const std::uint64_t width = layout.width;
-  std::uint64_t height = layout.height;
-  const std::uint64_t count = width * height;
-  if (count > 0) {
-    if (layout.pointStep == 0) throw InputError("PointCloud2 point_step is 0");
-    if (height > 1 && std::uint64_t{layout.rowStep} < width * layout.pointStep)
-      throw InputError("PointCloud2 row_step smaller than width * point_step");
-    const std::uint64_t rowStep = height > 1 ? layout.rowStep : width * layout.pointStep;
-    if ((height - 1) * rowStep + width * layout.pointStep > size)
-      throw InputError("PointCloud2 data shorter than height * row_step");
-  }
-  const std::uint64_t rowStep = height > 1 ? layout.rowStep : width * layout.pointStep;
+  const CloudFields f = findFields(layout);
+  const PointGrid grid = pointGrid(layout, size);
+  const std::uint64_t count = grid.width * grid.height;
   const bool be = layout.isBigEndian;
-  // Found by fuzzing: width 0 with a height of billions made an empty loop run for seconds.
-  if (count == 0) height = 0;
 
   DecodedCloud out;
-  if (t.present) out.timeSource = PointTimeSource::OusterT;
-  else if (timestamp.present) out.timeSource = PointTimeSource::LivoxTimestampNs;  // or s: decided below
-  else if (time.present) out.timeSource = PointTimeSource::VelodyneTimeS;
-  else out.timeSource = PointTimeSource::Azimuth;
-  const bool absolute = out.timeSource == PointTimeSource::LivoxTimestampNs;
-  bool unitDecided = false;
-  double unitScale = 1.0;  // ns per unit of `timestamp`
-
+  PointClock clock{f, timeSourceOf(f), layout.stamp, options.azimuthScanPeriod};
+  const bool absolute = clock.source == PointTimeSource::LivoxTimestampNs;
   PointCloud& c = out.cloud;
   c.points.reserve(count);
   c.intensity.reserve(count);
-  if (ring.present) c.ring.reserve(count);
+  if (f.ring.present) c.ring.reserve(count);
   std::vector<Nanoseconds> times;
   times.reserve(count);
-  double startYaw = std::numeric_limits<double>::quiet_NaN();
-  constexpr double kAzimuthSlack = 0.05;  // rad
-  // Absolute times must be positive; relative ones within ~11 days of the header stamp, so no sum
-  // or difference below overflows.
-  constexpr double kAbsoluteLimit = 9.0e18, kRelativeLimit = 1.0e15;
-
-  for (std::uint64_t row = 0; row < height; ++row)
-    for (std::uint64_t col = 0; col < width; ++col) {
-      const std::uint8_t* p = data + row * rowStep + col * layout.pointStep;
-      const double px = x.read(p, be), py = y.read(p, be), pz = z.read(p, be);
+  for (std::uint64_t row = 0; row < grid.height; ++row)
+    for (std::uint64_t col = 0; col < grid.width; ++col) {
+      const std::uint8_t* p = data + row * grid.rowStep + col * layout.pointStep;
+      const double px = f.x.read(p, be), py = f.y.read(p, be), pz = f.z.read(p, be);
       if (!std::isfinite(px) || !std::isfinite(py) || !std::isfinite(pz) || (px == 0 && py == 0 && pz == 0)) {
         ++out.droppedPoints;
         continue;
       }
-      double ns = 0;  // absolute or relative to the header stamp
-      switch (out.timeSource) {
-        case PointTimeSource::OusterT: ns = t.read(p, be); break;
-        case PointTimeSource::LivoxTimestampNs:
-        case PointTimeSource::HesaiTimestampS: {
-          const double v = timestamp.read(p, be);
-          if (!unitDecided && std::isfinite(v)) {
-            // Livox stamps in ns, Hesai in s: the reading nearer the header stamp is the right one.
-            const double header = static_cast<double>(layout.stamp);
-            unitScale = std::abs(v * 1e9 - header) < std::abs(v - header) ? 1e9 : 1.0;
-            out.timeSource = unitScale == 1.0 ? PointTimeSource::LivoxTimestampNs : PointTimeSource::HesaiTimestampS;
-            unitDecided = true;
-          }
-          ns = v * unitScale;
-          break;
-        }
-        case PointTimeSource::VelodyneTimeS: ns = time.read(p, be) * 1e9; break;
-        case PointTimeSource::Azimuth: {
-          // One start azimuth for the scan (its first point); points a little behind it (other
-          // rings of the first firing) get small negative offsets rather than a whole turn.
-          const double yaw = std::atan2(py, px);
-          if (std::isnan(startYaw)) startYaw = yaw;
-          double turned = std::fmod(startYaw - yaw, kTwoPi);  // clockwise seen from above
-          if (turned < 0) turned += kTwoPi;
-          if (turned > kTwoPi - kAzimuthSlack) turned -= kTwoPi;
-          ns = turned / kTwoPi * options.azimuthScanPeriod * 1e9;
-          break;
-        }
-      }
-      if (!std::isfinite(ns) || (absolute ? (ns < 0 || ns > kAbsoluteLimit) : std::abs(ns) > kRelativeLimit)) {
+      const double ns = clock.ns(p, be, px, py);
+      if (!timeWithinLimits(ns, absolute)) {
         ++out.droppedPoints;
         continue;
       }
       times.push_back(absolute ? std::llround(ns) : layout.stamp + std::llround(ns));
       c.points.emplace_back(static_cast<float>(px), static_cast<float>(py), static_cast<float>(pz));
-      c.intensity.push_back(intensity.present ? static_cast<float>(intensity.read(p, be)) : 0.0f);
-      if (ring.present) c.ring.push_back(ringOf(ring.read(p, be)));
+      c.intensity.push_back(f.intensity.present ? static_cast<float>(f.intensity.read(p, be)) : 0.0f);
+      if (f.ring.present) c.ring.push_back(ringOf(f.ring.read(p, be)));
     }
-
-  if (times.empty()) {
-    c.stamp = layout.stamp;
-    return out;
-  }
-  const auto [lo, hi] = std::minmax_element(times.begin(), times.end());
-  // Relative conventions keep the header stamp as the scan start unless points precede it.
-  c.stamp = absolute ? *lo : std::min(*lo, layout.stamp);
-  if (*hi - c.stamp > static_cast<Nanoseconds>(std::numeric_limits<std::uint32_t>::max()))
-    throw InputError("PointCloud2 point times span more than 4.29 s");
-  c.timeOffset.resize(times.size());
-  for (std::size_t i = 0; i < times.size(); ++i) c.timeOffset[i] = static_cast<std::uint32_t>(times[i] - c.stamp);
+  out.timeSource = clock.source;
+  setScanTimes(c, times, layout.stamp, absolute);
   return out;
 }
 

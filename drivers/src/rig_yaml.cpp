@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "core/error.hpp"
-#include "drivers/atomic_file.hpp"
-#include "drivers/yaml_section.hpp"
+#include "core/atomic_file.hpp"
+#include "core/yaml_section.hpp"
 
 namespace thermomap::drivers {
 namespace {

@@ -48,9 +48,75 @@ struct SensorSync::Impl {
   Nanoseconds watermark = kNever;
   bool flushed = false;
 
-  Nanoseconds horizon() const {
+  // The live rule (setLiveStreams): per stream its counters, hold-back and last arrival.
+  struct LiveState {
+    Nanoseconds holdBack;
+    WallClock::time_point lastArrival;  // before the first message: startGrace - silence after the declaration
+    bool holding;
+    bool ended = false;
+  };
+  bool live = false;
+  std::vector<LiveStreamCounters> liveCounters;
+  std::vector<LiveState> liveStates;
+  std::map<std::string, std::size_t> liveOf;  // topic -> stream
+  WallClock::duration silence{};
+  std::function<WallClock::time_point()> clock;
+
+  Nanoseconds left() const { return std::max(releasedState, releasedCamera); }  // the newest released stamp
+
+  // The smallest latest stamp, less its hold-back, over the streams still delivering; kAlways
+  // when none holds the others back. A stream that falls silent is counted here.
+  Nanoseconds liveWatermark(WallClock::time_point now) {
+    Nanoseconds w = kAlways;
+    for (std::size_t i = 0; i < liveStates.size(); ++i) {
+      LiveState& st = liveStates[i];
+      if (st.ended) continue;
+      const bool active = now - st.lastArrival <= silence;
+      if (st.holding && !active) ++liveCounters[i].silences;
+      st.holding = active;
+      if (!active) continue;
+      w = std::min(w, liveCounters[i].messages == 0 ? kNever : liveCounters[i].latest - st.holdBack);
+    }
+    return w;
+  }
+
+  Nanoseconds horizon() {
     if (flushed) return kAlways;
+    // What is already behind a released message waits for nothing more.
+    if (live) return std::max(liveWatermark(clock()), left());
     return newest == kNever ? kNever : newest - opt.maxLatency;
+  }
+
+  // A live stream's arrival: it delivers (holds the others back again), and its progress.
+  void noteArrival(const SensorMessage& message, Nanoseconds stamp) {
+    const auto it = liveOf.find(message.topic);
+    if (it == liveOf.end()) return;
+    LiveStreamCounters& c = liveCounters[it->second];
+    const auto* cloud = std::get_if<PointCloud>(&message.data);
+    const Nanoseconds progress = cloud ? cloud->endStamp() : stamp;
+    c.latest = c.messages == 0 ? progress : std::max(c.latest, progress);
+    ++c.messages;
+    liveStates[it->second].lastArrival = clock();
+    if (left() != kNever && stamp < left()) ++c.outOfOrder;
+  }
+
+  // Beyond maxHeldFrames camera messages (with live streams: of those the release watermark has
+  // reached), the oldest are dropped.
+  void boundHeldFrames() {
+    std::size_t held = camera.size();
+    if (live) {
+      const Nanoseconds h = horizon();
+      held = 0;
+      for (auto it = camera.begin(); it != camera.end() && it->first.stamp <= h; ++it) ++held;
+    }
+    for (; held > opt.maxHeldFrames; --held) {
+      auto oldest = camera.begin();
+      ++counters[oldest->second.topic].stateLag;
+      auto& h = heldStamps[oldest->second.topic];
+      h.erase(h.find(oldest->first.stamp));
+      releasedCamera = std::max(releasedCamera, oldest->first.stamp);
+      camera.erase(oldest);
+    }
   }
 
   SensorMessage take(std::map<Key, SensorMessage>& queue, Nanoseconds& released) {
@@ -73,11 +139,37 @@ SensorSync& SensorSync::operator=(SensorSync&&) noexcept = default;
 
 void SensorSync::setTimeOffset(const std::string& topic, Nanoseconds offset) { impl_->offsets[topic] = offset; }
 
+void SensorSync::setLiveStreams(LiveStreamOptions live) {
+  Impl& s = *impl_;
+  s.live = true;
+  s.silence = live.silence;
+  s.clock = live.clock ? std::move(live.clock) : [] { return WallClock::now(); };
+  const WallClock::time_point now = s.clock();
+  s.liveCounters.clear();
+  s.liveStates.clear();
+  s.liveOf.clear();
+  for (const LiveStream& stream : live.streams) {
+    LiveStreamCounters c;
+    c.name = stream.name;
+    s.liveCounters.push_back(c);
+    // Before its first message a stream counts as last heard startGrace - silence from now on.
+    s.liveStates.push_back({stream.holdBack, now + (stream.startGrace - s.silence), true});
+    for (const std::string& topic : stream.topics) s.liveOf[topic] = s.liveCounters.size() - 1;
+  }
+}
+
+void SensorSync::endLiveStream(const std::string& name) {
+  Impl& s = *impl_;
+  for (std::size_t i = 0; i < s.liveCounters.size(); ++i)
+    if (s.liveCounters[i].name == name) s.liveStates[i].ended = true;
+}
+
 bool SensorSync::push(SensorMessage message) {
   Impl& s = *impl_;
   const auto offset = s.offsets.find(message.topic);
   const Nanoseconds stamp = stampOf(message) - (offset == s.offsets.end() ? 0 : offset->second);
   setStamp(message, stamp);
+  if (s.live) s.noteArrival(message, stamp);
   StreamCounters& c = s.counters[message.topic];
   auto& held = s.heldStamps[message.topic];
   const auto last = s.lastReleased.find(message.topic);
@@ -95,14 +187,7 @@ bool SensorSync::push(SensorMessage message) {
   held.insert(stamp);
   auto& queue = isCamera ? s.camera : s.state;
   queue.emplace(Key{stamp, s.sequence++}, std::move(message));
-  if (isCamera && s.camera.size() > s.opt.maxHeldFrames) {
-    auto oldest = s.camera.begin();
-    ++s.counters[oldest->second.topic].stateLag;
-    auto& h = s.heldStamps[oldest->second.topic];
-    h.erase(h.find(oldest->first.stamp));
-    s.releasedCamera = std::max(s.releasedCamera, oldest->first.stamp);
-    s.camera.erase(oldest);
-  }
+  if (isCamera) s.boundHeldFrames();
   return true;
 }
 
@@ -141,5 +226,7 @@ std::size_t SensorSync::discardHeld() {
 std::size_t SensorSync::buffered() const { return impl_->state.size() + impl_->camera.size(); }
 
 const std::map<std::string, StreamCounters>& SensorSync::counters() const { return impl_->counters; }
+
+const std::vector<LiveStreamCounters>& SensorSync::liveStreams() const { return impl_->liveCounters; }
 
 }  // namespace thermomap::drivers

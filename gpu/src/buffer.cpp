@@ -92,9 +92,12 @@ RawBuffer::RawBuffer(Context& context, std::size_t bytes, std::string label)
   if (bytes > limit)
     throw GpuError("buffer '" + impl_->label + "': " + mib(bytes) + " requested, above this device's maxStorageBufferRange of " +
                    mib(limit) + "; use a ChunkedBuffer or smaller batches");
+  // Indirect usage on every buffer: any of them may hold the group counts a kernel wrote for a
+  // later Stream::dispatchIndirect.
   impl_->allocate(ctx, bytes,
                   VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT |
-                      VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                      VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT |
+                      VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT,
                   !ctx.options.forceStaging);
 }
 

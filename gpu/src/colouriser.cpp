@@ -6,6 +6,7 @@
 #include "gpu/context.hpp"
 #include "gpu/error.hpp"
 #include "gpu/gpu_types.hpp"
+#include "gpu/indirect.hpp"
 #include "gpu/kernel.hpp"
 #include "gpu/stream.hpp"
 #include "gpu/thermal_deblur.hpp"
@@ -24,10 +25,13 @@ struct Colouriser::Impl {
                      "colouriser depth"),
         rowDepth(context, nearestDepth.size(), "colouriser window rows"),
         pixelOf(context, std::max<std::size_t>(points, 1), "colouriser depth pixels"),
+        noCount(context, 1, "colouriser: no GPU count"),
         depthPass(context, KernelDesc{"project_depth_nearest32",
-                                      {Access::Read, Access::Read, Access::ReadWrite, Access::Write}, 4, 128, {}}),
+                                      {Access::Read, Access::Read, Access::ReadWrite, Access::Write, Access::Read},
+                                      8, 128, {}}),
         clearPass(context, KernelDesc{"project_depth_clear", {Access::Read, Access::Write}, 4, 128, {}}),
-        window(context, KernelDesc{"project_depth_window", {Access::Read, Access::Write}, 16, 128, {}}) {}
+        window(context, KernelDesc{"project_depth_window", {Access::Read, Access::Write}, 16, 128, {}}),
+        depthArgs(context, "colouriser depth pass count") {}
   CameraModel camera;
   std::size_t maxPoints;
   Buffer<GpuCamera> gpuCamera;
@@ -41,7 +45,9 @@ struct Colouriser::Impl {
   // written since (a superset, even where a recorded stream was never run).
   std::size_t pixelsListed = 0;
   bool wholeImageDirty = true;   // first pass, or the window passes wrote every pixel
+  Buffer<std::uint32_t> noCount;  // bound where the depth pass's count is the host's
   Kernel depthPass, clearPass, window;
+  IndirectCount depthArgs;  // a depth pass over a count on the GPU
   struct DepthPass {
     const RawBuffer* points;
     std::size_t count;
@@ -104,6 +110,19 @@ const CameraModel& Colouriser::camera() const { return impl_->camera; }
 void Colouriser::record(Stream& stream, GpuVoxelMap& map, const Buffer<glm::vec4>& points, std::size_t count,
                         const Eigen::Isometry3d& T_W_C, const ColouriseImages& images, Nanoseconds stamp,
                         const ColouriseSettings& settings) {
+  recordSamples(stream, map, points, count, nullptr, T_W_C, images, stamp, settings);
+}
+
+void Colouriser::record(Stream& stream, GpuVoxelMap& map, const Buffer<glm::vec4>& points, const GpuCount& count,
+                        const Eigen::Isometry3d& T_W_C, const ColouriseImages& images, Nanoseconds stamp,
+                        const ColouriseSettings& settings) {
+  if (!count.buffer) throw GpuError("Colouriser::record: a GPU count without its buffer");
+  recordSamples(stream, map, points, count.bound, &count, T_W_C, images, stamp, settings);
+}
+
+void Colouriser::recordSamples(Stream& stream, GpuVoxelMap& map, const Buffer<glm::vec4>& points, std::size_t count,
+                               const GpuCount* gpuCount, const Eigen::Isometry3d& T_W_C, const ColouriseImages& images,
+                               Nanoseconds stamp, const ColouriseSettings& settings) {
   Impl& c = *impl_;
   checkPointsAndSettings(count, points, settings);
   const std::size_t pixels = std::size_t(c.camera.width) * std::size_t(c.camera.height);
@@ -139,19 +158,21 @@ void Colouriser::record(Stream& stream, GpuVoxelMap& map, const Buffer<glm::vec4
       throw GpuError("Colouriser: reuseDepthPass without a recordVisible() of the same points, pose and map pass before");
     imagePasses = c.lastDepth->imagePasses;
   } else {
-    imagePasses = recordDepthPass(stream, points, count, cam, settings);
+    imagePasses = recordDepthPass(stream, points, count, gpuCount, cam, settings);
   }
-  // Room for as many new voxels as points, except for a deferred map pass's centroids (the only
-  // points that carry requireNormal's normals): their voxels are in the map, and reserving for
-  // every centroid in view grew the table long before its scans filled it.
-  if (!settings.requireNormal) m.reserve(stream, points, count);
+  // Room for as many new voxels as points, except for the map's own centroids (a deferred pass's,
+  // the only points that carry requireNormal's normals, and those of a count on the GPU): their
+  // voxels are in the map, and reserving for every centroid in view grew the table long before
+  // its scans filled it.
+  if (!settings.requireNormal && !gpuCount) m.reserve(stream, points, count);
   stream.stage(settings.stagePrefix + "colourise");
   AccumulateParams p = accumulateParams(m, cam, count, stamp, settings, &images, imagePasses);
   // On recordVisible's depth pass, only the points listed there (by any camera) can be visible.
   if (settings.reuseDepthPass) p.incidence.z = 1.0f;
   m.recordAccumulate(stream, points, count, p, c.nearestDepth, &images,
                      settings.reuseDepthPass ? GpuVoxelMap::Impl::VisibleList::OverList
-                                             : GpuVoxelMap::Impl::VisibleList::None);
+                                             : GpuVoxelMap::Impl::VisibleList::None,
+                     gpuCount);
 }
 
 void Colouriser::checkPointsAndSettings(std::size_t count, const Buffer<glm::vec4>& points,
@@ -170,12 +191,24 @@ void Colouriser::checkPointsAndSettings(std::size_t count, const Buffer<glm::vec
 
 void Colouriser::recordVisible(Stream& stream, GpuVoxelMap& map, const Buffer<glm::vec4>& points, std::size_t count,
                                const Eigen::Isometry3d& T_W_C, const ColouriseSettings& settings) {
+  recordVisiblePass(stream, map, points, count, nullptr, T_W_C, settings);
+}
+
+void Colouriser::recordVisible(Stream& stream, GpuVoxelMap& map, const Buffer<glm::vec4>& points, const GpuCount& count,
+                               const Eigen::Isometry3d& T_W_C, const ColouriseSettings& settings) {
+  if (!count.buffer) throw GpuError("Colouriser::recordVisible: a GPU count without its buffer");
+  recordVisiblePass(stream, map, points, count.bound, &count, T_W_C, settings);
+}
+
+void Colouriser::recordVisiblePass(Stream& stream, GpuVoxelMap& map, const Buffer<glm::vec4>& points,
+                                   std::size_t count, const GpuCount* gpuCount, const Eigen::Isometry3d& T_W_C,
+                                   const ColouriseSettings& settings) {
   Impl& c = *impl_;
   checkPointsAndSettings(count, points, settings);
   c.lastDepth.reset();
   if (count == 0) return;
   const GpuCamera cam = gpuCameraAt(c.camera, T_W_C, settings);
-  const bool imagePasses = recordDepthPass(stream, points, count, cam, settings);
+  const bool imagePasses = recordDepthPass(stream, points, count, gpuCount, cam, settings);
   GpuVoxelMap::Impl& m = map.impl();
   c.lastDepth = Impl::DepthPass{&points, count, T_W_C, imagePasses, &map, m.deferredPass};
   stream.stage(settings.stagePrefix + "visible");
@@ -183,11 +216,11 @@ void Colouriser::recordVisible(Stream& stream, GpuVoxelMap& map, const Buffer<gl
   listing.insertGeometry = false;  // the list kernel touches no voxel
   listing.requireNormal = false;   // every centroid is tested (their normals come after)
   m.recordAccumulate(stream, points, count, accumulateParams(m, cam, count, 0, listing, nullptr, imagePasses),
-                     c.nearestDepth, nullptr, GpuVoxelMap::Impl::VisibleList::Listing);
+                     c.nearestDepth, nullptr, GpuVoxelMap::Impl::VisibleList::Listing, gpuCount);
 }
 
 bool Colouriser::recordDepthPass(Stream& stream, const Buffer<glm::vec4>& points, std::size_t count,
-                                 const GpuCamera& cam, const ColouriseSettings& settings) {
+                                 const GpuCount* gpuCount, const GpuCamera& cam, const ColouriseSettings& settings) {
   Impl& c = *impl_;
   const std::size_t pixels = std::size_t(c.camera.width) * std::size_t(c.camera.height);
   const auto n = static_cast<std::uint32_t>(count);
@@ -200,7 +233,20 @@ bool Colouriser::recordDepthPass(Stream& stream, const Buffer<glm::vec4>& points
     const auto listed = static_cast<std::uint32_t>(c.pixelsListed);
     stream.dispatch(c.clearPass, c.clearPass.groupsFor(listed), {&c.pixelOf, &c.nearestDepth}, listed);
   }
-  stream.dispatch(c.depthPass, c.depthPass.groupsFor(n), {&points, &c.gpuCamera, &c.nearestDepth, &c.pixelOf}, n);
+  // shaders/project_depth_nearest32.comp: Push. With a GPU count, `count` is its bound: the
+  // pixels listed for the next clear are a superset, and the shader reads the count itself.
+  struct DepthPush {
+    std::uint32_t count, countWord;
+  };
+  if (gpuCount) {
+    c.depthArgs.record(stream, *gpuCount->buffer, gpuCount->word, n, c.depthPass);
+    c.depthArgs.dispatch(stream, c.depthPass,
+                         {&points, &c.gpuCamera, &c.nearestDepth, &c.pixelOf, &c.depthArgs.buffer()},
+                         DepthPush{n, IndirectCount::kCountWord});
+  } else {
+    stream.dispatch(c.depthPass, c.depthPass.groupsFor(n),
+                    {&points, &c.gpuCamera, &c.nearestDepth, &c.pixelOf, &c.noCount}, DepthPush{n, 0xffffffffu});
+  }
   c.pixelsListed = std::max(c.pixelsListed, count);
   c.wholeImageDirty = false;
   // The image passes take four pixels at a time: image widths that are a multiple of 4 and

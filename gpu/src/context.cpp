@@ -362,6 +362,8 @@ std::vector<std::string> Context::validationMessages() const {
   return impl_->messages;
 }
 
+QueueCounters Context::queueCounters() const { return {impl_->submissions.load(), impl_->hostWaits.load()}; }
+
 void Context::clearValidationMessages() {
   std::lock_guard lock(impl_->messagesMutex);
   impl_->messages.clear();
@@ -377,6 +379,7 @@ int Context::Impl::findMemoryType(std::uint32_t typeBits, VkMemoryPropertyFlags 
 void Context::Impl::submit(const VkSubmitInfo& submitInfo, VkFence fence) {
   std::lock_guard lock(queueMutex);
   TM_VK(vkQueueSubmit(queue, 1, &submitInfo, fence));
+  ++submissions;
 }
 
 void Context::Impl::submitNow(const std::function<void(VkCommandBuffer)>& record) {
@@ -407,6 +410,7 @@ void Context::Impl::submitNow(const std::function<void(VkCommandBuffer)>& record
     submitInfo.commandBufferCount = 1;
     submitInfo.pCommandBuffers = &cb;
     submit(submitInfo, fence);
+    ++hostWaits;
     TM_VK(vkWaitForFences(device, 1, &fence, VK_TRUE, UINT64_MAX));
   } catch (...) {
     cleanup();

@@ -2,6 +2,7 @@
 // Context internals shared by the gpu/ sources (never included by users).
 #include <vulkan/vulkan.h>
 
+#include <atomic>
 #include <functional>
 #include <map>
 #include <memory>
@@ -42,9 +43,15 @@ struct Context::Impl {
   std::vector<std::string> messages;
 
   std::mutex queueMutex;  // vkQueueSubmit needs external synchronisation
+  std::atomic<std::uint64_t> submissions{0}, hostWaits{0};  // Context::queueCounters
 
   std::mutex pipelinesMutex;
   std::map<std::string, std::shared_ptr<const Kernel::Pipeline>> pipelines;
+
+  // Shader libraries registered beside the product's (addShaderLibrary): kernel.cpp searches
+  // the product's first, then these.
+  std::mutex shaderLibrariesMutex;
+  std::vector<const shaders::Library*> shaderLibraries;
 
   ~Impl();
 

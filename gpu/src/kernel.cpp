@@ -1,6 +1,9 @@
 #include "gpu/kernel.hpp"
 
+#include <algorithm>
+#include <span>
 #include <sstream>
+#include <string_view>
 
 #include "context_impl.hpp"
 #include "shaders/embedded.hpp"
@@ -29,17 +32,105 @@ std::string cacheKey(const KernelDesc& d) {
   return key.str();
 }
 
-std::shared_ptr<const Kernel::Pipeline> build(Context::Impl& ctx, const KernelDesc& d) {
-  const auto words = shaders::find(d.shader);
-  if (!words) throw GpuError("kernel: no embedded shader named '" + d.shader + "'");
+const char* accessName(Access a) {
+  switch (a) {
+    case Access::Read: return "Read";
+    case Access::Write: return "Write";
+    case Access::ReadWrite: return "ReadWrite";
+    case Access::ReadTexels: return "ReadTexels";
+    case Access::ReadTexels4: return "ReadTexels4";
+    case Access::ReadTexelsRgb8: return "ReadTexelsRgb8";
+  }
+  return "?";
+}
+
+shaders::Descriptor descriptorOf(Access a) {
+  return isTexels(a) ? shaders::Descriptor::UniformTexelBuffer : shaders::Descriptor::StorageBuffer;
+}
+
+const char* descriptorName(shaders::Descriptor d) {
+  return d == shaders::Descriptor::UniformTexelBuffer ? "a uniform texel buffer" : "a storage buffer";
+}
+
+const shaders::Binding* findBinding(const shaders::Shader& shader, std::uint32_t binding) {
+  for (const shaders::Binding& b : shader.bindings)
+    if (b.binding == binding) return &b;
+  return nullptr;
+}
+
+// Binding i of the desc against binding i of the shader: present, of the descriptor type the
+// access binds, and not declared against the access (the Stream orders dispatches by it).
+void checkBinding(const KernelDesc& d, const shaders::Shader& shader, std::uint32_t i, const std::string& what) {
+  const Access a = d.bindings[i];
+  const std::string says = std::string(", the KernelDesc says ") + accessName(a);
+  const std::string binding = what + ": binding " + std::to_string(i);
+  const shaders::Binding* b = findBinding(shader, i);
+  if (!b) {
+    // The desc numbers its bindings 0..n-1, so it fills a number the shader skips below its last
+    // binding (voxel_centres: 3..5, under voxel_table.glsl's 6..12); as a Read, the buffer there
+    // only orders reads.
+    if (a == Access::Read && i < shader.bindings.back().binding) return;
+    throw GpuError(binding + " is not in the shader" + says);
+  }
+  if (b->descriptor != descriptorOf(a))
+    throw GpuError(binding + " is " + descriptorName(b->descriptor) + " in the shader" + says);
+  if (a == Access::Read && b->writeOnly) throw GpuError(binding + " is writeonly in the shader" + says);
+  if (a == Access::Write && b->readOnly) throw GpuError(binding + " is readonly in the shader" + says);
+}
+
+void checkBindings(const KernelDesc& d, const shaders::Shader& shader, const std::string& what) {
+  const auto n = static_cast<std::uint32_t>(d.bindings.size());
+  if (shader.bindings.empty() && n > 0) throw GpuError(what + ": binding 0 is not in the shader, which has none");
+  for (std::uint32_t i = 0; i < n; ++i) checkBinding(d, shader, i, what);
+  for (const shaders::Binding& b : shader.bindings)
+    if (b.binding >= n)
+      throw GpuError(what + ": binding " + std::to_string(b.binding) + " is " + descriptorName(b.descriptor) +
+                     " in the shader, the KernelDesc has " + std::to_string(n) + " bindings");
+}
+
+// The shader reads pushConstantBytes; a host mirror of its block is that size padded to the
+// block's alignment at most. A larger desc means a host struct with fields the shader lacks.
+void checkPushConstants(const KernelDesc& d, const shaders::Shader& shader, const std::string& what) {
+  const std::uint32_t reads = shader.pushConstantBytes, align = shader.pushConstantAlignment;
+  const std::uint32_t padded = (reads + align - 1) / align * align;
+  const std::string says = ", the KernelDesc says " + std::to_string(d.pushConstantBytes);
+  if (reads == 0 && d.pushConstantBytes != 0) throw GpuError(what + ": the shader has no push constants" + says);
+  if (d.pushConstantBytes < reads || d.pushConstantBytes > padded)
+    throw GpuError(what + ": the shader's push constants are " + std::to_string(reads) + " bytes" +
+                   (padded != reads ? " (" + std::to_string(padded) + " padded)" : std::string()) + says);
+}
+
+void checkLocalSize(const KernelDesc& d, const shaders::Shader& shader, const std::string& what) {
+  if (shader.localSize != 0 && shader.localSize != d.localSize)
+    throw GpuError(what + ": the shader fixes its work-group size at " + std::to_string(shader.localSize) +
+                   ", the KernelDesc says " + std::to_string(d.localSize));
+}
+
+const shaders::Shader* findRegistered(const Context::Impl& ctx, std::string_view name) {
+  if (const shaders::Shader* s = shaders::find(shaders::embedded(), name)) return s;
+  for (const shaders::Library* library : ctx.shaderLibraries)
+    if (const shaders::Shader* s = shaders::find(*library, name)) return s;
+  return nullptr;
+}
+
+const shaders::Shader& findShader(Context::Impl& ctx, const std::string& name) {
+  std::lock_guard lock(ctx.shaderLibrariesMutex);
+  const shaders::Shader* s = findRegistered(ctx, name);
+  if (!s) throw GpuError("kernel: no shader named '" + name + "' among the product's and those of addShaderLibrary");
+  return *s;
+}
+
+std::shared_ptr<const Kernel::Pipeline> build(Context::Impl& ctx, const KernelDesc& d,
+                                               const shaders::Shader& shader) {
+  const std::span<const std::uint32_t> words = shader.words;
   auto p = std::make_shared<Kernel::Pipeline>();
   p->device = ctx.device;
   p->pushConstantBytes = d.pushConstantBytes;
   const std::string what = "kernel '" + d.shader + "'";
 
   VkShaderModuleCreateInfo moduleInfo{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
-  moduleInfo.codeSize = words->size_bytes();
-  moduleInfo.pCode = words->data();
+  moduleInfo.codeSize = words.size_bytes();
+  moduleInfo.pCode = words.data();
   check(vkCreateShaderModule(ctx.device, &moduleInfo, nullptr, &p->module), "vkCreateShaderModule", what);
 
   std::vector<VkDescriptorSetLayoutBinding> bindings(d.bindings.size());
@@ -107,17 +198,36 @@ Kernel::Kernel(Context& context, KernelDesc desc) : desc_(std::move(desc)) {
     minItemsPerGroup_ = kCpuMinItemsPerGroup;
   }
 
+  const shaders::Shader& shader = findShader(ctx, desc_.shader);
+  checkBindings(desc_, shader, what);
+  checkPushConstants(desc_, shader, what);
+  checkLocalSize(desc_, shader, what);
+
   const std::string key = cacheKey(desc_);
   std::lock_guard lock(ctx.pipelinesMutex);
   auto& slot = ctx.pipelines[key];
-  if (!slot) slot = build(ctx, desc_);
+  if (!slot) slot = build(ctx, desc_, shader);
   pipeline_ = slot;
 }
 
+std::uint64_t Kernel::itemsPerGroup() const { return std::max<std::uint64_t>(desc_.localSize, minItemsPerGroup_); }
+
 std::uint32_t Kernel::groupsFor(std::uint64_t items) const {
-  const std::uint64_t perGroup = std::max<std::uint64_t>(desc_.localSize, minItemsPerGroup_);
+  const std::uint64_t perGroup = itemsPerGroup();
   const std::uint64_t groups = (items + perGroup - 1) / perGroup;
   return static_cast<std::uint32_t>(std::min<std::uint64_t>(groups, maxGroups_));
+}
+
+void addShaderLibrary(Context& context, const shaders::Library& library) {
+  Context::Impl& ctx = context.impl();
+  std::lock_guard lock(ctx.shaderLibrariesMutex);
+  if (&library == &shaders::embedded() || std::ranges::find(ctx.shaderLibraries, &library) != ctx.shaderLibraries.end())
+    return;
+  // Pipelines are cached by shader name: one name, one shader.
+  for (const shaders::Shader* s : library.shaders)
+    if (findRegistered(ctx, s->name))
+      throw GpuError("shader library: a shader named '" + std::string(s->name) + "' is already known");
+  ctx.shaderLibraries.push_back(&library);
 }
 
 }  // namespace thermomap::gpu

@@ -24,8 +24,16 @@ constexpr VkPipelineStageFlags kWorkStages = VK_PIPELINE_STAGE_COMPUTE_SHADER_BI
 constexpr VkAccessFlags kWrites = VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT;
 constexpr VkAccessFlags kAll = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_READ_BIT |
                                VK_ACCESS_TRANSFER_WRITE_BIT;
+// An indirect dispatch reads its group counts before its shaders run, in a stage of its own.
+constexpr VkPipelineStageFlags kIndirectStage = VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT;
+constexpr VkAccessFlags kIndirectRead = VK_ACCESS_INDIRECT_COMMAND_READ_BIT;
 
 bool contains(const std::vector<VkBuffer>& set, VkBuffer b) { return std::find(set.begin(), set.end(), b) != set.end(); }
+
+void addUnique(std::vector<VkBuffer>& set, std::span<const VkBuffer> add) {
+  for (VkBuffer b : add)
+    if (!contains(set, b)) set.push_back(b);
+}
 
 }  // namespace
 
@@ -53,6 +61,10 @@ struct Stream::Impl {
 
   // Buffers read and written since the last barrier.
   std::vector<VkBuffer> reads, writes;
+  // Buffers written before a barrier that made them visible to shaders and transfers but not to
+  // indirect reads: most barriers leave the indirect stage out, so that direct dispatches never
+  // wait on it, and an indirect read of one of these still needs a barrier of its own.
+  std::vector<VkBuffer> hiddenFromIndirect;
 
   ~Impl() {
     if (!ctx) return;
@@ -68,24 +80,32 @@ struct Stream::Impl {
     if (!recording) throw GpuError(std::string("Stream::") + what + " outside begin()/submit()");
   }
 
-  void barrier() {
+  // The source stages need not name the indirect stage: it is logically earlier than the compute
+  // stage, so a first scope of compute work includes it (a write after an indirect read waits).
+  void barrier(bool indirect) {
     VkMemoryBarrier b{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
     b.srcAccessMask = kWrites;
-    b.dstAccessMask = kAll;
-    vkCmdPipelineBarrier(cb, kWorkStages, kWorkStages, 0, 1, &b, 0, nullptr, 0, nullptr);
+    b.dstAccessMask = kAll | (indirect ? kIndirectRead : 0);
+    vkCmdPipelineBarrier(cb, kWorkStages, kWorkStages | (indirect ? kIndirectStage : 0), 0, 1, &b, 0, nullptr, 0,
+                         nullptr);
+    if (indirect) hiddenFromIndirect.clear();
+    else addUnique(hiddenFromIndirect, writes);
     reads.clear();
     writes.clear();
     ++barriers;
   }
 
   // Places a barrier if this command's accesses conflict with those since the last barrier
-  // (read after write, write after write, write after read).
-  void access(std::span<const VkBuffer> readSet, std::span<const VkBuffer> writeSet) {
+  // (read after write, write after write, write after read), or if it reads indirect arguments
+  // (`args`, VK_NULL_HANDLE for none) that no barrier has yet made visible to indirect reads.
+  void access(std::span<const VkBuffer> readSet, std::span<const VkBuffer> writeSet, VkBuffer args = VK_NULL_HANDLE) {
     bool hazard = false;
     for (VkBuffer r : readSet) hazard = hazard || contains(writes, r);
     for (VkBuffer w : writeSet) hazard = hazard || contains(writes, w) || contains(reads, w);
-    if (hazard) barrier();
+    const bool indirect = args && (contains(writes, args) || contains(hiddenFromIndirect, args));
+    if (hazard || indirect) barrier(indirect);
     reads.insert(reads.end(), readSet.begin(), readSet.end());
+    if (args) reads.push_back(args);
     writes.insert(writes.end(), writeSet.begin(), writeSet.end());
   }
 
@@ -112,6 +132,62 @@ struct Stream::Impl {
       if (r != VK_ERROR_OUT_OF_POOL_MEMORY && r != VK_ERROR_FRAGMENTED_POOL) check(r, "vkAllocateDescriptorSets");
       ++currentPool;  // this pool is full: the next one (created on first use, reused afterwards)
     }
+  }
+
+  void checkDispatch(const Kernel& kernel, std::initializer_list<const RawBuffer*> buffers, std::size_t pushBytes,
+                     const std::string& what) const {
+    const KernelDesc& d = kernel.desc();
+    if (buffers.size() != d.bindings.size())
+      throw GpuError(what + ": " + std::to_string(buffers.size()) + " buffers for " + std::to_string(d.bindings.size()) +
+                     " bindings");
+    if (pushBytes != d.pushConstantBytes)
+      throw GpuError(what + ": " + std::to_string(pushBytes) + " bytes of push constants, kernel declares " +
+                     std::to_string(d.pushConstantBytes));
+    if (buffers.size() > kMaxBindings)
+      throw GpuError(what + ": more than " + std::to_string(kMaxBindings) + " bindings");
+    for (std::size_t i = 0; i < buffers.size(); ++i)
+      if (!buffers.begin()[i]) throw GpuError(what + ": binding " + std::to_string(i) + " is null");
+  }
+
+  // Binds the kernel, its buffers and push constants for the dispatch that follows, after the
+  // barrier its accesses need (args: the buffer of its group counts, VK_NULL_HANDLE for none).
+  void bind(const Kernel& kernel, std::initializer_list<const RawBuffer*> buffers, const void* push,
+            std::size_t pushBytes, VkBuffer args) {
+    const KernelDesc& d = kernel.desc();
+    const Kernel::Pipeline& p = kernel.pipeline();
+    VkDescriptorSet set = allocateSet(p.setLayout);
+    // Fixed-size arrays: recording a dispatch allocates nothing once the stream is warm.
+    std::array<VkDescriptorBufferInfo, kMaxBindings> infos{};
+    std::array<VkBufferView, kMaxBindings> views{};
+    std::array<VkWriteDescriptorSet, kMaxBindings> descriptorWrites{};
+    std::array<VkBuffer, kMaxBindings> readSet{}, writeSet{};
+    std::size_t i = 0, nRead = 0, nWrite = 0;
+    for (const RawBuffer* b : buffers) {
+      const VkBuffer vb = b->impl().buffer;
+      infos[i] = {vb, 0, VK_WHOLE_SIZE};
+      VkWriteDescriptorSet& w = descriptorWrites[i];
+      w = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+      w.dstSet = set;
+      w.dstBinding = static_cast<std::uint32_t>(i);
+      w.descriptorCount = 1;
+      if (isTexels(d.bindings[i])) {
+        views[i] = b->impl().texelView(b->bytes(), d.bindings[i]);
+        w.descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+        w.pTexelBufferView = &views[i];
+      } else {
+        w.descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+        w.pBufferInfo = &infos[i];
+      }
+      if (d.bindings[i] != Access::Write) readSet[nRead++] = vb;
+      if (d.bindings[i] != Access::Read) writeSet[nWrite++] = vb;
+      ++i;
+    }
+    access({readSet.data(), nRead}, {writeSet.data(), nWrite}, args);
+    vkUpdateDescriptorSets(ctx->device, static_cast<std::uint32_t>(buffers.size()), descriptorWrites.data(), 0, nullptr);
+    vkCmdBindPipeline(cb, VK_PIPELINE_BIND_POINT_COMPUTE, p.pipeline);
+    vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_COMPUTE, p.layout, 0, 1, &set, 0, nullptr);
+    if (pushBytes)
+      vkCmdPushConstants(cb, p.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, static_cast<std::uint32_t>(pushBytes), push);
   }
 
   void closeStage() {
@@ -164,8 +240,9 @@ void Stream::begin() {
   s.stageCount = 0;
   s.stageOpen = false;
   s.barriers = 0;
-  // Work of earlier submissions (other streams, staging copies) is ordered before this one.
-  s.barrier();
+  // Work of earlier submissions (other streams, staging copies) is ordered before this one, for
+  // indirect reads too.
+  s.barrier(true);
 }
 
 void Stream::stage(std::string_view name) {
@@ -220,55 +297,29 @@ void Stream::dispatch(const Kernel& kernel, std::uint32_t groups, std::initializ
                       const void* push, std::size_t pushBytes) {
   Impl& s = *impl_;
   s.requireRecording("dispatch");
-  const KernelDesc& d = kernel.desc();
-  const std::string what = "dispatch of '" + d.shader + "'";
-  if (buffers.size() != d.bindings.size())
-    throw GpuError(what + ": " + std::to_string(buffers.size()) + " buffers for " + std::to_string(d.bindings.size()) +
-                   " bindings");
-  if (pushBytes != d.pushConstantBytes)
-    throw GpuError(what + ": " + std::to_string(pushBytes) + " bytes of push constants, kernel declares " +
-                   std::to_string(d.pushConstantBytes));
+  const std::string what = "dispatch of '" + kernel.desc().shader + "'";
+  s.checkDispatch(kernel, buffers, pushBytes, what);
   if (groups > s.ctx->info.limits.maxComputeWorkGroupCount[0])
     throw GpuError(what + ": " + std::to_string(groups) + " work groups exceed the device limit (use groupsFor)");
   if (groups == 0) return;
-
-  if (buffers.size() > kMaxBindings)
-    throw GpuError(what + ": more than " + std::to_string(kMaxBindings) + " bindings");
-
-  const Kernel::Pipeline& p = kernel.pipeline();
-  VkDescriptorSet set = s.allocateSet(p.setLayout);
-  // Fixed-size arrays: recording a dispatch allocates nothing once the stream is warm.
-  std::array<VkDescriptorBufferInfo, kMaxBindings> infos{};
-  std::array<VkBufferView, kMaxBindings> views{};
-  std::array<VkWriteDescriptorSet, kMaxBindings> writes{};
-  std::array<VkBuffer, kMaxBindings> readSet{}, writeSet{};
-  std::size_t i = 0, nRead = 0, nWrite = 0;
-  for (const RawBuffer* b : buffers) {
-    if (!b) throw GpuError(what + ": binding " + std::to_string(i) + " is null");
-    const VkBuffer vb = b->impl().buffer;
-    infos[i] = {vb, 0, VK_WHOLE_SIZE};
-    writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-    writes[i].dstSet = set;
-    writes[i].dstBinding = static_cast<std::uint32_t>(i);
-    writes[i].descriptorCount = 1;
-    if (isTexels(d.bindings[i])) {
-      views[i] = b->impl().texelView(b->bytes(), d.bindings[i]);
-      writes[i].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
-      writes[i].pTexelBufferView = &views[i];
-    } else {
-      writes[i].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-      writes[i].pBufferInfo = &infos[i];
-    }
-    if (d.bindings[i] != Access::Write) readSet[nRead++] = vb;
-    if (d.bindings[i] != Access::Read) writeSet[nWrite++] = vb;
-    ++i;
-  }
-  s.access({readSet.data(), nRead}, {writeSet.data(), nWrite});
-  vkUpdateDescriptorSets(s.ctx->device, static_cast<std::uint32_t>(buffers.size()), writes.data(), 0, nullptr);
-  vkCmdBindPipeline(s.cb, VK_PIPELINE_BIND_POINT_COMPUTE, p.pipeline);
-  vkCmdBindDescriptorSets(s.cb, VK_PIPELINE_BIND_POINT_COMPUTE, p.layout, 0, 1, &set, 0, nullptr);
-  if (pushBytes) vkCmdPushConstants(s.cb, p.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, static_cast<std::uint32_t>(pushBytes), push);
+  s.bind(kernel, buffers, push, pushBytes, VK_NULL_HANDLE);
   vkCmdDispatch(s.cb, groups, 1, 1);
+}
+
+void Stream::dispatchIndirect(const Kernel& kernel, const RawBuffer& args, std::size_t argsOffset,
+                              std::initializer_list<const RawBuffer*> buffers, const void* push, std::size_t pushBytes) {
+  Impl& s = *impl_;
+  s.requireRecording("dispatchIndirect");
+  const std::string what = "indirect dispatch of '" + kernel.desc().shader + "'";
+  s.checkDispatch(kernel, buffers, pushBytes, what);
+  constexpr std::size_t argsBytes = sizeof(VkDispatchIndirectCommand);
+  if (argsOffset % 4 || argsOffset > args.bytes() || args.bytes() - argsOffset < argsBytes)
+    throw GpuError(what + ": group counts at byte " + std::to_string(argsOffset) + " of '" + args.label() + "' (" +
+                   std::to_string(args.bytes()) + " bytes; needs a multiple of 4 with " + std::to_string(argsBytes) +
+                   " bytes inside the buffer)");
+  const VkBuffer a = args.impl().buffer;
+  s.bind(kernel, buffers, push, pushBytes, a);
+  vkCmdDispatchIndirect(s.cb, a, argsOffset);
 }
 
 void Stream::submit() {
@@ -295,6 +346,7 @@ void Stream::wait() {
   Impl& s = *impl_;
   if (!s.inFlight) return;
   s.inFlight = false;
+  ++s.ctx->hostWaits;
   TM_VK(vkWaitForFences(s.ctx->device, 1, &s.fence, VK_TRUE, UINT64_MAX));
   const std::size_t n = s.submittedCount;
   s.times.resize(n);

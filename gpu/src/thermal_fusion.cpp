@@ -276,92 +276,119 @@ void recordThreshold(ThermalFusion::Impl& f, Stream& s, const Buffer<float>& tem
   s.dispatch(f.thresholdK, 1, {&f.paramsBuf, &f.stats.resultGpu(), &f.histogramBuf, &f.state}, FlagPush{resetFlag});
 }
 
-}  // namespace
+// The steps of ThermalFusion::record, in its order.
 
-void ThermalFusion::record(Stream& s, const Image& visible, const Image& thermal, const Image* depthImage) {
-  Impl& f = *impl_;
-  requireSize(visible, f.vw, f.vh, "visible");
+void requireThermalFrame(const ThermalFusion::Impl& f, const Image& thermal) {
   requireSize(thermal, f.tw, f.th, "thermal");
+  if (thermal.format != PixelFormat::Gray16 && thermal.format != PixelFormat::Gray8)
+    throw InputError(std::string("fusion: thermal image encoding ") + encodingName(thermal.format) +
+                     " is not supported (mono16 counts, mono8 display values)");
+  if (thermal.stride * std::size_t(f.th) > f.thermalRaw.bytes())
+    throw InputError("fusion: image rows are padded beyond what this fusion was sized for");
+}
+
+// Checks the frames against the fusion's sizes and the encodings it reads; returns the visible
+// format's code for the decode and mask kernels.
+std::uint32_t requireFrames(const ThermalFusion::Impl& f, const Image& visible, const Image& thermal,
+                            const Image* depthImage) {
+  requireSize(visible, f.vw, f.vh, "visible");
+  requireThermalFrame(f, thermal);
   const std::optional<std::uint32_t> vcode = visibleFormatCode(visible.format);
   if (!vcode)
     throw InputError(std::string("fusion: visible image encoding ") + encodingName(visible.format) +
                      " is not supported (" + kVisibleFormats + ")");
-  const std::uint32_t vformat = *vcode;
-  if (thermal.format != PixelFormat::Gray16 && thermal.format != PixelFormat::Gray8)
-    throw InputError(std::string("fusion: thermal image encoding ") + encodingName(thermal.format) +
-                     " is not supported (mono16 counts, mono8 display values)");
   if (depthImage) {
     requireSize(*depthImage, f.vw, f.vh, "depth");
     if (depthImage->format != PixelFormat::Float32) throw InputError("fusion: the depth image must be 32FC1 (metres)");
     if (!f.geometric) throw InputError("fusion: a depth image needs the camera geometry");
     if (!f.full) throw InputError("fusion: a depth image needs the visible-grid products (mapping mode has no registration)");
   }
-  const std::size_t vbytes = visible.stride * std::size_t(f.vh), tbytes = thermal.stride * std::size_t(f.th);
-  if (vbytes > f.visibleRaw.bytes() || tbytes > f.thermalRaw.bytes())
+  if (visible.stride * std::size_t(f.vh) > f.visibleRaw.bytes())
     throw InputError("fusion: image rows are padded beyond what this fusion was sized for");
+  return *vcode;
+}
 
+// The temporal state restarts on the first frame, on request, and when the stamps step back or
+// leave a gap. Returns the reset flag the threshold and mask kernels take.
+std::uint32_t startFrame(ThermalFusion::Impl& f, const Image& visible, std::uint32_t vformat) {
   const bool reset = f.first || f.resetRequested || visible.stamp < f.lastStamp ||
                      visible.stamp - f.lastStamp > f.config.resetGapNs;
   f.first = f.resetRequested = false;
   f.lastStamp = visible.stamp;
   f.lastReset = reset;
   f.params.sizes.w = vformat;
+  return reset ? 1u : 0u;
+}
 
-  f.visibleRaw.upload(visible.data.data(), vbytes);
-  f.thermalRaw.upload(thermal.data.data(), tbytes);
+void uploadFrames(ThermalFusion::Impl& f, const Image& visible, const Image& thermal, const Image* depthImage) {
+  f.visibleRaw.upload(visible.data.data(), visible.stride * std::size_t(f.vh));
+  f.thermalRaw.upload(thermal.data.data(), thermal.stride * std::size_t(f.th));
   if (depthImage) {
     for (int y = 0; y < f.vh; ++y)
       f.depth.upload(std::span<const float>(depthImage->row<float>(y), std::size_t(f.vw)), std::size_t(y) * f.vw);
   }
+}
 
-  const auto vpix = static_cast<std::uint32_t>(f.vw * f.vh);
-  const auto tpix = static_cast<std::uint32_t>(f.tw * f.th);
-  const std::uint32_t resetFlag = reset ? 1u : 0u;
+// Where the kernels sample the visible frame from. rgb8 and bgr8 rows without padding are
+// sampled from their raw bytes where the device has 3-byte texels: the decode pass, a seventh of
+// the chain on lavapipe, is not needed.
+void chooseVisibleSource(ThermalFusion::Impl& f, const Image& visible) {
   f.visibleFormat = visible.format;
   f.visibleStride = visible.stride;
-  // rgb8 and bgr8 rows without padding are sampled from their raw bytes where the device has
-  // 3-byte texels: the decode pass, a seventh of the chain on lavapipe, is not needed.
   f.rawVisible = f.mask.rgb8 && (visible.format == PixelFormat::Rgb8 || visible.format == PixelFormat::Bgr8) &&
                  visible.stride == 3 * std::size_t(f.vw);
-  if (f.full && !f.rawVisible) {
-    s.stage("fusion_decode");
-    s.dispatch(f.decode, f.decode.groupsFor(vpix), {&f.visibleRaw, &f.visibleRgba},
-               DecodePush{std::uint32_t(f.vw), std::uint32_t(f.vh), std::uint32_t(visible.stride), vformat});
-  }
+}
+
+void recordDecode(ThermalFusion::Impl& f, Stream& s, const Image& visible, std::uint32_t vformat) {
+  s.stage("fusion_decode");
+  s.dispatch(f.decode, f.decode.groupsFor(static_cast<std::uint32_t>(f.vw * f.vh)), {&f.visibleRaw, &f.visibleRgba},
+             DecodePush{std::uint32_t(f.vw), std::uint32_t(f.vh), std::uint32_t(visible.stride), vformat});
+}
+
+// Counts to temperatures on the thermal grid, with the parameters of this frame. Returns the
+// number of groups, whose partial statistics the merge then reduces.
+std::uint32_t recordRadiometric(ThermalFusion::Impl& f, Stream& s, const Image& thermal) {
+  const auto tpix = static_cast<std::uint32_t>(f.tw * f.th);
   s.stage("fusion_radiometric");
   s.update(f.paramsBuf, &f.params, sizeof(f.params));
   // The temperature buffer twice: as floats and as vec4 (four pixels per invocation).
   // (At most as many groups as the statistics take partials: the kernels' loops take any number.)
-  const std::uint32_t radiometricGroups =
-      std::min(f.radiometric.groupsFor(tpix / 4 + 1), ImageStatsReducer::kMaxPartials);
-  s.dispatch(f.radiometric, radiometricGroups, {&f.paramsBuf, &f.thermalRaw, &f.thermalT, &f.thermalT, &f.stats.partials()},
+  const std::uint32_t groups = std::min(f.radiometric.groupsFor(tpix / 4 + 1), ImageStatsReducer::kMaxPartials);
+  s.dispatch(f.radiometric, groups, {&f.paramsBuf, &f.thermalRaw, &f.thermalT, &f.thermalT, &f.stats.partials()},
              RadiometricPush{std::uint32_t(f.tw), std::uint32_t(f.th), std::uint32_t(thermal.stride),
                              std::uint32_t(bytesPerPixel(thermal.format))});
-  if (!f.full) {
-    // Mapping mode: the threshold from the thermal grid itself (its statistics from the
-    // radiometric kernel's partials), and its hot mask; the colouriser samples the raw visible
-    // frame (no decode pass).
-    f.stats.recordMerge(s, radiometricGroups);
-    recordThreshold(f, s, f.thermalT, tpix, resetFlag);
-    s.stage("fusion_thermal_mask");
-    s.dispatch(f.thermalMask, f.thermalMask.groupsFor((tpix + 3) / 4), {&f.paramsBuf, &f.thermalT, &f.state, &f.thermalHot},
-               nullptr, 0);
-    return;
-  }
+  return groups;
+}
+
+void recordThermalMask(ThermalFusion::Impl& f, Stream& s) {
+  const auto tpix = static_cast<std::uint32_t>(f.tw * f.th);
+  s.stage("fusion_thermal_mask");
+  s.dispatch(f.thermalMask, f.thermalMask.groupsFor((tpix + 3) / 4), {&f.paramsBuf, &f.thermalT, &f.state, &f.thermalHot},
+             nullptr, 0);
+}
+
+// The temperatures warped onto the visible grid. With the geometry the maps are recomputed for
+// each depth image, and for the scene-depth warp only when they do not hold it already. Returns
+// the register kernel's groups, whose partial statistics the merge then reduces.
+std::uint32_t recordRegistration(ThermalFusion::Impl& f, Stream& s, const Image* depthImage) {
+  const auto vpix = static_cast<std::uint32_t>(f.vw * f.vh);
   s.stage("fusion_register");
   if (f.geometric && (depthImage || !f.mapsFromSceneDepth)) {
-    s.dispatch(f.maps, f.maps.groupsFor(vpix), {&f.paramsBuf, &f.depth, &f.thermalMap},
-               FlagPush{depthImage ? 1u : 0u});
+    s.dispatch(f.maps, f.maps.groupsFor(vpix), {&f.paramsBuf, &f.depth, &f.thermalMap}, FlagPush{depthImage ? 1u : 0u});
     f.mapsFromSceneDepth = depthImage == nullptr;
   }
-  const std::uint32_t registerGroups = std::min(f.registerK.groupsFor((vpix + 3) / 4), ImageStatsReducer::kMaxPartials);
-  s.dispatch(f.registerK, registerGroups, {&f.paramsBuf, &f.thermalT, &f.thermalMap, &f.temperature, &f.stats.partials()},
+  const std::uint32_t groups = std::min(f.registerK.groupsFor((vpix + 3) / 4), ImageStatsReducer::kMaxPartials);
+  s.dispatch(f.registerK, groups, {&f.paramsBuf, &f.thermalT, &f.thermalMap, &f.temperature, &f.stats.partials()},
              nullptr, 0);
-  f.stats.recordMerge(s, registerGroups);
-  recordThreshold(f, s, f.temperature, vpix, resetFlag);
+  return groups;
+}
+
+// The hot mask with its connected components and their statistics; the mask pass also blends
+// every pixel as outside the hot regions.
+void recordHotRegions(ThermalFusion::Impl& f, Stream& s, std::uint32_t resetFlag) {
+  const auto vpix = static_cast<std::uint32_t>(f.vw * f.vh);
   s.stage("fusion_mask");
-  // The mask pass blends every pixel as outside the hot regions; their hot labels: none (a fill
-  // is a memset on CPU devices, far cheaper than a shader's stores).
+  // The hot labels start as none (a fill is a memset on CPU devices, far cheaper than a shader's stores).
   if (f.config.blend) s.fill(f.hotLabel, 0);
   const Buffer<std::uint32_t>& visibleTexels = f.rawVisible ? f.visibleRaw : f.visibleRgba;
   const Kernel& mask = f.mask(f.rawVisible);
@@ -377,18 +404,52 @@ void ThermalFusion::record(Stream& s, const Image& visible, const Image& thermal
   s.dispatch(f.regionStats, f.regionStats.groupsFor(vpix / 16 + 1),
              {&f.paramsBuf, &f.labels, &f.regionOf, &f.regionsBuf, &f.temperature, &f.state, &f.hotList}, nullptr, 0);
   s.dispatch(f.finalize, 1, {&f.paramsBuf, &f.regionsBuf, &f.state}, nullptr, 0);
-  if (f.config.blend) {
-    s.stage("fusion_blend");
-    // The mask pass blended every pixel as outside the regions; the kept regions' hot pixels here.
-    const Kernel& blend = f.blend(f.rawVisible);
-    s.dispatch(blend, blend.groupsFor(vpix),
-               {&f.paramsBuf, &visibleTexels, &f.smoothed, &f.labels, &f.regionOf, &f.regionsBuf, &f.lut, &f.fused,
-                &f.hotLabel, &f.hotList, &f.state},
-               nullptr, 0);
-  }
-  s.stage("fusion_thermal_mask");
-  s.dispatch(f.thermalMask, f.thermalMask.groupsFor((tpix + 3) / 4), {&f.paramsBuf, &f.thermalT, &f.state, &f.thermalHot},
+}
+
+// The mask pass blended every pixel as outside the regions; the kept regions' hot pixels here.
+void recordBlend(ThermalFusion::Impl& f, Stream& s) {
+  const auto vpix = static_cast<std::uint32_t>(f.vw * f.vh);
+  s.stage("fusion_blend");
+  const Buffer<std::uint32_t>& visibleTexels = f.rawVisible ? f.visibleRaw : f.visibleRgba;
+  const Kernel& blend = f.blend(f.rawVisible);
+  s.dispatch(blend, blend.groupsFor(vpix),
+             {&f.paramsBuf, &visibleTexels, &f.smoothed, &f.labels, &f.regionOf, &f.regionsBuf, &f.lut, &f.fused,
+              &f.hotLabel, &f.hotList, &f.state},
              nullptr, 0);
+}
+
+}  // namespace
+
+void ThermalFusion::record(Stream& s, const Image& visible, const Image& thermal, const Image* depthImage) {
+  Impl& f = *impl_;
+  const std::uint32_t vformat = requireFrames(f, visible, thermal, depthImage);
+  const std::uint32_t resetFlag = startFrame(f, visible, vformat);
+  uploadFrames(f, visible, thermal, depthImage);
+  chooseVisibleSource(f, visible);
+  if (f.full && !f.rawVisible) recordDecode(f, s, visible, vformat);
+  const std::uint32_t radiometricGroups = recordRadiometric(f, s, thermal);
+  if (!f.full) {
+    // Mapping mode: the threshold from the thermal grid itself (its statistics from the
+    // radiometric kernel's partials), and its hot mask; the colouriser samples the raw visible
+    // frame (no decode pass).
+    f.stats.recordMerge(s, radiometricGroups);
+    recordThreshold(f, s, f.thermalT, static_cast<std::uint32_t>(f.tw * f.th), resetFlag);
+    recordThermalMask(f, s);
+    return;
+  }
+  const std::uint32_t registerGroups = recordRegistration(f, s, depthImage);
+  f.stats.recordMerge(s, registerGroups);
+  recordThreshold(f, s, f.temperature, static_cast<std::uint32_t>(f.vw * f.vh), resetFlag);
+  recordHotRegions(f, s, resetFlag);
+  if (f.config.blend) recordBlend(f, s);
+  recordThermalMask(f, s);
+}
+
+void ThermalFusion::recordThermal(Stream& s, const Image& thermal) {
+  Impl& f = *impl_;
+  requireThermalFrame(f, thermal);
+  f.thermalRaw.upload(thermal.data.data(), thermal.stride * std::size_t(f.th));
+  recordRadiometric(f, s, thermal);
 }
 
 namespace {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstddef>
 #include <limits>
 
 #include "gpu/context.hpp"
@@ -285,7 +286,7 @@ void GpuVoxelMap::Impl::reserve(Stream& stream, std::size_t incoming) {
 
 void GpuVoxelMap::Impl::recordAccumulate(Stream& stream, const Buffer<glm::vec4>& points, std::size_t count,
                                          const AccumulateParams& p, const RawBuffer& depth,
-                                         const ColouriseImages* images, VisibleList list) {
+                                         const ColouriseImages* images, VisibleList list, const GpuCount* gpuCount) {
   if (count > points.size())
     throw GpuError("GpuVoxelMap: " + std::to_string(count) + " points in a buffer of " + std::to_string(points.size()));
   if (count == 0) return;
@@ -309,11 +310,20 @@ void GpuVoxelMap::Impl::recordAccumulate(Stream& stream, const Buffer<glm::vec4>
                    " points without a deferred centroid pass of that many (recordCentres, CentreNormals::Deferred)");
   Kernel& kernel = listVisible ? *accumulateList : source == kRgba8Image ? accumulate : *variant;
   VoxelTable& t = *table;
-  stream.dispatch(kernel, kernel.groupsFor(count),
-                  {&points, &params, &depth, rgb, temperature, label, &t.slots, &t.owner, &t.geo, &t.colour,
-                   &t.temp, &t.extra, &counters, list != VisibleList::None ? &*visibleList : &dummyU32,
-                   listVisible ? &*visibleSeen : &dummyU32},
-                  nullptr, 0);
+  const std::initializer_list<const RawBuffer*> bindings = {
+      &points, &params, &depth, rgb, temperature, label, &t.slots, &t.owner, &t.geo, &t.colour,
+      &t.temp, &t.extra, &counters, list != VisibleList::None ? &*visibleList : &dummyU32,
+      listVisible ? &*visibleSeen : &dummyU32};
+  if (gpuCount) {
+    // The point count (window.w, `count` being its bound) comes from the GPU, and with it the groups.
+    if (!accumulateArgs) accumulateArgs.emplace(*ctx, "voxel accumulate count");
+    accumulateArgs->record(stream, *gpuCount->buffer, gpuCount->word, static_cast<std::uint32_t>(count), kernel);
+    stream.copy(accumulateArgs->buffer(), params, sizeof(std::uint32_t), IndirectCount::kCountWord * sizeof(std::uint32_t),
+                offsetof(AccumulateParams, window) + 3 * sizeof(std::uint32_t));
+    accumulateArgs->dispatch(stream, kernel, bindings, nullptr, 0);
+  } else {
+    stream.dispatch(kernel, kernel.groupsFor(count), bindings, nullptr, 0);
+  }
   if (!listVisible) recordFinalize(stream);
 }
 
@@ -435,6 +445,8 @@ std::size_t GpuVoxelMap::centreCount() const {
 
 std::size_t GpuVoxelMap::centresLeftOut() const { return impl_->centreCounts.download()[1]; }
 
+GpuCount GpuVoxelMap::centreCountOnGpu() const { return {&impl_->centreCounts, 0, impl_->centresMaxOut}; }
+
 namespace {
 
 // shaders/voxel_key.glsl: voxelPresent
@@ -452,7 +464,7 @@ std::vector<VoxelRecord> readTable(const VoxelTable& t, std::size_t count) {
   return out;
 }
 
-std::size_t countOutside(GpuVoxelMap::Impl& m, const Eigen::Vector3d& centre, double radius) {
+void recordOutsidePass(GpuVoxelMap::Impl& m, Stream& s, const Eigen::Vector3d& centre, double radius) {
   if (!m.outside) {
     m.outside.emplace(*m.ctx, KernelDesc{"voxel_outside", {Access::Read, Access::Read, Access::ReadWrite, Access::Read},
                                          sizeof(OutsidePush), 128, {}});
@@ -460,12 +472,16 @@ std::size_t countOutside(GpuVoxelMap::Impl& m, const Eigen::Vector3d& centre, do
   }
   const OutsidePush push{glm::vec4(float(centre.x()), float(centre.y()), float(centre.z()), float(radius * radius)),
                          static_cast<std::uint32_t>(m.table->capacity), m.config.voxelSize};  // as recordMerge's
-  Stream s(*m.ctx);
-  s.begin();
   s.stage("voxel outside");
   s.fill(*m.outsideCount, 0);
   s.dispatch(*m.outside, m.outside->groupsFor(m.table->capacity),
              {&m.table->slots, &m.table->geo, &*m.outsideCount, &m.table->extra}, push);
+}
+
+std::size_t countOutside(GpuVoxelMap::Impl& m, const Eigen::Vector3d& centre, double radius) {
+  Stream s(*m.ctx);
+  s.begin();
+  recordOutsidePass(m, s, centre, radius);
   s.run();
   return m.outsideCount->download()[0];
 }
@@ -578,11 +594,21 @@ void streamIn(GpuVoxelMap::Impl& m, const Eigen::Vector3d& centre, double radius
 
 }  // namespace
 
-bool GpuVoxelMap::updateActiveRegion(const Eigen::Vector3d& centre, double radius, double minOutsideShare) {
+void GpuVoxelMap::recordOutsideCount(Stream& stream, const Eigen::Vector3d& centre, double radius) {
+  recordOutsidePass(*impl_, stream, centre, radius);
+}
+
+std::size_t GpuVoxelMap::outsideCount() const {
+  if (!impl_->outsideCount) throw GpuError("GpuVoxelMap::outsideCount: no recordOutsideCount before");
+  return impl_->outsideCount->download()[0];
+}
+
+bool GpuVoxelMap::updateActiveRegion(const Eigen::Vector3d& centre, double radius, double minOutsideShare,
+                                     std::optional<std::size_t> outsideCounted) {
   Impl& m = *impl_;
   sync();
-  const bool out = minOutsideShare <= 0.0 || m.size == 0 ||
-                   double(countOutside(m, centre, radius)) >= minOutsideShare * double(m.size);
+  const auto outside = [&] { return outsideCounted ? *outsideCounted : countOutside(m, centre, radius); };
+  const bool out = minOutsideShare <= 0.0 || m.size == 0 || double(outside()) >= minOutsideShare * double(m.size);
   if (out) streamOut(m, centre, radius);
   else ++m.totals.evictionsDeferred;
   streamIn(m, centre, radius);

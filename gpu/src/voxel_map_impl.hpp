@@ -5,6 +5,7 @@
 
 #include "gpu/colouriser.hpp"
 #include "gpu/gpu_types.hpp"
+#include "gpu/indirect.hpp"
 #include "gpu/kernel.hpp"
 #include "gpu/voxel_map.hpp"
 
@@ -103,6 +104,7 @@ struct GpuVoxelMap::Impl {
   std::optional<Kernel> accumulateRaw[2];  // for raw RGB frames, mono/rgb/bgr and Bayer (made at the first)
   std::optional<Kernel> finalize;
   std::optional<Kernel> accumulateList;  // kListVisible (made at the first deferred pass)
+  std::optional<IndirectCount> accumulateArgs;  // an accumulation over a count on the GPU
   Kernel centres, centreNormals;
   Buffer<std::uint32_t> centreCounts;  // voxel_centres.glsl: Count
   std::optional<Kernel> outside;       // voxel_outside.comp (made at the first update that asks for it)
@@ -133,7 +135,7 @@ struct GpuVoxelMap::Impl {
   enum class VisibleList { None, Listing, OverList };
   void recordAccumulate(Stream& stream, const Buffer<glm::vec4>& points, std::size_t count,
                         const AccumulateParams& p, const RawBuffer& depth, const ColouriseImages* images,
-                        VisibleList list = VisibleList::None);
+                        VisibleList list = VisibleList::None, const GpuCount* gpuCount = nullptr);
   void recordMerge(Stream& stream, VoxelTable& src, std::size_t srcCount, bool keepAll,
                    const Eigen::Vector3d& centre, double radius, std::uint32_t counterSlot,
                    RawBuffer* evicted = nullptr, std::size_t evictRoom = 0);

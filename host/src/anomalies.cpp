@@ -10,7 +10,8 @@
 #include <unordered_map>
 
 #include "core/error.hpp"
-#include "drivers/atomic_file.hpp"
+#include "core/atomic_file.hpp"
+#include "host/map_export.hpp"
 #include "cold_lines.hpp"
 #include "voxel_neighbourhood.hpp"
 
@@ -319,11 +320,11 @@ void writeAnomaliesJson(const std::filesystem::path& path, const std::vector<Ano
                     {"voxels", a.voxels}, {"views", a.views}, {"first_seen_s", a.firstSeenS},
                     {"last_seen_s", a.lastSeenS}});
   const nlohmann::json doc = {{"frame", "W"}, {"anomalies", list}};
-  drivers::writeFileAtomically(path.string(), [&](std::ostream& out) { out << doc.dump(2) << "\n"; });
+  writeFileAtomically(path.string(), [&](std::ostream& out) { out << doc.dump(2) << "\n"; });
 }
 
 void writeAnomaliesCsv(const std::filesystem::path& path, const std::vector<Anomaly>& anomalies) {
-  drivers::writeFileAtomically(path.string(), [&](std::ostream& out) {
+  writeFileAtomically(path.string(), [&](std::ostream& out) {
     out << "id,kind,x,y,z,min_x,min_y,min_z,max_x,max_y,max_z,area_m2,max_temperature_C,mean_temperature_C,"
            "surrounding_temperature_C,voxels,views,first_seen_s,last_seen_s,shape\n"
         << std::setprecision(6) << std::fixed;

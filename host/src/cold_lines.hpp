@@ -6,7 +6,7 @@
 // material boundary is a step (one side like the voxel) and a shadow is wider than the window.
 #include <vector>
 
-#include "host/map_export.hpp"
+#include "host/map_point.hpp"
 #include "host/pipeline_config.hpp"
 #include "host/surface.hpp"
 

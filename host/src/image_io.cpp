@@ -5,7 +5,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.hpp"
-#include "drivers/atomic_file.hpp"
+#include "core/atomic_file.hpp"
 
 namespace thermomap::host {
 
@@ -67,7 +67,7 @@ void writeImage(const std::filesystem::path& path, const Image& image) {
   }
   if (!encoded)
     throw InputError(path.string() + ": cannot encode a " + encodingName(image.format) + " image as '" + ext + "'");
-  drivers::writeFileAtomically(path.string(), [&](std::ostream& os) {
+  writeFileAtomically(path.string(), [&](std::ostream& os) {
     os.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
   });
 }

@@ -9,7 +9,8 @@
 #include <nanoflann.hpp>
 
 #include "core/error.hpp"
-#include "host/trajectory.hpp"
+#include "core/trajectory.hpp"
+#include "host/map_export.hpp"
 
 namespace thermomap::host {
 

@@ -1,15 +1,11 @@
 #include "host/map_export.hpp"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <bit>
-#include <cmath>
+#include <cctype>
 #include <cstring>
-#include <fstream>
-#include <functional>
 #include <limits>
-#include <map>
+#include <ostream>
 #include <sstream>
 #include <vtkCellArray.h>
 #include <vtkFloatArray.h>
@@ -21,42 +17,14 @@
 #include <vtkUnsignedCharArray.h>
 #include <vtkXMLPolyDataWriter.h>
 
+#include "core/atomic_file.hpp"
 #include "core/error.hpp"
+#include "core/ply.hpp"
+#include "ply_vertices.hpp"
 
 namespace thermomap::host {
 
 namespace {
-
-std::filesystem::path tempPath(const std::filesystem::path& path) {
-  return path.parent_path() / (path.filename().string() + ".tmp" + std::to_string(::getpid()));
-}
-
-// Writes through `write` into a temporary file beside `path`, then renames it into place.
-void atomicWrite(const std::filesystem::path& path, const std::function<void(const std::filesystem::path&)>& write) {
-  const auto tmp = tempPath(path);
-  try {
-    write(tmp);
-    std::filesystem::rename(tmp, path);
-  } catch (const std::filesystem::filesystem_error& e) {
-    std::error_code ignored;
-    std::filesystem::remove(tmp, ignored);
-    throw InputError("cannot write '" + path.string() + "': " + e.code().message());
-  } catch (...) {
-    std::error_code ignored;
-    std::filesystem::remove(tmp, ignored);
-    throw;
-  }
-}
-
-void writeBytes(const std::filesystem::path& tmp, const std::filesystem::path& path, const std::string& header,
-                const std::vector<char>& body) {
-  std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-  if (!out) throw InputError("cannot write '" + path.string() + "': cannot create " + tmp.string());
-  out.write(header.data(), static_cast<std::streamsize>(header.size()));
-  out.write(body.data(), static_cast<std::streamsize>(body.size()));
-  out.close();
-  if (!out) throw InputError("cannot write '" + path.string() + "': write failed (disk full?)");
-}
 
 template <class T>
 void put(std::vector<char>& out, T v) {
@@ -69,6 +37,22 @@ void put(std::vector<char>& out, T v) {
 // intensity map) keep the layout they had, and readers of either keep guessing from the colour.
 bool knowsRgbSamples(const std::vector<MapPoint>& points) {
   return std::any_of(points.begin(), points.end(), [](const MapPoint& p) { return p.rgbSampled.has_value(); });
+}
+
+// The map PLY's header: the vertex properties in the order docs/formats.md gives them.
+ply::Header mapHeader(std::size_t count, bool withColoured, const std::vector<ScalarField>& scalars) {
+  using ply::Type;
+  ply::Element vertex{"vertex", count, {}};
+  const auto add = [&](const std::string& name, Type type) { vertex.properties.push_back({name, type, std::nullopt}); };
+  for (const char* name : {"x", "y", "z"}) add(name, Type::Float32);
+  for (const char* name : {"red", "green", "blue"}) add(name, Type::UInt8);
+  for (const char* name : {"temperature", "temperature_std", "temperature_min", "temperature_max", "hot_probability"})
+    add(name, Type::Float32);
+  add("observations", Type::UInt32);
+  add("points", Type::UInt32);
+  if (withColoured) add("coloured", Type::UInt8);
+  for (const ScalarField& s : scalars) add(s.first, Type::Float32);
+  return {ply::Format::BinaryLittleEndian, {"thermomap voxel map (one vertex per voxel centroid)"}, {vertex}};
 }
 
 std::string extensionOf(const std::filesystem::path& p) {
@@ -115,39 +99,17 @@ void writePly(const std::filesystem::path& path, const std::vector<MapPoint>& po
     if (s.second.size() != points.size())
       throw InputError("cannot write '" + path.string() + "': " + std::to_string(s.second.size()) + " values of '" +
                        s.first + "' for " + std::to_string(points.size()) + " points");
-  std::ostringstream h;
-  h << "ply\nformat binary_little_endian 1.0\ncomment thermomap voxel map (one vertex per voxel centroid)\n"
-    << "element vertex " << points.size() << "\n"
-    << "property float x\nproperty float y\nproperty float z\n"
-    << "property uchar red\nproperty uchar green\nproperty uchar blue\n"
-    << "property float temperature\nproperty float temperature_std\nproperty float temperature_min\n"
-    << "property float temperature_max\nproperty float hot_probability\n"
-    << "property uint observations\nproperty uint points\n";
   const bool withColoured = knowsRgbSamples(points);
-  if (withColoured) h << "property uchar coloured\n";
-  for (const ScalarField& s : scalars) h << "property float " << s.first << "\n";
-  h << "end_header\n";
-  std::vector<char> body;
-  body.reserve(points.size() * (44 + 4 * scalars.size()));
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    const MapPoint& p = points[i];
-    put(body, p.position.x);
-    put(body, p.position.y);
-    put(body, p.position.z);
-    put(body, p.rgb.x);
-    put(body, p.rgb.y);
-    put(body, p.rgb.z);
-    put(body, p.temperature);
-    put(body, p.temperatureStd);
-    put(body, p.temperatureMin);
-    put(body, p.temperatureMax);
-    put(body, p.hotProbability);
-    put(body, p.observations);
-    put(body, p.points);
-    if (withColoured) put(body, std::uint8_t{p.coloured()});
-    for (const ScalarField& s : scalars) put(body, s.second[i]);
-  }
-  atomicWrite(path, [&](const std::filesystem::path& tmp) { writeBytes(tmp, path, h.str(), body); });
+  ply::write(path, mapHeader(points.size(), withColoured, scalars), [&](ply::RowWriter& w) {
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const MapPoint& p = points[i];
+      w.put(p.position.x).put(p.position.y).put(p.position.z).put(p.rgb.x).put(p.rgb.y).put(p.rgb.z);
+      w.put(p.temperature).put(p.temperatureStd).put(p.temperatureMin).put(p.temperatureMax).put(p.hotProbability);
+      w.put(p.observations).put(p.points);
+      if (withColoured) w.put(p.coloured() ? 1 : 0);
+      for (const ScalarField& s : scalars) w.put(s.second[i]);
+    }
+  });
 }
 
 void writePcd(const std::filesystem::path& path, const std::vector<MapPoint>& points) {
@@ -169,7 +131,11 @@ void writePcd(const std::filesystem::path& path, const std::vector<MapPoint>& po
     put(body, p.hotProbability);
     put(body, p.observations);
   }
-  atomicWrite(path, [&](const std::filesystem::path& tmp) { writeBytes(tmp, path, h.str(), body); });
+  const std::string header = h.str();
+  writeFileAtomically(path.string(), [&](std::ostream& out) {
+    out.write(header.data(), static_cast<std::streamsize>(header.size()));
+    out.write(body.data(), static_cast<std::streamsize>(body.size()));
+  });
 }
 
 void writeVtp(const std::filesystem::path& path, const std::vector<MapPoint>& points) {
@@ -212,13 +178,13 @@ void writeVtp(const std::filesystem::path& path, const std::vector<MapPoint>& po
   poly->GetPointData()->AddArray(stddev);
   poly->GetPointData()->AddArray(hot);
   poly->GetPointData()->AddArray(obs);
-  atomicWrite(path, [&](const std::filesystem::path& tmp) {
-    vtkNew<vtkXMLPolyDataWriter> writer;
-    writer->SetFileName(tmp.c_str());
-    writer->SetInputData(poly);
-    writer->SetDataModeToBinary();
-    if (writer->Write() != 1) throw InputError("cannot write '" + path.string() + "': vtkXMLPolyDataWriter failed");
-  });
+  vtkNew<vtkXMLPolyDataWriter> writer;
+  writer->WriteToOutputStringOn();
+  writer->SetInputData(poly);
+  writer->SetDataModeToBinary();
+  if (writer->Write() != 1) throw InputError("cannot write '" + path.string() + "': vtkXMLPolyDataWriter failed");
+  const std::string text = writer->GetOutputString();
+  writeFileAtomically(path.string(), [&](std::ostream& out) { out.write(text.data(), static_cast<std::streamsize>(text.size())); });
 }
 
 void writeMap(const std::filesystem::path& path, const std::vector<MapPoint>& points) {
@@ -227,6 +193,30 @@ void writeMap(const std::filesystem::path& path, const std::vector<MapPoint>& po
   else if (e == ".pcd") writePcd(path, points);
   else if (e == ".vtp") writeVtp(path, points);
   else throw InputError("map output '" + path.string() + "': unknown extension (use .ply, .pcd or .vtp)");
+}
+
+std::vector<MapPoint> readMapPly(const std::filesystem::path& path) {
+  const PlyVertices v = readPlyVertices(path);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const auto col = [&](const char* name, std::size_t i, double fallback) {
+    const auto* c = v.find(name);
+    return c ? (*c)[i] : fallback;
+  };
+  std::vector<MapPoint> out(v.count);
+  for (std::size_t i = 0; i < v.count; ++i) {
+    MapPoint& p = out[i];
+    p.position = {float(col("x", i, 0)), float(col("y", i, 0)), float(col("z", i, 0))};
+    p.rgb = {std::uint8_t(col("red", i, 0)), std::uint8_t(col("green", i, 0)), std::uint8_t(col("blue", i, 0))};
+    p.temperature = float(col("temperature", i, nan));
+    p.temperatureStd = float(col("temperature_std", i, nan));
+    p.temperatureMin = float(col("temperature_min", i, nan));
+    p.temperatureMax = float(col("temperature_max", i, nan));
+    p.hotProbability = float(col("hot_probability", i, 0));
+    p.observations = std::uint32_t(col("observations", i, 0));
+    p.points = std::uint32_t(col("points", i, 1));
+    if (const auto* c = v.find("coloured")) p.rgbSampled = (*c)[i] != 0;
+  }
+  return out;
 }
 
 }  // namespace thermomap::host

@@ -14,7 +14,7 @@
 #include "core/error.hpp"
 #include "gpu/renderer.hpp"
 #include "host/cli_parse.hpp"
-#include "host/colormap.hpp"
+#include "core/colormap.hpp"
 
 namespace thermomap::host {
 
@@ -51,6 +51,126 @@ std::vector<std::string> split(const std::string& s, char sep) {
   return out;
 }
 
+// Robust bounds of the points (of the observed ones where asked and at least 100): the 1st..99th
+// percentile per axis.
+std::pair<Eigen::Vector3d, Eigen::Vector3d> robustBounds(const std::vector<MapPoint>& points, bool frameObserved) {
+  Eigen::Vector3d lo, hi;
+  std::size_t observed = 0;
+  for (const auto& p : points) observed += p.observations > 0;
+  const bool onlyObserved = frameObserved && observed >= 100;
+  for (int k = 0; k < 3; ++k) {
+    std::vector<float> v;
+    v.reserve(points.size());
+    for (const auto& p : points)
+      if (!onlyObserved || p.observations > 0) v.push_back(p.position[k]);
+    std::sort(v.begin(), v.end());
+    lo[k] = v[std::size_t(0.01 * double(v.size() - 1))];
+    hi[k] = v[std::size_t(0.99 * double(v.size() - 1))];
+  }
+  return {lo, hi};
+}
+
+// The camera: the named view onto the points' robust bounds, with the options' overrides.
+gpu::RenderView snapshotView(const std::vector<MapPoint>& points, const SnapshotOptions& o, double voxelSize) {
+  const auto [lo, hi] = robustBounds(points, o.frameObserved);
+  const Eigen::Vector3d centre = 0.5 * (lo + hi);
+  const double radius = std::max(0.5 * (hi - lo).norm(), 0.1);
+  Eigen::Vector3d dir(1, -1, 0.8), up(0, 0, 1);
+  bool ortho = false;
+  if (o.view == "front") dir = {0, -1, 0}, ortho = true;
+  else if (o.view == "side") dir = {1, 0, 0}, ortho = true;
+  else if (o.view == "top") dir = {0, 0, 1}, up = {0, 1, 0}, ortho = true;
+  else if (o.view != "iso") throw UsageError("--view: unknown view '" + o.view + "' (front, top, side, iso)");
+  if (o.orthographic) ortho = *o.orthographic;
+  if (o.up) up = *o.up;
+  const double distance = radius / std::tan(0.5 * o.fovDegrees * M_PI / 180.0) * 1.05;
+  const Eigen::Vector3d target = o.target.value_or(centre);
+  const Eigen::Vector3d eye = o.eye.value_or(target + dir.normalized() * (ortho ? distance + 2 * radius : distance));
+  gpu::RenderView view = gpu::RenderView::lookAt(eye, target, up, o.width, o.height, o.fovDegrees, ortho, 2.1 * radius);
+  view.sections = o.sections;
+  view.splatSize = o.splatSize > 0 ? o.splatSize : 1.5 * voxelSize;
+  view.edl = o.edl;
+  view.maxSplatRadius = 8;
+  return view;
+}
+
+// The temperature scale into s: the options' range, else the 2nd..98th percentile of the points'.
+void setTemperatureRange(const std::vector<MapPoint>& points, const SnapshotOptions& o, Snapshot& s) {
+  std::vector<float> t;
+  for (const auto& p : points)
+    if (std::isfinite(p.temperature)) t.push_back(p.temperature);
+  if (o.range) {
+    s.rangeLo = o.range->first;
+    s.rangeHi = o.range->second;
+  } else if (!t.empty()) {
+    std::sort(t.begin(), t.end());
+    s.rangeLo = t[std::size_t(0.02 * double(t.size() - 1))];
+    s.rangeHi = t[std::size_t(0.98 * double(t.size() - 1))];
+  }
+  if (!(s.rangeHi > s.rangeLo)) s.rangeHi = s.rangeLo + 1.0f;
+}
+
+// One point's colour in the mode (its label: semantic[i], else hot or not).
+std::uint32_t pointColour(const MapPoint& p, std::size_t i, const SnapshotOptions& o, const Snapshot& s,
+                          const std::array<std::uint32_t, 256>& fusedLut) {
+  const std::uint32_t visible = p.coloured() ? pack(p.rgb.x, p.rgb.y, p.rgb.z) : kUncolouredGrey;
+  const bool hasT = std::isfinite(p.temperature);
+  const float normalised = (p.temperature - s.rangeLo) / (s.rangeHi - s.rangeLo);
+  std::uint32_t c = visible;
+  switch (o.mode) {
+    case RenderMode::Rgb:
+      break;
+    case RenderMode::Temperature:
+      if (hasT) {
+        const auto tc = colourMap(normalised);
+        c = pack(tc[0], tc[1], tc[2]);
+      } else {
+        c = pack(90, 90, 90);
+      }
+      break;
+    case RenderMode::Fused:
+      if (hasT) c = fusedColour(visible, fusedLut, normalised, p.hotProbability >= 0.5f ? o.wHot : o.wBase);
+      break;
+    case RenderMode::Semantic: {
+      const int label = o.semantic.empty() ? (p.hotProbability >= 0.5f ? 1 : 0) : o.semantic[i];
+      c = label > 0 ? pack(230, 30, 30) : label < 0 ? pack(40, 90, 235) : pack(160, 160, 160);
+      break;
+    }
+  }
+  return c;
+}
+
+std::vector<glm::vec4> makeSplats(const std::vector<MapPoint>& points, const SnapshotOptions& o, const Snapshot& s) {
+  const std::array<std::uint32_t, 256> fusedLut = colormapLut(o.fusedColormap);
+  std::vector<glm::vec4> splats;
+  splats.reserve(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i)
+    splats.push_back({points[i].position, gpu::packColour(pointColour(points[i], i, o, s, fusedLut))});
+  return splats;
+}
+
+// The colour bar with degree ticks, on the right of the image.
+void drawColourBar(Snapshot& s, const SnapshotOptions& o) {
+  cv::Mat img(o.height, o.width, CV_8UC4, s.rgba.data());
+  const int barW = std::max(12, o.width / 60), barH = o.height * 3 / 5;
+  const int x0 = o.width - barW - std::max(70, o.width / 12), y0 = (o.height - barH) / 2;
+  for (int y = 0; y < barH; ++y) {
+    const auto c = colourMap(1.0 - double(y) / double(barH - 1));
+    cv::rectangle(img, {x0, y0 + y}, {x0 + barW - 1, y0 + y}, cv::Scalar(c[0], c[1], c[2], 255), cv::FILLED);
+  }
+  cv::rectangle(img, {x0 - 1, y0 - 1}, {x0 + barW, y0 + barH}, cv::Scalar(255, 255, 255, 255), 1);
+  const double scale = std::max(0.35, o.height / 1800.0);
+  for (int k = 0; k <= 4; ++k) {
+    const int y = y0 + (barH - 1) * (4 - k) / 4;
+    const double t = double(s.rangeLo) + double(s.rangeHi - s.rangeLo) * k / 4.0;
+    cv::line(img, {x0 + barW, y}, {x0 + barW + 5, y}, cv::Scalar(255, 255, 255, 255), 1);
+    char label[32];
+    std::snprintf(label, sizeof label, "%.1f C", t);
+    cv::putText(img, label, {x0 + barW + 8, y + int(5 * scale)}, cv::FONT_HERSHEY_SIMPLEX, scale,
+                cv::Scalar(255, 255, 255, 255), 1, cv::LINE_AA);
+  }
+}
+
 }  // namespace
 
 RenderMode parseRenderMode(const std::string& name) {
@@ -84,114 +204,18 @@ std::pair<int, int> parseSize(const std::string& text, const std::string& option
 Snapshot renderSnapshot(gpu::Context& context, const std::vector<MapPoint>& points, const SnapshotOptions& o,
                         double voxelSize) {
   if (points.empty()) throw InputError("snapshot: the map has no points");
-  // Robust bounds: 1st..99th percentile per axis.
-  Eigen::Vector3d lo, hi;
-  std::size_t observed = 0;
-  for (const auto& p : points) observed += p.observations > 0;
-  const bool onlyObserved = o.frameObserved && observed >= 100;
-  for (int k = 0; k < 3; ++k) {
-    std::vector<float> v;
-    v.reserve(points.size());
-    for (const auto& p : points)
-      if (!onlyObserved || p.observations > 0) v.push_back(p.position[k]);
-    std::sort(v.begin(), v.end());
-    lo[k] = v[std::size_t(0.01 * double(v.size() - 1))];
-    hi[k] = v[std::size_t(0.99 * double(v.size() - 1))];
-  }
-  const Eigen::Vector3d centre = 0.5 * (lo + hi);
-  const double radius = std::max(0.5 * (hi - lo).norm(), 0.1);
-  Eigen::Vector3d dir(1, -1, 0.8), up(0, 0, 1);
-  bool ortho = false;
-  if (o.view == "front") dir = {0, -1, 0}, ortho = true;
-  else if (o.view == "side") dir = {1, 0, 0}, ortho = true;
-  else if (o.view == "top") dir = {0, 0, 1}, up = {0, 1, 0}, ortho = true;
-  else if (o.view != "iso") throw UsageError("--view: unknown view '" + o.view + "' (front, top, side, iso)");
-  if (o.orthographic) ortho = *o.orthographic;
-  if (o.up) up = *o.up;
-  const double distance = radius / std::tan(0.5 * o.fovDegrees * M_PI / 180.0) * 1.05;
-  const Eigen::Vector3d target = o.target.value_or(centre);
-  const Eigen::Vector3d eye = o.eye.value_or(target + dir.normalized() * (ortho ? distance + 2 * radius : distance));
-  gpu::RenderView view = gpu::RenderView::lookAt(eye, target, up, o.width, o.height, o.fovDegrees, ortho, 2.1 * radius);
-  view.sections = o.sections;
-  view.splatSize = o.splatSize > 0 ? o.splatSize : 1.5 * voxelSize;
-  view.edl = o.edl;
-  view.maxSplatRadius = 8;
-
+  const gpu::RenderView view = snapshotView(points, o, voxelSize);
   Snapshot s;
   s.width = o.width;
   s.height = o.height;
-  const bool wantsTemperature = o.mode == RenderMode::Temperature || o.mode == RenderMode::Fused;
-  if (wantsTemperature) {
-    std::vector<float> t;
-    for (const auto& p : points)
-      if (std::isfinite(p.temperature)) t.push_back(p.temperature);
-    if (o.range) {
-      s.rangeLo = o.range->first;
-      s.rangeHi = o.range->second;
-    } else if (!t.empty()) {
-      std::sort(t.begin(), t.end());
-      s.rangeLo = t[std::size_t(0.02 * double(t.size() - 1))];
-      s.rangeHi = t[std::size_t(0.98 * double(t.size() - 1))];
-    }
-    if (!(s.rangeHi > s.rangeLo)) s.rangeHi = s.rangeLo + 1.0f;
-  }
+  if (o.mode == RenderMode::Temperature || o.mode == RenderMode::Fused) setTemperatureRange(points, o, s);
   if (!o.semantic.empty() && o.semantic.size() != points.size())
     throw InputError("snapshot: " + std::to_string(o.semantic.size()) + " semantic labels for " +
                      std::to_string(points.size()) + " points");
-  const std::array<std::uint32_t, 256> fusedLut = colormapLut(o.fusedColormap);
-  std::vector<glm::vec4> splats;
-  splats.reserve(points.size());
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    const MapPoint& p = points[i];
-    const std::uint32_t visible = p.coloured() ? pack(p.rgb.x, p.rgb.y, p.rgb.z) : kUncolouredGrey;
-    const bool hasT = std::isfinite(p.temperature);
-    const float normalised = (p.temperature - s.rangeLo) / (s.rangeHi - s.rangeLo);
-    std::uint32_t c = visible;
-    switch (o.mode) {
-      case RenderMode::Rgb:
-        break;
-      case RenderMode::Temperature:
-        if (hasT) {
-          const auto tc = colourMap(normalised);
-          c = pack(tc[0], tc[1], tc[2]);
-        } else {
-          c = pack(90, 90, 90);
-        }
-        break;
-      case RenderMode::Fused:
-        if (hasT) c = fusedColour(visible, fusedLut, normalised, p.hotProbability >= 0.5f ? o.wHot : o.wBase);
-        break;
-      case RenderMode::Semantic: {
-        const int label = o.semantic.empty() ? (p.hotProbability >= 0.5f ? 1 : 0) : o.semantic[i];
-        c = label > 0 ? pack(230, 30, 30) : label < 0 ? pack(40, 90, 235) : pack(160, 160, 160);
-        break;
-      }
-    }
-    splats.push_back({p.position, gpu::packColour(c)});
-  }
+  const std::vector<glm::vec4> splats = makeSplats(points, o, s);
   gpu::SplatRenderer renderer(context, o.width, o.height);
   s.rgba = renderer.render(splats, view);
-
-  if (o.mode == RenderMode::Temperature) {  // colour bar with degree ticks, on the right
-    cv::Mat img(o.height, o.width, CV_8UC4, s.rgba.data());
-    const int barW = std::max(12, o.width / 60), barH = o.height * 3 / 5;
-    const int x0 = o.width - barW - std::max(70, o.width / 12), y0 = (o.height - barH) / 2;
-    for (int y = 0; y < barH; ++y) {
-      const auto c = colourMap(1.0 - double(y) / double(barH - 1));
-      cv::rectangle(img, {x0, y0 + y}, {x0 + barW - 1, y0 + y}, cv::Scalar(c[0], c[1], c[2], 255), cv::FILLED);
-    }
-    cv::rectangle(img, {x0 - 1, y0 - 1}, {x0 + barW, y0 + barH}, cv::Scalar(255, 255, 255, 255), 1);
-    const double scale = std::max(0.35, o.height / 1800.0);
-    for (int k = 0; k <= 4; ++k) {
-      const int y = y0 + (barH - 1) * (4 - k) / 4;
-      const double t = double(s.rangeLo) + double(s.rangeHi - s.rangeLo) * k / 4.0;
-      cv::line(img, {x0 + barW, y}, {x0 + barW + 5, y}, cv::Scalar(255, 255, 255, 255), 1);
-      char label[32];
-      std::snprintf(label, sizeof label, "%.1f C", t);
-      cv::putText(img, label, {x0 + barW + 8, y + int(5 * scale)}, cv::FONT_HERSHEY_SIMPLEX, scale,
-                  cv::Scalar(255, 255, 255, 255), 1, cv::LINE_AA);
-    }
-  }
+  if (o.mode == RenderMode::Temperature) drawColourBar(s, o);
   return s;
 }
 

@@ -9,7 +9,7 @@
 #include <unordered_map>
 #include <vector>
 
-#include "host/map_export.hpp"
+#include "host/map_point.hpp"
 #include "host/pipeline_config.hpp"
 
 namespace thermomap::host {

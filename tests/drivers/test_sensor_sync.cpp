@@ -1,9 +1,13 @@
 // SensorSync: shuffled arrival within the latency bound comes out sorted, beyond it is dropped
 // and counted, clock offsets are applied, camera frames wait for the state watermark, and
-// duplicates and overflows are counted, never silent.
+// duplicates and overflows are counted, never silent. With live streams (on a test's wall clock)
+// the release waits for the delayed stream, a silent stream stops holding back, and a full buffer
+// releases early, each counted.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -31,6 +35,8 @@ SensorMessage frame(Nanoseconds t, const std::string& topic = "/rgb") {
   Image image(4, 2, PixelFormat::Gray8, t);
   return {topic, image};
 }
+
+SensorMessage cam(Nanoseconds t) { return frame(t, "/cam"); }
 
 std::vector<SensorMessage> drain(SensorSync& sync) {
   std::vector<SensorMessage> out;
@@ -221,4 +227,169 @@ TEST(SensorSync, BoundedBuffersReleaseEarlyOrDropWithCounts) {
   const std::vector<SensorMessage> rest = drain(sync);
   EXPECT_EQ(rest.size(), 10u + 3u);
   EXPECT_EQ(drivers::stampOf(rest.back()), 100 * kMs + 4);  // the newest frames were kept
+}
+
+namespace {
+
+// A live merge on a wall clock the test moves: stream i carries topics[i].
+struct LiveMerge {
+  drivers::WallClock::time_point now{};
+  SensorSync sync;
+  std::vector<Nanoseconds> out;
+
+  LiveMerge(drivers::SensorSyncOptions o, std::chrono::milliseconds silence, std::vector<drivers::LiveStream> streams)
+      : sync(o) {
+    drivers::LiveStreamOptions live;
+    live.streams = std::move(streams);
+    live.silence = silence;
+    live.clock = [this] { return now; };
+    sync.setLiveStreams(std::move(live));
+    sync.setStateWatermark(std::numeric_limits<Nanoseconds>::max());  // no pose to wait for here
+  }
+  void at(int ms) { now = drivers::WallClock::time_point{} + std::chrono::milliseconds(ms); }
+  void release() {
+    while (auto m = sync.pop()) out.push_back(drivers::stampOf(*m));
+  }
+};
+
+drivers::LiveStream stream(const std::string& name, const std::string& topic, std::chrono::milliseconds grace) {
+  return {name, {topic}, 0, grace};
+}
+
+}  // namespace
+
+// The camera hands out frames at once, the LiDAR stream 1 s late: nothing leaves before the
+// LiDAR has reached it, and then everything leaves in stamp order.
+TEST(SensorSyncLive, WaitsForTheDelayedStreamAndReleasesInStampOrder) {
+  LiveMerge merge({}, std::chrono::seconds(2),
+                  {stream("lidar", "/imu", std::chrono::seconds(3)), stream("cam", "/cam", std::chrono::seconds(2))});
+  std::vector<Nanoseconds>& out = merge.out;
+  // Wall time w (ms): the camera's frame of stamp w arrives at w, the IMU sample of stamp s at s + 1000.
+  for (int w = 0; w <= 2000; w += 10) {
+    merge.at(w);
+    if (w % 100 == 0) merge.sync.push(cam(w * kMs + 5 * kMs));
+    if (w >= 1000) merge.sync.push(imu((w - 1000) * kMs));
+    merge.release();
+    if (w < 1000) {
+      EXPECT_TRUE(out.empty()) << "released at " << w << " ms before the LiDAR's first message";
+    }
+  }
+  ASSERT_FALSE(out.empty());
+  for (std::size_t i = 1; i < out.size(); ++i) ASSERT_LE(out[i - 1], out[i]) << i;
+  EXPECT_LE(out.back(), 1000 * kMs);   // up to the LiDAR's latest stamp, not beyond
+  EXPECT_GT(merge.sync.buffered(), 5u);  // the frames from 1 s to 2 s still wait
+  merge.sync.flush();
+  merge.release();
+  for (std::size_t i = 1; i < out.size(); ++i) ASSERT_LE(out[i - 1], out[i]) << i;
+  EXPECT_EQ(out.size(), 101u + 21u);
+  const std::vector<drivers::LiveStreamCounters>& streams = merge.sync.liveStreams();
+  EXPECT_EQ(streams[0].outOfOrder + streams[1].outOfOrder, 0u);
+  EXPECT_EQ(streams[0].silences + streams[1].silences, 0u);
+}
+
+// A stream that falls silent for longer than the silence limit stops holding the others back
+// (counted once); when it comes back with old stamps, they are passed on and counted as out of order.
+TEST(SensorSyncLive, ASilentStreamStopsHoldingBackAndIsCounted) {
+  LiveMerge merge({}, std::chrono::seconds(2),
+                  {stream("a", "/imu", std::chrono::seconds(2)), stream("b", "/cam", std::chrono::seconds(2))});
+  std::vector<Nanoseconds>& out = merge.out;
+  merge.at(0);
+  merge.sync.push(imu(0));
+  merge.sync.push(cam(0));
+  for (int w = 10; w <= 5000; w += 10) {  // b says nothing more
+    merge.at(w);
+    merge.sync.push(imu(w * kMs));
+    merge.release();
+    if (w < 2000) {
+      EXPECT_LE(out.size(), 2u) << w;  // b holds a back
+    }
+  }
+  const std::vector<drivers::LiveStreamCounters>& streams = merge.sync.liveStreams();
+  EXPECT_EQ(out.size(), 502u);  // since b fell silent, a flows
+  EXPECT_EQ(streams[1].silences, 1u);
+  EXPECT_EQ(streams[0].silences, 0u);
+  merge.at(5010);
+  merge.sync.push(cam(4000 * kMs));  // late: a is past 5 s
+  merge.release();
+  EXPECT_EQ(streams[1].outOfOrder, 1u);
+  EXPECT_EQ(out.back(), 4000 * kMs);
+}
+
+TEST(SensorSyncLive, AFullBufferReleasesTheOldestEarly) {
+  drivers::SensorSyncOptions o;
+  o.maxBuffered = 10;
+  LiveMerge merge(o, std::chrono::seconds(2),
+                  {stream("a", "/imu", std::chrono::seconds(2)),
+                   stream("never", "/never", std::chrono::seconds(60))});  // holds everything back
+  std::vector<Nanoseconds>& out = merge.out;
+  for (int i = 0; i < 25; ++i) merge.sync.push(imu(i * kMs));
+  merge.release();
+  EXPECT_EQ(out.size(), 15u);
+  EXPECT_EQ(merge.sync.counters().at("/imu").forcedEarly, 15u);
+  EXPECT_EQ(out.front(), 0);
+  EXPECT_EQ(out.back(), 14 * kMs);
+}
+
+// A LiDAR's scans and IMU samples are one stream: a scan counts to its end, less the hold-back.
+// Frames that wait for the LiDAR are not behind the state; only those the release watermark has
+// reached count towards maxHeldFrames.
+TEST(SensorSyncLive, OnlyFramesTheWatermarkReachedCountAsHeld) {
+  drivers::SensorSyncOptions o;
+  o.maxHeldFrames = 3;
+  SensorSync sync(o);
+  drivers::WallClock::time_point now{};
+  drivers::LiveStreamOptions live;
+  live.streams = {{"lidar", {"/lidar", "/imu"}, 50 * kMs, std::chrono::seconds(3)},
+                  {"cam", {"/cam"}, 0, std::chrono::seconds(2)}};
+  live.clock = [&now] { return now; };
+  sync.setLiveStreams(live);
+  for (Nanoseconds t = 0; t < 1000 * kMs; t += 100 * kMs) EXPECT_TRUE(sync.push(cam(t)));  // the LiDAR has not spoken yet
+  EXPECT_FALSE(sync.pop());
+  EXPECT_EQ(sync.counters().at("/cam").stateLag, 0u);
+  now += std::chrono::seconds(1);
+  PointCloud cloud;
+  cloud.stamp = 0;
+  cloud.points.resize(2);
+  cloud.timeOffset = {0, 100'000'000};
+  sync.push({"/lidar", cloud});  // up to 100 ms: the watermark is at 50 ms
+  std::optional<SensorMessage> m = sync.pop();
+  ASSERT_TRUE(m);
+  EXPECT_EQ(m->topic, "/lidar");
+  EXPECT_FALSE(sync.pop());  // the frame at 0 is due, but no pose covers it
+  EXPECT_EQ(sync.liveStreams()[0].latest, 100 * kMs);
+  sync.push(imu(600 * kMs));  // the watermark at 550 ms: six frames are due
+  EXPECT_FALSE(sync.pop());
+  sync.push(cam(1000 * kMs));
+  EXPECT_EQ(sync.counters().at("/cam").stateLag, 3u);  // the three oldest of the six
+  sync.setStateWatermark(10'000 * kMs);
+  EXPECT_EQ(stamps(drain(sync)), (std::vector<Nanoseconds>{300 * kMs, 400 * kMs, 500 * kMs}));
+  sync.flush();
+  const std::vector<Nanoseconds> rest = stamps(drain(sync));
+  EXPECT_EQ(rest.size(), 6u);
+  EXPECT_TRUE(std::is_sorted(rest.begin(), rest.end()));
+  EXPECT_EQ(sync.liveStreams()[0].messages, 2u);
+  EXPECT_EQ(sync.liveStreams()[1].messages, 11u);
+  EXPECT_EQ(sync.liveStreams()[0].outOfOrder + sync.liveStreams()[1].outOfOrder, 0u);
+}
+
+// A stream that has delivered all it will (its camera closed) holds the others back no more, at
+// once and without counting as a silence.
+TEST(SensorSyncLive, AnEndedStreamHoldsNothingBack) {
+  LiveMerge merge({}, std::chrono::seconds(2),
+                  {stream("a", "/imu", std::chrono::seconds(2)), stream("b", "/cam", std::chrono::seconds(2))});
+  merge.at(0);
+  merge.sync.push(imu(0));
+  merge.sync.push(cam(50 * kMs));
+  merge.sync.push(imu(100 * kMs));
+  merge.release();
+  EXPECT_EQ(merge.out, (std::vector<Nanoseconds>{0, 50 * kMs}));  // b's latest holds a back
+  merge.sync.endLiveStream("b");
+  merge.release();
+  EXPECT_EQ(merge.out.size(), 3u);
+  merge.at(5000);
+  merge.sync.push(imu(200 * kMs));
+  merge.release();
+  EXPECT_EQ(merge.out.back(), 200 * kMs);
+  EXPECT_EQ(merge.sync.liveStreams()[1].silences, 0u);
+  EXPECT_EQ(merge.sync.liveStreams()[0].silences, 0u);
 }

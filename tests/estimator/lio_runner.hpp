@@ -7,21 +7,21 @@
 
 #include "drivers/sim/simulator.hpp"
 #include "estimator/lio/odometry.hpp"
-#include "host/trajectory.hpp"
-#include "host/trajectory_eval.hpp"
+#include "core/trajectory.hpp"
+#include "core/trajectory_eval.hpp"
 
 namespace thermomap::test {
 
 struct LioRun {
-  host::Trajectory estimate, truth;
-  host::TrajectoryEvaluation eval;
+  Trajectory estimate, truth;
+  TrajectoryEvaluation eval;
   std::vector<double> ms;
   int scans = 0, degenerate = 0;
   std::map<std::string, std::uint64_t> skipped;
 };
 
-inline host::Trajectory truthOf(const drivers::sim::Simulator& sim) {
-  host::Trajectory truth;
+inline Trajectory truthOf(const drivers::sim::Simulator& sim) {
+  Trajectory truth;
   for (const ImuSample& s : sim.imu()) truth.append(s.stamp, sim.T_W_I(toSeconds(s.stamp - sim.options().startStamp)));
   return truth;
 }
@@ -57,7 +57,7 @@ inline LioRun runLio(const drivers::sim::Simulator& sim, const estimator::Odomet
   drain();
   run.truth = truthOf(sim);
   run.skipped = lio.skipped();
-  if (run.estimate.size() >= 3) run.eval = host::evaluateTrajectory(run.estimate, run.truth);
+  if (run.estimate.size() >= 3) run.eval = evaluateTrajectory(run.estimate, run.truth);
   return run;
 }
 

@@ -12,7 +12,7 @@
 #include "drivers/bag_writer.hpp"
 #include "drivers/rig_yaml.hpp"
 #include "drivers/sim/simulator.hpp"
-#include "host/trajectory.hpp"
+#include "core/trajectory.hpp"
 #include "support/run_cli.hpp"
 
 namespace thermomap {
@@ -47,7 +47,7 @@ void writeSequence(const drivers::sim::SimOptions& o, const fs::path& dir) {
     bag.close();
   }
   drivers::writeRigYaml((dir / "rig.yaml").string(), rig);
-  host::Trajectory truth;
+  Trajectory truth;
   for (const ImuSample& s : sim.imu()) truth.append(s.stamp, sim.T_W_I(toSeconds(s.stamp - o.startStamp)));
   truth.writeTum(dir / "groundtruth.tum");
 }
@@ -88,7 +88,7 @@ TEST_F(OdometryCli, WritesTrajectoryMapAndSummaryThatEvaluateWithinBounds) {
   EXPECT_LE(median, p95);
   EXPECT_LE(p95, max);
 
-  const host::Trajectory t = host::Trajectory::readTum(out / "trajectory.tum");
+  const Trajectory t = Trajectory::readTum(out / "trajectory.tum");
   EXPECT_EQ(t.size(), 50u);
   const std::string pcd = slurp(out / "map.pcd");
   ASSERT_EQ(pcd.rfind("# .PCD v0.7", 0), 0u);

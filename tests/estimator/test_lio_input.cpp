@@ -32,7 +32,7 @@ TEST(LioInput, EveryKindOfBadInputIsSkippedAndCounted) {
       }
     }
   };
-  host::Trajectory estimate;
+  Trajectory estimate;
   double fastest = 0;  // m/s between consecutive results: a jump shows as an impossible speed
   auto drain = [&] {
     while (auto r = lio.process()) {
@@ -87,7 +87,7 @@ TEST(LioInput, EveryKindOfBadInputIsSkippedAndCounted) {
   // The rest went on normally: no jump, accuracy as without the faults.
   EXPECT_EQ(static_cast<int>(estimate.size()), scans - 10 - 3 - 2 - 1);
   EXPECT_LT(fastest, 2.0);  // the walk peaks at ~1.5 m/s
-  const host::TrajectoryEvaluation e = host::evaluateTrajectory(estimate, test::truthOf(sim));
+  const TrajectoryEvaluation e = evaluateTrajectory(estimate, test::truthOf(sim));
   std::printf("with every fault: ATE %.4f m over %d poses\n", e.ateRmse, e.matched);
   EXPECT_LT(e.ateRmse, 0.05);
 }

@@ -99,7 +99,7 @@ TEST(LioSim, EstimatesTheExtrinsicWhenAskedTo) {
     estimator::Odometry lio(wrong, o);
     const std::vector<ImuSample>& imu = sim.imu();
     std::size_t next = 0;
-    host::Trajectory estimate;
+    Trajectory estimate;
     for (int k = 0; k < sim.frameCount(drivers::sim::Sensor::Lidar); ++k) {
       PointCloud scan = sim.lidarScan(k);
       scan.stamp -= sim.rig().lidar.timeOffset;
@@ -109,10 +109,10 @@ TEST(LioSim, EstimatesTheExtrinsicWhenAskedTo) {
     }
     final.linear() = lio.state().R_IL;
     final.translation() = lio.state().p_IL;
-    return host::evaluateTrajectory(estimate, test::truthOf(sim));
+    return evaluateTrajectory(estimate, test::truthOf(sim));
   };
-  const host::TrajectoryEvaluation off = runWith(fixed);
-  const host::TrajectoryEvaluation on = runWith(estimated);
+  const TrajectoryEvaluation off = runWith(fixed);
+  const TrajectoryEvaluation on = runWith(estimated);
   const Eigen::Isometry3d error = sim.rig().lidar.T_I_L.inverse() * final;
   std::printf("wrong extrinsic: ATE %.4f m fixed, %.4f m estimated; extrinsic error left %.4f m, %.3f deg\n", off.ateRmse, on.ateRmse,
               error.translation().norm(), Eigen::AngleAxisd(error.linear()).angle() * 180 / M_PI);

@@ -5,6 +5,7 @@
 #include "gpu/buffer.hpp"
 #include "gpu/context.hpp"
 #include "gpu/error.hpp"
+#include "gpu/stream.hpp"
 #include "support/gpu_test.hpp"
 
 namespace thermomap::gpu {
@@ -71,6 +72,39 @@ TEST(BufferStaging, DeviceLocalMemoryGoesThroughStagingCopies) {
   b.download(back, 99998);
   EXPECT_EQ(back, part);
   test::expectNoValidationMessages(context);
+}
+
+// Context::queueCounters sees every submission and every CPU wait: a staging copy is one of each,
+// a stream's submit one submission and its wait one wait; mapped memory is neither.
+TEST(BufferStaging, QueueCountersCountStagingCopiesAndStreamWaits) {
+  ContextOptions o = test::validatedOptions();
+  o.forceStaging = true;
+  Context staged(o);
+  Buffer<float> b(staged, 1000, "device-local");
+  const QueueCounters before = staged.queueCounters();
+  b.upload(iota(1000));
+  (void)b.download();
+  const QueueCounters after = staged.queueCounters();
+  EXPECT_EQ(after.submissions - before.submissions, 2u);
+  EXPECT_EQ(after.hostWaits - before.hostWaits, 2u);
+  Stream s(staged);
+  s.begin();
+  s.fill(b, 0u);
+  s.submit();
+  EXPECT_EQ(staged.queueCounters().submissions, after.submissions + 1);
+  EXPECT_EQ(staged.queueCounters().hostWaits, after.hostWaits);
+  s.wait();
+  s.wait();  // nothing in flight: no second wait
+  EXPECT_EQ(staged.queueCounters().hostWaits, after.hostWaits + 1);
+
+  Context mapped(test::validatedOptions());
+  Buffer<float> m(mapped, 1000, "mapped");
+  if (!m.mapped()) GTEST_SKIP() << "this device's storage memory is not host-visible";
+  const QueueCounters start = mapped.queueCounters();
+  m.upload(iota(1000));
+  (void)m.download();
+  EXPECT_EQ(mapped.queueCounters().submissions, start.submissions);
+  EXPECT_EQ(mapped.queueCounters().hostWaits, start.hostWaits);
 }
 
 TEST(BufferLimits, AboveMaxStorageBufferRangeIsRefusedOrChunked) {

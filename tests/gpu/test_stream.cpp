@@ -6,6 +6,7 @@
 #include "gpu/context.hpp"
 #include "gpu/error.hpp"
 #include "gpu/kernel.hpp"
+#include "gpu/shaders/test_shaders.hpp"
 #include "gpu/stream.hpp"
 #include "shaders/embedded.hpp"
 #include "support/gpu_test.hpp"
@@ -27,15 +28,19 @@ KernelDesc fillDesc(std::uint32_t localSize = 64) {
 }
 KernelDesc scaleDesc() { return {"test_scale", {Access::Read, Access::Write}, sizeof(ScalePush), 128, {}}; }
 
-class StreamTest : public test::GpuTest {};
+// The kernels above are the test library's (tests/gpu/shaders), not the product's.
+class StreamTest : public test::GpuTest {
+ protected:
+  void SetUp() override { addShaderLibrary(context(), shaders::testShaders()); }
+};
 
 TEST(Shaders, AreEmbeddedAtBuildTime) {
-  const auto words = shaders::find("project_depth_int64");
-  ASSERT_TRUE(words.has_value());
-  ASSERT_GT(words->size(), 5u);
-  EXPECT_EQ((*words)[0], 0x07230203u);  // SPIR-V magic number
-  EXPECT_FALSE(shaders::find("no_such_shader").has_value());
-  EXPECT_GE(shaders::names().size(), 6u);
+  const shaders::Shader* s = shaders::find(shaders::embedded(), "project_depth_int64");
+  ASSERT_NE(s, nullptr);
+  ASSERT_GT(s->words.size(), 5u);
+  EXPECT_EQ(s->words[0], 0x07230203u);  // SPIR-V magic number
+  EXPECT_EQ(shaders::find(shaders::embedded(), "no_such_shader"), nullptr);
+  EXPECT_GE(shaders::embedded().shaders.size(), 6u);
 }
 
 TEST_F(StreamTest, DependentDispatchesGetABarrierIndependentOnesDoNot) {

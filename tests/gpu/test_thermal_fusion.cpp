@@ -20,7 +20,7 @@
 #include "core/error.hpp"
 #include "gpu/stream.hpp"
 #include "gpu/thermal_fusion.hpp"
-#include "host/colormap.hpp"
+#include "core/colormap.hpp"
 #include "reference/fusion.hpp"
 #include "reference/image_stats.hpp"
 #include "support/gpu_test.hpp"
@@ -56,7 +56,7 @@ FusionConfig testConfig() {
   c.radiometry.gain = 0.01;    // 10 mK per count
   c.radiometry.offset = -20.0;  // count 4000 = 20 C
   c.minRegionArea = 12;
-  c.colormap = host::colormapLut(host::Colormap::Ironbow);
+  c.colormap = colormapLut(Colormap::Ironbow);
   return c;
 }
 
@@ -507,6 +507,32 @@ TEST_F(ThermalFusionTest, ThermalGridProductsMatchTheReference) {
   for (const auto& st : s.stageTimes()) EXPECT_NE(st.name, "fusion_blend");
   // The decode pass runs only where the rgb8 frame cannot be registered from its raw bytes.
   EXPECT_EQ(s.stageTimes().size(), context().device().features.rgb8TexelBuffers ? 8u : 9u);
+}
+
+// A thermal frame without its visible partner (the mapper's thermal-only frames): the same
+// radiometric conversion as in a pair, against the CPU reference, and the temporal state as the
+// last pair left it.
+TEST_F(ThermalFusionTest, AThermalFrameAloneIsConvertedByTheRadiometricKernel) {
+  FusionConfig c = testConfig();
+  c.visibleGridProducts = false;
+  c.radiometry.model = RadiometricModel::Linear;
+  c.radiometry.gain = 0.04;
+  c.radiometry.offset = -273.15;
+  ThermalFusion fusion(context(), vw, vh, tw, th, c, testGeometry(vw, vh, tw, th));
+  Stream s(context());
+  const Frames first = syntheticFrames(vw, vh, tw, th, 0), second = syntheticFrames(vw, vh, tw, th, 3);
+  s.begin();
+  fusion.record(s, first.visible, first.thermal);
+  s.run();
+  const FusionThreshold afterPair = fusion.threshold();
+  s.begin();
+  fusion.recordThermal(s, second.thermal);
+  s.run();
+  expectTemperatureClose(asMat(fusion.thermalTemperature()), reference::radiometric(second.thermal, c.radiometry), 1e-3);
+  EXPECT_EQ(fusion.threshold().tAdaptiveSmoothed, afterPair.tAdaptiveSmoothed);
+  Image wrong = second.thermal;
+  wrong.width /= 2;
+  EXPECT_THROW(fusion.recordThermal(s, wrong), InputError);
 }
 
 TEST_F(ThermalFusionTest, MappingModeThresholdComesFromTheThermalGrid) {

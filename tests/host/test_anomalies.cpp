@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "host/anomalies.hpp"
+#include "host/map_export.hpp"
 
 namespace thermomap::host {
 namespace {

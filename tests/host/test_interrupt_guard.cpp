@@ -7,7 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "commands/live_rig.hpp"
+#include "cli/live_rig.hpp"
 
 namespace thermomap::host {
 namespace {

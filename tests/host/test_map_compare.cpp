@@ -1,4 +1,4 @@
-// Time-of-day comparison (issue 9): ICP alignment of two sessions' voxel maps, per-voxel
+// Time-of-day comparison: ICP alignment of two sessions' voxel maps, per-voxel
 // temperature change, the shared-scale grid and the compare command, on a synthetic box room.
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -15,7 +15,8 @@
 
 #include "core/error.hpp"
 #include "host/map_compare.hpp"
-#include "host/trajectory.hpp"
+#include "host/map_export.hpp"
+#include "core/trajectory.hpp"
 #include "support/gpu_test.hpp"
 #include "support/run_cli.hpp"
 

@@ -2,7 +2,8 @@
 // (tests/support/ouster_replay.hpp) beside Aravis' fake GigE camera as the thermal camera, mapped
 // as it arrives. The sensor stood still, so the odometry stays put; the map holds the capture's
 // scene with temperatures from the camera; SIGTERM still writes every output; bad command lines
-// are one clear line. The reorder buffer that merges the streams is checked on its own first.
+// are one clear line. The live streams' merge (drivers::SensorSync) is checked on its own in
+// test_sensor_sync.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -20,7 +21,6 @@
 
 #include "drivers/ouster/metadata.hpp"
 #include "drivers/test_aravis_fake_camera.hpp"
-#include "host/stamp_merge.hpp"
 #include "support/ouster_replay.hpp"
 #include "support/run_cli.hpp"
 #include "support/scratch.hpp"
@@ -85,89 +85,7 @@ void expectEveryOutput(const fs::path& out) {
     EXPECT_TRUE(fs::exists(out / f)) << f;
 }
 
-drivers::SensorMessage imu(Nanoseconds t) { return {"/imu", ImuSample{t, {0, 0, 0}, {0, 0, 9.81}}}; }
-drivers::SensorMessage frame(Nanoseconds t) {
-  Image image;
-  image.stamp = t;
-  return {"/cam", image};
-}
-
-using MergeClock = host::StampMerge::Clock;
-constexpr Nanoseconds kMs = 1'000'000;
-
 }  // namespace
-
-// The camera hands out frames at once, the LiDAR stream 1 s late: nothing leaves before the
-// LiDAR has reached it, and then everything leaves in stamp order.
-TEST(StampMerge, WaitsForTheDelayedStreamAndReleasesInStampOrder) {
-  const MergeClock::time_point t0{};
-  host::StampMerge merge(std::chrono::seconds(2));
-  const int lidar = merge.addStream("lidar", 0, std::chrono::seconds(3), t0);
-  const int cam = merge.addStream("cam", 0, std::chrono::seconds(2), t0);
-  std::vector<Nanoseconds> out;
-  const auto sink = [&](drivers::SensorMessage m) { out.push_back(drivers::stampOf(m)); };
-  // Wall time w (ms): the camera's frame of stamp w arrives at w, the IMU sample of stamp s at s + 1000.
-  for (int w = 0; w <= 2000; w += 10) {
-    const MergeClock::time_point now = t0 + std::chrono::milliseconds(w);
-    if (w % 100 == 0) merge.push(cam, frame(w * kMs + 5 * kMs), now);
-    if (w >= 1000) merge.push(lidar, imu((w - 1000) * kMs), now);
-    merge.release(now, sink);
-    if (w < 1000) {
-      EXPECT_TRUE(out.empty()) << "released at " << w << " ms before the LiDAR's first message";
-    }
-  }
-  ASSERT_FALSE(out.empty());
-  for (std::size_t i = 1; i < out.size(); ++i) ASSERT_LE(out[i - 1], out[i]) << i;
-  EXPECT_LE(out.back(), 1000 * kMs);  // up to the LiDAR's latest stamp, not beyond
-  EXPECT_GT(merge.buffered(), 5u);     // the frames from 1 s to 2 s still wait
-  merge.flush(sink);
-  for (std::size_t i = 1; i < out.size(); ++i) ASSERT_LE(out[i - 1], out[i]) << i;
-  EXPECT_EQ(out.size(), 101u + 21u);
-  EXPECT_EQ(merge.streams()[0].outOfOrder + merge.streams()[1].outOfOrder, 0u);
-  EXPECT_EQ(merge.streams()[0].silences + merge.streams()[1].silences, 0u);
-}
-
-// A stream that falls silent for longer than the silence limit stops holding the others back
-// (counted once); when it comes back with old stamps, they are passed on and counted as out of order.
-TEST(StampMerge, ASilentStreamStopsHoldingBackAndIsCounted) {
-  const MergeClock::time_point t0{};
-  host::StampMerge merge(std::chrono::seconds(2));
-  const int a = merge.addStream("a", 0, std::chrono::seconds(2), t0);
-  const int b = merge.addStream("b", 0, std::chrono::seconds(2), t0);
-  std::vector<Nanoseconds> out;
-  const auto sink = [&](drivers::SensorMessage m) { out.push_back(drivers::stampOf(m)); };
-  merge.push(a, imu(0), t0);
-  merge.push(b, frame(0), t0);
-  for (int w = 10; w <= 5000; w += 10) {  // b says nothing more
-    const MergeClock::time_point now = t0 + std::chrono::milliseconds(w);
-    merge.push(a, imu(w * kMs), now);
-    merge.release(now, sink);
-    if (w < 2000) {
-      EXPECT_LE(out.size(), 2u) << w;  // b holds a back
-    }
-  }
-  EXPECT_EQ(out.size(), 502u);  // since b fell silent, a flows
-  EXPECT_EQ(merge.streams()[1].silences, 1u);
-  EXPECT_EQ(merge.streams()[0].silences, 0u);
-  merge.push(b, frame(4000 * kMs), t0 + std::chrono::milliseconds(5010));  // late: a is past 5 s
-  merge.release(t0 + std::chrono::milliseconds(5010), sink);
-  EXPECT_EQ(merge.streams()[1].outOfOrder, 1u);
-  EXPECT_EQ(out.back(), 4000 * kMs);
-}
-
-TEST(StampMerge, AFullBufferReleasesTheOldestEarly) {
-  const MergeClock::time_point t0{};
-  host::StampMerge merge(std::chrono::seconds(2), 10);
-  const int a = merge.addStream("a", 0, std::chrono::seconds(2), t0);
-  merge.addStream("never", 0, std::chrono::seconds(60), t0);  // holds everything back
-  std::vector<Nanoseconds> out;
-  for (int i = 0; i < 25; ++i) merge.push(a, imu(i * kMs), t0);
-  merge.release(t0, [&](drivers::SensorMessage m) { out.push_back(drivers::stampOf(m)); });
-  EXPECT_EQ(out.size(), 15u);
-  EXPECT_EQ(merge.forced(), 15u);
-  EXPECT_EQ(out.front(), 0);
-  EXPECT_EQ(out.back(), 14 * kMs);
-}
 
 TEST(MapLive, OusterAndThermalCameraIntoOneMap) {
   const fs::path dir = test::sharedData("ouster");
@@ -211,7 +129,7 @@ TEST(MapLive, OusterAndThermalCameraIntoOneMap) {
   EXPECT_NEAR(lidar["bad_packets"].get<double>(), lidar["scans_delivered"].get<double>(), 3.0);  // the replay's one a loop
   EXPECT_EQ(lidar["dropped_queue_full"], 0);
   EXPECT_GE(lidar["imu_delivered"].get<int>(), 10 * lidar["scans_delivered"].get<int>() - 20);  // 100 Hz
-  // The merge handed the pipeline one stamp order: its sync dropped nothing as late.
+  // The merge (the pipeline's sync) saw nothing behind what it had released, and dropped nothing as late.
   EXPECT_EQ(c["live"]["merge"]["out_of_order"], 0);
   for (const auto& [reason, n] : c["skipped"].items()) EXPECT_EQ(reason.find("late"), std::string::npos) << reason;
   // The capture's room: many voxels, many of them seen by the thermal camera.

@@ -28,6 +28,8 @@ struct MappedRun {
   std::vector<gpu::VoxelRecord> voxels;
   Accuracy accuracy;
   std::size_t frames = 0;
+  PipelineQueue queue;
+  gpu::VoxelMapCounters mapCounters;
 };
 
 Trajectory truthTrajectory(const drivers::sim::Simulator& sim) {
@@ -59,6 +61,8 @@ class MappingPipelineTest : public test::GpuTest {
     MappedRun r;
     r.counters = pipeline.counters();
     r.frames = pipeline.framesProcessed();
+    r.queue = pipeline.queue();
+    r.mapCounters = pipeline.mapCounters();
     r.voxels = pipeline.downloadMap();
     r.points = compactMap(r.voxels, config.map.voxelSize);
     const auto anomalies = findAnomalies(r.voxels, config.map.voxelSize, config.anomalies);
@@ -171,6 +175,36 @@ TEST_F(MappingPipelineTest, MapVoxelsInViewAreColouredToo) {
   for (const gpu::VoxelRecord& v : limited.voxels) samplesLimited += v.extra.w;
   EXPECT_LT(double(samplesLimited), 0.95 * double(samplesMap));
   EXPECT_GT(samplesLimited, samplesScan);
+}
+
+// DESIGN's rule, measured: a frame is one submission, whatever it carries (its scan's geometry,
+// the fusion, both cameras, a map pass, the active region's count), and the loop waits on the GPU
+// only for the one frame in flight. A scan that no frame takes (the cameras dark for a while) is
+// a submission of its own; voxels leaving the active region are the one synchronous transfer.
+TEST_F(MappingPipelineTest, EachFrameIsOneSubmissionAndTheLoopWaitsOnlyForTheFrameInFlight) {
+  drivers::sim::SimOptions walk = shortWalk(2.0);
+  walk.outages.push_back({Sensor::Rgb, 1.2, 1.6});
+  walk.outages.push_back({Sensor::Thermal, 1.2, 1.6});
+  PipelineConfig busy;
+  busy.mapVoxelsEvery = 2;
+  busy.activeRegionEvery = 3;
+  const MappedRun r = map(walk, "submissions", busy);
+  ASSERT_GE(r.frames, 10u);
+  EXPECT_GE(r.counters.mapVoxelPasses, r.frames / 2);
+  EXPECT_GT(r.counters.scanOnlySubmissions, 0u);
+  EXPECT_GT(r.mapCounters.evictionsDeferred, 0u);  // the active region was counted, nothing left
+  EXPECT_EQ(r.queue.submissions, r.frames + r.counters.scanOnlySubmissions);
+  EXPECT_EQ(r.queue.hostWaits, 0u);
+  EXPECT_EQ(r.queue.regionWaits, 0u);
+  EXPECT_EQ(r.queue.frameWaits, r.queue.submissions);
+  // A small active region: voxels leave (a synchronous rehash, counted apart), and still no frame waits.
+  PipelineConfig small = busy;
+  small.activeRadius = 4.0;
+  small.evictMinShare = 0.0;
+  const MappedRun e = map(walk, "submissions_evicting", small);
+  EXPECT_GT(e.mapCounters.evicted, 0u);
+  EXPECT_GT(e.queue.regionWaits, 0u);
+  EXPECT_EQ(e.queue.hostWaits, 0u);
 }
 
 // colourise.map_voxels_every defaults to "auto": map passes every 10th frame on a GPU, every 20th

@@ -6,7 +6,7 @@
 #include "core/error.hpp"
 #include "gpu/context.hpp"
 #include "gpu/thermal_fusion.hpp"
-#include "host/colormap.hpp"
+#include "core/colormap.hpp"
 #include "host/snapshot.hpp"
 #include "support/gpu_test.hpp"
 

@@ -1,9 +1,10 @@
 #include "drivers/sim/recorder.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <iomanip>
 #include <map>
@@ -12,8 +13,9 @@
 #include <sstream>
 #include <vector>
 
+#include "core/atomic_file.hpp"
 #include "core/error.hpp"
-#include "drivers/atomic_file.hpp"
+#include "core/ply.hpp"
 #include "drivers/bag_writer.hpp"
 #include "drivers/rig_yaml.hpp"
 #include "drivers/sim/playback.hpp"
@@ -28,11 +30,85 @@ std::string hhmm(double hour) {
   return buf;
 }
 
-template <class T>
-void put(std::vector<char>& out, T value) {
-  const std::size_t n = out.size();
-  out.resize(n + sizeof(T));
-  std::memcpy(out.data() + n, &value, sizeof(T));
+// scene.ply's header (docs/formats.md): the grid vertices with their truth, then the triangles.
+ply::Header sceneHeader(const Simulator& sim, std::size_t vertices, std::size_t faces) {
+  using ply::Type;
+  ply::Element vertex{"vertex", vertices, {}};
+  const auto add = [&](const char* name, Type type) { vertex.properties.push_back({name, type, std::nullopt}); };
+  for (const char* name : {"x", "y", "z", "temperature"}) add(name, Type::Float32);
+  for (const char* name : {"red", "green", "blue"}) add(name, Type::UInt8);
+  add("apparent_temperature", Type::Float32);
+  for (const char* name : {"seen_red", "seen_green", "seen_blue"}) add(name, Type::UInt8);
+  const ply::Element face{"face", faces, {{"vertex_indices", Type::Int32, Type::UInt8}}};
+  const std::string comment = "thermomap simulated scene '" + sim.setup().name + "' at " + hhmm(sim.options().hour) +
+                              ", world frame W, temperature in degrees C (apparent_temperature: as a thermal camera "
+                              "with emissivity 1 reads it; seen_*: the noise-free 8-bit levels the RGB camera records)";
+  return {ply::Format::BinaryLittleEndian, {comment}, {vertex, face}};
+}
+
+// Every face grid's vertices in W: position, true and apparent temperature, albedo and what the
+// RGB camera sees there.
+void putSceneVertices(const Simulator& sim, ply::RowWriter& w) {
+  const Scene& scene = sim.setup().scene;
+  const Eigen::Isometry3d& T_W_S = sim.T_W_S();
+  const double reflected = sim.environment().reflectedTemperature;
+  const auto level = [](double v) { return static_cast<std::uint8_t>(std::lround(std::clamp(v, 0.0, 255.0))); };
+  for (const FaceGrid& f : scene.faces()) {
+    const double emissivity =
+        scene.materials()[static_cast<std::size_t>(scene.boxes()[static_cast<std::size_t>(f.box)].material)].emissivity;
+    Hit hit;
+    hit.box = f.box;
+    hit.face = static_cast<int>(&f - scene.faces().data());
+    for (int j = 0; j <= f.nv; ++j)
+      for (int i = 0; i <= f.nu; ++i) {
+        Eigen::Vector3d p = f.origin;
+        p[f.uAxis] += i * f.du;
+        p[f.vAxis] += j * f.dv;
+        hit.point = p;
+        const Eigen::Vector3d world = T_W_S * p;
+        const float temperature = f.temperature[static_cast<std::size_t>(i + j * (f.nu + 1))];
+        w.put(static_cast<float>(world.x())).put(static_cast<float>(world.y())).put(static_cast<float>(world.z()));
+        w.put(temperature);
+        const Eigen::Vector3d albedo = scene.albedoAt(hit);
+        for (int c = 0; c < 3; ++c) w.put(level(255.0 * std::pow(std::clamp(albedo[c], 0.0, 1.0), 1.0 / 2.2)));
+        w.put(static_cast<float>(apparentTemperature(temperature, emissivity, reflected)));
+        hit.normal = f.normal();
+        const Eigen::Vector3d seen = sim.rgbLevels(hit);
+        for (int c = 0; c < 3; ++c) w.put(level(seen[c]));
+      }
+  }
+}
+
+// The triangles of the face cells a camera can see, two per cell, as vertex indices into
+// putSceneVertices's order. A face cell whose centre lies inside another box (the far asphalt's
+// top a centimetre under the paving) would otherwise be the "truth" nearest to a voxel.
+std::vector<std::array<std::int32_t, 3>> visibleTriangles(const Scene& scene) {
+  const auto hidden = [&](const FaceGrid& f, int i, int j) {
+    Eigen::Vector3d c = f.origin;
+    c[f.uAxis] += (i + 0.5) * f.du;
+    c[f.vAxis] += (j + 0.5) * f.dv;
+    for (std::size_t b = 0; b < scene.boxes().size(); ++b) {
+      if (static_cast<int>(b) == f.box) continue;
+      const Box& box = scene.boxes()[b];
+      if ((c.array() > box.lo.array() + 1e-4).all() && (c.array() < box.hi.array() - 1e-4).all()) return true;
+    }
+    return false;
+  };
+  std::vector<std::array<std::int32_t, 3>> out;
+  std::int32_t base = 0;
+  for (const FaceGrid& f : scene.faces()) {
+    const std::int32_t row = f.nu + 1;
+    for (std::int32_t j = 0; j < f.nv; ++j)
+      for (std::int32_t i = 0; i < f.nu; ++i) {
+        if (hidden(f, i, j)) continue;
+        const std::int32_t v00 = base + i + j * row, v10 = v00 + 1, v01 = v00 + row, v11 = v01 + 1;
+        // The same diagonal split Scene::interpolate uses.
+        out.push_back({v00, v10, v01});
+        out.push_back({v10, v11, v01});
+      }
+    base += static_cast<std::int32_t>(f.temperature.size());
+  }
+  return out;
 }
 
 nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
@@ -84,81 +160,12 @@ void writeGroundTruthTum(const Simulator& sim, const std::string& path) {
 }
 
 void writeScenePly(const Simulator& sim, const std::string& path) {
-  const Scene& scene = sim.setup().scene;
-  const Eigen::Isometry3d& T_W_S = sim.T_W_S();
-  std::size_t vertices = 0, faces = 0;
-  for (const FaceGrid& f : scene.faces()) {
-    vertices += f.temperature.size();
-    faces += static_cast<std::size_t>(2 * f.nu * f.nv);
-  }
-  std::vector<char> body;
-  body.reserve(vertices * 26 + faces * 13);
-  const double reflected = sim.environment().reflectedTemperature;
-  for (const FaceGrid& f : scene.faces()) {
-    const double emissivity =
-        scene.materials()[static_cast<std::size_t>(scene.boxes()[static_cast<std::size_t>(f.box)].material)].emissivity;
-    Hit hit;
-    hit.box = f.box;
-    hit.face = static_cast<int>(&f - scene.faces().data());
-    for (int j = 0; j <= f.nv; ++j)
-      for (int i = 0; i <= f.nu; ++i) {
-        Eigen::Vector3d p = f.origin;
-        p[f.uAxis] += i * f.du;
-        p[f.vAxis] += j * f.dv;
-        hit.point = p;
-        const Eigen::Vector3d w = T_W_S * p;
-        for (int c = 0; c < 3; ++c) put(body, static_cast<float>(w[c]));
-        put(body, f.temperature[static_cast<std::size_t>(i + j * (f.nu + 1))]);
-        const Eigen::Vector3d albedo = scene.albedoAt(hit);
-        for (int c = 0; c < 3; ++c)
-          put(body, static_cast<std::uint8_t>(std::lround(255.0 * std::pow(std::clamp(albedo[c], 0.0, 1.0), 1.0 / 2.2))));
-        put(body, static_cast<float>(apparentTemperature(f.temperature[static_cast<std::size_t>(i + j * (f.nu + 1))],
-                                                         emissivity, reflected)));
-        hit.normal = f.normal();
-        const Eigen::Vector3d seen = sim.rgbLevels(hit);
-        for (int c = 0; c < 3; ++c) put(body, static_cast<std::uint8_t>(std::lround(std::clamp(seen[c], 0.0, 255.0))));
-      }
-  }
-  // Only the cells a camera can see: a face cell whose centre lies inside another box (the far
-  // asphalt's top a centimetre under the paving) would otherwise be the "truth" nearest to a voxel.
-  const auto hidden = [&](const FaceGrid& f, int i, int j) {
-    Eigen::Vector3d c = f.origin;
-    c[f.uAxis] += (i + 0.5) * f.du;
-    c[f.vAxis] += (j + 0.5) * f.dv;
-    for (std::size_t b = 0; b < scene.boxes().size(); ++b) {
-      if (static_cast<int>(b) == f.box) continue;
-      const Box& box = scene.boxes()[b];
-      if ((c.array() > box.lo.array() + 1e-4).all() && (c.array() < box.hi.array() - 1e-4).all()) return true;
-    }
-    return false;
-  };
-  faces = 0;
-  std::int32_t base = 0;
-  for (const FaceGrid& f : scene.faces()) {
-    const std::int32_t row = f.nu + 1;
-    for (std::int32_t j = 0; j < f.nv; ++j)
-      for (std::int32_t i = 0; i < f.nu; ++i) {
-        if (hidden(f, i, j)) continue;
-        faces += 2;
-        const std::int32_t v00 = base + i + j * row, v10 = v00 + 1, v01 = v00 + row, v11 = v01 + 1;
-        // The same diagonal split Scene::interpolate uses.
-        const std::array<std::int32_t, 3> tris[2] = {{v00, v10, v01}, {v10, v11, v01}};
-        for (const std::array<std::int32_t, 3>& tri : tris) {
-          put(body, static_cast<std::uint8_t>(3));
-          for (std::int32_t v : tri) put(body, v);
-        }
-      }
-    base += static_cast<std::int32_t>(f.temperature.size());
-  }
-  writeFileAtomically(path, [&](std::ostream& out) {
-    out << "ply\nformat binary_little_endian 1.0\n"
-        << "comment thermomap simulated scene '" << sim.setup().name << "' at " << hhmm(sim.options().hour)
-        << ", world frame W, temperature in degrees C (apparent_temperature: as a thermal camera with emissivity 1 reads it; seen_*: the noise-free 8-bit levels the RGB camera records)\n"
-        << "element vertex " << vertices << "\nproperty float x\nproperty float y\nproperty float z\n"
-        << "property float temperature\nproperty uchar red\nproperty uchar green\nproperty uchar blue\n"
-        << "property float apparent_temperature\nproperty uchar seen_red\nproperty uchar seen_green\nproperty uchar seen_blue\n"
-        << "element face " << faces << "\nproperty list uchar int vertex_indices\nend_header\n";
-    out.write(body.data(), static_cast<std::streamsize>(body.size()));
+  std::size_t vertices = 0;
+  for (const FaceGrid& f : sim.setup().scene.faces()) vertices += f.temperature.size();
+  const std::vector<std::array<std::int32_t, 3>> triangles = visibleTriangles(sim.setup().scene);
+  ply::write(path, sceneHeader(sim, vertices, triangles.size()), [&](ply::RowWriter& w) {
+    putSceneVertices(sim, w);
+    for (const std::array<std::int32_t, 3>& t : triangles) w.putList({double(t[0]), double(t[1]), double(t[2])});
   });
 }
 

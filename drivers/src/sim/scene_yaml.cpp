@@ -5,7 +5,7 @@
 #include "core/error.hpp"
 #include "drivers/sim/scenes.hpp"
 #include "sim/scene_builder.hpp"
-#include "drivers/yaml_section.hpp"
+#include "core/yaml_section.hpp"
 
 namespace thermomap::drivers::sim {
 namespace {
@@ -30,21 +30,10 @@ Eigen::Vector3d axisNormal(Section& s, const Eigen::Vector3d& n) {
   return n;
 }
 
-}  // namespace
+using Materials = std::map<std::string, int>;  // scene material index by name
 
-SceneSetup parseSceneYaml(const std::string& text, const std::string& source) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw InputError(source + ": malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
-  }
-  if (!root || !root.IsMap()) throw InputError(source + ": a scene must be a mapping");
-  Section top(root, "", source);
-  SceneSetup setup;
-  setup.name = source;
-  top.read("name", setup.name);
-  std::map<std::string, int> materials;
+Materials readMaterials(Section& top, SceneSetup& setup) {
+  Materials materials;
   for (Section& m : top.list("materials")) {
     Material mat;
     std::string texture = "concrete";
@@ -63,24 +52,69 @@ SceneSetup parseSceneYaml(const std::string& text, const std::string& source) {
     if (!(mat.albedo.array() >= 0).all() || !(mat.albedo.array() <= 1).all()) m.fail(m.field("albedo"), "must be in [0, 1]");
     materials[mat.name] = setup.scene.addMaterial(mat);
   }
-  auto material = [&](Section& s) {
-    std::string name;
-    s.read("material", name);
-    const auto it = materials.find(name);
-    if (it == materials.end()) s.fail(s.field("material"), "unknown material '" + name + "'");
-    return it->second;
-  };
+  return materials;
+}
+
+int materialOf(Section& s, const Materials& materials) {
+  std::string name;
+  s.read("material", name);
+  const auto it = materials.find(name);
+  if (it == materials.end()) s.fail(s.field("material"), "unknown material '" + name + "'");
+  return it->second;
+}
+
+void readBoxes(Section& top, const Materials& materials, SceneSetup& setup) {
   for (Section& b : top.list("boxes")) {
     Box box;
     box.lo = b.readVector3("min", Eigen::Vector3d::Zero());
     box.hi = b.readVector3("max", Eigen::Vector3d::Zero());
-    box.material = material(b);
+    box.material = materialOf(b, materials);
     b.read("cell", box.cell);
     b.finish();
     requireBox(b, box.lo, box.hi);
     if (!(box.cell > 0)) b.fail(b.field("cell"), "must be positive");
     setup.scene.addBox(box);
   }
+}
+
+// The kind-specific fields of an anomaly, after its kind, label and delta. Each returns the
+// number of anomaly ids it takes.
+int readHotSpot(Section& a, const Materials& materials, SceneSetup& setup, int id, const std::string& label, double delta) {
+  const Eigen::Vector3d lo = a.readVector3("min", Eigen::Vector3d::Zero()), hi = a.readVector3("max", Eigen::Vector3d::Zero());
+  const int m = materialOf(a, materials);
+  a.finish();
+  requireBox(a, lo, hi);
+  hotBox(setup, id, label, lo, hi, m, delta);
+  return 1;
+}
+
+int readColdDamp(Section& a, SceneSetup& setup, int id, double delta) {
+  const Eigen::Vector3d centre = a.readVector3("centre", Eigen::Vector3d::Zero());
+  const Eigen::Vector3d normal = axisNormal(a, a.readVector3("normal", Eigen::Vector3d::Zero()));
+  double radius = 0.5;
+  a.read("radius", radius);
+  a.finish();
+  if (!(radius > 0)) a.fail(a.field("radius"), "must be positive");
+  dampZone(setup, id, centre, normal, radius, delta);
+  return 1;
+}
+
+int readCrack(Section& a, SceneSetup& setup, int id, double delta) {  // one id per polyline segment
+  std::vector<std::vector<double>> points;
+  a.read("points", points);
+  const Eigen::Vector3d normal = axisNormal(a, a.readVector3("normal", Eigen::Vector3d::Zero()));
+  a.finish();
+  std::vector<Eigen::Vector3d> polyline;
+  for (const auto& p : points) {
+    if (p.size() != 3) a.fail(a.field("points"), "each point needs 3 numbers");
+    polyline.emplace_back(p[0], p[1], p[2]);
+  }
+  if (polyline.size() < 2) a.fail(a.field("points"), "needs at least 2 points");
+  crack(setup, id, polyline, normal, delta);
+  return static_cast<int>(polyline.size()) - 1;
+}
+
+void readAnomalies(Section& top, const Materials& materials, SceneSetup& setup) {
   int id = 1;
   for (Section& a : top.list("anomalies")) {
     std::string kind, label = "anomaly";
@@ -88,54 +122,50 @@ SceneSetup parseSceneYaml(const std::string& text, const std::string& source) {
     a.read("kind", kind);
     a.read("label", label);
     a.read("delta", delta);
-    if (kind == "hot_spot") {
-      const Eigen::Vector3d lo = a.readVector3("min", Eigen::Vector3d::Zero()), hi = a.readVector3("max", Eigen::Vector3d::Zero());
-      const int m = material(a);
-      a.finish();
-      requireBox(a, lo, hi);
-      hotBox(setup, id++, label, lo, hi, m, delta);
-    } else if (kind == "cold_damp") {
-      const Eigen::Vector3d centre = a.readVector3("centre", Eigen::Vector3d::Zero());
-      const Eigen::Vector3d normal = axisNormal(a, a.readVector3("normal", Eigen::Vector3d::Zero()));
-      double radius = 0.5;
-      a.read("radius", radius);
-      a.finish();
-      if (!(radius > 0)) a.fail(a.field("radius"), "must be positive");
-      dampZone(setup, id++, centre, normal, radius, delta);
-    } else if (kind == "crack") {
-      std::vector<std::vector<double>> points;
-      a.read("points", points);
-      const Eigen::Vector3d normal = axisNormal(a, a.readVector3("normal", Eigen::Vector3d::Zero()));
-      a.finish();
-      std::vector<Eigen::Vector3d> polyline;
-      for (const auto& p : points) {
-        if (p.size() != 3) a.fail(a.field("points"), "each point needs 3 numbers");
-        polyline.emplace_back(p[0], p[1], p[2]);
-      }
-      if (polyline.size() < 2) a.fail(a.field("points"), "needs at least 2 points");
-      crack(setup, id, polyline, normal, delta);
-      id += static_cast<int>(polyline.size()) - 1;
-    } else {
-      a.fail(a.field("kind"), "unknown kind '" + kind + "' (expected hot_spot, cold_damp or crack)");
-    }
+    if (kind == "hot_spot") id += readHotSpot(a, materials, setup, id, label, delta);
+    else if (kind == "cold_damp") id += readColdDamp(a, setup, id, delta);
+    else if (kind == "crack") id += readCrack(a, setup, id, delta);
+    else a.fail(a.field("kind"), "unknown kind '" + kind + "' (expected hot_spot, cold_damp or crack)");
   }
+}
+
+void readWalk(Section& w, WalkPlan& plan) {
+  const std::vector<double> c = w.readMatrix("centre", 1, 2, {plan.centre.x(), plan.centre.y()});
+  const std::vector<double> axes = w.readMatrix("semi_axes", 1, 2, {plan.semiX, plan.semiY});
+  plan.centre = {c[0], c[1]};
+  plan.semiX = axes[0];
+  plan.semiY = axes[1];
+  w.read("height", plan.height);
+  w.read("speed", plan.speed);
+  plan.lookAt = w.readVector3("look_at", plan.lookAt);
+  double phaseDeg = plan.phase * 180 / M_PI;
+  w.read("phase_deg", phaseDeg);
+  plan.phase = phaseDeg * M_PI / 180;
+  w.finish();
+  if (!(plan.semiX > 0 && plan.semiY > 0)) w.fail(w.field("semi_axes"), "must be positive");
+  if (!(plan.speed > 0)) w.fail(w.field("speed"), "must be positive");
+}
+
+}  // namespace
+
+SceneSetup parseSceneYaml(const std::string& text, const std::string& source) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw InputError(source + ": malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+  if (!root || !root.IsMap()) throw InputError(source + ": a scene must be a mapping");
+  Section top(root, "", source);
+  SceneSetup setup;
+  setup.name = source;
+  top.read("name", setup.name);
+  const Materials materials = readMaterials(top, setup);
+  readBoxes(top, materials, setup);
+  readAnomalies(top, materials, setup);
   if (top.has("walk")) {
     Section w = top.child("walk");
-    WalkPlan& plan = setup.walk;
-    const std::vector<double> c = w.readMatrix("centre", 1, 2, {plan.centre.x(), plan.centre.y()});
-    const std::vector<double> axes = w.readMatrix("semi_axes", 1, 2, {plan.semiX, plan.semiY});
-    plan.centre = {c[0], c[1]};
-    plan.semiX = axes[0];
-    plan.semiY = axes[1];
-    w.read("height", plan.height);
-    w.read("speed", plan.speed);
-    plan.lookAt = w.readVector3("look_at", plan.lookAt);
-    double phaseDeg = plan.phase * 180 / M_PI;
-    w.read("phase_deg", phaseDeg);
-    plan.phase = phaseDeg * M_PI / 180;
-    w.finish();
-    if (!(plan.semiX > 0 && plan.semiY > 0)) w.fail(w.field("semi_axes"), "must be positive");
-    if (!(plan.speed > 0)) w.fail(w.field("speed"), "must be positive");
+    readWalk(w, setup.walk);
   }
   top.finish();
   if (setup.scene.boxes().empty()) top.fail("boxes", "a scene needs at least one box");

@@ -199,6 +199,151 @@ double meanReprojection(const std::vector<Eigen::Vector3d>& p_L, const std::vect
   return sum / double(p_L.size());
 }
 
+// The LiDAR-derived board corners paired with the image corners, view after view.
+struct CornerPairs {
+  std::vector<Eigen::Vector3d> P;  // in the LiDAR frame
+  std::vector<cv::Point2f> uv;
+};
+
+// The board's model corners in the LiDAR frame, in the order of the image corners. The pattern
+// is symmetric: of its four flips, the order that agrees best with the initial extrinsic.
+std::vector<Eigen::Vector3d> orderedBoardCorners(const std::vector<Eigen::Vector3d>& model, const Eigen::Isometry3d& T_L_B,
+                                                 const std::vector<cv::Point2f>& corners, const CameraModel& camera,
+                                                 const Eigen::Isometry3d& T_init, const ChessboardTarget& t) {
+  const int nc = t.cols - 1, nr = t.rows - 1;
+  std::vector<Eigen::Vector3d> best;
+  double bestErr = 1e18;
+  for (int flip = 0; flip < 4; ++flip) {
+    std::vector<Eigen::Vector3d> p(model.size());
+    for (int j = 0; j < nr; ++j)
+      for (int i = 0; i < nc; ++i) {
+        const int si = (flip & 1) ? nc - 1 - i : i, sj = (flip & 2) ? nr - 1 - j : j;
+        p[std::size_t(j * nc + i)] = T_L_B * model[std::size_t(sj * nc + si)];
+      }
+    const double err = meanReprojection(p, corners, camera, T_init);
+    if (err < bestErr) {
+      bestErr = err;
+      best = p;
+    }
+  }
+  return best;
+}
+
+// Every board in the views' images, with its plane in the cloud where one is found (result.views);
+// the corner pairs of the boards found in both go to `pairs`, counted in result.usedViews.
+void collectBoards(const std::vector<LidarCameraView>& views, const CameraModel& camera, const Eigen::Isometry3d& T_init,
+                   const ChessboardTarget& t, bool thermal, const std::vector<Eigen::Vector3d>& model,
+                   TargetCalibrationResult& result, CornerPairs& pairs) {
+  for (std::size_t k = 0; k < views.size(); ++k) {
+    const LidarCameraView& v = views[k];
+    if (v.image.width != camera.width || v.image.height != camera.height)
+      throw InputError("view " + std::to_string(k + 1) + ": the image size differs from the camera model's");
+    const auto boards = findBoards(v.image, thermal, t);
+    if (boards.empty()) {
+      TargetViewResult vr;
+      vr.view = int(k);
+      vr.why = "no chessboard in the image";
+      result.views.push_back(vr);
+    }
+    for (const auto& corners : boards) {
+      TargetViewResult vr;
+      vr.view = int(k);
+      vr.imageFound = true;
+      Eigen::Isometry3d T_L_B;
+      if ((vr.lidarFound = boardPose(v, camera, T_init, corners, t, T_L_B, vr))) {
+        const std::vector<Eigen::Vector3d> best = orderedBoardCorners(model, T_L_B, corners, camera, T_init, t);
+        pairs.P.insert(pairs.P.end(), best.begin(), best.end());
+        pairs.uv.insert(pairs.uv.end(), corners.begin(), corners.end());
+        ++result.usedViews;
+      }
+      result.views.push_back(vr);
+    }
+  }
+}
+
+// Iterative PnP from T_init over the pairs of the kept views (perView pairs each).
+Eigen::Isometry3d solvePnPOverKept(const CornerPairs& pairs, const std::vector<char>& keep, std::size_t perView,
+                                   const CameraModel& camera, const Eigen::Isometry3d& T_init) {
+  const cv::Matx33d K(camera.fx, 0, camera.cx, 0, camera.fy, camera.cy, 0, 0, 1);
+  const std::vector<double> D{camera.k1, camera.k2, camera.p1, camera.p2, camera.k3};
+  std::vector<cv::Point3d> obj;
+  std::vector<cv::Point2d> img;
+  for (std::size_t i = 0; i < pairs.P.size(); ++i)
+    if (keep[i / perView]) {
+      obj.emplace_back(pairs.P[i].x(), pairs.P[i].y(), pairs.P[i].z());
+      img.emplace_back(pairs.uv[i].x, pairs.uv[i].y);
+    }
+  cv::Mat R0(3, 3, CV_64F), rvec, tvec(3, 1, CV_64F), R;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) R0.at<double>(r, c) = T_init.linear()(r, c);
+  cv::Rodrigues(R0, rvec);
+  for (int r = 0; r < 3; ++r) tvec.at<double>(r) = T_init.translation()(r);
+  cv::solvePnP(obj, img, K, D, rvec, tvec, true, cv::SOLVEPNP_ITERATIVE);
+  cv::Rodrigues(rvec, R);
+  Eigen::Isometry3d T = T_init;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) T.linear()(r, c) = R.at<double>(r, c);
+    T.translation()(r) = tvec.at<double>(r);
+  }
+  return T;
+}
+
+// The mean reprojection error under T of each view's pairs (kept or not).
+std::vector<double> viewErrors(const CornerPairs& pairs, std::size_t views, std::size_t perView, const CameraModel& camera,
+                               const Eigen::Isometry3d& T) {
+  std::vector<double> err(views, 0);
+  for (std::size_t v = 0; v < views; ++v)
+    err[v] = meanReprojection({pairs.P.begin() + std::ptrdiff_t(v * perView), pairs.P.begin() + std::ptrdiff_t((v + 1) * perView)},
+                              {pairs.uv.begin() + std::ptrdiff_t(v * perView), pairs.uv.begin() + std::ptrdiff_t((v + 1) * perView)},
+                              camera, T);
+  return err;
+}
+
+// Drops the kept views whose error exceeds three times the kept ones' median (and 3 px), while
+// more than one view is kept; false when none is dropped.
+bool dropDisagreeingViews(std::vector<char>& keep, const std::vector<double>& err) {
+  std::vector<double> kept;
+  for (std::size_t v = 0; v < keep.size(); ++v)
+    if (keep[v]) kept.push_back(err[v]);
+  std::nth_element(kept.begin(), kept.begin() + std::ptrdiff_t(kept.size() / 2), kept.end());
+  const double limit = std::max(3.0, 3 * kept[kept.size() / 2]);
+  bool dropped = false;
+  for (std::size_t v = 0; v < keep.size(); ++v)
+    if (keep[v] && err[v] > limit && std::count(keep.begin(), keep.end(), 1) > 1) {
+      keep[v] = 0;
+      dropped = true;
+    }
+  return dropped;
+}
+
+// PnP over all kept views; a view whose corners then disagree by far more than the rest (a
+// wrong plane patch, a wrong corner order) is dropped and the rest solved again.
+Eigen::Isometry3d robustPnP(const CornerPairs& pairs, std::size_t perView, const CameraModel& camera,
+                            const Eigen::Isometry3d& T_init, std::vector<char>& keep) {
+  Eigen::Isometry3d T = T_init;
+  for (int round = 0; round < 3; ++round) {
+    T = solvePnPOverKept(pairs, keep, perView, camera, T_init);
+    if (!dropDisagreeingViews(keep, viewErrors(pairs, keep.size(), perView, camera, T))) break;
+  }
+  return T;
+}
+
+// The corner count and RMS reprojection over the kept views, under the solved extrinsic.
+void measureReprojection(const CornerPairs& pairs, const std::vector<char>& keep, std::size_t perView,
+                         const CameraModel& camera, TargetCalibrationResult& result) {
+  const Eigen::Isometry3d& T = result.T_camera_lidar;
+  double ss = 0;
+  int n = 0;
+  for (std::size_t i = 0; i < pairs.P.size(); ++i) {
+    if (!keep[i / perView]) continue;
+    const Eigen::Vector2d q = camera.project(T * pairs.P[i]);
+    ss += std::pow(q.x() - double(pairs.uv[i].x), 2) + std::pow(q.y() - double(pairs.uv[i].y), 2);
+    ++n;
+  }
+  result.corners = n;
+  result.rmsPx = std::sqrt(ss / double(std::max(n, 1)));
+}
+
 }  // namespace
 
 std::vector<Eigen::Vector3d> chessboardCorners(const ChessboardTarget& t) {
@@ -218,106 +363,14 @@ TargetCalibrationResult calibrateLidarCameraTarget(const std::vector<LidarCamera
   if (t.cols < 3 || t.rows < 3 || t.square <= 0) throw InputError("target calibration: bad chessboard size");
   TargetCalibrationResult result;
   const std::vector<Eigen::Vector3d> model = chessboardCorners(t);
-  const int nc = t.cols - 1, nr = t.rows - 1;
-  std::vector<Eigen::Vector3d> allP;
-  std::vector<cv::Point2f> allUv;
-  for (std::size_t k = 0; k < views.size(); ++k) {
-    const LidarCameraView& v = views[k];
-    if (v.image.width != camera.width || v.image.height != camera.height)
-      throw InputError("view " + std::to_string(k + 1) + ": the image size differs from the camera model's");
-    const auto boards = findBoards(v.image, thermal, t);
-    if (boards.empty()) {
-      TargetViewResult vr;
-      vr.view = int(k);
-      vr.why = "no chessboard in the image";
-      result.views.push_back(vr);
-    }
-    for (const auto& corners : boards) {
-      TargetViewResult vr;
-      vr.view = int(k);
-      vr.imageFound = true;
-      Eigen::Isometry3d T_L_B;
-      if ((vr.lidarFound = boardPose(v, camera, T_init, corners, t, T_L_B, vr))) {
-        // The pattern is symmetric: pick the corner order that agrees with the initial extrinsic.
-        std::vector<Eigen::Vector3d> best;
-        double bestErr = 1e18;
-        for (int flip = 0; flip < 4; ++flip) {
-          std::vector<Eigen::Vector3d> p(model.size());
-          for (int j = 0; j < nr; ++j)
-            for (int i = 0; i < nc; ++i) {
-              const int si = (flip & 1) ? nc - 1 - i : i, sj = (flip & 2) ? nr - 1 - j : j;
-              p[std::size_t(j * nc + i)] = T_L_B * model[std::size_t(sj * nc + si)];
-            }
-          const double err = meanReprojection(p, corners, camera, T_init);
-          if (err < bestErr) {
-            bestErr = err;
-            best = p;
-          }
-        }
-        allP.insert(allP.end(), best.begin(), best.end());
-        allUv.insert(allUv.end(), corners.begin(), corners.end());
-        ++result.usedViews;
-      }
-      result.views.push_back(vr);
-    }
-  }
+  CornerPairs pairs;
+  collectBoards(views, camera, T_init, t, thermal, model, result, pairs);
   if (result.usedViews == 0) throw InputError("target calibration: no board was found in both an image and its cloud");
-  const cv::Matx33d K(camera.fx, 0, camera.cx, 0, camera.fy, camera.cy, 0, 0, 1);
-  const std::vector<double> D{camera.k1, camera.k2, camera.p1, camera.p2, camera.k3};
   const std::size_t perView = model.size();
-  std::vector<char> keep(allP.size() / perView, 1);
-  Eigen::Isometry3d T = T_init;
-  // PnP over all kept views; a view whose corners then disagree by far more than the rest (a
-  // wrong plane patch, a wrong corner order) is dropped and the rest solved again.
-  for (int round = 0; round < 3; ++round) {
-    std::vector<cv::Point3d> obj;
-    std::vector<cv::Point2d> img;
-    for (std::size_t i = 0; i < allP.size(); ++i)
-      if (keep[i / perView]) {
-        obj.emplace_back(allP[i].x(), allP[i].y(), allP[i].z());
-        img.emplace_back(allUv[i].x, allUv[i].y);
-      }
-    cv::Mat R0(3, 3, CV_64F), rvec, tvec(3, 1, CV_64F), R;
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) R0.at<double>(r, c) = T_init.linear()(r, c);
-    cv::Rodrigues(R0, rvec);
-    for (int r = 0; r < 3; ++r) tvec.at<double>(r) = T_init.translation()(r);
-    cv::solvePnP(obj, img, K, D, rvec, tvec, true, cv::SOLVEPNP_ITERATIVE);
-    cv::Rodrigues(rvec, R);
-    for (int r = 0; r < 3; ++r) {
-      for (int c = 0; c < 3; ++c) T.linear()(r, c) = R.at<double>(r, c);
-      T.translation()(r) = tvec.at<double>(r);
-    }
-    std::vector<double> err(keep.size(), 0);
-    for (std::size_t v = 0; v < keep.size(); ++v)
-      err[v] = meanReprojection({allP.begin() + std::ptrdiff_t(v * perView), allP.begin() + std::ptrdiff_t((v + 1) * perView)},
-                                {allUv.begin() + std::ptrdiff_t(v * perView), allUv.begin() + std::ptrdiff_t((v + 1) * perView)},
-                                camera, T);
-    std::vector<double> kept;
-    for (std::size_t v = 0; v < keep.size(); ++v)
-      if (keep[v]) kept.push_back(err[v]);
-    std::nth_element(kept.begin(), kept.begin() + std::ptrdiff_t(kept.size() / 2), kept.end());
-    const double limit = std::max(3.0, 3 * kept[kept.size() / 2]);
-    bool dropped = false;
-    for (std::size_t v = 0; v < keep.size(); ++v)
-      if (keep[v] && err[v] > limit && std::count(keep.begin(), keep.end(), 1) > 1) {
-        keep[v] = 0;
-        dropped = true;
-      }
-    if (!dropped) break;
-  }
-  result.T_camera_lidar = T;
-  double ss = 0;
-  int n = 0;
-  for (std::size_t i = 0; i < allP.size(); ++i) {
-    if (!keep[i / perView]) continue;
-    const Eigen::Vector2d q = camera.project(T * allP[i]);
-    ss += std::pow(q.x() - double(allUv[i].x), 2) + std::pow(q.y() - double(allUv[i].y), 2);
-    ++n;
-  }
+  std::vector<char> keep(pairs.P.size() / perView, 1);
+  result.T_camera_lidar = robustPnP(pairs, perView, camera, T_init, keep);
   result.usedViews = int(std::count(keep.begin(), keep.end(), 1));
-  result.corners = n;
-  result.rmsPx = std::sqrt(ss / double(std::max(n, 1)));
+  measureReprojection(pairs, keep, perView, camera, result);
   return result;
 }
 

@@ -51,6 +51,350 @@ void requireOption(bool ok, const std::string& what) {
   if (!ok) throw InputError("odometry options: " + what);
 }
 
+// The steps of Odometry::processScan, in its order.
+
+using Mat12 = Eigen::Matrix<double, 12, 12>;
+using Vec12 = Eigen::Matrix<double, 12, 1>;
+using Poses = std::deque<std::pair<Nanoseconds, Eigen::Isometry3d>>;
+
+// The points of a scan the filter uses: finite, between the blind distance and the range limit.
+struct ValidPoints {
+  std::vector<int> index;  // into the scan
+  Nanoseconds end = 0;     // the latest point time, at least the state time
+  std::uint64_t nonFinite = 0;
+};
+
+ValidPoints selectValidPoints(const PointCloud& scan, double blindDistance, double maxRange, Nanoseconds stateStamp) {
+  ValidPoints out;
+  out.index.reserve(scan.size());
+  out.end = stateStamp;
+  for (std::size_t i = 0; i < scan.size(); ++i) {
+    const Eigen::Vector3f& q = scan.points[i];
+    if (!q.allFinite()) {
+      ++out.nonFinite;
+      continue;
+    }
+    const double r = q.cast<double>().norm();
+    if (r < blindDistance || r > maxRange) continue;
+    out.index.push_back(static_cast<int>(i));
+    out.end = std::max(out.end, scan.stamp + static_cast<Nanoseconds>(scan.timeOffset[i]));
+  }
+  return out;
+}
+
+Knot knotAt(const NavState& x) { return Knot{x.stamp, x.R, x.p, x.v, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()}; }
+
+// Across a gap the mid-point rule guesses the motion: widen the covariance by what an unknown
+// acceleration and rate could do over dt seconds, so the next scan can correct the state.
+void widenAcrossGap(StateCovariance& P, double dt, const OdometryOptions& o) {
+  P.block<3, 3>(idx::vel, idx::vel).diagonal().array() += std::pow(o.gapAccelSigma * dt, 2);
+  P.block<3, 3>(idx::pos, idx::pos).diagonal().array() += std::pow(0.5 * o.gapAccelSigma * dt * dt, 2);
+  P.block<3, 3>(idx::rot, idx::rot).diagonal().array() += std::pow(o.gapGyroSigma * dt, 2);
+}
+
+// Propagates x and P through the buffered IMU samples up to tEnd (the last step ends on a
+// sample interpolated at tEnd), consuming them. `last` is the reading at the state time, on
+// return that at the new one. Returns the state at every IMU stamp with the motion of the step
+// that starts there.
+std::vector<Knot> propagateToScanEnd(NavState& x, StateCovariance& P, std::deque<ImuSample>& imu, ImuSample& last,
+                                     Nanoseconds tEnd, const ImuNoise& noise, const OdometryOptions& o) {
+  std::vector<Knot> knots{knotAt(x)};
+  const auto step = [&](const ImuSample& a, const ImuSample& b) {
+    const StepMotion m = propagate(x, &P, a, b, noise);
+    if (b.stamp - a.stamp > o.imuMaxGap) widenAcrossGap(P, toSeconds(b.stamp - a.stamp), o);
+    knots.back().accelW = m.accelW;
+    knots.back().omega = m.omega;
+    knots.push_back(knotAt(x));
+  };
+  ImuSample prev = last;
+  while (!imu.empty() && imu.front().stamp <= tEnd) {
+    step(prev, imu.front());
+    prev = imu.front();
+    imu.pop_front();
+  }
+  if (prev.stamp < tEnd && !imu.empty()) {
+    const ImuSample e = interpolate(prev, imu.front(), tEnd);
+    step(prev, e);
+    prev = e;
+  }
+  last = prev;
+  return knots;
+}
+
+// Whether an IMU gap overlaps the window (start, end); gaps that end by `end` are forgotten.
+bool overlapsImuGap(std::vector<std::pair<Nanoseconds, Nanoseconds>>& gaps, Nanoseconds start, Nanoseconds end) {
+  bool inGap = false;
+  for (const auto& [a, b] : gaps) inGap = inGap || (b > start && a < end);
+  gaps.erase(std::remove_if(gaps.begin(), gaps.end(), [&](const auto& g) { return g.second <= end; }), gaps.end());
+  return inGap;
+}
+
+// T_Iend_Ik of the propagation.
+Eigen::Isometry3d relativePose(const Knot& end, const Knot& k) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = end.R.transpose() * k.R;
+  T.translation() = end.R.transpose() * (k.p - end.p);
+  return T;
+}
+
+// The poses at the knots after the first, given the pose T_W_Iend at the last one.
+void appendKnotPoses(Poses& poses, const std::vector<Knot>& knots, const Eigen::Isometry3d& T_W_Iend) {
+  const Knot& end = knots.back();
+  for (std::size_t k = 1; k < knots.size(); ++k) poses.emplace_back(knots[k].stamp, T_W_Iend * relativePose(end, knots[k]));
+}
+
+// A propagation step's start state and acceleration in the scan-end frame.
+struct StepInEnd {
+  Eigen::Matrix3d R;  // R_end^T R_k
+  Eigen::Vector3d p, v, a;
+};
+
+std::vector<StepInEnd> stepsInEndFrame(const std::vector<Knot>& knots) {
+  const Knot& end = knots.back();
+  std::vector<StepInEnd> steps(knots.size());
+  for (std::size_t k = 0; k < knots.size(); ++k) {
+    const Knot& kn = knots[k];
+    steps[k] = StepInEnd{end.R.transpose() * kn.R, end.R.transpose() * (kn.p - end.p), end.R.transpose() * kn.v,
+                         end.R.transpose() * kn.accelW};
+  }
+  return steps;
+}
+
+// The index of the knot whose step contains t. Points come nearly in time order: the step of
+// the previous point, `seg`, is tried first.
+std::size_t stepContaining(const std::vector<Knot>& knots, Nanoseconds t, std::size_t seg) {
+  if (knots[seg].stamp <= t && (seg + 1 == knots.size() || t < knots[seg + 1].stamp)) return seg;
+  const auto it = std::upper_bound(knots.begin(), knots.end(), t, [](Nanoseconds v, const Knot& kn) { return v < kn.stamp; });
+  return static_cast<std::size_t>(it - knots.begin()) - 1;
+}
+
+// Deskew: every valid point, in the IMU frame, to the scan end with the pose at its own time
+// (without deskew: only into the IMU frame). Each step's motion is expressed in the end frame
+// once, so a point costs a rotation and a few vector operations.
+std::vector<Eigen::Vector3d> deskewToScanEnd(const PointCloud& scan, const std::vector<int>& valid,
+                                             const std::vector<Knot>& knots, const Eigen::Matrix3d& R_IL,
+                                             const Eigen::Vector3d& p_IL, bool deskew) {
+  const Nanoseconds windowStart = knots.front().stamp;
+  const std::vector<StepInEnd> steps = stepsInEndFrame(knots);
+  std::vector<Eigen::Vector3d> pointsEnd(valid.size());
+  std::size_t seg = 0;
+  for (std::size_t j = 0; j < valid.size(); ++j) {
+    const auto i = static_cast<std::size_t>(valid[j]);
+    const Eigen::Vector3d pI = R_IL * scan.points[i].cast<double>() + p_IL;
+    if (!deskew) {
+      pointsEnd[j] = pI;
+      continue;
+    }
+    const Nanoseconds t = std::max(scan.stamp + static_cast<Nanoseconds>(scan.timeOffset[i]), windowStart);
+    seg = stepContaining(knots, t, seg);
+    const double tau = toSeconds(t - knots[seg].stamp);
+    const Eigen::Vector3d u = knots[seg].omega * tau;  // rotation within the step, exp to second order (tau <= 5 ms)
+    const Eigen::Vector3d uxp = u.cross(pI);
+    const Eigen::Vector3d rotated = pI + uxp + 0.5 * u.cross(uxp);
+    const StepInEnd& m = steps[seg];
+    pointsEnd[j] = m.R * rotated + m.p + m.v * tau + 0.5 * m.a * tau * tau;
+  }
+  return pointsEnd;
+}
+
+struct Feature {
+  Eigen::Vector3d pI, pL;
+  Eigen::Matrix3d covI;
+  const Plane* plane = nullptr;  // matched in the previous iteration
+};
+
+std::vector<Feature> downsampledFeatures(const std::vector<Eigen::Vector3d>& pointsEnd, const Eigen::Matrix3d& R_IL,
+                                         const Eigen::Vector3d& p_IL, double voxel, double rangeNoise, double bearingSigma) {
+  const std::vector<int> kept = voxelDownsample(pointsEnd, voxel);
+  std::vector<Feature> features;
+  features.reserve(kept.size());
+  for (const int j : kept) {
+    const Eigen::Vector3d pI = pointsEnd[static_cast<std::size_t>(j)];
+    const Eigen::Vector3d pL = R_IL.transpose() * (pI - p_IL);
+    features.push_back(Feature{pI, pL, R_IL * pointCovariance(pL, rangeNoise, bearingSigma) * R_IL.transpose(), nullptr});
+  }
+  return features;
+}
+
+// The features' mean range from the IMU, at least 1 m: the degeneracy test measures rotations
+// as the displacement they cause there.
+double meanFeatureRange(const std::vector<Feature>& features) {
+  double sum = 0;
+  for (const Feature& f : features) sum += f.pI.norm();
+  return std::max(1.0, sum / std::max<double>(1.0, static_cast<double>(features.size())));
+}
+
+// The scan's point-to-plane normal equations in the update's 12 coordinates: rotation and
+// position of the pose, then of the extrinsic (zero without it).
+struct NormalEquations {
+  Mat12 HtWH = Mat12::Zero();
+  Vec12 HtWr = Vec12::Zero();
+  int matched = 0;
+};
+
+// The plane for a feature at pW. After a small step (< 2 cm, 0.1 deg: `reuse`) the plane found
+// before is kept while the point still passes the sigma test on it; otherwise it is searched again.
+bool matchPlane(const Feature& f, const Eigen::Vector3d& pW, const Eigen::Matrix3d& covW, bool reuse, const VoxelMap& map,
+                double outlierSigma, PlaneMatch& m) {
+  bool found = false;
+  if (f.plane && reuse) {
+    const double r = f.plane->normal.dot(pW - f.plane->centre);
+    const double var = f.plane->distanceVariance(pW) + f.plane->normal.dot(covW * f.plane->normal);
+    found = var > 0 && r * r <= outlierSigma * outlierSigma * var;
+    if (found) m = PlaneMatch{f.plane, r, var};
+  }
+  return found || map.match(pW, covW, outlierSigma, m);
+}
+
+// The residual's Jacobian for a body point pI on the plane of world normal nW (pL: the point in
+// the LiDAR frame, for the extrinsic's part).
+Vec12 planeJacobian(const Eigen::Vector3d& pI, const Eigen::Vector3d& pL, const NavState& xi, const Eigen::Vector3d& nW,
+                    bool estimateExtrinsic) {
+  const Eigen::Vector3d nI = xi.R.transpose() * nW;
+  Vec12 h;
+  h.segment<3>(0) = pI.cross(nI);
+  h.segment<3>(3) = nW;
+  if (estimateExtrinsic) {
+    h.segment<3>(6) = pL.cross(xi.R_IL.transpose() * nI);
+    h.segment<3>(9) = nI;
+  } else {
+    h.segment<6>(6).setZero();
+  }
+  return h;
+}
+
+// Matches every feature at the state xi and sums the matched ones' weighted equations; each
+// feature remembers its plane (none when unmatched).
+NormalEquations accumulateMatches(std::vector<Feature>& features, const NavState& xi, bool reuse, const VoxelMap& map,
+                                  const OdometryOptions& o) {
+  NormalEquations eq;
+  for (Feature& f : features) {
+    // With the extrinsic in the state the body point moves with it (pL is the deskewed point
+    // in the LiDAR frame).
+    const Eigen::Vector3d pI = o.estimateExtrinsic ? Eigen::Vector3d(xi.R_IL * f.pL + xi.p_IL) : f.pI;
+    const Eigen::Vector3d pW = xi.R * pI + xi.p;
+    const Eigen::Matrix3d covW = xi.R * f.covI * xi.R.transpose();
+    PlaneMatch m;
+    if (!matchPlane(f, pW, covW, reuse, map, o.outlierSigma, m)) {
+      f.plane = nullptr;
+      continue;
+    }
+    f.plane = m.plane;
+    const Vec12 h = planeJacobian(pI, f.pL, xi, m.plane->normal, o.estimateExtrinsic);
+    const double w = 1.0 / m.variance;
+    eq.HtWH.selfadjointView<Eigen::Upper>().rankUpdate(h, w);
+    eq.HtWr += w * m.residual * h;
+    ++eq.matched;
+  }
+  eq.HtWH = eq.HtWH.selfadjointView<Eigen::Upper>();
+  return eq;
+}
+
+// Degeneracy: directions of the pose the scan barely constrains keep the IMU prediction.
+// Rotations are measured as the displacement they cause at the features' mean range, so
+// rotation and translation information compare in the same unit (1/m^2). Records the
+// eigenvalues, the weakest direction and the degenerate count in `result`.
+void removeDegenerateDirections(NormalEquations& eq, double meanRange, double threshold, ScanResult& result) {
+  Eigen::Matrix<double, 6, 1> d;
+  d << Eigen::Vector3d::Constant(meanRange), Eigen::Vector3d::Ones();
+  const Eigen::Matrix<double, 6, 6> scaled = d.cwiseInverse().asDiagonal() * eq.HtWH.topLeftCorner<6, 6>() * d.cwiseInverse().asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(scaled);
+  result.informationEigenvalues = eig.eigenvalues();
+  result.weakestDirection = d.cwiseInverse().asDiagonal() * eig.eigenvectors().col(0);
+  result.weakestDirection.normalize();
+  int weak = 0;
+  Eigen::Matrix<double, 6, 6> keep = Eigen::Matrix<double, 6, 6>::Zero();
+  for (int k = 0; k < 6; ++k) {
+    if (eig.eigenvalues()(k) < threshold) ++weak;
+    else keep += eig.eigenvectors().col(k) * eig.eigenvectors().col(k).transpose();
+  }
+  result.degenerateDirections = weak;
+  result.degenerate = weak > 0;
+  if (weak > 0) {
+    // Project the information onto the well-constrained subspace (orthogonal in the scaled
+    // coordinates): G = D^-1 Q D, information G^T A G, gradient G^T b.
+    Mat12 G = Mat12::Identity();
+    G.topLeftCorner<6, 6>() = d.cwiseInverse().asDiagonal() * keep * d.asDiagonal();
+    eq.HtWH = G.transpose() * eq.HtWH * G;
+    eq.HtWr = G.transpose() * eq.HtWr;
+  }
+}
+
+// Gauss-Newton step of  |x - prior|^2_P^-1 + sum w r^2  about xi, over the first n state
+// coordinates; A receives the step's information matrix (the posterior's inverse covariance).
+Eigen::VectorXd gaussNewtonStep(const NormalEquations& eq, const NavState& xi, const NavState& prior,
+                                const Eigen::MatrixXd& Pinv, int n, bool estimateExtrinsic, Eigen::MatrixXd& A) {
+  const Vector24 delta = xi.minus(prior);
+  A = Pinv;
+  Eigen::VectorXd rhs = -Pinv * delta.head(n);
+  const int cols[4] = {idx::rot, idx::pos, idx::rotIL, idx::posIL};
+  const int blocks = estimateExtrinsic ? 4 : 2;
+  for (int a = 0; a < blocks; ++a) {
+    rhs.segment<3>(cols[a]) -= eq.HtWr.segment<3>(3 * a);
+    for (int b = 0; b < blocks; ++b) A.block<3, 3>(cols[a], cols[b]) += eq.HtWH.block<3, 3>(3 * a, 3 * b);
+  }
+  return A.ldlt().solve(rhs);
+}
+
+// Iterated update of x and P against the map, over the state up to gravity (and the extrinsic
+// when it is estimated). Iterations stop at convergence, or before their step when too few
+// features match; the state keeps the prediction when none took a step.
+void iteratedUpdate(NavState& x, StateCovariance& P, std::vector<Feature>& features, const VoxelMap& map, double meanRange,
+                    const OdometryOptions& o, ScanResult& result) {
+  const int n = o.estimateExtrinsic ? kStateDim : 18;
+  const NavState prior = x;
+  const Eigen::MatrixXd Pinv = P.topLeftCorner(n, n).ldlt().solve(Eigen::MatrixXd::Identity(n, n));
+  NavState xi = x;
+  Eigen::MatrixXd A;
+  bool updated = false;
+  bool reuse = false;  // whether the last step was small enough to keep the planes
+  for (int it = 0; it < o.maxIterations; ++it) {
+    NormalEquations eq = accumulateMatches(features, xi, reuse, map, o);
+    result.matchedPoints = eq.matched;
+    if (eq.matched < o.minMatches) break;
+    removeDegenerateDirections(eq, meanRange, o.degeneracyThreshold, result);
+    const Eigen::VectorXd dx = gaussNewtonStep(eq, xi, prior, Pinv, n, o.estimateExtrinsic, A);
+    Vector24 full = Vector24::Zero();
+    full.head(n) = dx;
+    xi = xi.plus(full);
+    updated = true;
+    result.iterations = it + 1;
+    if (dx.segment<3>(idx::rot).norm() < o.convergeRotation && dx.segment<3>(idx::pos).norm() < o.convergeTranslation) break;
+    reuse = dx.segment<3>(idx::rot).norm() < 2e-3 && dx.segment<3>(idx::pos).norm() < 0.02;
+  }
+  if (updated) {
+    x = xi;
+    const Eigen::MatrixXd Pn = A.ldlt().solve(Eigen::MatrixXd::Identity(n, n));
+    P.topLeftCorner(n, n) = 0.5 * (Pn + Pn.transpose());
+  }
+}
+
+// The features in W with the corrected pose; the pose uncertainty widens each point.
+std::vector<MapPoint> featuresInWorld(const std::vector<Feature>& features, const NavState& x, const StateCovariance& P,
+                                      bool estimateExtrinsic) {
+  std::vector<MapPoint> mapPoints;
+  mapPoints.reserve(features.size());
+  const Eigen::Matrix3d Prot = P.block<3, 3>(idx::rot, idx::rot), Ppos = P.block<3, 3>(idx::pos, idx::pos);
+  for (const Feature& f : features) {
+    const Eigen::Vector3d pI = estimateExtrinsic ? Eigen::Vector3d(x.R_IL * f.pL + x.p_IL) : f.pI;
+    const Eigen::Matrix3d Jr = -x.R * so3::hat(pI);
+    mapPoints.push_back(MapPoint{x.R * pI + x.p, x.R * f.covI * x.R.transpose() + Jr * Prot * Jr.transpose() + Ppos});
+  }
+  return mapPoints;
+}
+
+// The full deskewed scan in W with its intensities (zero where the scan has none).
+void writeDeskewedScan(ScanResult& result, const Eigen::Isometry3d& T_W_I, const std::vector<Eigen::Vector3d>& pointsEnd,
+                       const std::vector<int>& valid, const PointCloud& scan) {
+  result.pointsW.reserve(valid.size());
+  result.intensity.reserve(valid.size());
+  for (std::size_t j = 0; j < valid.size(); ++j) {
+    result.pointsW.push_back((T_W_I * pointsEnd[j]).cast<float>());
+    const auto i = static_cast<std::size_t>(valid[j]);
+    result.intensity.push_back(scan.intensity.empty() ? 0.0f : scan.intensity[i]);
+  }
+}
+
 }  // namespace
 
 Odometry::Odometry(const Rig& rig, const OdometryOptions& options)
@@ -193,258 +537,43 @@ std::optional<ScanResult> Odometry::process() {
 std::optional<ScanResult> Odometry::processScan(const PointCloud& scan) {
   const double cpuStart = cpuMs();
   const OdometryOptions& o = options_;
-  const double maxRange = std::min(o.maxRange, rig_.lidar.maxRange);
 
   // 1. Valid points.
-  std::vector<int> valid;
-  valid.reserve(scan.size());
-  std::uint64_t nonFinite = 0;
-  Nanoseconds tEnd = x_.stamp;
-  for (std::size_t i = 0; i < scan.size(); ++i) {
-    const Eigen::Vector3f& q = scan.points[i];
-    if (!q.allFinite()) {
-      ++nonFinite;
-      continue;
-    }
-    const double r = q.cast<double>().norm();
-    if (r < o.blindDistance || r > maxRange) continue;
-    valid.push_back(static_cast<int>(i));
-    tEnd = std::max(tEnd, scan.stamp + static_cast<Nanoseconds>(scan.timeOffset[i]));
-  }
-  if (nonFinite) skip("lidar_nonfinite_points", nonFinite);
-  if (valid.empty()) {
+  const ValidPoints valid = selectValidPoints(scan, o.blindDistance, std::min(o.maxRange, rig_.lidar.maxRange), x_.stamp);
+  if (valid.nonFinite) skip("lidar_nonfinite_points", valid.nonFinite);
+  if (valid.index.empty()) {
     skip("scan_no_valid_points");
     return std::nullopt;
   }
-  if (tEnd <= x_.stamp) {
+  if (valid.end <= x_.stamp) {
     skip("scan_older_than_state");
     return std::nullopt;
   }
 
   // 2. Propagation to the scan end, keeping the state at every IMU stamp for the deskew.
-  std::vector<Knot> knots;
-  knots.push_back(Knot{x_.stamp, x_.R, x_.p, x_.v, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()});
-  const auto step = [&](const ImuSample& a, const ImuSample& b) {
-    const StepMotion m = propagate(x_, &P_, a, b, noise_);
-    if (b.stamp - a.stamp > o.imuMaxGap) {
-      // Across a gap the mid-point rule guesses the motion: widen the covariance by what an
-      // unknown acceleration and rate could do, so the next scan can correct the state.
-      const double dt = toSeconds(b.stamp - a.stamp);
-      P_.block<3, 3>(idx::vel, idx::vel).diagonal().array() += std::pow(o.gapAccelSigma * dt, 2);
-      P_.block<3, 3>(idx::pos, idx::pos).diagonal().array() += std::pow(0.5 * o.gapAccelSigma * dt * dt, 2);
-      P_.block<3, 3>(idx::rot, idx::rot).diagonal().array() += std::pow(o.gapGyroSigma * dt, 2);
-    }
-    knots.back().accelW = m.accelW;
-    knots.back().omega = m.omega;
-    knots.push_back(Knot{x_.stamp, x_.R, x_.p, x_.v, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()});
-  };
-  ImuSample prev = lastImu_;
-  while (!imu_.empty() && imu_.front().stamp <= tEnd) {
-    step(prev, imu_.front());
-    prev = imu_.front();
-    imu_.pop_front();
-  }
-  if (prev.stamp < tEnd && !imu_.empty()) {
-    const ImuSample e = interpolate(prev, imu_.front(), tEnd);
-    step(prev, e);
-    prev = e;
-  }
-  lastImu_ = prev;
-  const Nanoseconds windowStart = knots.front().stamp;
-  bool inGap = false;
-  for (const auto& [a, b] : imuGaps_) inGap = inGap || (b > windowStart && a < tEnd);
-  imuGaps_.erase(std::remove_if(imuGaps_.begin(), imuGaps_.end(), [&](const auto& g) { return g.second <= tEnd; }),
-                 imuGaps_.end());
-  const Knot endKnot = knots.back();
-  const auto relativePose = [&](const Knot& k) {  // T_Iend_Ik of the propagation
-    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-    T.linear() = endKnot.R.transpose() * k.R;
-    T.translation() = endKnot.R.transpose() * (k.p - endKnot.p);
-    return T;
-  };
-  if (inGap) {
+  const std::vector<Knot> knots = propagateToScanEnd(x_, P_, imu_, lastImu_, valid.end, noise_, o);
+  if (overlapsImuGap(imuGaps_, knots.front().stamp, valid.end)) {
     // The state moved on the IMU alone across the gap; the scan is not trusted for an update.
     skip("scan_during_imu_gap");
-    for (std::size_t k = 1; k < knots.size(); ++k) poses_.emplace_back(knots[k].stamp, x_.pose() * relativePose(knots[k]));
+    appendKnotPoses(poses_, knots, x_.pose());
     return std::nullopt;
   }
 
-  // 3. Deskew: every point to the scan end with the pose at its own time. Each step's motion is
-  // expressed in the end frame once, so a point costs a rotation and a few vector operations.
-  const Eigen::Matrix3d R_IL = x_.R_IL;
-  const Eigen::Vector3d p_IL = x_.p_IL;
-  struct StepInEnd {
-    Eigen::Matrix3d R;  // R_end^T R_k
-    Eigen::Vector3d p, v, a;
-  };
-  std::vector<StepInEnd> steps(knots.size());
-  for (std::size_t k = 0; k < knots.size(); ++k) {
-    const Knot& kn = knots[k];
-    steps[k] = StepInEnd{endKnot.R.transpose() * kn.R, endKnot.R.transpose() * (kn.p - endKnot.p), endKnot.R.transpose() * kn.v,
-                         endKnot.R.transpose() * kn.accelW};
-  }
-  std::vector<Eigen::Vector3d> pointsEnd(valid.size());
-  std::size_t seg = 0;
-  for (std::size_t j = 0; j < valid.size(); ++j) {
-    const auto i = static_cast<std::size_t>(valid[j]);
-    const Eigen::Vector3d pI = R_IL * scan.points[i].cast<double>() + p_IL;
-    if (!o.deskew) {
-      pointsEnd[j] = pI;
-      continue;
-    }
-    const Nanoseconds t = std::max(scan.stamp + static_cast<Nanoseconds>(scan.timeOffset[i]), windowStart);
-    // Points come nearly in time order: try the last step first.
-    if (!(knots[seg].stamp <= t && (seg + 1 == knots.size() || t < knots[seg + 1].stamp))) {
-      const auto it = std::upper_bound(knots.begin(), knots.end(), t, [](Nanoseconds v, const Knot& kn) { return v < kn.stamp; });
-      seg = static_cast<std::size_t>(it - knots.begin()) - 1;
-    }
-    const double tau = toSeconds(t - knots[seg].stamp);
-    const Eigen::Vector3d u = knots[seg].omega * tau;  // rotation within the step, exp to second order (tau <= 5 ms)
-    const Eigen::Vector3d uxp = u.cross(pI);
-    const Eigen::Vector3d rotated = pI + uxp + 0.5 * u.cross(uxp);
-    const StepInEnd& m = steps[seg];
-    pointsEnd[j] = m.R * rotated + m.p + m.v * tau + 0.5 * m.a * tau * tau;
-  }
+  // 3. Deskew, with the extrinsic as it was before the update (the features keep it too).
+  const std::vector<Eigen::Vector3d> pointsEnd = deskewToScanEnd(scan, valid.index, knots, x_.R_IL, x_.p_IL, o.deskew);
 
   // 4. Downsampled features with their covariance in the IMU frame.
-  const std::vector<int> kept = voxelDownsample(pointsEnd, o.downsampleVoxel);
-  struct Feature {
-    Eigen::Vector3d pI, pL;
-    Eigen::Matrix3d covI;
-    const Plane* plane = nullptr;  // matched in the previous iteration
-  };
-  std::vector<Feature> features;
-  features.reserve(kept.size());
-  double meanRange = 0;
-  for (const int j : kept) {
-    const Eigen::Vector3d pI = pointsEnd[static_cast<std::size_t>(j)];
-    const Eigen::Vector3d pL = R_IL.transpose() * (pI - p_IL);
-    features.push_back(Feature{pI, pL, R_IL * pointCovariance(pL, rig_.lidar.rangeNoise, o.bearingSigma) * R_IL.transpose(), nullptr});
-    meanRange += pI.norm();
-  }
-  meanRange = std::max(1.0, meanRange / std::max<double>(1.0, static_cast<double>(features.size())));
+  std::vector<Feature> features =
+      downsampledFeatures(pointsEnd, x_.R_IL, x_.p_IL, o.downsampleVoxel, rig_.lidar.rangeNoise, o.bearingSigma);
 
   // 5. Iterated update against the map.
   ScanResult result;
   result.downsampledPoints = static_cast<int>(features.size());
-  const int n = o.estimateExtrinsic ? kStateDim : 18;
-  if (!map_.empty()) {
-    const NavState prior = x_;
-    const Eigen::MatrixXd Pinv = P_.topLeftCorner(n, n).ldlt().solve(Eigen::MatrixXd::Identity(n, n));
-    NavState xi = x_;
-    Eigen::MatrixXd A;
-    bool updated = false;
-    using Mat12 = Eigen::Matrix<double, 12, 12>;
-    using Vec12 = Eigen::Matrix<double, 12, 1>;
-    bool reuse = false;  // whether the last step was small enough to keep the planes
-    for (int it = 0; it < o.maxIterations; ++it) {
-      Mat12 HtWH = Mat12::Zero();
-      Vec12 HtWr = Vec12::Zero();
-      int matched = 0;
-      for (Feature& f : features) {
-        // With the extrinsic in the state the body point moves with it (pL is the deskewed point
-        // in the LiDAR frame).
-        const Eigen::Vector3d pI = o.estimateExtrinsic ? Eigen::Vector3d(xi.R_IL * f.pL + xi.p_IL) : f.pI;
-        const Eigen::Vector3d pW = xi.R * pI + xi.p;
-        const Eigen::Matrix3d covW = xi.R * f.covI * xi.R.transpose();
-        PlaneMatch m;
-        // After a small step (< 2 cm, 0.1 deg) the plane found before is kept while the point
-        // still passes the sigma test on it; otherwise it is searched again.
-        bool found = false;
-        if (f.plane && reuse) {
-          const double r = f.plane->normal.dot(pW - f.plane->centre);
-          const double var = f.plane->distanceVariance(pW) + f.plane->normal.dot(covW * f.plane->normal);
-          found = var > 0 && r * r <= o.outlierSigma * o.outlierSigma * var;
-          if (found) m = PlaneMatch{f.plane, r, var};
-        }
-        if (!found && !map_.match(pW, covW, o.outlierSigma, m)) {
-          f.plane = nullptr;
-          continue;
-        }
-        f.plane = m.plane;
-        const Eigen::Vector3d nI = xi.R.transpose() * m.plane->normal;
-        Vec12 h;
-        h.segment<3>(0) = pI.cross(nI);
-        h.segment<3>(3) = m.plane->normal;
-        if (o.estimateExtrinsic) {
-          h.segment<3>(6) = f.pL.cross(xi.R_IL.transpose() * nI);
-          h.segment<3>(9) = nI;
-        } else {
-          h.segment<6>(6).setZero();
-        }
-        const double w = 1.0 / m.variance;
-        HtWH.selfadjointView<Eigen::Upper>().rankUpdate(h, w);
-        HtWr += w * m.residual * h;
-        ++matched;
-      }
-      HtWH = HtWH.selfadjointView<Eigen::Upper>();
-      result.matchedPoints = matched;
-      if (matched < o.minMatches) break;
-      // Degeneracy: directions of the pose the scan barely constrains keep the IMU prediction.
-      // Rotations are measured as the displacement they cause at the features' mean range, so
-      // rotation and translation information compare in the same unit (1/m^2).
-      Eigen::Matrix<double, 6, 1> d;
-      d << Eigen::Vector3d::Constant(meanRange), Eigen::Vector3d::Ones();
-      const Eigen::Matrix<double, 6, 6> scaled = d.cwiseInverse().asDiagonal() * HtWH.topLeftCorner<6, 6>() * d.cwiseInverse().asDiagonal();
-      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(scaled);
-      result.informationEigenvalues = eig.eigenvalues();
-      result.weakestDirection = d.cwiseInverse().asDiagonal() * eig.eigenvectors().col(0);
-      result.weakestDirection.normalize();
-      int weak = 0;
-      Eigen::Matrix<double, 6, 6> keep = Eigen::Matrix<double, 6, 6>::Zero();
-      for (int k = 0; k < 6; ++k) {
-        if (eig.eigenvalues()(k) < o.degeneracyThreshold) ++weak;
-        else keep += eig.eigenvectors().col(k) * eig.eigenvectors().col(k).transpose();
-      }
-      result.degenerateDirections = weak;
-      result.degenerate = weak > 0;
-      if (weak > 0) {
-        // Project the information onto the well-constrained subspace (orthogonal in the scaled
-        // coordinates): G = D^-1 Q D, information G^T A G, gradient G^T b.
-        Mat12 G = Mat12::Identity();
-        G.topLeftCorner<6, 6>() = d.cwiseInverse().asDiagonal() * keep * d.asDiagonal();
-        HtWH = G.transpose() * HtWH * G;
-        HtWr = G.transpose() * HtWr;
-      }
-      // Gauss-Newton step of  |x - prior|^2_P^-1 + sum w r^2  about xi.
-      const Vector24 delta = xi.minus(prior);
-      A = Pinv;
-      Eigen::VectorXd rhs = -Pinv * delta.head(n);
-      const int cols[4] = {idx::rot, idx::pos, idx::rotIL, idx::posIL};
-      const int blocks = o.estimateExtrinsic ? 4 : 2;
-      for (int a = 0; a < blocks; ++a) {
-        rhs.segment<3>(cols[a]) -= HtWr.segment<3>(3 * a);
-        for (int b = 0; b < blocks; ++b) A.block<3, 3>(cols[a], cols[b]) += HtWH.block<3, 3>(3 * a, 3 * b);
-      }
-      const Eigen::VectorXd dx = A.ldlt().solve(rhs);
-      Vector24 full = Vector24::Zero();
-      full.head(n) = dx;
-      xi = xi.plus(full);
-      updated = true;
-      result.iterations = it + 1;
-      if (dx.segment<3>(idx::rot).norm() < o.convergeRotation && dx.segment<3>(idx::pos).norm() < o.convergeTranslation) break;
-      reuse = dx.segment<3>(idx::rot).norm() < 2e-3 && dx.segment<3>(idx::pos).norm() < 0.02;
-    }
-    if (updated) {
-      x_ = xi;
-      const Eigen::MatrixXd Pn = A.ldlt().solve(Eigen::MatrixXd::Identity(n, n));
-      P_.topLeftCorner(n, n) = 0.5 * (Pn + Pn.transpose());
-    }
-  }
+  if (!map_.empty()) iteratedUpdate(x_, P_, features, map_, meanFeatureRange(features), o, result);
 
-  // 6. Map update with the corrected pose; the pose uncertainty widens each point.
-  {
-    std::vector<MapPoint> mapPoints;
-    mapPoints.reserve(features.size());
-    const Eigen::Matrix3d Prot = P_.block<3, 3>(idx::rot, idx::rot), Ppos = P_.block<3, 3>(idx::pos, idx::pos);
-    for (const Feature& f : features) {
-      const Eigen::Vector3d pI = o.estimateExtrinsic ? Eigen::Vector3d(x_.R_IL * f.pL + x_.p_IL) : f.pI;
-      const Eigen::Matrix3d Jr = -x_.R * so3::hat(pI);
-      mapPoints.push_back(MapPoint{x_.R * pI + x_.p, x_.R * f.covI * x_.R.transpose() + Jr * Prot * Jr.transpose() + Ppos});
-    }
-    map_.insert(mapPoints);
-    if (++scansProcessed_ % 10 == 0) map_.dropFarVoxels(x_.p);
-  }
+  // 6. Map update with the corrected pose.
+  map_.insert(featuresInWorld(features, x_, P_, o.estimateExtrinsic));
+  if (++scansProcessed_ % 10 == 0) map_.dropFarVoxels(x_.p);
 
   // 7. Outputs: the full deskewed scan in W, IMU-rate poses for poseAt().
   const Eigen::Isometry3d T_W_I = x_.pose();
@@ -452,14 +581,8 @@ std::optional<ScanResult> Odometry::processScan(const PointCloud& scan) {
   result.T_W_I = T_W_I;
   result.velocity = x_.v;
   result.poseCovariance = P_.topLeftCorner<6, 6>();
-  result.pointsW.reserve(valid.size());
-  result.intensity.reserve(valid.size());
-  for (std::size_t j = 0; j < valid.size(); ++j) {
-    result.pointsW.push_back((T_W_I * pointsEnd[j]).cast<float>());
-    const auto i = static_cast<std::size_t>(valid[j]);
-    result.intensity.push_back(scan.intensity.empty() ? 0.0f : scan.intensity[i]);
-  }
-  for (std::size_t k = 1; k < knots.size(); ++k) poses_.emplace_back(knots[k].stamp, T_W_I * relativePose(knots[k]));
+  writeDeskewedScan(result, T_W_I, pointsEnd, valid.index, scan);
+  appendKnotPoses(poses_, knots, T_W_I);
   while (!poses_.empty() && poses_.front().first < x_.stamp - fromSeconds(o.poseWindow)) poses_.pop_front();
   result.processMs = cpuMs() - cpuStart;
   return result;

@@ -28,6 +28,7 @@ class Context;
 class GpuVoxelMap;
 struct GpuCamera;
 class Stream;
+struct GpuCount;
 
 struct ColouriseSettings {
   float minRange = 0.3f, maxRange = 100.0f;  // metres, from the camera centre
@@ -94,6 +95,11 @@ class Colouriser {
   void record(Stream& stream, GpuVoxelMap& map, const Buffer<glm::vec4>& points, std::size_t count,
               const Eigen::Isometry3d& T_W_C, const ColouriseImages& images, Nanoseconds stamp,
               const ColouriseSettings& settings = {});
+  // The same over the map's own centroids, counted on the GPU by an earlier kernel of the stream
+  // (GpuVoxelMap::centreCountOnGpu): nothing is read back, and no room is reserved for new voxels.
+  void record(Stream& stream, GpuVoxelMap& map, const Buffer<glm::vec4>& points, const GpuCount& count,
+              const Eigen::Isometry3d& T_W_C, const ColouriseImages& images, Nanoseconds stamp,
+              const ColouriseSettings& settings = {});
 
   // A deferred map pass's first step (GpuVoxelMap::CentreNormals::Deferred): the depth pass over
   // the centroids and the list of those this camera sees (by the same test as record(), before
@@ -101,13 +107,24 @@ class Colouriser {
   // reuseDepthPass and requireNormal samples them. Stages "project", "depth window" and "visible".
   void recordVisible(Stream& stream, GpuVoxelMap& map, const Buffer<glm::vec4>& points, std::size_t count,
                      const Eigen::Isometry3d& T_W_C, const ColouriseSettings& settings = {});
+  // The same over a count an earlier kernel of the stream left on the GPU (the map's centroids in
+  // view: GpuVoxelMap::centreCountOnGpu), so that the frame need not wait to read it back; the
+  // record() that reuses this depth pass takes the same GpuCount.
+  void recordVisible(Stream& stream, GpuVoxelMap& map, const Buffer<glm::vec4>& points, const GpuCount& count,
+                     const Eigen::Isometry3d& T_W_C, const ColouriseSettings& settings = {});
 
   const CameraModel& camera() const;
 
  private:
   void checkPointsAndSettings(std::size_t count, const Buffer<glm::vec4>& points, const ColouriseSettings& settings) const;
-  bool recordDepthPass(Stream& stream, const Buffer<glm::vec4>& points, std::size_t count, const GpuCamera& cam,
-                       const ColouriseSettings& settings);  // true: the window passes ran
+  void recordSamples(Stream& stream, GpuVoxelMap& map, const Buffer<glm::vec4>& points, std::size_t count,
+                     const GpuCount* gpuCount, const Eigen::Isometry3d& T_W_C, const ColouriseImages& images,
+                     Nanoseconds stamp, const ColouriseSettings& settings);
+  void recordVisiblePass(Stream& stream, GpuVoxelMap& map, const Buffer<glm::vec4>& points, std::size_t count,
+                         const GpuCount* gpuCount, const Eigen::Isometry3d& T_W_C, const ColouriseSettings& settings);
+  // true: the window passes ran. With gpuCount, count is its bound.
+  bool recordDepthPass(Stream& stream, const Buffer<glm::vec4>& points, std::size_t count, const GpuCount* gpuCount,
+                       const GpuCamera& cam, const ColouriseSettings& settings);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

@@ -28,6 +28,13 @@ struct ContextOptions {
   static ContextOptions fromEnvironment();
 };
 
+// Work handed to the queue and CPU waits on it, since the context was made: the measure of "one
+// submission per frame, no waits inside the frame loop" (staging copies count as both).
+struct QueueCounters {
+  std::uint64_t submissions = 0;
+  std::uint64_t hostWaits = 0;
+};
+
 class Context {
  public:
   explicit Context(ContextOptions options = ContextOptions::fromEnvironment());
@@ -43,6 +50,8 @@ class Context {
   // validation is off.
   std::vector<std::string> validationMessages() const;
   void clearValidationMessages();
+
+  QueueCounters queueCounters() const;
 
   // Every Vulkan device of this machine, without creating a logical device.
   static std::vector<DeviceInfo> enumerateDevices();

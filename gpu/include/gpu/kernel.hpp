@@ -1,11 +1,16 @@
 #pragma once
-// A compute pipeline built from an embedded shader (shaders/<name>.comp). Binding i is storage
-// buffer i of set 0; the work-group size is specialization constant 0 (layout(local_size_x_id
-// = 0)). Pipelines are cached in the Context: constructing the same kernel twice is cheap.
+// A compute pipeline built from an embedded shader (shaders/<name>.comp, or one of a library
+// added with addShaderLibrary). Binding i is buffer i of set 0; the work-group size is
+// specialization constant 0 (layout(local_size_x_id = 0)). Pipelines are cached in the Context:
+// constructing the same kernel twice is cheap.
 #include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
+
+namespace thermomap::shaders {
+struct Library;
+}
 
 namespace thermomap::gpu {
 
@@ -36,13 +41,29 @@ struct KernelDesc {
 class Kernel {
  public:
   // Throws GpuError when the shader is unknown, the push constants exceed the device's
-  // maxPushConstantsSize, or the work-group size exceeds the device limits.
+  // maxPushConstantsSize, the work-group size exceeds the device limits, or the desc disagrees
+  // with the shader's interface as reflected from its SPIR-V at build time:
+  // - bindings: the desc's 0..n-1 are exactly the shader's, Read/Write/ReadWrite on storage
+  //   buffers and the ReadTexels kinds on uniform texel buffers; a Read binding the shader
+  //   declares writeonly, or a Write binding it declares readonly, is wrong too (the Stream's
+  //   barriers follow the desc); a number the shader skips below its last binding is a Read
+  //   (the desc cannot skip one);
+  // - push constants: at least the bytes the shader's block reads, at most its size padded to the
+  //   block's std430 alignment (a host mirror's size; more means the two structs differ), and 0
+  //   when the shader declares none;
+  // - a work-group size the shader fixes (local_size_x = N) is the desc's localSize.
+  // The specialization constants are not checked: a desc shared by variants may set one that
+  // only some of them declare, and Vulkan ignores the others.
   Kernel(Context& context, KernelDesc desc);
 
   const KernelDesc& desc() const { return desc_; }
   // Work groups for `items` threads, clamped to the device limit (shaders loop over their items
   // with common.glsl: itemRange); on a CPU device at most 128, each for at least 2048 items.
   std::uint32_t groupsFor(std::uint64_t items) const;
+  // groupsFor(n) = min(ceil(n / itemsPerGroup()), maxGroups()): the rule, for group counts that
+  // the GPU computes (gpu::IndirectCount).
+  std::uint64_t itemsPerGroup() const;
+  std::uint32_t maxGroups() const { return maxGroups_; }
 
   struct Pipeline;
   const Pipeline& pipeline() const { return *pipeline_; }
@@ -53,5 +74,10 @@ class Kernel {
   std::uint64_t minItemsPerGroup_ = 1;
   std::shared_ptr<const Pipeline> pipeline_;
 };
+
+// Makes the shaders of another library (thermomap_add_shader_library, e.g. a test's) known to
+// the kernels of `context`, beside the product's own, which always are. Registering a library
+// twice changes nothing; a shader name that is already known throws GpuError.
+void addShaderLibrary(Context& context, const shaders::Library& library);
 
 }  // namespace thermomap::gpu

@@ -1,7 +1,8 @@
 #pragma once
 // Records copies, fills and dispatches into one command buffer, inserting a barrier only where a
 // command touches a buffer that an earlier command of the stream wrote (or writes one it read),
-// submits once and waits on a fence. stage() names the commands that follow; timestamp queries
+// submits once and waits on a fence. An indirect dispatch reads its group count from a buffer, so
+// a count computed on the GPU sizes a later dispatch without the CPU reading it back. stage() names the commands that follow; timestamp queries
 // around each stage give GPU milliseconds per stage. Reuse a stream for every frame (begin()
 // resets it without allocating); two streams double-buffer.
 #include <cstddef>
@@ -46,6 +47,18 @@ class Stream {
                 std::initializer_list<const RawBuffer*> buffers, const Push& push) {
     static_assert(std::is_trivially_copyable_v<Push>);
     dispatch(kernel, groups, buffers, &push, sizeof(Push));
+  }
+  // The group counts are the three uints at argsOffset in `args` (VkDispatchIndirectCommand), as
+  // the GPU holds them when the dispatch starts; each at most the device's
+  // maxComputeWorkGroupCount (IndirectCount writes them so). argsOffset: a multiple of 4.
+  void dispatchIndirect(const Kernel& kernel, const RawBuffer& args, std::size_t argsOffset,
+                        std::initializer_list<const RawBuffer*> buffers, const void* push,
+                        std::size_t pushBytes);
+  template <class Push>
+  void dispatchIndirect(const Kernel& kernel, const RawBuffer& args, std::size_t argsOffset,
+                        std::initializer_list<const RawBuffer*> buffers, const Push& push) {
+    static_assert(std::is_trivially_copyable_v<Push>);
+    dispatchIndirect(kernel, args, argsOffset, buffers, &push, sizeof(Push));
   }
 
   void submit();

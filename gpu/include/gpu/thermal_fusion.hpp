@@ -61,7 +61,7 @@ struct FusionConfig {
   std::uint32_t minRegionArea = 20;   // pixels
   std::uint32_t maxRegions = 4096;    // components beyond this are counted, not labelled
   float sceneDepth = 10.0f;           // metres, for the warp without a depth image
-  std::array<std::uint32_t, 256> colormap{};  // packed RGBA8 (R in the low byte), e.g. host::colormapLut
+  std::array<std::uint32_t, 256> colormap{};  // packed RGBA8 (R in the low byte), e.g. colormapLut
 
   void validate() const;  // throws InputError naming the field
 };
@@ -101,6 +101,10 @@ class ThermalFusion {
   // depth (optional, not in mapping mode): Float32 metres in the undistorted visible grid. Throws
   // InputError on a wrong size or encoding. Do not call again before the stream's previous submission completed.
   void record(Stream& stream, const Image& visible, const Image& thermal, const Image* depth = nullptr);
+  // A thermal frame without its visible partner (that camera failed): only the counts to degrees
+  // C in the thermal grid, by the same radiometric kernel, into thermalTemperatureGpu(). The
+  // temporal state (smoothing, threshold) stays as the last pair left it.
+  void recordThermal(Stream& stream, const Image& thermal);
   void requestReset();  // e.g. after a large pose jump: the next frame restarts the smoothing
 
   // Results of the last completed submission.

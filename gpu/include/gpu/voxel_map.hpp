@@ -17,6 +17,7 @@
 
 #include "core/time.hpp"
 #include "gpu/buffer.hpp"
+#include "gpu/indirect.hpp"
 
 namespace thermomap::gpu {
 
@@ -152,6 +153,9 @@ class GpuVoxelMap {
                      CentreFilter filter = CentreFilter::All, CentreNormals normals = CentreNormals::Off);
   std::size_t centreCount() const;
   std::size_t centresLeftOut() const;
+  // The last recordCentres' count where the GPU left it, for passes recorded after it in the same
+  // stream (Colouriser::recordVisible over a GpuCount): the frame reads nothing back.
+  GpuCount centreCountOnGpu() const;
   // After a Deferred pass into `out` whose centreCount() is count, and the cameras' recordVisible.
   void recordDeferredNormals(Stream& stream, Buffer<glm::vec4>& out, std::size_t count);
 
@@ -160,7 +164,12 @@ class GpuVoxelMap {
   // outside are counted first, and they go out only when they are at least that share of the
   // GPU's voxels (streaming out is a rehash of the whole table; counted in
   // VoxelMapCounters::evictionsDeferred otherwise). Returns whether they went out.
-  bool updateActiveRegion(const Eigen::Vector3d& centre, double radius, double minOutsideShare = 0.0);
+  // outsideCounted: the count of a recordOutsideCount whose stream has completed, taken instead
+  // of counting again (the pipeline counts inside a frame's submission, so the frame never waits).
+  bool updateActiveRegion(const Eigen::Vector3d& centre, double radius, double minOutsideShare = 0.0,
+                          std::optional<std::size_t> outsideCounted = std::nullopt);
+  void recordOutsideCount(Stream& stream, const Eigen::Vector3d& centre, double radius);
+  std::size_t outsideCount() const;  // of the last recordOutsideCount, once its stream completed
   std::size_t hostStoreSize() const;
 
   // GPU voxels and the host store, merged by key, sorted by key. Synchronous.

@@ -25,7 +25,7 @@
 #include <vector>
 
 #include "gpu/voxel_map.hpp"
-#include "host/map_export.hpp"
+#include "host/map_point.hpp"
 #include "host/pipeline_config.hpp"
 #include "host/surface.hpp"
 

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "host/map_export.hpp"
+#include "host/map_point.hpp"
 #include "host/snapshot.hpp"
 
 namespace thermomap::host {

@@ -16,8 +16,8 @@
 #include <vector>
 
 #include "host/anomalies.hpp"
-#include "host/map_export.hpp"
-#include "host/trajectory.hpp"
+#include "host/map_point.hpp"
+#include "core/trajectory.hpp"
 
 namespace thermomap::host {
 

@@ -11,35 +11,15 @@
 //         (uchar x3), temperature, temperature_std, hot_probability, observations
 // Temperatures are degrees C, NaN for voxels without a temperature sample. Files are written to
 // a temporary name in the same folder and renamed, so a reader never sees a partial file.
-#include <cstdint>
 #include <filesystem>
-#include <glm/glm.hpp>
-#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "gpu/voxel_map.hpp"
+#include "host/map_point.hpp"
 
 namespace thermomap::host {
-
-struct MapPoint {
-  glm::vec3 position{};
-  glm::u8vec3 rgb{};
-  float temperature = 0, temperatureStd = 0, temperatureMin = 0, temperatureMax = 0;
-  float hotProbability = 0;
-  std::uint32_t observations = 0;  // camera observations (visible points)
-  std::uint32_t points = 0;        // LiDAR points in the voxel
-  // Kept in memory for the semantic layer, not exported:
-  std::uint32_t thermalSamples = 0;
-  std::uint32_t firstMs = 0, lastMs = 0;  // observation times, ms since the map's epoch
-  // Whether the voxel has an RGB sample (gpu::VoxelRecord::coloured(): a thermal-only voxel has
-  // observations but none). Unknown for points built without it or read from a PLY without the
-  // `coloured` property (files written before it): coloured() then guesses as it always did.
-  std::optional<bool> rgbSampled;
-
-  bool coloured() const { return rgbSampled ? *rgbSampled : observations > 0 && (rgb.x | rgb.y | rgb.z) != 0; }
-};
 
 // One point per voxel (host store included when given GpuVoxelMap::download()).
 std::vector<MapPoint> compactMap(const std::vector<gpu::VoxelRecord>& voxels, double voxelSize);

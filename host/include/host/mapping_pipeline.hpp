@@ -13,11 +13,12 @@
 #include <vector>
 
 #include "core/rig.hpp"
+#include "core/trajectory.hpp"
 #include "drivers/sensor_message.hpp"
+#include "drivers/sensor_sync.hpp"
 #include "gpu/voxel_map.hpp"
 #include "host/pipeline_config.hpp"
 #include "host/pose_source.hpp"
-#include "host/trajectory.hpp"
 
 namespace thermomap::gpu {
 class Context;
@@ -36,7 +37,16 @@ struct PipelineCounters {
   std::uint64_t fusedPairs = 0, rgbOnlyFrames = 0, thermalOnlyFrames = 0;
   std::uint64_t framesWithoutPose = 0, framesWithoutScan = 0;  // dropped, counted
   std::uint64_t mapVoxelPasses = 0, mapVoxelsColoured = 0;     // colourise.map_voxels_every: passes, centroids sent
+  std::uint64_t scanOnlySubmissions = 0;  // a scan's geometry in a submission of its own (no frame took it)
   std::map<std::string, std::uint64_t> skipped;                // reason -> count (sources included)
+};
+
+// The GPU queue's work from the pipeline's start to the end of finish(): submissions, and CPU
+// waits on the GPU by why. hostWaits are those inside the frame loop other than the two below
+// (DESIGN: none); frameWaits wait for the one frame in flight before the next touches its buffers;
+// regionWaits are the active region's streaming when voxels leave or come back (a rehash).
+struct PipelineQueue {
+  std::uint64_t submissions = 0, hostWaits = 0, frameWaits = 0, regionWaits = 0;
 };
 
 // The voxel map's memory: every GPU buffer of its table, its slots, the voxels on the GPU (as of
@@ -64,6 +74,11 @@ class MappingPipeline {
   const PipelineCounters& counters() const;
   gpu::VoxelMapCounters mapCounters() const;
   MapMemory mapMemory() const;
+  PipelineQueue queue() const;
+  // The one merger every message goes through: a live input declares its streams on it
+  // (drivers::SensorSync::setLiveStreams) before its first message.
+  drivers::SensorSync& sync();
+  const drivers::SensorSync& sync() const;
   const std::map<std::string, StageTiming>& stages() const;
   const Trajectory& trajectory() const;  // T_W_I per mapped scan
   std::size_t framesProcessed() const;   // camera frame events (pairs count once)

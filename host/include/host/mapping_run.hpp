@@ -12,6 +12,7 @@
 
 #include "core/rig.hpp"
 #include "drivers/sensor_message.hpp"
+#include "drivers/sensor_sync.hpp"
 #include "drivers/sim/simulator.hpp"
 #include "host/pipeline_config.hpp"
 
@@ -22,12 +23,16 @@ class Context;
 namespace thermomap::host {
 
 // An input other than a bag or the simulator (the live rig, see live_map_input.hpp): play() hands
-// its messages to feed in time order and returns at the input's end; then describe() is
-// summary.json's "input", and counters() adds the input's own counters to summary.json's.
+// its messages to feed and returns at the input's end. merger is the pipeline's SensorSync, which
+// orders them: an input whose streams come with different delays declares them on it
+// (setLiveStreams) before its first message. Then describe() is summary.json's "input", and
+// counters() adds the input's own counters (its merge's among them) to summary.json's.
 struct MapRunInput {
+  using Feed = std::function<void(drivers::SensorMessage)>;
   Rig rig;
-  std::function<void(const std::function<void(drivers::SensorMessage)>& feed)> play;
-  std::function<nlohmann::json()> describe, counters;
+  std::function<void(drivers::SensorSync& merger, const Feed& feed)> play;
+  std::function<nlohmann::json()> describe;
+  std::function<nlohmann::json(const drivers::SensorSync& merger)> counters;
 };
 
 struct MapRunOptions {

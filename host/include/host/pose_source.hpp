@@ -13,7 +13,7 @@
 
 #include "core/rig.hpp"
 #include "core/sensor_data.hpp"
-#include "host/trajectory.hpp"
+#include "core/trajectory.hpp"
 
 namespace thermomap::host {
 

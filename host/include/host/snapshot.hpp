@@ -20,8 +20,8 @@
 #include <string>
 #include <vector>
 
-#include "host/colormap.hpp"
-#include "host/map_export.hpp"
+#include "core/colormap.hpp"
+#include "host/map_point.hpp"
 
 namespace thermomap::gpu {
 class Context;

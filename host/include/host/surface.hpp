@@ -8,7 +8,7 @@
 #include <glm/glm.hpp>
 #include <vector>
 
-#include "host/map_export.hpp"
+#include "host/map_point.hpp"
 
 namespace thermomap::host {
 

@@ -7,7 +7,8 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.hpp"
-#include "host/trajectory_eval.hpp"
+#include "core/trajectory_eval.hpp"
+#include "host/map_export.hpp"
 #include "scene_mesh.hpp"
 
 namespace thermomap::host {

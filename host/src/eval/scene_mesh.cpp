@@ -1,11 +1,10 @@
 #include "scene_mesh.hpp"
 
 #include <cmath>
-#include <cstring>
-#include <fstream>
-#include <sstream>
+#include <string>
 
 #include "core/error.hpp"
+#include "core/ply.hpp"
 
 namespace thermomap::host {
 namespace {
@@ -13,14 +12,6 @@ namespace {
 std::uint64_t cellKey(int x, int y, int z) {
   return (std::uint64_t(std::uint32_t(x) & 0x1fffff) << 42) | (std::uint64_t(std::uint32_t(y) & 0x1fffff) << 21) |
          (std::uint64_t(std::uint32_t(z) & 0x1fffff));
-}
-
-int typeSize(const std::string& t) {
-  if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
-  if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
-  if (t == "int" || t == "uint" || t == "float" || t == "int32" || t == "uint32" || t == "float32") return 4;
-  if (t == "double" || t == "float64") return 8;
-  return 0;
 }
 
 // Closest point on triangle abc to p (Ericson, Real-Time Collision Detection, 5.1.5), as
@@ -59,79 +50,42 @@ Eigen::Vector3d closestBarycentric(const Eigen::Vector3d& p, const Eigen::Vector
 }  // namespace
 
 SceneMesh readSceneMesh(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path.string() + ": cannot open the scene mesh");
-  const auto bad = [&](const std::string& why) { return InputError(path.string() + ": " + why); };
-  std::string line;
-  std::size_t vertices = 0, faces = 0;
-  std::vector<std::pair<std::string, int>> props;  // vertex properties: name, size
-  std::string element;
-  bool binary = false, faceListOk = false;
-  while (std::getline(in, line)) {
-    std::istringstream s(line);
-    std::string word;
-    s >> word;
-    if (word == "format") {
-      std::string f;
-      s >> f;
-      binary = f == "binary_little_endian";
-    } else if (word == "element") {
-      std::size_t n = 0;
-      s >> element >> n;
-      (element == "vertex" ? vertices : faces) = n;
-    } else if (word == "property" && element == "vertex") {
-      std::string type, name;
-      s >> type >> name;
-      props.emplace_back(name, typeSize(type));
-    } else if (word == "property" && element == "face") {
-      std::string list, count, index;
-      s >> list >> count >> index;
-      faceListOk = list == "list" && count == "uchar" && (index == "int" || index == "uint");
-    } else if (word == "end_header") {
-      break;
-    }
-  }
-  if (!binary) throw bad("not a binary little-endian PLY");
-  if (!faceListOk) throw bad("faces must be 'list uchar int vertex_indices'");
-  std::size_t stride = 0;
-  std::unordered_map<std::string, std::size_t> offset;
-  for (const auto& [name, size] : props) {
-    if (size == 0) throw bad("vertex property " + name + " has an unknown type");
-    offset[name] = stride;
-    stride += std::size_t(size);
-  }
+  const ply::Reader reader(path);
+  const ply::Header& h = reader.header();
+  if (h.format != ply::Format::BinaryLittleEndian) throw reader.error("not a binary little-endian PLY");
+  const ply::Element* face = h.find("face");
+  const ply::Property* list = nullptr;
+  for (std::size_t p = 0; face && !list && p < face->properties.size(); ++p)
+    if (face->properties[p].isList()) list = &face->properties[p];
+  if (!list || list->listLength != ply::Type::UInt8 ||
+      (list->type != ply::Type::Int32 && list->type != ply::Type::UInt32))
+    throw reader.error("faces must be 'list uchar int vertex_indices'");
+  const ply::Element* vertex = h.find("vertex");
   for (const char* need : {"x", "y", "z", "apparent_temperature", "seen_red", "seen_green", "seen_blue"})
-    if (!offset.count(need)) throw bad(std::string("vertex property ") + need + " missing (not a thermomap scene.ply?)");
-  std::vector<char> raw(vertices * stride);
-  in.read(raw.data(), std::streamsize(raw.size()));
-  if (!in) throw bad("truncated vertex data");
+    if (!vertex || !vertex->find(need))
+      throw reader.error(std::string("vertex property ") + need + " missing (not a thermomap scene.ply?)");
+  const ply::Table t = reader.read();
+  const auto column = [&](const char* name) -> const std::vector<double>& { return t.find("vertex", name)->values; };
+  const auto &x = column("x"), &y = column("y"), &z = column("z"), &apparent = column("apparent_temperature");
+  const auto &red = column("seen_red"), &green = column("seen_green"), &blue = column("seen_blue");
   SceneMesh m;
-  m.vertex.resize(vertices);
-  m.apparent.resize(vertices);
-  m.seen.resize(vertices);
-  for (std::size_t i = 0; i < vertices; ++i) {
-    const char* v = raw.data() + i * stride;
-    float f[4];
-    std::memcpy(&f[0], v + offset["x"], 4);
-    std::memcpy(&f[1], v + offset["y"], 4);
-    std::memcpy(&f[2], v + offset["z"], 4);
-    std::memcpy(&f[3], v + offset["apparent_temperature"], 4);
-    m.vertex[i] = Eigen::Vector3d(f[0], f[1], f[2]);
-    m.apparent[i] = f[3];
-    m.seen[i] = Eigen::Vector3d(std::uint8_t(v[offset["seen_red"]]), std::uint8_t(v[offset["seen_green"]]),
-                                std::uint8_t(v[offset["seen_blue"]]));
+  m.vertex.resize(vertex->count);
+  m.apparent.resize(vertex->count);
+  m.seen.resize(vertex->count);
+  for (std::size_t i = 0; i < vertex->count; ++i) {
+    m.vertex[i] = Eigen::Vector3d(x[i], y[i], z[i]);
+    m.apparent[i] = static_cast<float>(apparent[i]);
+    m.seen[i] = Eigen::Vector3d(red[i], green[i], blue[i]);
   }
-  m.triangles.resize(faces);
-  for (std::size_t i = 0; i < faces; ++i) {
-    unsigned char n = 0;
-    in.read(reinterpret_cast<char*>(&n), 1);
-    std::int32_t idx[3];
-    if (n != 3) throw bad("face " + std::to_string(i) + " is not a triangle");
-    in.read(reinterpret_cast<char*>(idx), 12);
-    if (!in) throw bad("truncated face data");
-    for (int c = 0; c < 3; ++c) {
-      if (idx[c] < 0 || std::size_t(idx[c]) >= vertices) throw bad("face " + std::to_string(i) + " indexes past the vertices");
-      m.triangles[i][std::size_t(c)] = idx[c];
+  const ply::Column& indices = *t.find("face", list->name);
+  m.triangles.resize(face->count);
+  for (std::size_t i = 0; i < face->count; ++i) {
+    const auto tri = indices.list(i);
+    if (tri.size() != 3) throw reader.error("face " + std::to_string(i) + " is not a triangle");
+    for (std::size_t c = 0; c < 3; ++c) {
+      if (tri[c] < 0 || tri[c] >= double(vertex->count))
+        throw reader.error("face " + std::to_string(i) + " indexes past the vertices");
+      m.triangles[i][c] = static_cast<int>(tri[c]);
     }
   }
   return m;

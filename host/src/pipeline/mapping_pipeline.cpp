@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <deque>
 #include <optional>
 
 #include "core/error.hpp"
@@ -13,6 +12,7 @@
 #include "gpu/thermal_fusion.hpp"
 #include "gpu/visible_format.hpp"
 #include "drivers/sensor_sync.hpp"
+#include "frame_pairer.hpp"
 
 namespace thermomap::host {
 namespace {
@@ -88,28 +88,45 @@ struct MappingPipeline::Impl {
   std::optional<gpu::Buffer<glm::vec4>> centresBuf;
   std::optional<gpu::Colouriser> visibleMapCol, thermalMapCol;
   std::optional<gpu::Buffer<glm::vec4>> scanBuf;
-  std::size_t scanCount = 0;
-  Nanoseconds scanStamp = 0;
-  bool insertPending = false;  // the latest scan's geometry rides along with the next frame's submission
+  // The latest posed scan in scanBuf, and whether its geometry is in the map yet.
+  struct LatestScan {
+    std::size_t count = 0;
+    Nanoseconds stamp = 0;
+    bool inMap = true;
+  } scan;
   bool haveScan = false;
   gpu::Buffer<std::uint32_t> rgbOnly;
-  gpu::Buffer<float> thermalOnly;
-  std::vector<float> temperatureScratch;
   std::vector<glm::vec4> pointScratch;
 
   drivers::SensorSync sync;  // clock offsets, time order, frames held until the poses cover them
-  std::deque<Image> rgbQ, thermalQ;
-  Nanoseconds firstStamp = 0, lastStamp = 0, lastRgb = -1, lastThermal = -1;
+  FramePairer pairer;
+  Nanoseconds lastRgb = -1, lastThermal = -1;
 
   PipelineCounters counters;
   std::map<std::string, StageTiming> stages;
   Trajectory trajectory;
   std::size_t frames = 0, scansSinceRegion = 0;
+  std::optional<Eigen::Vector3d> regionDue;  // the active region's centre, counted in the next submission
   struct InFlightFrame {
     double recordMs;    // CPU time to record it
     const char* stage;  // its stage name
+    bool frame;         // a camera frame (else a scan's geometry alone)
+    bool mapPass;       // it counted the map's centroids in view
+    std::optional<Eigen::Vector3d> regionCentre;  // it counted the voxels outside this active region
   };
-  std::optional<InFlightFrame> inFlight;  // a frame submitted and not yet waited for
+  std::optional<InFlightFrame> inFlight;  // a submission not yet waited for
+  // The queue's counters when the pipeline was made, and the waits that are not inside a frame:
+  // for the one frame in flight, and the active region's streaming when voxels leave or return.
+  gpu::QueueCounters queueAtStart;
+  std::uint64_t frameWaits = 0, regionWaits = 0;
+  std::optional<PipelineQueue> queueAtFinish;
+
+  PipelineQueue queue() const {
+    if (queueAtFinish) return *queueAtFinish;
+    const gpu::QueueCounters now = ctx.queueCounters();
+    const std::uint64_t waits = now.hostWaits - queueAtStart.hostWaits;
+    return {now.submissions - queueAtStart.submissions, waits - frameWaits - regionWaits, frameWaits, regionWaits};
+  }
 
   Impl(gpu::Context& c, const Rig& r, const PipelineConfig& config, std::unique_ptr<PoseSource> p)
       : ctx(c), rig(r), cfg(config), poses(std::move(p)), poseName(poses->name()),
@@ -128,7 +145,8 @@ struct MappingPipeline::Impl {
         thermalMapSamples(mapPass(thermalSamples, config)),
         maxPoints(0),
         rgbOnly(c, (gpu::visibleFrameBytes(r.rgb.model.width, r.rgb.model.height) + 3) / 4, "rgb-only frame"),
-        thermalOnly(c, std::size_t(r.thermal.model.width) * r.thermal.model.height, "thermal-only frame") {
+        pairer(Nanoseconds(config.pairToleranceS * 1e9), kPartnerTimeout),
+        queueAtStart(c.queueCounters()) {
     drivers::setRigTimeOffsets(sync, r);
     ensureCapacity(std::size_t(std::max(1.0, r.lidar.pointsPerSecond / r.lidar.rateHz * 1.25)));
   }
@@ -145,7 +163,7 @@ struct MappingPipeline::Impl {
   void setEpoch(Nanoseconds stamp) {
     if (epochSet) return;
     epochSet = true;
-    firstStamp = stamp;
+    pairer.setStart(stamp);
     voxelMap.setEpoch(stamp);
   }
 
@@ -174,79 +192,41 @@ struct MappingPipeline::Impl {
     while (std::optional<PosedScan> s = poses->next()) mapScan(*s);
   }
 
+  // A posed scan goes to the GPU; its geometry enters the map with the next frame's submission,
+  // or with a submission of its own when the next scan comes first.
   void mapScan(const PosedScan& s) {
-    settleFrame();  // the scan buffer (and the map) may be in use by the frame in flight
     StageTiming& odo = stages["odometry"];
     odo.cpuMs += s.cpuMs;
     ++odo.calls;
     ++counters.scansMapped;
     if (s.degenerate) ++counters.degenerateScans;
     trajectory.append(s.stamp, s.T_W_I);
+    if (!scan.inMap) submitJob(nullptr, nullptr);
+    settleFrame();  // the scan buffer (and the map) may be in use by the frame in flight
     const auto start = Clock::now();
-    flushInsert();  // a scan that no frame took along gets its own submission
     ensureCapacity(s.pointsW.size());
     pointScratch.resize(s.pointsW.size());
     for (std::size_t i = 0; i < s.pointsW.size(); ++i)
       pointScratch[i] = glm::vec4(s.pointsW[i].x(), s.pointsW[i].y(), s.pointsW[i].z(), 1.0f);
     scanBuf->upload(std::span<const glm::vec4>(pointScratch));
-    scanCount = pointScratch.size();
-    scanStamp = s.stamp;
-    insertPending = scanCount > 0;
-    haveScan = scanCount > 0;
+    scan = LatestScan{pointScratch.size(), s.stamp, pointScratch.empty()};
+    haveScan = !pointScratch.empty();
     StageTiming& prep = stages["scan_upload"];
     prep.cpuMs += msSince(start);
     ++prep.calls;
     if (++scansSinceRegion >= std::size_t(cfg.activeRegionEvery)) {
       scansSinceRegion = 0;
-      flushInsert();
-      const auto regionStart = Clock::now();
-      voxelMap.updateActiveRegion(s.T_W_I.translation(), cfg.activeRadius, cfg.evictMinShare);
-      StageTiming& region = stages["active_region"];
-      region.cpuMs += msSince(regionStart);
-      ++region.calls;
+      regionDue = s.T_W_I.translation();
     }
-    processFrames(false);
+    pumpFrames(false);
   }
 
-  void flushInsert() {
-    settleFrame();
-    if (!insertPending) return;
-    const auto start = Clock::now();
-    stream.begin();
-    voxelMap.recordInsert(stream, *scanBuf, scanCount, scanStamp);
-    insertPending = false;
-    stream.run();
-    voxelMap.sync();
-    addStageTimes(msSince(start), "map_insert");
+  void pumpFrames(bool flushing) {
+    while (std::optional<FramePair> frame = pairer.next(flushing)) mapFrame(*frame);
   }
 
-  // Frames wait until the poses cover their time and, for a pair, until the partner came or
-  // cannot come any more.
-  void processFrames(bool flushing) {
-    const Nanoseconds tol = Nanoseconds(cfg.pairToleranceS * 1e9);
-    const Nanoseconds covered = poses->coveredUntil();
-    while (!rgbQ.empty() || !thermalQ.empty()) {
-      const bool rgbFirst = !rgbQ.empty() && (thermalQ.empty() || rgbQ.front().stamp <= thermalQ.front().stamp);
-      std::deque<Image>& headQ = rgbFirst ? rgbQ : thermalQ;
-      std::deque<Image>& otherQ = rgbFirst ? thermalQ : rgbQ;
-      const Nanoseconds t = headQ.front().stamp;
-      const Nanoseconds lastOther = rgbFirst ? lastThermal : lastRgb;
-      const Image* partner = nullptr;
-      if (!otherQ.empty() && std::llabs(otherQ.front().stamp - t) <= tol) partner = &otherQ.front();
-      const bool partnerPossible = !partner && otherQ.empty() && lastOther < t + tol &&
-                                   lastStamp - (lastOther >= 0 ? lastOther : firstStamp) < kPartnerTimeout;
-      if (!flushing && (t > covered || partnerPossible)) return;
-      const Image* rgb = rgbFirst ? &headQ.front() : partner;
-      const Image* thermal = rgbFirst ? partner : &headQ.front();
-      colourFrame(rgb, thermal);
-      headQ.pop_front();
-      if (partner) otherQ.pop_front();
-    }
-  }
-
-  void colourFrame(const Image* rgb, const Image* thermal) {
-    const Nanoseconds t = rgb ? rgb->stamp : thermal->stamp;
-    const std::optional<Eigen::Isometry3d> T_W_I = poses->poseAt(t);
+  void mapFrame(const FramePair& frame) {
+    const std::optional<Eigen::Isometry3d> T_W_I = poses->poseAt(frame.stamp());
     if (!T_W_I) {
       ++counters.framesWithoutPose;
       return;
@@ -255,15 +235,48 @@ struct MappingPipeline::Impl {
       ++counters.framesWithoutScan;
       return;
     }
+    submitJob(&frame, &*T_W_I);
+  }
+
+  // One submission: the latest scan's geometry if it is not in the map yet, then with a frame the
+  // fusion and both cameras' samples, every n-th frame a pass over the map's centroids in view,
+  // and when due the active region's count. Nothing in it waits for the GPU: counts that decide
+  // later work stay there, and what the host needs of them is read once the frame has completed.
+  void submitJob(const FramePair* frame, const Eigen::Isometry3d* T_W_I) {
     settleFrame();
     const auto start = Clock::now();
     // The n-th, 2n-th, ... frame: not the first, whose map holds little more than the scan it colours.
-    const std::size_t centres =
-        mapPassEvery > 0 && (frames + 1) % std::size_t(mapPassEvery) == 0 ? mapCentres(viewCone(*T_W_I)) : 0;
+    const bool mapPass = frame && mapPassEvery > 0 && (frames + 1) % std::size_t(mapPassEvery) == 0;
     stream.begin();
-    // The latest scan's geometry, if not inserted yet, goes in with the first camera's samples;
-    // its voxels then carry the frame's time (within the pairing tolerance of the scan's).
-    const bool scanGoesWithFrame = insertPending;
+    // The scan's geometry rides with the frame's first camera (one hash lookup per point instead of
+    // two; its voxels then carry the frame's time, within the pairing tolerance of the scan's), but
+    // goes first on its own where the map's centroids are taken before the cameras sample.
+    const bool insertWithCamera = !scan.inMap && frame && !mapPass;
+    if (!scan.inMap && !insertWithCamera) {
+      voxelMap.recordInsert(stream, *scanBuf, scan.count, scan.stamp);
+      if (!frame) ++counters.scanOnlySubmissions;
+    }
+    const std::size_t mapVoxelsBound = voxelMap.size() + (scan.inMap ? 0 : scan.count);
+    scan.inMap = true;
+    if (mapPass) recordCentres(viewCone(*T_W_I), mapVoxelsBound);
+    if (frame) recordCameras(*frame, *T_W_I, insertWithCamera, mapPass);
+    if (regionDue) voxelMap.recordOutsideCount(stream, *regionDue, cfg.activeRadius);
+    // CPU and GPU overlap: the submission runs while the pipeline goes on with the next messages
+    // (the odometry of the next scan); whatever touches the GPU's buffers settles it first.
+    stream.submit();
+    const char* stage = !frame                        ? "map_insert"
+                        : frame->rgb && frame->thermal ? "frame_fused"
+                                                       : "frame_single_camera";
+    inFlight = InFlightFrame{msSince(start), stage, frame != nullptr, mapPass, regionDue};
+    regionDue.reset();
+  }
+
+  // The frame's camera work: the fusion of a pair, or a single frame as it came, and each camera's
+  // samples of the latest scan (and of the map's centroids on a map pass).
+  void recordCameras(const FramePair& frame, const Eigen::Isometry3d& T_W_I, bool insertWithCamera, bool mapPass) {
+    const Image* rgb = frame.rgb ? &*frame.rgb : nullptr;
+    const Image* thermal = frame.thermal ? &*frame.thermal : nullptr;
+    const Nanoseconds t = frame.stamp();
     gpu::ColouriseImages visible, thermalImages;
     if (rgb && thermal) {
       fusion.record(stream, *rgb, *thermal);
@@ -273,66 +286,86 @@ struct MappingPipeline::Impl {
       thermalImages.hotLabel = &fusion.thermalHotGpu();
       ++counters.fusedPairs;
     } else if (rgb) {
-      // The frame as it came: the colouriser decodes it where points sample it.
-      if (!gpu::visibleFormatCode(rgb->format))
-        throw InputError(std::string("visible frame: unsupported encoding ") + encodingName(rgb->format) + " (" +
-                         gpu::kVisibleFormats + ")");
-      const std::size_t bytes = rgb->stride * std::size_t(rgb->height);
-      if (rgb->width != rig.rgb.model.width || rgb->height != rig.rgb.model.height || bytes > rgbOnly.bytes())
-        throw InputError("visible frame: " + std::to_string(rgb->width) + "x" + std::to_string(rgb->height) +
-                         " with rows " + std::to_string(rgb->stride) + " bytes apart, the rig's camera is " +
-                         std::to_string(rig.rgb.model.width) + "x" + std::to_string(rig.rgb.model.height));
-      rgbOnly.upload(rgb->data.data(), bytes);
-      visible.rgb = &rgbOnly;
-      visible.rgbRaw = gpu::ColouriseImages::Raw{rgb->format, rgb->stride};
+      visible = uploadVisibleOnly(*rgb);
       ++counters.rgbOnlyFrames;
     } else {
-      temperatureScratch.resize(std::size_t(thermal->width) * std::size_t(thermal->height));
-      const bool sixteen = thermal->format == PixelFormat::Gray16;
-      for (int y = 0; y < thermal->height; ++y)
-        for (int x = 0; x < thermal->width; ++x) {
-          const double v = sixteen ? thermal->row<std::uint16_t>(y)[x] : thermal->row<std::uint8_t>(y)[x];
-          temperatureScratch[std::size_t(y) * std::size_t(thermal->width) + std::size_t(x)] =
-              float(sixteen ? rig.radiometry.toCelsius(v) : v);
-        }
-      thermalOnly.upload(std::span<const float>(temperatureScratch));
-      thermalImages.temperature = &thermalOnly;
+      thermalImages = recordThermalOnly(*thermal);
       ++counters.thermalOnlyFrames;
     }
+    const Eigen::Isometry3d T_W_C = T_W_I * T_I_C, T_W_T = T_W_I * T_I_T;
     if (rgb)
-      visibleCol->record(stream, voxelMap, *scanBuf, scanCount, *T_W_I * T_I_C, visible, t,
-                         scanGoesWithFrame ? visibleWithScan : visibleSamples);
+      visibleCol->record(stream, voxelMap, *scanBuf, scan.count, T_W_C, visible, t,
+                         insertWithCamera ? visibleWithScan : visibleSamples);
     if (thermal)
-      thermalCol->record(stream, voxelMap, *scanBuf, scanCount, *T_W_I * T_I_T, thermalImages, t,
-                         scanGoesWithFrame && !rgb ? thermalWithScan : thermalSamples);
-    insertPending = false;
-    if (centres > 0) {
-      if (visibleMapSamples.reuseDepthPass) {
-        if (rgb) visibleMapCol->recordVisible(stream, voxelMap, *centresBuf, centres, *T_W_I * T_I_C, visibleMapSamples);
-        if (thermal)
-          thermalMapCol->recordVisible(stream, voxelMap, *centresBuf, centres, *T_W_I * T_I_T, thermalMapSamples);
-        voxelMap.recordDeferredNormals(stream, *centresBuf, centres);
-      }
-      if (rgb) visibleMapCol->record(stream, voxelMap, *centresBuf, centres, *T_W_I * T_I_C, visible, t, visibleMapSamples);
-      if (thermal)
-        thermalMapCol->record(stream, voxelMap, *centresBuf, centres, *T_W_I * T_I_T, thermalImages, t, thermalMapSamples);
+      thermalCol->record(stream, voxelMap, *scanBuf, scan.count, T_W_T, thermalImages, t,
+                         insertWithCamera && !rgb ? thermalWithScan : thermalSamples);
+    if (!mapPass) return;
+    const gpu::GpuCount centres = voxelMap.centreCountOnGpu();
+    if (visibleMapSamples.reuseDepthPass) {
+      if (rgb) visibleMapCol->recordVisible(stream, voxelMap, *centresBuf, centres, T_W_C, visibleMapSamples);
+      if (thermal) thermalMapCol->recordVisible(stream, voxelMap, *centresBuf, centres, T_W_T, thermalMapSamples);
+      voxelMap.recordDeferredNormals(stream, *centresBuf, centres.bound);
     }
-    // CPU and GPU overlap: the frame runs on the GPU while the pipeline goes on with the next
-    // messages (the odometry of the next scan); whatever touches the GPU's buffers settles it first.
-    stream.submit();
-    inFlight = InFlightFrame{msSince(start), rgb && thermal ? "frame_fused" : "frame_single_camera"};
+    if (rgb) visibleMapCol->record(stream, voxelMap, *centresBuf, centres, T_W_C, visible, t, visibleMapSamples);
+    if (thermal) thermalMapCol->record(stream, voxelMap, *centresBuf, centres, T_W_T, thermalImages, t, thermalMapSamples);
   }
 
-  // Waits for the frame in flight, if any, and books it.
+  // An RGB frame without its thermal partner, as it came: the colouriser decodes it where points
+  // sample it.
+  gpu::ColouriseImages uploadVisibleOnly(const Image& rgb) {
+    if (!gpu::visibleFormatCode(rgb.format))
+      throw InputError(std::string("visible frame: unsupported encoding ") + encodingName(rgb.format) + " (" +
+                       gpu::kVisibleFormats + ")");
+    const std::size_t bytes = rgb.stride * std::size_t(rgb.height);
+    if (rgb.width != rig.rgb.model.width || rgb.height != rig.rgb.model.height || bytes > rgbOnly.bytes())
+      throw InputError("visible frame: " + std::to_string(rgb.width) + "x" + std::to_string(rgb.height) +
+                       " with rows " + std::to_string(rgb.stride) + " bytes apart, the rig's camera is " +
+                       std::to_string(rig.rgb.model.width) + "x" + std::to_string(rig.rgb.model.height));
+    rgbOnly.upload(rgb.data.data(), bytes);
+    gpu::ColouriseImages images;
+    images.rgb = &rgbOnly;
+    images.rgbRaw = gpu::ColouriseImages::Raw{rgb.format, rgb.stride};
+    return images;
+  }
+
+  // A thermal frame without its RGB partner: degrees C by the fusion's radiometric kernel (the
+  // rig's radiometry), in the thermal camera's grid.
+  gpu::ColouriseImages recordThermalOnly(const Image& thermal) {
+    fusion.recordThermal(stream, thermal);
+    gpu::ColouriseImages images;
+    images.temperature = &fusion.thermalTemperatureGpu();
+    return images;
+  }
+
+  // Waits for the submission in flight, if any (the one frame in flight the pipeline allows),
+  // and books it: the map's counters, a map pass's centroid count, the active region.
   void settleFrame() {
     if (!inFlight) return;
     const auto start = Clock::now();
     const InFlightFrame f = *inFlight;
     inFlight.reset();
     stream.wait();
+    ++frameWaits;
     voxelMap.sync();
-    ++frames;
+    if (f.frame) ++frames;
+    if (f.mapPass) {
+      ++counters.mapVoxelPasses;
+      counters.mapVoxelsColoured += voxelMap.centreCount();
+    }
     addStageTimes(f.recordMs + msSince(start), f.stage);
+    if (f.regionCentre) updateActiveRegion(*f.regionCentre);
+  }
+
+  // The voxels outside the active region were counted in the frame that just completed; they
+  // leave (a rehash of the table, synchronous) only when they are enough of the map to pay for it.
+  void updateActiveRegion(const Eigen::Vector3d& centre) {
+    const auto start = Clock::now();
+    const gpu::QueueCounters before = ctx.queueCounters();
+    voxelMap.updateActiveRegion(centre, cfg.activeRadius, cfg.evictMinShare, voxelMap.outsideCount());
+    regionWaits += ctx.queueCounters().hostWaits - before.hostWaits;
+    StageTiming& region = stages["active_region"];
+    region.cpuMs += msSince(start);
+    ++region.calls;
   }
 
   // What both cameras may see from the rig at T_W_I: a cone around the RGB camera's axis wide
@@ -353,31 +386,22 @@ struct MappingPipeline::Impl {
     return cone;
   }
 
-  // The map's centroids in view into centresBuf (its own submission: the colourisers need the
-  // count); the buffer and its colourisers grow with the map, so they are made again only when it
-  // has doubled.
-  std::size_t mapCentres(const gpu::ViewCone& cone) {
-    flushInsert();
-    const std::size_t need = std::max<std::size_t>(voxelMap.size(), 1);
+  // The map's centroids in view into centresBuf; their count stays on the GPU for the passes over
+  // them. The buffer and its colourisers grow with the map (mapVoxels: at least the voxels the map
+  // can hold in this submission), so they are made again only when it has doubled.
+  void recordCentres(const gpu::ViewCone& cone, std::size_t mapVoxels) {
+    const std::size_t need = std::max<std::size_t>(mapVoxels, 1);
     if (!centresBuf || centresBuf->size() < need) {
       const std::size_t n = std::max(need * 2, centresBuf ? centresBuf->size() * 2 : std::size_t(1) << 16);
       centresBuf.emplace(ctx, n, "map centroids");
       visibleMapCol.emplace(ctx, rig.rgb.model, n);
       thermalMapCol.emplace(ctx, rig.thermal.model, n);
     }
-    const auto start = Clock::now();
-    stream.begin();
     voxelMap.recordCentres(stream, *centresBuf, cone,
-                        cfg.mapVoxels == "all" ? gpu::GpuVoxelMap::CentreFilter::All
-                                               : gpu::GpuVoxelMap::CentreFilter::Unobserved,
-                        visibleMapSamples.reuseDepthPass ? gpu::GpuVoxelMap::CentreNormals::Deferred
-                                                         : gpu::GpuVoxelMap::CentreNormals::Off);
-    stream.run();
-    const std::size_t n = voxelMap.centreCount();
-    addStageTimes(msSince(start), "map_centroids");
-    ++counters.mapVoxelPasses;
-    counters.mapVoxelsColoured += n;
-    return n;
+                           cfg.mapVoxels == "all" ? gpu::GpuVoxelMap::CentreFilter::All
+                                                  : gpu::GpuVoxelMap::CentreFilter::Unobserved,
+                           visibleMapSamples.reuseDepthPass ? gpu::GpuVoxelMap::CentreNormals::Deferred
+                                                            : gpu::GpuVoxelMap::CentreNormals::Off);
   }
 
   bool checkFrame(const Image& image, const RigCamera& cam, const std::string& topic) {
@@ -403,7 +427,7 @@ struct MappingPipeline::Impl {
       dispatch(*m);
       sync.setStateWatermark(poses->coveredUntil());
     }
-    processFrames(false);
+    pumpFrames(false);
   }
 
   void finish() {
@@ -412,9 +436,10 @@ struct MappingPipeline::Impl {
     drainPoses();
     sync.setStateWatermark(poses->coveredUntil());
     while (std::optional<drivers::SensorMessage> m = sync.pop()) dispatch(*m);
-    processFrames(true);
-    flushInsert();
+    pumpFrames(true);
+    if (!scan.inMap) submitJob(nullptr, nullptr);
     settleFrame();
+    queueAtFinish = queue();
     const std::size_t never = sync.discardHeld();
     counters.framesWithoutPose += never;
     for (const auto& [topic, c] : sync.counters()) {
@@ -428,16 +453,16 @@ struct MappingPipeline::Impl {
     if (m.topic == rig.imu.topic) {
       if (const auto* imu = std::get_if<ImuSample>(&m.data)) {
         ++counters.imuSamples;
-        lastStamp = std::max(lastStamp, imu->stamp);
+        pairer.noteStamp(imu->stamp);
         poses->addImu(*imu);
         drainPoses();
         return;
       }
     } else if (m.topic == rig.lidar.topic) {
-      if (const auto* scan = std::get_if<PointCloud>(&m.data)) {
+      if (const auto* cloud = std::get_if<PointCloud>(&m.data)) {
         ++counters.scans;
-        lastStamp = std::max(lastStamp, scan->stamp);
-        poses->addScan(*scan);
+        pairer.noteStamp(cloud->stamp);
+        poses->addScan(*cloud);
         drainPoses();
         return;
       }
@@ -453,8 +478,7 @@ struct MappingPipeline::Impl {
           return;
         }
         last = image->stamp;
-        lastStamp = std::max(lastStamp, image->stamp);
-        (isRgb ? rgbQ : thermalQ).push_back(std::move(*image));
+        pairer.push(std::move(*image), isRgb);
         return;
       }
     } else if (m.topic == rig.rgb.infoTopic || m.topic == rig.thermal.infoTopic) {
@@ -487,6 +511,9 @@ const PipelineCounters& MappingPipeline::counters() const {
 gpu::VoxelMapCounters MappingPipeline::mapCounters() const {
   return impl_->voxelMap.counters();
 }
+PipelineQueue MappingPipeline::queue() const { return impl_->queue(); }
+drivers::SensorSync& MappingPipeline::sync() { return impl_->sync; }
+const drivers::SensorSync& MappingPipeline::sync() const { return impl_->sync; }
 MapMemory MappingPipeline::mapMemory() const {
   const gpu::GpuVoxelMap& m = impl_->voxelMap;
   return {m.gpuBytes(), m.capacity(), m.size(), m.hostStoreSize()};

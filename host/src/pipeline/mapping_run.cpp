@@ -4,12 +4,12 @@
 #include <cmath>
 
 #include "core/error.hpp"
-#include "drivers/atomic_file.hpp"
+#include "core/atomic_file.hpp"
 #include "drivers/rig_yaml.hpp"
 #include "drivers/sim/playback.hpp"
 #include "drivers/sim/recorder.hpp"
 #include "host/anomalies.hpp"
-#include "host/colormap.hpp"
+#include "core/colormap.hpp"
 #include "host/map_eval.hpp"
 #include "host/map_export.hpp"
 #include "host/mapping_pipeline.hpp"
@@ -21,6 +21,9 @@ namespace thermomap::host {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+using Feed = std::function<void(drivers::SensorMessage)>;
+
+double secondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
 void writeSnapshots(gpu::Context& context, const std::filesystem::path& dir, const std::vector<MapPoint>& points,
                     const std::vector<std::int8_t>& semantic, double voxelSize, const MapRunOptions& o,
@@ -58,149 +61,170 @@ void writeSnapshots(gpu::Context& context, const std::filesystem::path& dir, con
   }
 }
 
-}  // namespace
-
-nlohmann::json runMapping(gpu::Context& context, const MapRunOptions& o) {
+// The input's rig: the other input's, the simulator's (made here), or the rig file (--rig, else
+// rig.yaml beside the bag).
+Rig openInput(const MapRunOptions& o, std::optional<drivers::sim::Simulator>& sim) {
   if (int(!o.bag.empty()) + int(o.simulate.has_value()) + int(o.input.has_value()) != 1)
     throw UsageError("map: give one input: a bag, a simulated sequence or a live rig");
-  std::optional<drivers::sim::Simulator> sim;
-  Rig rig;
-  if (o.input) {
-    rig = o.input->rig;
-  } else if (o.simulate) {
+  if (o.input) return o.input->rig;
+  if (o.simulate) {
     sim.emplace(*o.simulate);
-    rig = sim->rig();
-  } else {
-    const std::filesystem::path rigPath = o.rig.empty() ? o.bag.parent_path() / "rig.yaml" : o.rig;
-    if (!std::filesystem::exists(rigPath))
-      throw UsageError("map: no rig file (give --rig; " + rigPath.string() + " does not exist)");
-    rig = drivers::readRigYaml(rigPath.string());
+    return sim->rig();
   }
+  const std::filesystem::path rigPath = o.rig.empty() ? o.bag.parent_path() / "rig.yaml" : o.rig;
+  if (!std::filesystem::exists(rigPath))
+    throw UsageError("map: no rig file (give --rig; " + rigPath.string() + " does not exist)");
+  return drivers::readRigYaml(rigPath.string());
+}
 
-  std::unique_ptr<PoseSource> poses;
-  if (!o.poses.empty()) {
-    poses = makeGivenPoses(Trajectory::readTum(o.poses), rig);
-  } else {
-    poses = makeDefaultPoses(rig, sim ? &*sim : nullptr);
-  }
-  // Made before the first message (GPU buffers, the map's table), and timed apart from the run.
-  const auto setupStart = Clock::now();
-  MappingPipeline pipeline(context, rig, o.config, std::move(poses));
-  const double setupSeconds = std::chrono::duration<double>(Clock::now() - setupStart).count();
+std::unique_ptr<PoseSource> makePoses(const MapRunOptions& o, const Rig& rig, const drivers::sim::Simulator* sim) {
+  if (!o.poses.empty()) return makeGivenPoses(Trajectory::readTum(o.poses), rig);
+  return makeDefaultPoses(rig, sim);
+}
 
-  double pipelineSeconds = 0;
+// The replay's times and the data's span.
+struct ReplayTimes {
+  double pipelineSeconds = 0;  // in the pipeline (renderFirst: the whole replay from memory)
+  double wallSeconds = 0;      // the whole replay, reading, decoding and rendering included
   std::size_t messages = 0;
-  const bool settleEach = sim && !o.renderFirst;
   Nanoseconds firstStamp = 0, lastStamp = 0;
-  auto nextProgress = Clock::now();
-  const auto feed = [&](drivers::SensorMessage m) {
-    const Nanoseconds s = drivers::stampOf(m);
-    if (messages++ == 0) firstStamp = s;
-    lastStamp = std::max(lastStamp, s);
-    const auto start = Clock::now();
-    pipeline.push(std::move(m));
-    if (settleEach) pipeline.settle();
-    const auto end = Clock::now();
-    pipelineSeconds += std::chrono::duration<double>(end - start).count();
-    if (o.openProgress && end >= nextProgress) {
-      o.openProgress(pipeline.framesProcessed(), pipeline.counters().scansMapped);
-      nextProgress = end + std::chrono::milliseconds(250);
-    }
-  };
+};
+
+// Plays the input into feed, calling progress with the share done where the input has an end.
+// Returns when the replay from memory began (renderFirst), else nothing.
+std::optional<Clock::time_point> playInput(MappingPipeline& pipeline, const MapRunOptions& o, const Rig& rig,
+                                           const drivers::sim::Simulator* sim, const Feed& feed,
+                                           const std::function<void(double)>& progress) {
   const auto feedCopy = [&](const drivers::SensorMessage& m) {
     feed(m);
     return true;
   };
-  const auto wallStart = Clock::now();
-  std::optional<Clock::time_point> replayStart;  // renderFirst: the replay's wall time is the pipeline's
   if (o.input) {
-    o.input->play(feed);
+    o.input->play(pipeline.sync(), feed);
   } else if (sim && o.renderFirst) {
     std::vector<drivers::SensorMessage> rendered;
     drivers::sim::playSequence(*sim, [&](const drivers::SensorMessage& m) {
       rendered.push_back(m);
       return true;
     });
-    replayStart = Clock::now();
+    const Clock::time_point replayStart = Clock::now();
     for (std::size_t i = 0; i < rendered.size(); ++i) {
       feed(std::move(rendered[i]));
-      if (o.progress && i % 64 == 0)
-        o.progress(double(i) / double(rendered.size()),
-                   pipelineSeconds > 0 ? double(pipeline.framesProcessed()) / pipelineSeconds : 0);
+      if (i % 64 == 0) progress(double(i) / double(rendered.size()));
     }
+    return replayStart;
   } else if (sim) {
-    drivers::sim::playSequence(*sim, feedCopy, [&](double f) {
-      if (o.progress) o.progress(f, pipelineSeconds > 0 ? double(pipeline.framesProcessed()) / pipelineSeconds : 0);
-    });
+    drivers::sim::playSequence(*sim, feedCopy, progress);
   } else {
-    playBag(o.bag, rig, feedCopy, [&](double f) {
-      if (o.progress) o.progress(f, pipelineSeconds > 0 ? double(pipeline.framesProcessed()) / pipelineSeconds : 0);
-    });
+    playBag(o.bag, rig, feedCopy, progress);
   }
+  return std::nullopt;
+}
+
+// Feeds the whole input through the pipeline (its finish included), timing the pipeline's share.
+ReplayTimes replayInput(MappingPipeline& pipeline, const MapRunOptions& o, const Rig& rig,
+                        const drivers::sim::Simulator* sim) {
+  ReplayTimes t;
+  const bool settleEach = sim && !o.renderFirst;
+  auto nextProgress = Clock::now();
+  const Feed feed = [&](drivers::SensorMessage m) {
+    const Nanoseconds s = drivers::stampOf(m);
+    if (t.messages++ == 0) t.firstStamp = s;
+    t.lastStamp = std::max(t.lastStamp, s);
+    const auto start = Clock::now();
+    pipeline.push(std::move(m));
+    if (settleEach) pipeline.settle();
+    const auto end = Clock::now();
+    t.pipelineSeconds += std::chrono::duration<double>(end - start).count();
+    if (o.openProgress && end >= nextProgress) {
+      o.openProgress(pipeline.framesProcessed(), pipeline.counters().scansMapped);
+      nextProgress = end + std::chrono::milliseconds(250);
+    }
+  };
+  const auto progress = [&](double f) {
+    if (o.progress)
+      o.progress(f, t.pipelineSeconds > 0 ? double(pipeline.framesProcessed()) / t.pipelineSeconds : 0);
+  };
+  const auto wallStart = Clock::now();
+  const std::optional<Clock::time_point> replayStart = playInput(pipeline, o, rig, sim, feed, progress);
   {
     const auto start = Clock::now();
     pipeline.finish();
-    pipelineSeconds += std::chrono::duration<double>(Clock::now() - start).count();
-    if (replayStart) pipelineSeconds = std::chrono::duration<double>(Clock::now() - *replayStart).count();
+    t.pipelineSeconds += secondsSince(start);
+    if (replayStart) t.pipelineSeconds = secondsSince(*replayStart);
   }
-  const double wallSeconds = std::chrono::duration<double>(Clock::now() - wallStart).count();
-  // For a bag the whole replay (reading and decoding included) is the pipeline's time; the
-  // simulator's rendering is not.
-  const double runSeconds = sim ? pipelineSeconds : wallSeconds;
+  t.wallSeconds = secondsSince(wallStart);
+  return t;
+}
 
-  const auto exportStart = Clock::now();
+// The exported map: the compacted voxels (centroids refined where configured), its anomalies and
+// the snapshots' labels.
+struct MapProducts {
+  std::vector<MapPoint> points;
+  std::size_t refined = 0;
+  std::vector<Anomaly> anomalies;
+  std::vector<std::int8_t> semantic;  // per point: 1 in a hot anomaly, -1 in a cold one, else 0
+};
+
+MapProducts buildMap(const MappingPipeline& pipeline, const PipelineConfig& config) {
+  MapProducts m;
   const std::vector<gpu::VoxelRecord> voxels = pipeline.downloadMap();
-  const double voxelSize = o.config.map.voxelSize;
-  std::vector<MapPoint> points = compactMap(voxels, voxelSize);
-  const std::vector<LocalSurface> surfaces = localSurfaces(points, voxelSize);
+  const double voxelSize = config.map.voxelSize;
+  m.points = compactMap(voxels, voxelSize);
+  const std::vector<LocalSurface> surfaces = localSurfaces(m.points, voxelSize);
   // The semantic layer looks at the refined centroids (a thin line's profile is measured in its
   // plane, which the range noise of one-point voxels blurs), the surfaces stay those of the raw ones.
-  const std::size_t refined = o.config.refineCentroids ? refineCentroids(points, surfaces, voxelSize) : 0;
+  m.refined = config.refineCentroids ? refineCentroids(m.points, surfaces, voxelSize) : 0;
   std::vector<int> anomalyOf;
-  const std::vector<Anomaly> anomalies = findAnomalies(points, surfaces, voxelSize, o.config.anomalies, &anomalyOf);
-  std::vector<std::int8_t> semantic(points.size(), 0);  // the snapshots mark hot and cold anomalies
-  for (std::size_t i = 0; i < points.size(); ++i)
-    if (anomalyOf[i] > 0) semantic[i] = anomalies[std::size_t(anomalyOf[i] - 1)].kind == "hot" ? 1 : -1;
+  m.anomalies = findAnomalies(m.points, surfaces, voxelSize, config.anomalies, &anomalyOf);
+  m.semantic.assign(m.points.size(), 0);
+  for (std::size_t i = 0; i < m.points.size(); ++i)
+    if (anomalyOf[i] > 0) m.semantic[i] = m.anomalies[std::size_t(anomalyOf[i] - 1)].kind == "hot" ? 1 : -1;
+  return m;
+}
 
+// Writes the map files, trajectory, anomalies and snapshots as configured; returns their names.
+nlohmann::json writeOutputs(gpu::Context& context, const MappingPipeline& pipeline, const MapRunOptions& o,
+                            const MapProducts& m) {
   nlohmann::json files = nlohmann::json::array();
   std::filesystem::create_directories(o.out);
   if (o.exports) {
     for (const char* name : {"map.ply", "map.pcd", "map.vtp"}) {
-      writeMap(o.out / name, points);
+      writeMap(o.out / name, m.points);
       files.push_back(name);
     }
     pipeline.trajectory().writeTum(o.out / "trajectory.tum");
-    writeAnomaliesJson(o.out / "anomalies.json", anomalies);
-    writeAnomaliesCsv(o.out / "anomalies.csv", anomalies);
+    writeAnomaliesJson(o.out / "anomalies.json", m.anomalies);
+    writeAnomaliesCsv(o.out / "anomalies.csv", m.anomalies);
     for (const char* name : {"trajectory.tum", "anomalies.json", "anomalies.csv"}) files.push_back(name);
   }
-  if (o.snapshots && !points.empty()) writeSnapshots(context, o.out / "snapshots", points, semantic, voxelSize, o, files);
-  const double exportSeconds = std::chrono::duration<double>(Clock::now() - exportStart).count();
+  if (o.snapshots && !m.points.empty())
+    writeSnapshots(context, o.out / "snapshots", m.points, m.semantic, o.config.map.voxelSize, o, files);
+  return files;
+}
 
-  const PipelineCounters& c = pipeline.counters();
-  const gpu::VoxelMapCounters mc = pipeline.mapCounters();
-  const double dataSeconds = toSeconds(lastStamp - firstStamp);
-  nlohmann::json summary;
-  summary["input"] = o.input ? o.input->describe()
-                   : sim   ? nlohmann::json{{"simulated", sim->setup().name}, {"duration_s", o.simulate->duration}}
-                           : nlohmann::json{{"bag", o.bag.string()}};
-  summary["pose_source"] = pipeline.poseSourceName();
-  summary["map_voxels_every"] = pipeline.mapVoxelsEvery();  // "auto" resolved for this device
-  summary["frames"] = pipeline.framesProcessed();
-  summary["frames_per_second"] = runSeconds > 0 ? double(pipeline.framesProcessed()) / runSeconds : 0.0;
-  summary["scans_per_second"] = runSeconds > 0 ? double(c.scansMapped) / runSeconds : 0.0;
-  summary["data_seconds"] = dataSeconds;
-  summary["run_seconds"] = runSeconds;
-  summary["pipeline_seconds"] = pipelineSeconds;  // of run_seconds: in the pipeline (the rest: reading, waiting)
-  summary["realtime_factor"] = runSeconds > 0 ? dataSeconds / runSeconds : 0.0;
-  summary["export_seconds"] = exportSeconds;
-  summary["setup_seconds"] = setupSeconds;  // the pipeline's construction, before the first message
+nlohmann::json inputJson(const MapRunOptions& o, const drivers::sim::Simulator* sim) {
+  return o.input ? o.input->describe()
+       : sim     ? nlohmann::json{{"simulated", sim->setup().name}, {"duration_s", o.simulate->duration}}
+                 : nlohmann::json{{"bag", o.bag.string()}};
+}
+
+nlohmann::json stagesJson(const MappingPipeline& pipeline) {
   nlohmann::json stages = nlohmann::json::object();
   for (const auto& [name, t] : pipeline.stages()) {
     const double n = double(std::max<std::uint64_t>(t.calls, 1));
     stages[name] = {{"cpu_ms", t.cpuMs / n}, {"gpu_ms", t.gpuMs / n}, {"calls", t.calls}};
   }
-  summary["stages"] = stages;
+  return stages;
+}
+
+// The pipeline's, the map's and the input's counters with the outputs' counts.
+nlohmann::json countersJson(const MappingPipeline& pipeline, const MapRunOptions& o, const MapProducts& m) {
+  const PipelineCounters& c = pipeline.counters();
+  const PipelineQueue queue = pipeline.queue();
+  const gpu::VoxelMapCounters mc = pipeline.mapCounters();
+  const std::vector<MapPoint>& points = m.points;
+  const std::vector<Anomaly>& anomalies = m.anomalies;
   nlohmann::json counters = {{"imu_samples", c.imuSamples},
                              {"scans", c.scans},
                              {"scans_mapped", c.scansMapped},
@@ -210,6 +234,11 @@ nlohmann::json runMapping(gpu::Context& context, const MapRunOptions& o) {
                              {"fused_pairs", c.fusedPairs},
                              {"rgb_only_frames", c.rgbOnlyFrames},
                              {"map_voxel_passes", c.mapVoxelPasses},
+                             {"scan_only_submissions", c.scanOnlySubmissions},
+                             {"submissions", queue.submissions},
+                             {"host_waits", queue.hostWaits},
+                             {"frame_waits", queue.frameWaits},
+                             {"active_region_waits", queue.regionWaits},
                              {"map_voxels_coloured", c.mapVoxelsColoured},
                              {"thermal_only_frames", c.thermalOnlyFrames},
                              {"frames_without_pose", c.framesWithoutPose},
@@ -225,7 +254,7 @@ nlohmann::json runMapping(gpu::Context& context, const MapRunOptions& o) {
                              {"restores_deferred", mc.restoresDeferred},
                              {"saturated_samples", mc.saturated},
                              {"saturated_merges", mc.saturatedMerges},
-                             {"refined_centroids", refined},
+                             {"refined_centroids", m.refined},
                              {"restored_voxels", mc.restored},
                              {"oblique_views", mc.oblique},
                              {"map_grows", mc.grows},
@@ -240,22 +269,64 @@ nlohmann::json runMapping(gpu::Context& context, const MapRunOptions& o) {
   counters["skipped_samples"] = skippedTotal;
   counters["skipped"] = skipped;
   if (o.input) {
-    const nlohmann::json inputCounters = o.input->counters();
+    const nlohmann::json inputCounters = o.input->counters(pipeline.sync());
     for (const auto& [key, value] : inputCounters.items()) counters[key] = value;
   }
-  summary["counters"] = counters;
-  const MapMemory mem = pipeline.mapMemory();
-  summary["map_memory"] = {{"gpu_bytes", mem.gpuBytes},
-                           {"slots", mem.slots},
-                           {"gpu_voxels", mem.gpuVoxels},
-                           {"host_store_voxels", mem.hostStoreVoxels},
-                           {"bytes_per_slot", double(mem.gpuBytes) / double(std::max<std::size_t>(mem.slots, 1))},
-                           {"bytes_per_gpu_voxel", mem.gpuVoxels > 0 ? nlohmann::json(double(mem.gpuBytes) / double(mem.gpuVoxels))
-                                                                      : nlohmann::json(nullptr)}};
-  summary["outputs"] = files;
+  return counters;
+}
 
+nlohmann::json mapMemoryJson(const MapMemory& mem) {
+  return {{"gpu_bytes", mem.gpuBytes},
+          {"slots", mem.slots},
+          {"gpu_voxels", mem.gpuVoxels},
+          {"host_store_voxels", mem.hostStoreVoxels},
+          {"bytes_per_slot", double(mem.gpuBytes) / double(std::max<std::size_t>(mem.slots, 1))},
+          {"bytes_per_gpu_voxel", mem.gpuVoxels > 0 ? nlohmann::json(double(mem.gpuBytes) / double(mem.gpuVoxels))
+                                                     : nlohmann::json(nullptr)}};
+}
+
+// What summary.json says of a run, its accuracy aside.
+struct RunRecord {
+  const MapRunOptions& o;
+  const drivers::sim::Simulator* sim;
+  const MappingPipeline& pipeline;
+  const ReplayTimes& replay;
+  double setupSeconds, exportSeconds;
+  const MapProducts& map;
+  const nlohmann::json& files;
+};
+
+nlohmann::json summaryJson(const RunRecord& r) {
+  const MappingPipeline& pipeline = r.pipeline;
+  // For a bag the whole replay (reading and decoding included) is the pipeline's time; the
+  // simulator's rendering is not.
+  const double runSeconds = r.sim ? r.replay.pipelineSeconds : r.replay.wallSeconds;
+  const double dataSeconds = toSeconds(r.replay.lastStamp - r.replay.firstStamp);
+  nlohmann::json summary;
+  summary["input"] = inputJson(r.o, r.sim);
+  summary["pose_source"] = pipeline.poseSourceName();
+  summary["map_voxels_every"] = pipeline.mapVoxelsEvery();  // "auto" resolved for this device
+  summary["frames"] = pipeline.framesProcessed();
+  summary["frames_per_second"] = runSeconds > 0 ? double(pipeline.framesProcessed()) / runSeconds : 0.0;
+  summary["scans_per_second"] = runSeconds > 0 ? double(pipeline.counters().scansMapped) / runSeconds : 0.0;
+  summary["data_seconds"] = dataSeconds;
+  summary["run_seconds"] = runSeconds;
+  summary["pipeline_seconds"] = r.replay.pipelineSeconds;  // of run_seconds: in the pipeline (the rest: reading, waiting)
+  summary["realtime_factor"] = runSeconds > 0 ? dataSeconds / runSeconds : 0.0;
+  summary["export_seconds"] = r.exportSeconds;
+  summary["setup_seconds"] = r.setupSeconds;  // the pipeline's construction, before the first message
+  summary["stages"] = stagesJson(pipeline);
+  summary["counters"] = countersJson(pipeline, r.o, r.map);
+  summary["map_memory"] = mapMemoryJson(pipeline.mapMemory());
+  summary["outputs"] = r.files;
+  return summary;
+}
+
+// The folder with the ground truth to score against, if any: --truth; for an in-memory sequence
+// its truth, written here beside the outputs; for a bag its folder where it holds scene.ply.
+std::filesystem::path truthFolder(const MapRunOptions& o, const drivers::sim::Simulator* sim) {
   std::filesystem::path truth = o.truth;
-  if (truth.empty() && sim) {  // the truth of an in-memory sequence, written beside the outputs
+  if (truth.empty() && sim) {
     truth = o.out / "truth";
     std::filesystem::create_directories(truth);
     drivers::sim::writeGroundTruthTum(*sim, (truth / "groundtruth.tum").string());
@@ -263,10 +334,34 @@ nlohmann::json runMapping(gpu::Context& context, const MapRunOptions& o) {
     drivers::sim::writeAnomaliesJson(*sim, (truth / "anomalies_truth.json").string());
   }
   if (truth.empty() && !o.bag.empty() && std::filesystem::exists(o.bag.parent_path() / "scene.ply")) truth = o.bag.parent_path();
+  return truth;
+}
+
+}  // namespace
+
+nlohmann::json runMapping(gpu::Context& context, const MapRunOptions& o) {
+  std::optional<drivers::sim::Simulator> sim;
+  const Rig rig = openInput(o, sim);
+  const drivers::sim::Simulator* simulator = sim ? &*sim : nullptr;
+  std::unique_ptr<PoseSource> poses = makePoses(o, rig, simulator);
+  // Made before the first message (GPU buffers, the map's table), and timed apart from the run.
+  const auto setupStart = Clock::now();
+  MappingPipeline pipeline(context, rig, o.config, std::move(poses));
+  const double setupSeconds = secondsSince(setupStart);
+
+  const ReplayTimes replay = replayInput(pipeline, o, rig, simulator);
+
+  const auto exportStart = Clock::now();
+  const MapProducts map = buildMap(pipeline, o.config);
+  const nlohmann::json files = writeOutputs(context, pipeline, o, map);
+  const double exportSeconds = secondsSince(exportStart);
+
+  nlohmann::json summary = summaryJson({o, simulator, pipeline, replay, setupSeconds, exportSeconds, map, files});
+  const std::filesystem::path truth = truthFolder(o, simulator);
   if (!truth.empty()) {
-    summary["accuracy"] = accuracyJson(evaluate(points, anomalies, &pipeline.trajectory(), truth));
+    summary["accuracy"] = accuracyJson(evaluate(map.points, map.anomalies, &pipeline.trajectory(), truth));
   }
-  drivers::writeFileAtomically((o.out / "summary.json").string(), [&](std::ostream& out) { out << summary.dump(2) << "\n"; });
+  writeFileAtomically((o.out / "summary.json").string(), [&](std::ostream& out) { out << summary.dump(2) << "\n"; });
   return summary;
 }
 

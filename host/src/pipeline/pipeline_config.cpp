@@ -5,13 +5,109 @@
 #include <sstream>
 
 #include "core/error.hpp"
-#include "drivers/yaml_section.hpp"
-#include "host/colormap.hpp"
+#include "core/yaml_section.hpp"
+#include "core/colormap.hpp"
 
 namespace thermomap::host {
 namespace {
 
 void fail(const std::string& field, const std::string& why) { throw InputError(field + ": " + why); }
+
+void readMapSection(Section m, PipelineConfig& c) {
+  m.read("voxel_size", c.map.voxelSize);
+  m.read("initial_capacity", c.map.initialCapacity);
+  m.read("max_load", c.map.maxLoad);
+  m.read("active_radius", c.activeRadius);
+  m.read("active_region_every", c.activeRegionEvery);
+  m.read("evict_min_share", c.evictMinShare);
+  m.read("refine_centroids", c.refineCentroids);
+  m.finish();
+}
+
+void readFusionSection(Section f, PipelineConfig& c) {
+  gpu::FusionConfig& z = c.fusion;
+  f.read("k", z.k);
+  f.read("percentile_range", z.percentileRange);
+  f.read("p_low", z.pLow);
+  f.read("p_high", z.pHigh);
+  f.read("fixed_min", z.fixedMin);
+  f.read("fixed_max", z.fixedMax);
+  f.read("alpha", z.alpha);
+  double gap = double(z.resetGapNs) * 1e-9;
+  f.read("reset_gap", gap);
+  z.resetGapNs = std::int64_t(gap * 1e9);
+  f.read("per_pixel_weight", z.perPixelWeight);
+  f.read("w_hot", z.wHot);
+  f.read("w_base", z.wBase);
+  f.read("w_global", z.wGlobal);
+  f.read("min_region_area", z.minRegionArea);
+  f.read("scene_depth", z.sceneDepth);
+  f.read("colormap", c.colormap);
+  try {
+    z.colormap = colormapLut(parseColormap(c.colormap));
+  } catch (const std::exception& e) {
+    f.fail(f.field("colormap"), e.what());
+  }
+  f.finish();
+}
+
+// colourise.map_voxels_every: a count of frames, or "auto"; left as it is when absent.
+void readMapVoxelsEvery(Section& s, int& mapVoxelsEvery) {
+  std::string every;
+  s.read("map_voxels_every", every);
+  if (every == "auto") {
+    mapVoxelsEvery = PipelineConfig::kMapVoxelsAuto;
+  } else if (!every.empty()) {
+    const char* end = every.data() + every.size();
+    const auto [stop, error] = std::from_chars(every.data(), end, mapVoxelsEvery);
+    if (error != std::errc() || stop != end || mapVoxelsEvery < 0)
+      s.fail(s.field("map_voxels_every"), "has a bad value '" + every + "' (a count of frames >= 0, or auto)");
+  }
+}
+
+void readColouriseSection(Section s, PipelineConfig& c) {
+  gpu::ColouriseSettings& z = c.colourise;
+  s.read("min_range", z.minRange);
+  s.read("max_range", z.maxRange);
+  s.read("depth_tolerance", z.depthTolerance);
+  s.read("neighbourhood", z.neighbourhood);
+  s.read("border_margin", z.borderMargin);
+  s.read("range_weight_scale", z.rangeWeightScale);
+  s.read("deblur_iterations", c.deblurIterations);
+  readMapVoxelsEvery(s, c.mapVoxelsEvery);
+  s.read("map_voxels", c.mapVoxels);
+  s.read("map_max_incidence_deg", c.mapMaxIncidenceDeg);
+  s.read("map_depth_tolerance", c.mapDepthTolerance);
+  s.finish();
+}
+
+void readFramesSection(Section s, PipelineConfig& c) {
+  s.read("pair_tolerance", c.pairToleranceS);
+  s.finish();
+}
+
+void readAnomaliesSection(Section s, AnomalyConfig& a) {
+  s.read("hot_probability", a.hotProbability);
+  s.read("hot_strong_delta_k", a.hotStrongDeltaK);
+  s.read("hot_delta_k", a.hotDeltaK);
+  s.read("min_observations", a.minObservations);
+  s.read("min_voxels", a.minVoxels);
+  s.read("merge_gap", a.mergeGap);
+  s.read("cold_delta_k", a.coldDeltaK);
+  s.read("cold_radius", a.coldRadius);
+  s.read("cold_max_curvature", a.coldMaxCurvature);
+  s.read("cold_min_coherence", a.coldMinCoherence);
+  s.read("ring_m", a.ringM);
+  s.read("hot_ring_delta_k", a.hotRingDeltaK);
+  s.read("cold_ring_delta_k", a.coldRingDeltaK);
+  s.read("cold_max_luminance_ratio", a.coldMaxLuminanceRatio);
+  s.read("hot_max_luminance_ratio", a.hotMaxLuminanceRatio);
+  s.read("line_delta_k", a.lineDeltaK);
+  s.read("line_below_k", a.lineBelowK);
+  s.read("line_max_luminance_ratio", a.lineMaxLuminanceRatio);
+  s.read("line_min_length_m", a.lineMinLengthM);
+  s.finish();
+}
 
 }  // namespace
 
@@ -72,98 +168,12 @@ PipelineConfig parsePipelineYaml(const std::string& text, const std::string& sou
     throw InputError(source + ": not valid YAML: " + e.what());
   }
   if (!root || root.IsNull()) return c;
-  drivers::Section top(root, "", source);
-  if (top.has("map")) {
-    drivers::Section m = top.child("map");
-    m.read("voxel_size", c.map.voxelSize);
-    m.read("initial_capacity", c.map.initialCapacity);
-    m.read("max_load", c.map.maxLoad);
-    m.read("active_radius", c.activeRadius);
-    m.read("active_region_every", c.activeRegionEvery);
-    m.read("evict_min_share", c.evictMinShare);
-    m.read("refine_centroids", c.refineCentroids);
-    m.finish();
-  }
-  if (top.has("fusion")) {
-    drivers::Section f = top.child("fusion");
-    gpu::FusionConfig& z = c.fusion;
-    f.read("k", z.k);
-    f.read("percentile_range", z.percentileRange);
-    f.read("p_low", z.pLow);
-    f.read("p_high", z.pHigh);
-    f.read("fixed_min", z.fixedMin);
-    f.read("fixed_max", z.fixedMax);
-    f.read("alpha", z.alpha);
-    double gap = double(z.resetGapNs) * 1e-9;
-    f.read("reset_gap", gap);
-    z.resetGapNs = std::int64_t(gap * 1e9);
-    f.read("per_pixel_weight", z.perPixelWeight);
-    f.read("w_hot", z.wHot);
-    f.read("w_base", z.wBase);
-    f.read("w_global", z.wGlobal);
-    f.read("min_region_area", z.minRegionArea);
-    f.read("scene_depth", z.sceneDepth);
-    f.read("colormap", c.colormap);
-    try {
-      z.colormap = colormapLut(parseColormap(c.colormap));
-    } catch (const std::exception& e) {
-      f.fail(f.field("colormap"), e.what());
-    }
-    f.finish();
-  }
-  if (top.has("colourise")) {
-    drivers::Section s = top.child("colourise");
-    gpu::ColouriseSettings& z = c.colourise;
-    s.read("min_range", z.minRange);
-    s.read("max_range", z.maxRange);
-    s.read("depth_tolerance", z.depthTolerance);
-    s.read("neighbourhood", z.neighbourhood);
-    s.read("border_margin", z.borderMargin);
-    s.read("range_weight_scale", z.rangeWeightScale);
-    s.read("deblur_iterations", c.deblurIterations);
-    std::string every;  // a count of frames, or "auto"
-    s.read("map_voxels_every", every);
-    if (every == "auto") {
-      c.mapVoxelsEvery = PipelineConfig::kMapVoxelsAuto;
-    } else if (!every.empty()) {
-      const char* end = every.data() + every.size();
-      const auto [stop, error] = std::from_chars(every.data(), end, c.mapVoxelsEvery);
-      if (error != std::errc() || stop != end || c.mapVoxelsEvery < 0)
-        s.fail(s.field("map_voxels_every"), "has a bad value '" + every + "' (a count of frames >= 0, or auto)");
-    }
-    s.read("map_voxels", c.mapVoxels);
-    s.read("map_max_incidence_deg", c.mapMaxIncidenceDeg);
-    s.read("map_depth_tolerance", c.mapDepthTolerance);
-    s.finish();
-  }
-  if (top.has("frames")) {
-    drivers::Section s = top.child("frames");
-    s.read("pair_tolerance", c.pairToleranceS);
-    s.finish();
-  }
-  if (top.has("anomalies")) {
-    drivers::Section s = top.child("anomalies");
-    s.read("hot_probability", c.anomalies.hotProbability);
-    s.read("hot_strong_delta_k", c.anomalies.hotStrongDeltaK);
-    s.read("hot_delta_k", c.anomalies.hotDeltaK);
-    s.read("min_observations", c.anomalies.minObservations);
-    s.read("min_voxels", c.anomalies.minVoxels);
-    s.read("merge_gap", c.anomalies.mergeGap);
-    s.read("cold_delta_k", c.anomalies.coldDeltaK);
-    s.read("cold_radius", c.anomalies.coldRadius);
-    s.read("cold_max_curvature", c.anomalies.coldMaxCurvature);
-    s.read("cold_min_coherence", c.anomalies.coldMinCoherence);
-    s.read("ring_m", c.anomalies.ringM);
-    s.read("hot_ring_delta_k", c.anomalies.hotRingDeltaK);
-    s.read("cold_ring_delta_k", c.anomalies.coldRingDeltaK);
-    s.read("cold_max_luminance_ratio", c.anomalies.coldMaxLuminanceRatio);
-    s.read("hot_max_luminance_ratio", c.anomalies.hotMaxLuminanceRatio);
-    s.read("line_delta_k", c.anomalies.lineDeltaK);
-    s.read("line_below_k", c.anomalies.lineBelowK);
-    s.read("line_max_luminance_ratio", c.anomalies.lineMaxLuminanceRatio);
-    s.read("line_min_length_m", c.anomalies.lineMinLengthM);
-    s.finish();
-  }
+  Section top(root, "", source);
+  if (top.has("map")) readMapSection(top.child("map"), c);
+  if (top.has("fusion")) readFusionSection(top.child("fusion"), c);
+  if (top.has("colourise")) readColouriseSection(top.child("colourise"), c);
+  if (top.has("frames")) readFramesSection(top.child("frames"), c);
+  if (top.has("anomalies")) readAnomaliesSection(top.child("anomalies"), c.anomalies);
   top.finish();
   try {
     c.validate();

@@ -1,0 +1,44 @@
+// thermomap simulate: a simulated handheld-rig sequence (ROS1 bag) with its ground truth.
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+
+#include "core/error.hpp"
+#include "drivers/rig_yaml.hpp"
+#include "drivers/sim/recorder.hpp"
+#include "drivers/sim/simulator.hpp"
+#include "cli/commands.hpp"
+#include "sim_cli.hpp"
+
+namespace thermomap::host {
+
+Command addSimulateCommand(CLI::App& app, const GlobalOptions& /*options*/) {
+  struct Args {
+    SimArgs sim;
+    std::string out;
+  };
+  auto args = std::make_shared<Args>();
+  Command c;
+  c.app = app.add_subcommand("simulate", "Simulate the handheld rig in a built-in scene: a ROS1 bag with ground truth");
+  addSimOptions(*c.app, args->sim);
+  c.app->add_option("--out", args->out, "Output directory")->required();
+  c.app->add_option("--rig", args->sim.rig, "Rig YAML to simulate instead of the default rig");
+  c.run = [args] {
+    const drivers::sim::SimOptions o = toSimOptions(args->sim);
+
+    const auto start = std::chrono::steady_clock::now();
+    auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+    const drivers::sim::Simulator sim(o);  // validates everything before any output
+    std::cerr << "simulate: scene " << o.scene << " at " << args->sim.time << ", " << o.duration << " s, "
+              << lidarModelName(o.rig.lidar.model) << ", seed " << o.seed << "\n";
+    std::cerr << "simulate: scene and temperature field ready (" << elapsed() << " s)\n";
+    drivers::sim::writeSequence(sim, args->out, [&](double fraction, const std::string& note) {
+      std::fprintf(stderr, "simulate: %5.1f%% %s (%.1f s)\n", 100.0 * fraction, note.c_str(), elapsed());
+    });
+    std::cerr << "simulate: wrote " << args->out << " in " << elapsed() << " s\n";
+    return 0;
+  };
+  return c;
+}
+
+}  // namespace thermomap::host
