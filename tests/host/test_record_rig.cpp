@@ -70,6 +70,8 @@ std::string ousterRig(const fs::path& meta, int lidarPort, int imuPort, const st
 
 }  // namespace
 
+// Long on purpose: one live recording (the fake camera, the replayed Ouster, `thermomap record`)
+// takes seconds to set up, so every property of the one bag it writes is checked here in turn.
 TEST(RecordRig, OusterAndCameraIntoOneBag) {
   const fs::path dir = test::sharedData("ouster");
   THERMOMAP_REQUIRE_SHARED_DATA(dir);
