@@ -160,6 +160,9 @@ target_compile_definitions(test_lidar_camera PRIVATE THERMOMAP_SHARED_DATA="${TH
 thermomap_add_test(test_mapping SOURCES host/test_mapping_pipeline.cpp host/test_anomalies.cpp host/test_pipeline_config.cpp
           host/test_surface.cpp
   LIBS thermomap_host)
+thermomap_add_test(test_frame_pairer SOURCES host/test_frame_pairer.cpp LIBS thermomap_host)
+# The pairer is internal to the pipeline: the test includes its header from there.
+target_include_directories(test_frame_pairer PRIVATE ${PROJECT_SOURCE_DIR}/host/src/pipeline)
 thermomap_add_test(test_calibrate_extrinsics_cli SOURCES host/test_calibrate_extrinsics_cli.cpp
   LIBS thermomap_drivers thermomap_core ${OpenCV_LIBS})
 target_include_directories(test_calibrate_extrinsics_cli SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
