@@ -14,19 +14,10 @@
 namespace thermomap::gpu {
 namespace {
 
-struct FillPush {
-  std::uint32_t count;
-  float scale, offset;
-};
-struct ScalePush {
-  std::uint32_t count;
-  float factor;
-};
-
-KernelDesc fillDesc(std::uint32_t localSize = 64) {
-  return {"test_fill_index", {Access::Write}, sizeof(FillPush), localSize, {}};
-}
-KernelDesc scaleDesc() { return {"test_scale", {Access::Read, Access::Write}, sizeof(ScalePush), 128, {}}; }
+using test_kernels::FillPush;
+using test_kernels::fillDesc;
+using test_kernels::ScalePush;
+using test_kernels::scaleDesc;
 
 // The kernels above are the test library's (tests/gpu/shaders), not the product's.
 class StreamTest : public test::GpuTest {

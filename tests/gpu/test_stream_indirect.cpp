@@ -25,14 +25,8 @@ struct CountPush {
 struct IndirectFillPush {
   std::uint32_t countWord, offset;
 };
-struct FillPush {
-  std::uint32_t count;
-  float scale, offset;
-};
-struct ScalePush {
-  std::uint32_t count;
-  float factor;
-};
+using test_kernels::FillPush;
+using test_kernels::ScalePush;
 
 constexpr std::uint32_t kUntouched = 0xdeadbeefu;
 
@@ -157,8 +151,8 @@ TEST_F(IndirectTest, AnIndirectReadGetsItsBarrierAfterAnUnrelatedOne) {
   Buffer<std::uint32_t> counts(context(), 1, "counts"), first(context(), n, "first"), second(context(), n, "second");
   Buffer<float> a(context(), n, "a"), b(context(), n, "b");
   counts.upload(std::vector<std::uint32_t>{n});
-  Kernel fill(context(), {"test_fill_index", {Access::Write}, sizeof(FillPush), 64, {}});
-  Kernel scale(context(), {"test_scale", {Access::Read, Access::Write}, sizeof(ScalePush), 128, {}});
+  Kernel fill(context(), test_kernels::fillDesc());
+  Kernel scale(context(), test_kernels::scaleDesc());
   Kernel indirectFill(context(), indirectFillDesc(128));
   IndirectCount indirect(context());
   Stream s(context());
