@@ -19,6 +19,11 @@ add_executable(bench_lio bench_lio.cpp)
 target_link_libraries(bench_lio PRIVATE thermomap_lio thermomap_drivers benchmark::benchmark)
 thermomap_target_defaults(bench_lio)
 
+# The anomaly detector's precision and recall over random yards mapped end to end.
+add_executable(bench_random_scenes bench_random_scenes.cpp)
+target_link_libraries(bench_random_scenes PRIVATE thermomap_host thermomap_gpu thermomap_drivers benchmark::benchmark)
+thermomap_target_defaults(bench_random_scenes)
+
 # Targetless LiDAR-camera calibration against the simulator's true rig.
 add_executable(bench_calibration bench_calibration.cpp)
 target_link_libraries(bench_calibration PRIVATE thermomap_estimator thermomap_drivers benchmark::benchmark)
@@ -30,3 +35,8 @@ thermomap_target_defaults(bench_calibration)
 add_executable(bench_bags bench_bags.cpp)
 target_link_libraries(bench_bags PRIVATE thermomap_drivers benchmark::benchmark)
 thermomap_target_defaults(bench_bags)
+
+# The simulator's rendering speed on a box scene and on the process plant.
+add_executable(bench_simulator bench_simulator.cpp)
+target_link_libraries(bench_simulator PRIVATE thermomap_drivers benchmark::benchmark)
+thermomap_target_defaults(bench_simulator)

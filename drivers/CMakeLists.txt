@@ -15,6 +15,8 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
 find_package(ZLIB REQUIRED)  # CRC-32 of MCAP records
+find_package(embree 3 REQUIRED)  # the simulator's ray casting
+find_package(tinyobjloader REQUIRED)  # meshes in scene files
 
 thermomap_add_library(thermomap_drivers
   SOURCES
@@ -57,6 +59,7 @@ thermomap_add_library(thermomap_drivers
     src/pcap_reader.cpp
     src/pointcloud2.cpp
     src/recorded_radiometry.cpp
+    src/recorded_thermal_status.cpp
     src/ros/bag_check.cpp
     src/ros/definitions.cpp
     src/ros/image_messages.cpp
@@ -66,21 +69,40 @@ thermomap_add_library(thermomap_drivers
     src/sensor_message.cpp
     src/sim/camera_renderer.cpp
     src/sim/environment.cpp
+    src/sim/handheld_route.cpp
     src/sim/lidar_pattern.cpp
+    src/sim/lidar_returns.cpp
+    src/sim/mesh_file.cpp
+    src/sim/plant_route.cpp
     src/sim/playback.cpp
+    src/sim/primitives.cpp
     src/sim/recorder.cpp
+    src/sim/route.cpp
+    src/sim/route_trajectory.cpp
     src/sim/scene.cpp
+    src/sim/scene_embree.cpp
+    src/sim/scene_plant.cpp
+    src/sim/scene_random.cpp
     src/sim/scene_yaml.cpp
+    src/sim/scene_zones.cpp
+    src/sim/scene_yaml_fields.cpp
+    src/sim/scene_yaml_primitives.cpp
     src/sim/scenes.cpp
     src/sim/simulator.cpp
+    src/sim/site_materials.cpp
+    src/sim/surface.cpp
     src/sim/texture.cpp
+    src/sim/thermal_camera_effects.cpp
     src/sim/thermal_model.cpp
     src/sim/trajectory.cpp
+    src/sim/walk_visibility.cpp
     src/thermal_radiometry.cpp
+    src/thermal_status.cpp
   PUBLIC_DEPS thermomap_core
   PRIVATE_DEPS yaml-cpp nlohmann_json::nlohmann_json Threads::Threads ${rosbag_storage_LIBRARIES} ${sensor_msgs_LIBRARIES}
     ${OpenCV_LIBS} BZip2::BZip2 ${THERMOMAP_ROSLZ4}
-    ${THERMOMAP_PCAP} SQLite::SQLite3 PkgConfig::ZSTD PkgConfig::LZ4 ZLIB::ZLIB)
+    ${THERMOMAP_PCAP} SQLite::SQLite3 PkgConfig::ZSTD PkgConfig::LZ4 ZLIB::ZLIB embree
+    tinyobjloader::tinyobjloader_double)
 target_include_directories(thermomap_drivers PRIVATE src)
 # rosbag's headers are not warning-clean; as SYSTEM headers they do not trip -Werror.
 target_include_directories(thermomap_drivers SYSTEM PRIVATE ${rosbag_storage_INCLUDE_DIRS} ${sensor_msgs_INCLUDE_DIRS}

@@ -8,6 +8,7 @@ thermomap_add_library(thermomap_host
   SOURCES
     src/device_report.cpp
     src/map_export.cpp
+    src/isolated_voxels.cpp
     src/map_compare.cpp
     src/compare_grid.cpp
     src/cloud_io.cpp
@@ -20,16 +21,20 @@ thermomap_add_library(thermomap_host
     src/cli_parse.cpp
     src/image_io.cpp
     src/pipeline/frame_pairer.cpp
+    src/pipeline/frozen_frames.cpp
     src/pipeline/pipeline_config.cpp
     src/pipeline/given_poses.cpp
     src/pipeline/mapping_pipeline.cpp
     src/pipeline/mapping_run.cpp
     src/pipeline/odometry_poses.cpp
+    src/pipeline/levelling.cpp
     src/anomalies.cpp
     src/cold_lines.cpp
     src/surface.cpp
+    src/surface_temperature.cpp
     src/eval/scene_mesh.cpp
     src/eval/map_eval.cpp
+    src/eval/gravity_error.cpp
     src/georef.cpp
     src/georef_proj.cpp
     src/georef_json.cpp

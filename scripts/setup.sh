@@ -15,6 +15,7 @@ packages=(
   librosbag-storage-dev libsensor-msgs-dev python3-rosbag python3-sensor-msgs python3-numpy
   libceres-dev libnanoflann-dev libpcap-dev libaravis-dev aravis-tools libusb-1.0-0-dev
   libsqlite3-dev sqlite3 libzstd-dev liblz4-dev zstd
+  libembree-dev libtinyobjloader-dev
   chromium fonts-liberation
   libproj-dev proj-bin
   clang-14 libclang-rt-14-dev

@@ -22,7 +22,8 @@ function(thermomap_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ${ARG_PROPERTIES})
 endfunction()
 
-thermomap_add_test(test_core SOURCES core/test_camera_model.cpp core/test_image.cpp core/test_colormap.cpp core/test_atomic_file.cpp core/test_ply.cpp LIBS thermomap_core thermomap_reference)
+thermomap_add_test(test_core SOURCES core/test_camera_model.cpp core/test_image.cpp core/test_colormap.cpp core/test_atomic_file.cpp core/test_ply.cpp
+  core/test_radiometry.cpp LIBS thermomap_core thermomap_reference)
 # Kernels only the runtime's tests dispatch: a shader library of their own, not in the product.
 thermomap_add_shader_library(thermomap_test_shaders FUNCTION testShaders INCLUDE_DIR ${PROJECT_SOURCE_DIR}/shaders
   SHADERS gpu/shaders/test_fill_index.comp gpu/shaders/test_scale.comp gpu/shaders/test_count_below.comp
@@ -43,7 +44,7 @@ target_compile_definitions(test_estimator PRIVATE THERMOMAP_SHARED_DATA="${THERM
 # LiDAR-inertial odometry: the pieces, then whole simulated walks with noise on (the trajectory
 # evaluation is core's: these tests need none of the GPU side).
 thermomap_add_test(test_lio
-  SOURCES estimator/test_lio_pieces.cpp estimator/test_lio_sim.cpp estimator/test_lio_input.cpp
+  SOURCES estimator/test_lio_pieces.cpp estimator/test_lio_sim.cpp estimator/test_lio_input.cpp estimator/test_lio_gravity.cpp
   LIBS thermomap_lio thermomap_drivers)
 thermomap_add_test(test_lio_cli SOURCES estimator/test_lio_cli.cpp
   LIBS thermomap_drivers nlohmann_json::nlohmann_json)
@@ -69,9 +70,16 @@ thermomap_add_test(test_renderer SOURCES gpu/test_renderer.cpp LIBS thermomap_gp
 find_package(nlohmann_json 3 REQUIRED)
 thermomap_add_test(test_drivers
   SOURCES drivers/test_rig_yaml.cpp drivers/test_sim_geometry.cpp drivers/test_sim_cameras.cpp
-          drivers/test_sim_recording.cpp drivers/test_scene_yaml.cpp
+          drivers/test_sim_recording.cpp drivers/test_scene_yaml.cpp drivers/test_sim_motion.cpp
   LIBS thermomap_drivers thermomap_core nlohmann_json::nlohmann_json)
 target_compile_definitions(test_drivers PRIVATE THERMOMAP_BAG_SUMMARY="${CMAKE_CURRENT_SOURCE_DIR}/drivers/bag_summary.py")
+# The simulated LiDAR's returns (the model is internal to the simulator): dropout, mixed pixels.
+thermomap_add_test(test_lidar_returns SOURCES drivers/test_lidar_returns.cpp LIBS thermomap_drivers thermomap_core)
+target_include_directories(test_lidar_returns PRIVATE ${PROJECT_SOURCE_DIR}/drivers/src)
+# The scene's ray caster against closed forms, its surface fields, and the scene YAML's primitives.
+thermomap_add_test(test_scene_primitives
+  SOURCES drivers/test_scene_primitives.cpp drivers/test_scene_yaml_primitives.cpp
+  LIBS thermomap_drivers thermomap_core)
 # PCL's own CMake config re-finds all of VTK (rendering, X11, GLEW) and breaks the configure, so
 # its PCD and PLY readers are found by hand: headers and libpcl_io / libpcl_io_ply (the PLY
 # parser under pcl::PLYReader) / libpcl_common only.
@@ -132,6 +140,14 @@ target_compile_definitions(test_ouster_convert PRIVATE THERMOMAP_SHARED_DATA="${
   THERMOMAP_EXE="$<TARGET_FILE:thermomap>" THERMOMAP_BAG_SUMMARY="${CMAKE_CURRENT_SOURCE_DIR}/drivers/bag_summary.py")
 add_dependencies(test_ouster_convert thermomap)
 thermomap_add_test(test_thermal_radiometry SOURCES drivers/test_thermal_radiometry.cpp LIBS thermomap_drivers thermomap_core)
+# The generated scenes (plant, random:SEED) and the emissivity zones written beside the truth.
+thermomap_add_test(test_sim_scenes SOURCES drivers/test_sim_scenes.cpp LIBS thermomap_drivers thermomap_core)
+target_include_directories(test_sim_scenes PRIVATE ${PROJECT_SOURCE_DIR}/drivers/src)
+# The simulated thermal camera's flat-field corrections, drift and vignetting (the model is
+# internal to the simulator), and the FFC status recorded beside its images.
+thermomap_add_test(test_thermal_camera SOURCES drivers/test_thermal_effects.cpp drivers/test_thermal_status.cpp
+  LIBS thermomap_drivers thermomap_core)
+target_include_directories(test_thermal_camera PRIVATE ${PROJECT_SOURCE_DIR}/drivers/src)
 thermomap_add_test(test_bag_reader_conventions SOURCES drivers/test_bag_reader_conventions.cpp
   LIBS thermomap_drivers thermomap_core nlohmann_json::nlohmann_json ${OpenCV_LIBS})
 target_include_directories(test_bag_reader_conventions SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
@@ -199,9 +215,10 @@ target_compile_definitions(test_lidar_camera PRIVATE THERMOMAP_SHARED_DATA="${TH
 
 # The mapping pipeline: simulated walks through the whole GPU path, the semantic layer.
 thermomap_add_test(test_mapping SOURCES host/test_mapping_pipeline.cpp host/test_anomalies.cpp host/test_pipeline_config.cpp
-          host/test_surface.cpp
+          host/test_surface.cpp host/test_mapping_frozen_frames.cpp host/test_surface_temperature.cpp
   LIBS thermomap_host)
-thermomap_add_test(test_frame_pairer SOURCES host/test_frame_pairer.cpp LIBS thermomap_host)
+thermomap_add_test(test_frame_pairer SOURCES host/test_frame_pairer.cpp host/test_frozen_frames.cpp LIBS thermomap_host)
+thermomap_add_test(test_gravity_error SOURCES host/test_gravity_error.cpp LIBS thermomap_host)
 thermomap_add_test(test_georef SOURCES host/test_georef.cpp LIBS thermomap_host)
 target_compile_definitions(test_georef PRIVATE THERMOMAP_EXE="$<TARGET_FILE:thermomap>")
 add_dependencies(test_georef thermomap)

@@ -49,6 +49,29 @@ void validateCamera(const RigCamera& c, const std::string& name) {
   require(!c.infoTopic.empty(), name + ".info_topic", "must not be empty");
 }
 
+void validateThermalEffects(const ThermalCameraEffects& e) {
+  requireNonNegative(e.driftK, "thermal.effects.drift_k");
+  requireNonNegative(e.vignettingK, "thermal.effects.vignetting_k");
+  requireNonNegative(e.ffcMaxIntervalS, "thermal.effects.ffc_max_interval_s");
+  if (e.ffcMaxIntervalS == 0) return;  // no corrections
+  requirePositive(e.ffcDurationS, "thermal.effects.ffc_duration_s");
+  // A correction ends before the next begins, so a frozen frame repeats a live one.
+  require(std::isfinite(e.ffcMinIntervalS) && e.ffcMinIntervalS > e.ffcDurationS, "thermal.effects.ffc_min_interval_s",
+          "must exceed ffc_duration_s (" + std::to_string(e.ffcDurationS) + "), got " + std::to_string(e.ffcMinIntervalS));
+  require(e.ffcMaxIntervalS >= e.ffcMinIntervalS, "thermal.effects.ffc_max_interval_s",
+          "must be 0 (no corrections) or at least ffc_min_interval_s (" + std::to_string(e.ffcMinIntervalS) + "), got " +
+              std::to_string(e.ffcMaxIntervalS));
+}
+
+void validateReturns(const LidarReturnSettings& r) {
+  requireNonNegative(r.detectionRangeM, "lidar.returns.detection_range_m");
+  require(std::isfinite(r.beamDivergenceDeg) && r.beamDivergenceDeg >= 0 && r.beamDivergenceDeg <= 5,
+          "lidar.returns.beam_divergence_deg", "must be in [0, 5], got " + std::to_string(r.beamDivergenceDeg));
+  require(std::isfinite(r.mixedProbability) && r.mixedProbability >= 0 && r.mixedProbability <= 1,
+          "lidar.returns.mixed_pixel_probability", "must be in [0, 1], got " + std::to_string(r.mixedProbability));
+  requirePositive(r.mixedMinSeparationM, "lidar.returns.mixed_pixel_min_separation_m");
+}
+
 }  // namespace
 
 void Rig::validate() const {
@@ -64,6 +87,7 @@ void Rig::validate() const {
   requirePositive(lidar.maxRange, "lidar.max_range");
   require(!lidar.topic.empty(), "lidar.topic", "must not be empty");
   requireRigid(lidar.T_I_L, "lidar.T_I_L");
+  validateReturns(lidar.returns);
   validateCamera(rgb, "rgb");
   validateCamera(thermal, "thermal");
   require(rgb.encoding == PixelFormat::Rgb8 || rgb.encoding == PixelFormat::BayerRggb8, "rgb.encoding",
@@ -73,6 +97,7 @@ void Rig::validate() const {
   requireRigid(thermal.T_cam_L, "thermal.T_T_L");
   require(std::isfinite(radiometry.gain) && radiometry.gain > 0, "thermal.radiometry.gain", "must be positive");
   require(std::isfinite(radiometry.offset), "thermal.radiometry.offset", "must be finite");
+  validateThermalEffects(thermalEffects);
 }
 
 namespace {
@@ -101,6 +126,8 @@ Rig defaultRig(LidarModel model) {
   if (model == LidarModel::Spinning32) {
     rig.lidar.topic = "/points_raw";
     rig.lidar.pointsPerSecond = 576000.0;  // 32 beams x 1800 columns x 10 Hz
+    rig.lidar.returns.detectionRangeM = 50.0;  // an OS1-32: 40 m for 10 % at 90 % detection
+    rig.lidar.returns.beamDivergenceDeg = 0.2;
   }
   rig.lidar.T_I_L.translation() = Eigen::Vector3d(0.04, 0.0, 0.07);
   rig.lidar.T_I_L.linear() = Eigen::AngleAxisd(0.01, Eigen::Vector3d::UnitZ()).toRotationMatrix();

@@ -66,6 +66,23 @@ void readOuster(Section& s, RigOuster& o) {
     s.fail(s.field("imu_port"), "must differ from lidar_port (" + std::to_string(o.lidarPort) + ")");
 }
 
+// thermal.effects: the simulated camera's flat-field corrections, drift and vignetting.
+void readThermalEffects(Section& s, ThermalCameraEffects& e) {
+  s.read("ffc_min_interval_s", e.ffcMinIntervalS);
+  s.read("ffc_max_interval_s", e.ffcMaxIntervalS);
+  s.read("ffc_duration_s", e.ffcDurationS);
+  s.read("drift_k", e.driftK);
+  s.read("vignetting_k", e.vignettingK);
+}
+
+// lidar.returns: the simulated sensor's detection threshold and mixed pixels.
+void readLidarReturns(Section& s, LidarReturnSettings& r) {
+  s.read("detection_range_m", r.detectionRangeM);
+  s.read("beam_divergence_deg", r.beamDivergenceDeg);
+  s.read("mixed_pixel_probability", r.mixedProbability);
+  s.read("mixed_pixel_min_separation_m", r.mixedMinSeparationM);
+}
+
 }  // namespace
 
 Rig parseRigYaml(const std::string& text, const std::string& source) {
@@ -113,6 +130,11 @@ Rig parseRigYaml(const std::string& text, const std::string& source) {
       readOuster(o, rig.lidar.ouster);
       o.finish();
     }
+    if (s.has("returns")) {
+      Section r = s.child("returns");
+      readLidarReturns(r, rig.lidar.returns);
+      r.finish();
+    }
     s.finish();
   }
   if (top.has("rgb")) {
@@ -128,6 +150,11 @@ Rig parseRigYaml(const std::string& text, const std::string& source) {
       r.read("gain", rig.radiometry.gain);
       r.read("offset", rig.radiometry.offset);
       r.finish();
+    }
+    if (s.has("effects")) {
+      Section e = s.child("effects");
+      readThermalEffects(e, rig.thermalEffects);
+      e.finish();
     }
     s.finish();
   }
@@ -214,6 +241,13 @@ std::string rigToYaml(const Rig& rig) {
   out << YAML::Key << "max_range" << YAML::Value << number(rig.lidar.maxRange);
   out << YAML::Key << "time_offset_ns" << YAML::Value << rig.lidar.timeOffset;
   emitTransform(out, "T_I_L", rig.lidar.T_I_L);
+  const LidarReturnSettings& lr = rig.lidar.returns;
+  out << YAML::Key << "returns" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "detection_range_m" << YAML::Value << number(lr.detectionRangeM);
+  out << YAML::Key << "beam_divergence_deg" << YAML::Value << number(lr.beamDivergenceDeg);
+  out << YAML::Key << "mixed_pixel_probability" << YAML::Value << number(lr.mixedProbability);
+  out << YAML::Key << "mixed_pixel_min_separation_m" << YAML::Value << number(lr.mixedMinSeparationM);
+  out << YAML::EndMap;
   if (!rig.lidar.ouster.metadata.empty()) {  // only rigs with a live Ouster
     const RigOuster& o = rig.lidar.ouster;
     out << YAML::Key << "ouster" << YAML::Value << YAML::BeginMap;
@@ -232,6 +266,14 @@ std::string rigToYaml(const Rig& rig) {
   out << YAML::Key << "radiometry" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "gain" << YAML::Value << number(rig.radiometry.gain);
   out << YAML::Key << "offset" << YAML::Value << number(rig.radiometry.offset);
+  out << YAML::EndMap;
+  const ThermalCameraEffects& e = rig.thermalEffects;
+  out << YAML::Key << "effects" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "ffc_min_interval_s" << YAML::Value << number(e.ffcMinIntervalS);
+  out << YAML::Key << "ffc_max_interval_s" << YAML::Value << number(e.ffcMaxIntervalS);
+  out << YAML::Key << "ffc_duration_s" << YAML::Value << number(e.ffcDurationS);
+  out << YAML::Key << "drift_k" << YAML::Value << number(e.driftK);
+  out << YAML::Key << "vignetting_k" << YAML::Value << number(e.vignettingK);
   out << YAML::EndMap << YAML::EndMap;
   out << YAML::EndMap;
   return std::string("# thermomap rig: T_A_B maps frame B to A; degC = gain * count + offset\n") + out.c_str() + "\n";

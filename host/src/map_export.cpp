@@ -46,7 +46,8 @@ ply::Header mapHeader(std::size_t count, bool withColoured, const std::vector<Sc
   const auto add = [&](const std::string& name, Type type) { vertex.properties.push_back({name, type, std::nullopt}); };
   for (const char* name : {"x", "y", "z"}) add(name, Type::Float32);
   for (const char* name : {"red", "green", "blue"}) add(name, Type::UInt8);
-  for (const char* name : {"temperature", "temperature_std", "temperature_min", "temperature_max", "hot_probability"})
+  for (const char* name : {"temperature", "temperature_std", "temperature_min", "temperature_max",
+                           "apparent_temperature", "hot_probability"})
     add(name, Type::Float32);
   add("observations", Type::UInt32);
   add("points", Type::UInt32);
@@ -76,6 +77,7 @@ std::vector<MapPoint> compactMap(const std::vector<gpu::VoxelRecord>& voxels, do
     p.temperatureStd = static_cast<float>(v.temperatureStd());
     p.temperatureMin = static_cast<float>(v.temperatureMin());
     p.temperatureMax = static_cast<float>(v.temperatureMax());
+    p.apparentTemperature = p.temperature;
     p.hotProbability = static_cast<float>(v.hotProbability());
     p.observations = v.extra.w;
     p.points = v.geo.x;
@@ -104,7 +106,8 @@ void writePly(const std::filesystem::path& path, const std::vector<MapPoint>& po
     for (std::size_t i = 0; i < points.size(); ++i) {
       const MapPoint& p = points[i];
       w.put(p.position.x).put(p.position.y).put(p.position.z).put(p.rgb.x).put(p.rgb.y).put(p.rgb.z);
-      w.put(p.temperature).put(p.temperatureStd).put(p.temperatureMin).put(p.temperatureMax).put(p.hotProbability);
+      w.put(p.temperature).put(p.temperatureStd).put(p.temperatureMin).put(p.temperatureMax);
+      w.put(p.apparentTemperature).put(p.hotProbability);
       w.put(p.observations).put(p.points);
       if (withColoured) w.put(p.coloured() ? 1 : 0);
       for (const ScalarField& s : scalars) w.put(s.second[i]);
@@ -115,12 +118,12 @@ void writePly(const std::filesystem::path& path, const std::vector<MapPoint>& po
 void writePcd(const std::filesystem::path& path, const std::vector<MapPoint>& points) {
   std::ostringstream h;
   h << "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\n"
-    << "FIELDS x y z rgb temperature temperature_std hot_probability observations\n"
-    << "SIZE 4 4 4 4 4 4 4 4\nTYPE F F F U F F F U\nCOUNT 1 1 1 1 1 1 1 1\n"
+    << "FIELDS x y z rgb temperature temperature_std apparent_temperature hot_probability observations\n"
+    << "SIZE 4 4 4 4 4 4 4 4 4\nTYPE F F F U F F F F U\nCOUNT 1 1 1 1 1 1 1 1 1\n"
     << "WIDTH " << points.size() << "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " << points.size()
     << "\nDATA binary\n";
   std::vector<char> body;
-  body.reserve(points.size() * 32);
+  body.reserve(points.size() * 36);
   for (const MapPoint& p : points) {
     put(body, p.position.x);
     put(body, p.position.y);
@@ -128,6 +131,7 @@ void writePcd(const std::filesystem::path& path, const std::vector<MapPoint>& po
     put(body, (std::uint32_t(p.rgb.x) << 16) | (std::uint32_t(p.rgb.y) << 8) | std::uint32_t(p.rgb.z));
     put(body, p.temperature);
     put(body, p.temperatureStd);
+    put(body, p.apparentTemperature);
     put(body, p.hotProbability);
     put(body, p.observations);
   }
@@ -154,6 +158,7 @@ void writeVtp(const std::filesystem::path& path, const std::vector<MapPoint>& po
     return a;
   };
   auto temperature = floats("temperature"), stddev = floats("temperature_std"), hot = floats("hot_probability");
+  auto apparent = floats("apparent_temperature");
   vtkNew<vtkTypeUInt32Array> obs;
   obs->SetName("observations");
   obs->SetNumberOfTuples(static_cast<vtkIdType>(points.size()));
@@ -166,6 +171,7 @@ void writeVtp(const std::filesystem::path& path, const std::vector<MapPoint>& po
     rgb->SetTypedTuple(id, c);
     temperature->SetValue(id, p.temperature);
     stddev->SetValue(id, p.temperatureStd);
+    apparent->SetValue(id, p.apparentTemperature);
     hot->SetValue(id, p.hotProbability);
     obs->SetValue(id, p.observations);
   }
@@ -176,6 +182,7 @@ void writeVtp(const std::filesystem::path& path, const std::vector<MapPoint>& po
   poly->GetPointData()->SetScalars(rgb);
   poly->GetPointData()->AddArray(temperature);
   poly->GetPointData()->AddArray(stddev);
+  poly->GetPointData()->AddArray(apparent);
   poly->GetPointData()->AddArray(hot);
   poly->GetPointData()->AddArray(obs);
   vtkNew<vtkXMLPolyDataWriter> writer;
@@ -211,6 +218,8 @@ std::vector<MapPoint> readMapPly(const std::filesystem::path& path) {
     p.temperatureStd = float(col("temperature_std", i, nan));
     p.temperatureMin = float(col("temperature_min", i, nan));
     p.temperatureMax = float(col("temperature_max", i, nan));
+    // Maps written before the surface temperature carry the camera's reading as `temperature`.
+    p.apparentTemperature = float(col("apparent_temperature", i, p.temperature));
     p.hotProbability = float(col("hot_probability", i, 0));
     p.observations = std::uint32_t(col("observations", i, 0));
     p.points = std::uint32_t(col("points", i, 1));

@@ -36,6 +36,8 @@ def cloud(msg):
 def main(path):
     with rosbag.Bag(path) as bag:
         for topic, msg, t in bag.read_messages():
+            if not hasattr(msg, "header"):
+                continue  # std_msgs/String beside the images (a camera's status): not sensor data
             entry = {"topic": topic, "type": msg._type, "stamp": msg.header.stamp.to_nsec()}
             if msg._type == "sensor_msgs/PointCloud2":
                 entry.update(cloud(msg))

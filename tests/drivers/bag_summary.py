@@ -1,7 +1,7 @@
 """Summarise a ROS1 bag with Debian's python3-rosbag, as an independent reader of what
 thermomap's BagWriter wrote. Prints one JSON object: per topic the message type, count, first
-and last header stamps (ns), and details of the first message (PointCloud2 fields, image size
-and encoding, CameraInfo model). The C++ test compares it with the simulator's settings."""
+and last header stamps (ns; bag times for messages without a header), and details of the first
+message (PointCloud2 fields, image size and encoding, CameraInfo model, String data). The C++ test compares it with the simulator's settings."""
 import json
 import sys
 
@@ -14,9 +14,9 @@ def main(path):
         info = bag.get_type_and_topic_info().topics
         for topic, meta in info.items():
             topics[topic] = {"type": meta.msg_type, "count": meta.message_count, "stamps": []}
-        for topic, msg, _ in bag.read_messages():
+        for topic, msg, t in bag.read_messages():
             entry = topics[topic]
-            entry["stamps"].append(msg.header.stamp.to_nsec())
+            entry["stamps"].append(msg.header.stamp.to_nsec() if hasattr(msg, "header") else t.to_nsec())
             if "first" in entry:
                 continue
             if entry["type"] == "sensor_msgs/PointCloud2":
@@ -30,6 +30,8 @@ def main(path):
             elif entry["type"] == "sensor_msgs/CameraInfo":
                 entry["first"] = {"width": msg.width, "height": msg.height, "model": msg.distortion_model,
                                   "K": list(msg.K), "D": list(msg.D)}
+            elif entry["type"] == "std_msgs/String":
+                entry["first"] = {"data": msg.data}
             elif entry["type"] == "sensor_msgs/Imu":
                 entry["first"] = {"gyro": [msg.angular_velocity.x, msg.angular_velocity.y, msg.angular_velocity.z],
                                   "accel": [msg.linear_acceleration.x, msg.linear_acceleration.y,

@@ -71,10 +71,10 @@ TEST(SceneYaml, BadInputNamesTheField) {
   EXPECT_EQ(error("materials:\n  - {name: a}\nboxes:\n  - {min: [0,0,0], max: [1,1,1], material: a, cell: 0}\n"),
             "scene.yaml: boxes[0].cell: must be positive");
   EXPECT_EQ(error("anomalies:\n  - {kind: fire}\n"),
-            "scene.yaml: anomalies[0].kind: unknown kind 'fire' (expected hot_spot, cold_damp or crack)");
+            "scene.yaml: anomalies[0].kind: unknown kind 'fire' (expected hot_spot, cold_damp, crack or hot_pipe)");
   EXPECT_EQ(error("materials:\n  - {name: a, emissivity: 1.5}\n"), "scene.yaml: materials[0].emissivity: must be in (0, 1]");
   EXPECT_NE(error("boxes: [\n").find("scene.yaml: malformed YAML at line"), std::string::npos);
-  EXPECT_EQ(error("materials: []\n"), "scene.yaml: boxes: a scene needs at least one box");
+  EXPECT_EQ(error("materials: []\n"), "scene.yaml: boxes: a scene needs at least one primitive");
   try {
     buildScene("/nonexistent/scene.yaml");
     FAIL();

@@ -152,12 +152,14 @@ DayStats dayStats(double hour) {
   DayStats s;
   s.air = sim.environment().airTemperature;
   int ng = 0, nw = 0;
-  for (const FaceGrid& f : sim.setup().scene.faces()) {
+  const Scene& scene = sim.setup().scene;
+  for (const Surface& f : scene.surfaces()) {
     s.field.insert(s.field.end(), f.temperature.begin(), f.temperature.end());
-    const Box& b = sim.setup().scene.boxes()[static_cast<std::size_t>(f.box)];
-    if (f.box == 0 && f.axis == 2 && f.sign > 0)
+    const int face = static_cast<int>(&f - scene.surfaces().data()) - 6 * f.primitive;  // boxes: six each
+    const Box& b = std::get<Box>(scene.primitives()[static_cast<std::size_t>(f.primitive)]);
+    if (f.primitive == 0 && face == 5)  // the paving's top
       for (float t : f.temperature) s.meanGround += static_cast<double>(t), ++ng;
-    if (f.box == 3 && f.axis == 1 && f.sign < 0 && b.lo.y() == 12.0)  // the back wall's open face
+    if (f.primitive == 3 && face == 2 && b.lo.y() == 12.0)  // the back wall's open face
       for (float t : f.temperature) s.meanWall += static_cast<double>(t), ++nw;
   }
   s.meanGround /= ng;

@@ -90,6 +90,7 @@ TEST(SimLidar, LongRangeReturnsFromTheFarWall) {
 TEST(SimLidar, RangeNoiseHasTheConfiguredSigma) {
   drivers::sim::SimOptions o = test::noiseFreeOptions("plaza", LidarModel::Avia, 1.0);
   o.noiseFree = false;
+  o.rig.lidar.returns.mixedProbability = 0;  // range noise alone: mixed points lie off every surface
   const Simulator noisy(o);
   const PointCloud cloud = noisy.lidarScan(4);
   const Nanoseconds start = cloud.stamp - o.startStamp;
@@ -177,7 +178,7 @@ TEST(SimLidar, GlassReturnsOnlyAtSteepIncidence) {
       const Eigen::Vector3d dir = T_S_L.linear() * cloud.points[i].cast<double>().normalized();
       const Hit hit = scene.intersect(T_S_L.translation(), dir, 1e4);
       ASSERT_TRUE(hit.valid());
-      if (!scene.materials()[static_cast<std::size_t>(scene.boxes()[static_cast<std::size_t>(hit.box)].material)].glass)
+      if (!scene.materialOf(hit).glass)
         continue;
       ++glass;
       if (std::abs(hit.normal.dot(dir)) < 0.5) ++grazingGlass;

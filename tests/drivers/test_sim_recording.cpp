@@ -15,6 +15,7 @@
 #include "drivers/sim/recorder.hpp"
 #include "drivers/sim/simulator.hpp"
 #include "drivers/sim_fixture.hpp"
+#include "drivers/thermal_status.hpp"
 #include "support/run_command.hpp"
 
 using namespace thermomap;
@@ -57,12 +58,12 @@ Simulator* Recording::sim_ = nullptr;
 
 }  // namespace
 
-TEST_F(Recording, WritesExactlyTheFiveFiles) {
+TEST_F(Recording, WritesExactlyTheSixFiles) {
   std::vector<std::string> names;
   for (const auto& e : fs::directory_iterator(dir_)) names.push_back(e.path().filename().string());
   std::sort(names.begin(), names.end());
-  EXPECT_EQ(names, (std::vector<std::string>{"anomalies_truth.json", "groundtruth.tum", "rig.yaml", "scene.ply",
-                                             "sequence.bag"}));
+  EXPECT_EQ(names, (std::vector<std::string>{"anomalies_truth.json", "emissivity_zones.yaml", "groundtruth.tum", "rig.yaml",
+                                             "scene.ply", "sequence.bag"}));
 }
 
 TEST_F(Recording, PythonRosbagReadsTopicsTypesCountsAndRates) {
@@ -81,6 +82,7 @@ TEST_F(Recording, PythonRosbagReadsTopicsTypesCountsAndRates) {
       {rig.rgb.infoTopic, "sensor_msgs/CameraInfo", 20, 10},
       {rig.thermal.imageTopic, "sensor_msgs/Image", 17, 10},  // 1.0-1.25 s outage: frames 10 11 12
       {rig.thermal.infoTopic, "sensor_msgs/CameraInfo", 17, 10},
+      {drivers::thermalStatusTopic(rig.thermal.imageTopic), "std_msgs/String", 1, 0},  // idle: no correction in 2 s
   };
   ASSERT_EQ(bag.size(), expected.size()) << json;
   for (const Expect& e : expected) {
@@ -106,6 +108,10 @@ TEST_F(Recording, PythonRosbagReadsTopicsTypesCountsAndRates) {
   EXPECT_EQ(bag[rig.thermal.imageTopic]["first"]["encoding"], "mono16");
   EXPECT_EQ(bag[rig.thermal.imageTopic]["first"]["step"], 1280);
   EXPECT_EQ(bag[rig.thermal.infoTopic]["first"]["model"], "plumb_bob");
+  const nlohmann::json status =
+      nlohmann::json::parse(bag[drivers::thermalStatusTopic(rig.thermal.imageTopic)]["first"]["data"].get<std::string>());
+  EXPECT_EQ(status, nlohmann::json::parse(R"({"ffc": "idle", "stamp_ns": )" +
+                                          std::to_string(sim_->options().startStamp + rig.thermal.timeOffset) + "}"));
   EXPECT_DOUBLE_EQ(bag[rig.thermal.infoTopic]["first"]["K"][0].get<double>(), rig.thermal.model.fx);
   EXPECT_DOUBLE_EQ(bag[rig.thermal.infoTopic]["first"]["D"][0].get<double>(), rig.thermal.model.k1);
   // At rest-ish walking the accelerometer reads about one g.
@@ -160,9 +166,9 @@ TEST_F(Recording, ScenePlyIsBinaryWithTemperatureAndColour) {
             std::string::npos);
   EXPECT_NE(header.find("property list uchar int vertex_indices"), std::string::npos);
   std::size_t vertices = 0, allFaces = 0;
-  for (const FaceGrid& f : sim_->setup().scene.faces()) {
-    vertices += f.temperature.size();
-    allFaces += static_cast<std::size_t>(2 * f.nu * f.nv);
+  for (const Surface& f : sim_->setup().scene.surfaces()) {
+    vertices += f.vertices.size();
+    allFaces += f.triangles.size();
   }
   EXPECT_NE(header.find("element vertex " + std::to_string(vertices) + "\n"), std::string::npos);
   EXPECT_NE(header.find("property uchar blue\nproperty float apparent_temperature\n"), std::string::npos);
@@ -190,8 +196,8 @@ TEST_F(Recording, ScenePlyIsBinaryWithTemperatureAndColour) {
     badFaces += bad;
     if (bad) continue;
     const Eigen::Vector3d c = T_S_W * ((vertex(idx[0]) + vertex(idx[1]) + vertex(idx[2])) / 3.0);
-    for (const Box& b : sim_->setup().scene.boxes())
-      if ((c.array() > b.lo.array() + 1e-3).all() && (c.array() < b.hi.array() - 1e-3).all()) {
+    for (const Primitive& p : sim_->setup().scene.primitives())
+      if (inside(p, c, 1e-3)) {
         ++buried;
         break;
       }
@@ -199,7 +205,9 @@ TEST_F(Recording, ScenePlyIsBinaryWithTemperatureAndColour) {
   EXPECT_EQ(badFaces, 0u);
   EXPECT_LT(buried, faces / 100);
   // Fine tessellation where the field varies: the walker's surroundings have 10 cm edges.
-  EXPECT_LE(sim_->setup().scene.faces()[5].du, 0.1 + 1e-12);  // paving top face
+  const Surface& pavingTop = sim_->setup().scene.surfaces()[5];
+  EXPECT_LE(pavingTop.edgeU.norm() / pavingTop.nu, 0.1 + 1e-12);
+  EXPECT_LE(pavingTop.edgeV.norm() / pavingTop.nv, 0.1 + 1e-12);
 }
 
 TEST(SimDeterminism, SameSeedSameDataOtherSeedOtherNoise) {
@@ -233,7 +241,7 @@ std::string simError(const std::function<void(SimOptions&)>& change) {
 }  // namespace
 
 TEST(SimBadInput, OneClearErrorNamingTheField) {
-  EXPECT_EQ(simError([](SimOptions& o) { o.scene = "moon"; }), "scene: unknown scene 'moon' (known: plaza, hall, or a scene .yaml file)");
+  EXPECT_EQ(simError([](SimOptions& o) { o.scene = "moon"; }), "scene: unknown scene 'moon' (known: plaza, hall, plant, random:SEED, or a scene .yaml file)");
   EXPECT_NE(simError([](SimOptions& o) { o.rig.rgb.model.width = 0; }).find("rgb.image_width must be positive"),
             std::string::npos);
   EXPECT_NE(simError([](SimOptions& o) { o.rig.thermal.rateHz = -10; }).find("thermal.rate_hz must be positive"),

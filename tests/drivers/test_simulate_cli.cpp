@@ -79,10 +79,11 @@ TEST(SimulateCli, BadInputIsOneClearLine) {
     std::string args, message;
   };
   for (const Case& c : std::vector<Case>{
-           {"--scene moon", "thermomap: scene: unknown scene 'moon' (known: plaza, hall, or a scene .yaml file)\n"},
+           {"--scene moon", "thermomap: scene: unknown scene 'moon' (known: plaza, hall, plant, random:SEED, or a scene .yaml file)\n"},
            {"--time 7pm", "thermomap: --time: expected HH:MM between 00:00 and 23:59, got '7pm'\n"},
            {"--duration 0", "thermomap: simulate: duration must be in (0, 3600] seconds, got 0\n"},
            {"--lidar hdl64", "thermomap: --lidar: unknown model 'hdl64' (expected avia or spinning32)\n"},
+           {"--motion run", "thermomap: --motion: unknown motion 'run' (expected walk or handheld)\n"},
            {"--outage radar:1:2",
             "thermomap: --outage: expected SENSOR:START:END with SENSOR imu|lidar|rgb|thermal, got 'radar:1:2'\n"},
        }) {

@@ -23,13 +23,13 @@ inline void addChessboards(drivers::sim::SceneSetup& setup, double y0) {
     double x, y, z;  // board centre; the board faces -y
   };
   for (const Place& p : {Place{-1.2, y0 + 3.2, 1.3}, Place{0.7, y0 + 3.6, 1.9}, Place{2.4, y0 + 3.0, 1.1}}) {
-    s.addBox({{p.x - t.width / 2, p.y, p.z - t.height / 2}, {p.x + t.width / 2, p.y + 0.02, p.z + t.height / 2}, white,
-              0.1, 0.0});
+    s.addBox(drivers::sim::makeBox({p.x - t.width / 2, p.y, p.z - t.height / 2}, {p.x + t.width / 2, p.y + 0.02, p.z + t.height / 2}, white,
+              0.1, 0.0));
     for (int i = 0; i < t.cols; ++i)
       for (int j = 0; j < t.rows; ++j) {
         if ((i + j) % 2) continue;
         const double x = p.x + (i - t.cols / 2.0) * t.square, z = p.z + (j - t.rows / 2.0) * t.square;
-        s.addBox({{x, p.y - 0.002, z}, {x + t.square, p.y, z + t.square}, black, 0.05, 12.0});
+        s.addBox(drivers::sim::makeBox({x, p.y - 0.002, z}, {x + t.square, p.y, z + t.square}, black, 0.05, 12.0));
       }
   }
   s.finalize();

@@ -125,7 +125,7 @@ TEST_F(BagFormats, SimulateWritesEachFormatWhole) {
     EXPECT_EQ(info["salvaged"], false);
     EXPECT_EQ(info["lost_bytes"], 0);
     EXPECT_EQ(info["recovered_messages"], 0);
-    EXPECT_EQ(info["messages"], 626);  // 501 IMU samples at 200 Hz, 25 of each of the other five topics
+    EXPECT_EQ(info["messages"], 627);  // 501 IMU samples at 200 Hz, 25 of each of the other five topics, one thermal status
   }
   const thermomap::test::CliResult bad = runThermomap("simulate --format bag --out " + (*root_ / "never").string());
   EXPECT_EQ(bad.code, 2) << bad.output;
@@ -165,7 +165,7 @@ TEST_F(BagFormats, MapsAreBitIdenticalAcrossFormats) {
 
 TEST_F(BagFormats, BagInfoListsTheSameMessagesInEveryFormat) {
   const std::vector<nlohmann::json> ros1 = messagesOf(bag("ros1"));
-  ASSERT_EQ(ros1.size(), 626u);
+  ASSERT_EQ(ros1.size(), 627u);
   for (const nlohmann::json& m : ros1)
     for (const char* key : {"topic", "type", "log_time_ns", "publish_time_ns", "sequence", "size"})
       ASSERT_TRUE(m.contains(key)) << key << " missing in " << m.dump();
@@ -179,7 +179,7 @@ TEST_F(BagFormats, BagInfoListsTheSameMessagesInEveryFormat) {
   }
   // --data: the bytes in hex, as long as the size says.
   const std::vector<nlohmann::json> withData = messagesOf(bag("mcap"), "--data");
-  ASSERT_EQ(withData.size(), 626u);
+  ASSERT_EQ(withData.size(), 627u);
   for (const nlohmann::json& m : withData)
     ASSERT_EQ(m["data_hex"].get<std::string>().size(), 2 * m["size"].get<std::size_t>());
   // CDR: the encapsulation header of little-endian CDR first.
@@ -197,7 +197,7 @@ TEST_F(BagFormats, CutRecordingsAreMappedWithTheWarningAndRepairedWhole) {
     ASSERT_EQ(info["salvaged"], true) << info.dump(2);
     const std::uint64_t recovered = info["recovered_messages"];
     EXPECT_GT(recovered, 300u);
-    EXPECT_LT(recovered, 626u);
+    EXPECT_LT(recovered, 627u);
     EXPECT_EQ(info["messages"], recovered);
     EXPECT_EQ(info["data_end"].get<std::uint64_t>() + info["lost_bytes"].get<std::uint64_t>(), fs::file_size(cut));
 

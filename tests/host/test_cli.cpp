@@ -1,6 +1,8 @@
 // The command-line program as a user runs it: output and exit codes.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "support/run_cli.hpp"
@@ -53,6 +55,28 @@ TEST(Cli, UnknownFeatureInThermomapDisableIsAUsageError) {
   const CliResult bad = run("devices", "THERMOMAP_DISABLE=warp-drive");
   EXPECT_EQ(bad.code, 2);
   EXPECT_NE(bad.output.find("THERMOMAP_DISABLE: unknown feature 'warp-drive'"), std::string::npos) << bad.output;
+}
+
+// map's radiometric flags and emissivity zones are read before anything is simulated or opened.
+TEST(Cli, MapRadiometryFlagsAndSiteAreCheckedBeforeTheRun) {
+  const std::string out = " --out " + (std::filesystem::temp_directory_path() / "thermomap_cli_radiometry").string();
+  const CliResult e = run("map --emissivity 1.5" + out);
+  EXPECT_EQ(e.code, 2);
+  EXPECT_NE(e.output.find("map: --emissivity must be in (0, 1]"), std::string::npos) << e.output;
+  const CliResult t = run("map --reflected-temperature warm" + out);
+  EXPECT_EQ(t.code, 2);
+  EXPECT_NE(t.output.find("map: --reflected-temperature must be degrees C above -273.15 or auto, not 'warm'"),
+            std::string::npos) << t.output;
+  const std::filesystem::path site = std::filesystem::temp_directory_path() / "thermomap_cli_zones.yaml";
+  std::ofstream(site) << "zones:\n  - {name: tank, emissivity: 2, cylinder: {a: [0, 0, 0], b: [0, 0, 1], radius: 1}}\n";
+  const CliResult z = run("map --site " + site.string() + out);
+  EXPECT_EQ(z.code, 1);
+  EXPECT_NE(z.output.find(site.string() + ": zones[0].emissivity: must be in (0, 1], not 2"), std::string::npos) << z.output;
+  const CliResult missing = run("map --site /nonexistent/zones.yaml" + out);
+  EXPECT_EQ(missing.code, 1);
+  EXPECT_NE(missing.output.find("/nonexistent/zones.yaml: cannot open the emissivity zones"), std::string::npos)
+      << missing.output;
+  std::filesystem::remove(site);
 }
 
 }  // namespace

@@ -53,6 +53,7 @@ std::vector<MapPoint> samplePoints() {
     m.temperatureStd = hasT ? unit(rng) : std::numeric_limits<float>::quiet_NaN();
     m.temperatureMin = m.temperature - 1;
     m.temperatureMax = m.temperature + 1;
+    m.apparentTemperature = hasT ? m.temperature - 0.5f * unit(rng) : std::numeric_limits<float>::quiet_NaN();
     m.hotProbability = unit(rng);
     m.observations = std::uint32_t(i * 7);
     m.points = std::uint32_t(i + 1);
@@ -91,6 +92,7 @@ TEST(MapExport, PlyReadsBackWithVtkAndItsBinaryLayoutIsExact) {
   for (std::size_t i = 0; i < pts.size(); ++i) {
     ASSERT_TRUE(sameFloat(back[i].temperature, double(pts[i].temperature)));
     ASSERT_TRUE(sameFloat(back[i].temperatureStd, double(pts[i].temperatureStd)));
+    ASSERT_TRUE(sameFloat(back[i].apparentTemperature, double(pts[i].apparentTemperature)));
     ASSERT_EQ(back[i].hotProbability, pts[i].hotProbability);
     ASSERT_EQ(back[i].observations, pts[i].observations);
     ASSERT_EQ(back[i].points, pts[i].points);
@@ -98,9 +100,9 @@ TEST(MapExport, PlyReadsBackWithVtkAndItsBinaryLayoutIsExact) {
   std::ifstream raw(dir / "map.ply", std::ios::binary);
   const std::string bytes((std::istreambuf_iterator<char>(raw)), {});
   const std::size_t body = bytes.find("end_header\n") + 11;
-  ASSERT_EQ(bytes.size() - body, pts.size() * 43) << "43 bytes per vertex, little-endian, no padding";
+  ASSERT_EQ(bytes.size() - body, pts.size() * 47) << "47 bytes per vertex, little-endian, no padding";
   float t6;
-  std::memcpy(&t6, &bytes[body + 6 * 43 + 15], 4);
+  std::memcpy(&t6, &bytes[body + 6 * 47 + 15], 4);
   EXPECT_EQ(t6, pts[6].temperature) << "temperature follows x y z (12 bytes) and red green blue (3 bytes)";
   for (const auto& e : std::filesystem::directory_iterator(dir))
     EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << "temporary file left: " << e.path();
@@ -141,9 +143,9 @@ TEST(MapExport, PlyReadsBackWithPclEveryProperty) {
   ASSERT_EQ(reader.read((dir / "map.ply").string(), blob), 0);
   ASSERT_EQ(std::size_t(blob.width) * blob.height, pts.size());
   const BlobFields f{blob};
-  const std::vector<std::string> expected = {"hot_probability", "observations",    "points",          "rgb",
-                                             "temperature",     "temperature_max", "temperature_min", "temperature_std",
-                                             "x",               "y",               "z"};
+  const std::vector<std::string> expected = {"apparent_temperature", "hot_probability", "observations",    "points",
+                                             "rgb",                  "temperature",     "temperature_max", "temperature_min",
+                                             "temperature_std",      "x",               "y",               "z"};
   ASSERT_EQ(f.names(), expected) << "every property of the file, none unchecked";
   for (std::size_t i = 0; i < pts.size(); ++i) {
     const MapPoint& e = pts[i];
@@ -158,6 +160,7 @@ TEST(MapExport, PlyReadsBackWithPclEveryProperty) {
     ASSERT_TRUE(sameFloat(f.value<float>("temperature_std", i), double(e.temperatureStd))) << i;
     ASSERT_TRUE(sameFloat(f.value<float>("temperature_min", i), double(e.temperatureMin))) << i;
     ASSERT_TRUE(sameFloat(f.value<float>("temperature_max", i), double(e.temperatureMax))) << i;
+    ASSERT_TRUE(sameFloat(f.value<float>("apparent_temperature", i), double(e.apparentTemperature))) << i;
     ASSERT_EQ(f.value<float>("hot_probability", i), e.hotProbability) << i;
     ASSERT_EQ(f.value<std::uint32_t>("observations", i), e.observations) << i;
     ASSERT_EQ(f.value<std::uint32_t>("points", i), e.points) << i;
@@ -206,10 +209,11 @@ TEST(MapExport, VtpReadsBackWithVtkXmlReader) {
   EXPECT_EQ(poly->GetNumberOfVerts(), vtkIdType(pts.size()));
   vtkDataArray* t = poly->GetPointData()->GetArray("temperature");
   vtkDataArray* s = poly->GetPointData()->GetArray("temperature_std");
+  vtkDataArray* a = poly->GetPointData()->GetArray("apparent_temperature");
   vtkDataArray* h = poly->GetPointData()->GetArray("hot_probability");
   vtkDataArray* o = poly->GetPointData()->GetArray("observations");
   vtkDataArray* rgb = poly->GetPointData()->GetArray("RGB");
-  ASSERT_TRUE(t && s && h && o && rgb);
+  ASSERT_TRUE(t && s && a && h && o && rgb);
   for (vtkIdType i = 0; i < poly->GetNumberOfPoints(); ++i) {
     const MapPoint& e = pts[std::size_t(i)];
     double p[3];
@@ -217,6 +221,7 @@ TEST(MapExport, VtpReadsBackWithVtkXmlReader) {
     ASSERT_EQ(float(p[0]), e.position.x);
     ASSERT_TRUE(sameFloat(e.temperature, t->GetTuple1(i)));
     ASSERT_TRUE(sameFloat(e.temperatureStd, s->GetTuple1(i)));
+    ASSERT_TRUE(sameFloat(e.apparentTemperature, a->GetTuple1(i)));
     ASSERT_EQ(double(e.hotProbability), h->GetTuple1(i));
     ASSERT_EQ(double(e.observations), o->GetTuple1(i));
     ASSERT_EQ(double(e.rgb.y), rgb->GetComponent(i, 1));
@@ -234,8 +239,8 @@ TEST(MapExport, PcdReadsBackWithPcl) {
   pcl::PointCloud<pcl::PointXYZRGB> xyzrgb;
   pcl::fromPCLPointCloud2(blob, xyzrgb);
   const BlobFields f{blob};
-  const std::vector<std::string> expected = {"hot_probability", "observations",    "rgb", "temperature",
-                                             "temperature_std", "x",               "y",   "z"};
+  const std::vector<std::string> expected = {"apparent_temperature", "hot_probability", "observations", "rgb",
+                                             "temperature",          "temperature_std", "x",            "y",   "z"};
   ASSERT_EQ(f.names(), expected) << "every field of the file, none unchecked";
   for (std::size_t i = 0; i < pts.size(); ++i) {
     const MapPoint& e = pts[i];
@@ -247,6 +252,7 @@ TEST(MapExport, PcdReadsBackWithPcl) {
     ASSERT_EQ(xyzrgb[i].b, e.rgb.z);
     ASSERT_TRUE(sameFloat(f.value<float>("temperature", i), double(e.temperature))) << i;
     ASSERT_TRUE(sameFloat(f.value<float>("temperature_std", i), double(e.temperatureStd))) << i;
+    ASSERT_TRUE(sameFloat(f.value<float>("apparent_temperature", i), double(e.apparentTemperature))) << i;
     ASSERT_EQ(f.value<float>("hot_probability", i), e.hotProbability) << i;
     ASSERT_EQ(f.value<std::uint32_t>("observations", i), e.observations) << i;
   }

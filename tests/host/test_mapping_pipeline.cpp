@@ -1,7 +1,7 @@
 // The mapping pipeline on short simulated walks, with the true trajectory as the pose source so
 // these tests judge the mapping itself (the odometry has its own tests and the end-to-end CLI
-// test runs it): geometry against the scene mesh, temperature against what the thermal camera
-// sees, colour, counters, and the redundancy cases (a camera failing mid-run).
+// test runs it): geometry against the scene mesh, apparent temperature against what the thermal
+// camera sees, colour, counters, and the redundancy cases (a camera failing mid-run).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -89,9 +89,10 @@ TEST_F(MappingPipelineTest, MapsGeometryColourAndTemperatureOfAShortWalk) {
   // Geometry: voxel centroids on the mesh (2 cm range noise averages down inside a 5 cm voxel).
   EXPECT_LT(r.accuracy.mapRms, 0.02);
   EXPECT_LT(r.accuracy.mapP95, 0.03);
-  // Temperature through the thermal camera's own grid: most observed surface voxels within 1 K.
+  // Temperature through the thermal camera's own grid: most observed surface voxels within 1 K
+  // of what the camera sees there (compactMap's points keep the camera's reading).
   EXPECT_GT(r.accuracy.temperatureVoxels, 5000u);
-  EXPECT_GT(r.accuracy.temperatureWithin1K, 0.9);
+  EXPECT_GT(r.accuracy.apparentWithin1K, 0.9);
   // Colour: the map's RGB close to the noise-free levels.
   EXPECT_GT(r.accuracy.rgbVoxels, 5000u);
   EXPECT_LT(r.accuracy.rgbMae, 20.0);
@@ -160,7 +161,7 @@ TEST_F(MappingPipelineTest, MapVoxelsInViewAreColouredToo) {
   for (const gpu::VoxelRecord& v : withMap.voxels) samplesMap += v.extra.w;
   EXPECT_GT(double(samplesMap), 1.5 * double(samplesScan));
   EXPECT_GT(withMap.accuracy.temperatureVoxels, scanOnly.accuracy.temperatureVoxels);
-  EXPECT_GT(withMap.accuracy.temperatureWithin1K, 0.9);
+  EXPECT_GT(withMap.accuracy.apparentWithin1K, 0.9);
   EXPECT_LT(withMap.accuracy.rgbMae, 20.0);
   // The default passes (colourise.map_max_incidence_deg 45, map_depth_tolerance 0.005): only
   // voxels with a normal, not seen too obliquely; the scan passes are untouched (their points
@@ -259,7 +260,7 @@ TEST_F(MappingPipelineTest, ThermalCameraFailingMidRunLeavesRgbAndGeometry) {
   EXPECT_GT(lateColoured, late / 3);  // the rest lie outside the RGB camera's view
   EXPECT_GT(earlyWithTemperature, early / 2);
   EXPECT_LT(r.accuracy.mapRms, 0.02);
-  EXPECT_GT(r.accuracy.temperatureWithin1K, 0.9);
+  EXPECT_GT(r.accuracy.apparentWithin1K, 0.9);
 }
 
 TEST_F(MappingPipelineTest, RgbCameraFailingMidRunLeavesThermalAndGeometry) {
@@ -279,7 +280,7 @@ TEST_F(MappingPipelineTest, RgbCameraFailingMidRunLeavesThermalAndGeometry) {
   EXPECT_GT(late, 500u);
   EXPECT_EQ(lateColoured, 0u);
   EXPECT_GT(lateWithTemperature, late / 3);  // the rest lie outside the thermal camera's view
-  EXPECT_GT(r.accuracy.temperatureWithin1K, 0.9);
+  EXPECT_GT(r.accuracy.apparentWithin1K, 0.9);
   EXPECT_LT(r.accuracy.mapRms, 0.02);
 }
 

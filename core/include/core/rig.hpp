@@ -33,6 +33,16 @@ struct RigOuster {
   int lidarPort = -1, imuPort = -1;     // -1: the metadata's udp_port_lidar, udp_port_imu
 };
 
+// How the simulated LiDAR's echoes are detected and merged (rig YAML lidar.returns); the
+// simulator turns dropout and mixed pixels off in noise-free runs. Echo power is taken as
+// reflectance x cos(incidence) / range^2, summed over the beam's footprint.
+struct LidarReturnSettings {
+  double detectionRangeM = 190.0;    // half the echoes of a 10 % target at normal incidence detected here; 0: all
+  double beamDivergenceDeg = 0.25;   // full angle of the footprint; 0: a thin ray, no mixed pixels
+  double mixedProbability = 0.7;     // share of footprints on a depth edge that return one range in between
+  double mixedMinSeparationM = 0.3;  // surfaces nearer than this in depth make no edge
+};
+
 struct RigLidar {
   LidarModel model = LidarModel::Avia;
   std::string topic = "/livox/lidar";
@@ -44,6 +54,7 @@ struct RigLidar {
   Nanoseconds timeOffset = 0;         // recorded stamp = true time + timeOffset
   Eigen::Isometry3d T_I_L = Eigen::Isometry3d::Identity();
   RigOuster ouster;
+  LidarReturnSettings returns;
 };
 
 struct RigCamera {
@@ -70,12 +81,24 @@ struct ThermalRadiometry {
   double toCount(double celsius) const { return (celsius - offset) / gain; }
 };
 
+// What the simulated thermal camera does besides its NETD (RigCamera::noise), as uncooled cores
+// do: a flat-field correction now and then (the shutter closes, the image freezes and the camera
+// flags it), an offset that drifts between corrections, and a fixed radial fall-off. The mapper
+// does not use these; 0 turns each off.
+struct ThermalCameraEffects {
+  double ffcMinIntervalS = 30.0, ffcMaxIntervalS = 180.0;  // between corrections, drawn per seed; max 0: none
+  double ffcDurationS = 0.3;  // how long the image stays frozen
+  double driftK = 0.2;        // the offset reaches at most this before a correction resets it to 0
+  double vignettingK = 0.2;   // this much colder at the corner farthest from the principal point
+};
+
 struct Rig {
   RigImu imu;
   RigLidar lidar;
   RigCamera rgb;      // T_cam_L is T_C_L
   RigCamera thermal;  // T_cam_L is T_T_L
   ThermalRadiometry radiometry;
+  ThermalCameraEffects thermalEffects;  // the simulator's (rig YAML thermal.effects)
 
   // Throws InputError naming the field ("rgb.image_width", "imu.rate_hz") when a setting is
   // impossible: zero size, non-positive rate, negative noise, non-rigid extrinsic.

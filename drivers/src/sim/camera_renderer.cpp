@@ -30,21 +30,6 @@ CameraRenderer::CameraRenderer(const CameraModel& model) : model_(model) {
                          std::to_string(y) + ")");
       rays_[static_cast<std::size_t>(y * model_.width + x)] = Eigen::Vector3d(xn.x(), xn.y(), 1.0).normalized();
     }
-  const int tilesX = (model_.width + kTile - 1) / kTile, tilesY = (model_.height + kTile - 1) / kTile;
-  for (int ty = 0; ty < tilesY; ++ty)
-    for (int tx = 0; tx < tilesX; ++tx) {
-      const int x0 = tx * kTile, y0 = ty * kTile;
-      const int x1 = std::min(x0 + kTile, model_.width) - 1, y1 = std::min(y0 + kTile, model_.height) - 1;
-      Eigen::Vector3d axis = (ray(x0, y0) + ray(x1, y0) + ray(x0, y1) + ray(x1, y1)).normalized();
-      double half = 0;
-      // The tile border (sampled every 4 pixels) bounds the tile's rays.
-      for (int x = x0; x <= x1; x += 4)
-        for (int y : {y0, y1}) half = std::max(half, std::acos(std::min(1.0, axis.dot(ray(x, y)))));
-      for (int y = y0; y <= y1; y += 4)
-        for (int x : {x0, x1}) half = std::max(half, std::acos(std::min(1.0, axis.dot(ray(x, y)))));
-      half = std::max(half, std::acos(std::min(1.0, axis.dot(ray(x1, y1)))));
-      cones_.push_back({axis, half * 1.05 + 2.0 / model_.fx});
-    }
 }
 
 }  // namespace thermomap::drivers::sim

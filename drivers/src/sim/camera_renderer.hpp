@@ -1,7 +1,7 @@
 #pragma once
 // Ray casting for a distorted pinhole camera: one ray per pixel centre (the exact inverse of
-// CameraModel::distort, precomputed), traced per 32x32 tile against only the boxes whose
-// bounding spheres reach the tile's cone. Global shutter: one pose per frame.
+// CameraModel::distort, precomputed), traced through the scene's Embree geometry in 32x32 tiles
+// (neighbouring rays share the traversal's cache). Global shutter: one pose per frame.
 #include <Eigen/Geometry>
 #include <vector>
 
@@ -27,25 +27,24 @@ class CameraRenderer {
     const Eigen::Matrix3d R = T_S_C.linear();
     const Eigen::Vector3d origin = T_S_C.translation();
     parallelFor(tiles, 4, [&](int tile) {
-      std::vector<Scene::Candidate> candidates;
-      const Cone& cone = cones_[static_cast<std::size_t>(tile)];
-      scene.coneCandidates(origin, R * cone.axis, cone.halfAngle, candidates);
       const int x0 = (tile % tilesX) * kTile, y0 = (tile / tilesX) * kTile;
+      Eigen::Vector3d dirs[kPacket];
+      Hit hits[kPacket];
       for (int y = y0; y < std::min(y0 + kTile, model_.height); ++y)
-        for (int x = x0; x < std::min(x0 + kTile, model_.width); ++x)
-          shade(x, y, scene.intersectBoxes(origin, R * ray(x, y), maxRange, candidates));
+        for (int xs = x0; xs < std::min(x0 + kTile, model_.width); xs += kPacket) {
+          const int n = std::min(kPacket, std::min(x0 + kTile, model_.width) - xs);
+          for (int i = 0; i < n; ++i) dirs[i] = R * ray(xs + i, y);
+          scene.intersect16(origin, dirs, n, maxRange, hits);
+          for (int i = 0; i < n; ++i) shade(xs + i, y, hits[i]);
+        }
     });
   }
 
  private:
   static constexpr int kTile = 32;
-  struct Cone {
-    Eigen::Vector3d axis;
-    double halfAngle;
-  };
+  static constexpr int kPacket = 16;  // rays per Embree packet: a row segment of a tile
   CameraModel model_;
   std::vector<Eigen::Vector3d> rays_;
-  std::vector<Cone> cones_;
 };
 
 }  // namespace thermomap::drivers::sim

@@ -7,7 +7,6 @@ namespace thermomap::drivers::sim {
 
 namespace {
 constexpr double kDeg = M_PI / 180.0;
-constexpr double kKelvin = 273.15;
 }  // namespace
 
 Environment environmentAt(double hour) {
@@ -30,17 +29,6 @@ Environment environmentAt(double hour) {
   e.skyTemperature = e.airTemperature - 22.0;
   e.reflectedTemperature = e.airTemperature - 8.0;
   return e;
-}
-
-double apparentTemperature(double surfaceC, double emissivity, double reflectedC) {
-  const double ts = surfaceC + kKelvin, tr = reflectedC + kKelvin;
-  const double ts2 = ts * ts, tr2 = tr * tr;
-  return std::sqrt(std::sqrt(emissivity * ts2 * ts2 + (1 - emissivity) * tr2 * tr2)) - kKelvin;
-}
-
-double surfaceTemperature(double apparentC, double emissivity, double reflectedC) {
-  const double ta = apparentC + kKelvin, tr = reflectedC + kKelvin;
-  return std::pow((std::pow(ta, 4) - (1 - emissivity) * std::pow(tr, 4)) / emissivity, 0.25) - kKelvin;
 }
 
 }  // namespace thermomap::drivers::sim

@@ -55,4 +55,12 @@ std::vector<Beam> lidarBeams(const RigLidar& lidar, double t0) {
   return lidar.model == LidarModel::Avia ? avia(lidar, t0) : spinning(lidar, t0);
 }
 
+std::array<long, 4> beamNeighbours(const RigLidar& lidar, std::size_t count, std::size_t i) {
+  const long n = static_cast<long>(count), k = static_cast<long>(i);
+  auto within = [n](long j) { return j >= 0 && j < n ? j : -1L; };
+  if (lidar.model == LidarModel::Avia) return {within(k - 6), within(k + 6), -1, -1};
+  const long ring = k % 32;  // spinning: column-major, 32 rings a column
+  return {ring > 0 ? k - 1 : -1, ring < 31 ? within(k + 1) : -1, within(k - 32), within(k + 32)};
+}
+
 }  // namespace thermomap::drivers::sim

@@ -62,4 +62,14 @@ void playSequence(const Simulator& sim, const std::function<bool(const SensorMes
   if (progress) progress(1.0);
 }
 
+std::vector<ThermalStatus> thermalStatusChanges(const Simulator& sim) {
+  std::vector<ThermalStatus> changes;
+  for (int k = 0; k < sim.frameCount(Sensor::Thermal); ++k) {
+    const bool frozen = sim.thermalFrozen(k);
+    if (!changes.empty() && changes.back().ffcInProgress == frozen) continue;
+    changes.push_back({sim.recordedStamp(Sensor::Thermal, sim.frameTime(Sensor::Thermal, k)), frozen});
+  }
+  return changes;
+}
+
 }  // namespace thermomap::drivers::sim

@@ -20,6 +20,7 @@
 #include "drivers/bag_writer.hpp"
 #include "drivers/rig_yaml.hpp"
 #include "drivers/sim/playback.hpp"
+#include "drivers/sim/scene_zones.hpp"
 
 namespace thermomap::drivers::sim {
 namespace {
@@ -47,70 +48,78 @@ ply::Header sceneHeader(const Simulator& sim, std::size_t vertices, std::size_t 
   return {ply::Format::BinaryLittleEndian, {comment}, {vertex, face}};
 }
 
-// Every face grid's vertices in W: position, true and apparent temperature, albedo and what the
+// Every surface's vertices in W: position, true and apparent temperature, albedo and what the
 // RGB camera sees there.
 void putSceneVertices(const Simulator& sim, ply::RowWriter& w) {
   const Scene& scene = sim.setup().scene;
   const Eigen::Isometry3d& T_W_S = sim.T_W_S();
   const double reflected = sim.environment().reflectedTemperature;
   const auto level = [](double v) { return static_cast<std::uint8_t>(std::lround(std::clamp(v, 0.0, 255.0))); };
-  for (const FaceGrid& f : scene.faces()) {
-    const double emissivity =
-        scene.materials()[static_cast<std::size_t>(scene.boxes()[static_cast<std::size_t>(f.box)].material)].emissivity;
+  for (const Surface& s : scene.surfaces()) {
+    const double emissivity = scene.materials()[static_cast<std::size_t>(s.material)].emissivity;
     Hit hit;
-    hit.box = f.box;
-    hit.face = static_cast<int>(&f - scene.faces().data());
-    for (int j = 0; j <= f.nv; ++j)
-      for (int i = 0; i <= f.nu; ++i) {
-        Eigen::Vector3d p = f.origin;
-        p[f.uAxis] += i * f.du;
-        p[f.vAxis] += j * f.dv;
-        hit.point = p;
-        const Eigen::Vector3d world = T_W_S * p;
-        const float temperature = f.temperature[static_cast<std::size_t>(i + j * (f.nu + 1))];
-        w.put(static_cast<float>(world.x())).put(static_cast<float>(world.y())).put(static_cast<float>(world.z()));
-        w.put(temperature);
-        const Eigen::Vector3d albedo = scene.albedoAt(hit);
-        for (int c = 0; c < 3; ++c) w.put(level(255.0 * std::pow(std::clamp(albedo[c], 0.0, 1.0), 1.0 / 2.2)));
-        w.put(static_cast<float>(apparentTemperature(temperature, emissivity, reflected)));
-        hit.normal = f.normal();
-        const Eigen::Vector3d seen = sim.rgbLevels(hit);
-        for (int c = 0; c < 3; ++c) w.put(level(seen[c]));
+    hit.primitive = s.primitive;
+    hit.surface = static_cast<int>(&s - scene.surfaces().data());
+    // The RGB shading interpolates sunlight on a triangle: a mesh vertex takes one of its own.
+    std::vector<int> cornerOf(s.grid() ? 0 : s.vertices.size(), 0);
+    for (std::size_t t = 0; !s.grid() && t < s.triangles.size(); ++t)
+      for (int c = 0; c < 3; ++c) cornerOf[static_cast<std::size_t>(s.triangles[t][static_cast<std::size_t>(c)])] = static_cast<int>(3 * t) + c;
+    for (std::size_t k = 0; k < s.vertices.size(); ++k) {
+      hit.point = s.vertices[k];
+      hit.normal = s.normals[k];
+      if (s.grid()) {
+        s.locate(hit.point, hit.triangle, hit.weights);
+      } else {
+        hit.triangle = cornerOf[k] / 3;
+        hit.weights = Eigen::Vector3d::Zero();
+        hit.weights[cornerOf[k] % 3] = 1;
       }
+      const Eigen::Vector3d world = T_W_S * hit.point;
+      const float temperature = s.temperature[k];
+      w.put(static_cast<float>(world.x())).put(static_cast<float>(world.y())).put(static_cast<float>(world.z()));
+      w.put(temperature);
+      const Eigen::Vector3d albedo = scene.albedoAt(hit);
+      for (int c = 0; c < 3; ++c) w.put(level(255.0 * std::pow(std::clamp(albedo[c], 0.0, 1.0), 1.0 / 2.2)));
+      w.put(static_cast<float>(apparentTemperature(temperature, emissivity, reflected)));
+      const Eigen::Vector3d seen = sim.rgbLevels(hit);
+      for (int c = 0; c < 3; ++c) w.put(level(seen[c]));
+    }
   }
 }
 
-// The triangles of the face cells a camera can see, two per cell, as vertex indices into
-// putSceneVertices's order. A face cell whose centre lies inside another box (the far asphalt's
-// top a centimetre under the paving) would otherwise be the "truth" nearest to a voxel.
+// The triangles a camera can see (Surface::visible), as vertex indices into putSceneVertices's order.
 std::vector<std::array<std::int32_t, 3>> visibleTriangles(const Scene& scene) {
-  const auto hidden = [&](const FaceGrid& f, int i, int j) {
-    Eigen::Vector3d c = f.origin;
-    c[f.uAxis] += (i + 0.5) * f.du;
-    c[f.vAxis] += (j + 0.5) * f.dv;
-    for (std::size_t b = 0; b < scene.boxes().size(); ++b) {
-      if (static_cast<int>(b) == f.box) continue;
-      const Box& box = scene.boxes()[b];
-      if ((c.array() > box.lo.array() + 1e-4).all() && (c.array() < box.hi.array() - 1e-4).all()) return true;
-    }
-    return false;
-  };
   std::vector<std::array<std::int32_t, 3>> out;
   std::int32_t base = 0;
-  for (const FaceGrid& f : scene.faces()) {
-    const std::int32_t row = f.nu + 1;
-    for (std::int32_t j = 0; j < f.nv; ++j)
-      for (std::int32_t i = 0; i < f.nu; ++i) {
-        if (hidden(f, i, j)) continue;
-        const std::int32_t v00 = base + i + j * row, v10 = v00 + 1, v01 = v00 + row, v11 = v01 + 1;
-        // The same diagonal split Scene::interpolate uses.
-        out.push_back({v00, v10, v01});
-        out.push_back({v10, v11, v01});
-      }
-    base += static_cast<std::int32_t>(f.temperature.size());
+  for (const Surface& s : scene.surfaces()) {
+    for (std::size_t k = 0; k < s.triangles.size(); ++k)
+      if (s.visible[k]) out.push_back({base + s.triangles[k][0], base + s.triangles[k][1], base + s.triangles[k][2]});
+    base += static_cast<std::int32_t>(s.vertices.size());
   }
   return out;
 }
+
+// The thermal camera's flat-field correction states (<thermal topic>/status), each written
+// before the first thermal image it holds for, 1 ns ahead of it so that every reader meets it
+// first; the states of frames after the last image delivered, at their own stamps.
+class ThermalStatusWriter {
+ public:
+  ThermalStatusWriter(const Simulator& sim, BagWriter& bag)
+      : bag_(bag), topic_(thermalStatusTopic(sim.rig().thermal.imageTopic)), states_(thermalStatusChanges(sim)) {}
+  void before(const Image& image) {
+    while (next_ < states_.size() && states_[next_].stamp <= image.stamp) write(image.stamp - 1);
+  }
+  void finish() {
+    while (next_ < states_.size()) write(states_[next_].stamp);
+  }
+
+ private:
+  void write(Nanoseconds bagTime) { bag_.writeString(topic_, bagTime, encodeThermalStatus(states_[next_++])); }
+  BagWriter& bag_;
+  std::string topic_;
+  std::vector<ThermalStatus> states_;
+  std::size_t next_ = 0;
+};
 
 nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
@@ -124,19 +133,24 @@ void writeBag(const Simulator& sim, const std::string& path, BagFormat format, c
         {sim.rig().imu.topic, sim.rig().imu.frameId},         {sim.rig().lidar.topic, sim.rig().lidar.frameId},
         {sim.rig().rgb.imageTopic, sim.rig().rgb.frameId},    {sim.rig().rgb.infoTopic, sim.rig().rgb.frameId},
         {sim.rig().thermal.imageTopic, sim.rig().thermal.frameId}, {sim.rig().thermal.infoTopic, sim.rig().thermal.frameId}};
+    ThermalStatusWriter status(sim, bag);
     playSequence(
         sim,
         [&](const SensorMessage& m) {
           const std::string& frame = frameIds.at(m.topic);
           if (const auto* imu = std::get_if<ImuSample>(&m.data)) bag.writeImu(m.topic, frame, *imu);
           else if (const auto* scan = std::get_if<PointCloud>(&m.data)) bag.writePointCloud(m.topic, frame, *scan);
-          else if (const auto* image = std::get_if<Image>(&m.data)) bag.writeImage(m.topic, frame, *image);
+          else if (const auto* image = std::get_if<Image>(&m.data)) {
+            if (m.topic == sim.rig().thermal.imageTopic) status.before(*image);
+            bag.writeImage(m.topic, frame, *image);
+          }
           else if (const auto* info = std::get_if<CameraInfo>(&m.data)) bag.writeCameraInfo(m.topic, frame, info->stamp, info->model);
           return true;
         },
         [&](double fraction) {
           if (progress && fraction < 1.0) progress(fraction, name);
         });
+    status.finish();
     bag.close();
   });
   if (progress) progress(1.0, name);
@@ -178,7 +192,7 @@ void writeGroundTruthTum(const Simulator& sim, const std::string& path) {
 
 void writeScenePly(const Simulator& sim, const std::string& path) {
   std::size_t vertices = 0;
-  for (const FaceGrid& f : sim.setup().scene.faces()) vertices += f.temperature.size();
+  for (const Surface& f : sim.setup().scene.surfaces()) vertices += f.vertices.size();
   const std::vector<std::array<std::int32_t, 3>> triangles = visibleTriangles(sim.setup().scene);
   ply::write(path, sceneHeader(sim, vertices, triangles.size()), [&](ply::RowWriter& w) {
     putSceneVertices(sim, w);
@@ -197,9 +211,10 @@ void writeAnomaliesJson(const Simulator& sim, const std::string& path) {
     j["centre"] = vec(T_W_S * a.centre);
     j["extent"] = vec(a.extent);  // sizes along "axes"
     const Eigen::Matrix3d R = T_W_S.linear();
-    j["axes"] = {vec(R.col(0)), vec(R.col(1)), vec(R.col(2))};
-    if (a.kind != AnomalyKind::HotSpot) j["normal"] = vec(R * a.normal);
-    if (a.kind == AnomalyKind::Crack) {
+    const Eigen::Matrix3d axes = R * a.axes;
+    j["axes"] = {vec(axes.col(0)), vec(axes.col(1)), vec(axes.col(2))};
+    if (a.normal.squaredNorm() > 0) j["normal"] = vec(R * a.normal);
+    if (a.kind == AnomalyKind::Crack || a.kind == AnomalyKind::HotPipe) {
       j["a"] = vec(T_W_S * a.a);
       j["b"] = vec(T_W_S * a.b);
     }
@@ -225,6 +240,7 @@ void writeSequence(const Simulator& sim, const std::string& directory, const Pro
   writeGroundTruthTum(sim, (dir / "groundtruth.tum").string());
   writeScenePly(sim, (dir / "scene.ply").string());
   writeAnomaliesJson(sim, (dir / "anomalies_truth.json").string());
+  writeEmissivityZones(dir / "emissivity_zones.yaml", sceneEmissivityZones(sim));
   if (progress) progress(0.0, "truth written");
   writeBag(sim, (dir / sequenceBagName(format)).string(), format, progress);
 }

@@ -3,9 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <numeric>
 
 #include "core/error.hpp"
+#include "sim/primitive_surfaces.hpp"
+#include "sim/scene_embree.hpp"
 #include "sim/texture.hpp"
 
 namespace thermomap::drivers::sim {
@@ -13,33 +14,28 @@ namespace thermomap::drivers::sim {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kEps = 1e-7;  // rays leaving a surface ignore hits closer than this
+constexpr double kNear = 1e-7;  // rays leaving a surface ignore hits closer than this
 
-// Slab test; returns the entry distance and its axis, or tNear > tFar when missed.
-inline bool slab(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, const Eigen::Vector3d& o,
-                 const Eigen::Vector3d& inv, double tMax, double& tNear, int& axis) {
-  tNear = -kInf;
-  double tFar = tMax;
-  axis = 0;
-  for (int a = 0; a < 3; ++a) {
-    double t0 = (lo[a] - o[a]) * inv[a], t1 = (hi[a] - o[a]) * inv[a];
-    if (t0 > t1) std::swap(t0, t1);
-    if (t0 > tNear) {
-      tNear = t0;
-      axis = a;
-    }
-    tFar = std::min(tFar, t1);
-  }
-  return tNear <= tFar && tNear > kEps;
+void requireMaterial(const PrimitiveBase& base, std::size_t materials, const char* what) {
+  if (base.material < 0 || base.material >= static_cast<int>(materials))
+    throw InputError(std::string("scene: ") + what + " material index out of range");
+  if (!(base.cell > 0)) throw InputError(std::string("scene: ") + what + " cell must be positive");
 }
+
+bool finite(const Eigen::Vector3d& v) { return v.allFinite(); }
 
 }  // namespace
 
-Eigen::Vector3d FaceGrid::normal() const {
-  Eigen::Vector3d n = Eigen::Vector3d::Zero();
-  n[axis] = sign;
-  return n;
-}
+struct Scene::Embree {
+  explicit Embree(const std::vector<Primitive>& p) : scene(p) {}
+  EmbreeScene scene;
+  std::vector<int> firstSurface;  // per primitive
+};
+
+Scene::Scene() = default;
+Scene::~Scene() = default;
+Scene::Scene(Scene&&) noexcept = default;
+Scene& Scene::operator=(Scene&&) noexcept = default;
 
 int Scene::addMaterial(Material m) {
   materials_.push_back(std::move(m));
@@ -48,206 +44,163 @@ int Scene::addMaterial(Material m) {
 
 int Scene::addBox(const Box& box) {
   if (!(box.hi.array() > box.lo.array()).all()) throw InputError("scene: box with empty extent");
-  if (box.material < 0 || box.material >= static_cast<int>(materials_.size()))
-    throw InputError("scene: box material index out of range");
-  boxes_.push_back(box);
-  return static_cast<int>(boxes_.size()) - 1;
+  if (!std::isfinite(box.yawDeg)) throw InputError("scene: box yaw must be finite");
+  requireMaterial(box, materials_.size(), "box");
+  primitives_.emplace_back(box);
+  return static_cast<int>(primitives_.size()) - 1;
+}
+
+int Scene::addCylinder(const Cylinder& c) {
+  if (!finite(c.a) || !finite(c.b) || (c.b - c.a).norm() < 1e-6) throw InputError("scene: cylinder with no length");
+  if (!(c.radius > 0)) throw InputError("scene: cylinder radius must be positive");
+  if (!(c.coupling >= 0 && c.coupling <= 1)) throw InputError("scene: cylinder coupling must be in [0, 1]");
+  requireMaterial(c, materials_.size(), "cylinder");
+  primitives_.emplace_back(c);
+  return static_cast<int>(primitives_.size()) - 1;
+}
+
+int Scene::addPlane(const Plane& p) {
+  if (!finite(p.origin) || p.u.cross(p.v).norm() < 1e-9) throw InputError("scene: plane with no area");
+  requireMaterial(p, materials_.size(), "plane");
+  primitives_.emplace_back(p);
+  return static_cast<int>(primitives_.size()) - 1;
+}
+
+int Scene::addPrism(const Prism& p) {
+  const Eigen::Vector3d n = (p.profile[1] - p.profile[0]).cross(p.profile[2] - p.profile[0]);
+  if (n.norm() < 1e-9) throw InputError("scene: prism profile with no area");
+  if (std::abs(n.normalized().dot(p.extrusion)) < 1e-6) throw InputError("scene: prism extrusion lies in its profile's plane");
+  requireMaterial(p, materials_.size(), "prism");
+  primitives_.emplace_back(p);
+  return static_cast<int>(primitives_.size()) - 1;
+}
+
+int Scene::addMesh(Mesh mesh) {
+  if (mesh.triangles.empty()) throw InputError("scene: mesh '" + mesh.name + "' has no triangles");
+  for (const auto& t : mesh.triangles)
+    for (int k : t)
+      if (k < 0 || k >= static_cast<int>(mesh.vertices.size()))
+        throw InputError("scene: mesh '" + mesh.name + "' has a vertex index out of range");
+  for (const Eigen::Vector3d& v : mesh.vertices)
+    if (!finite(v)) throw InputError("scene: mesh '" + mesh.name + "' has a vertex that is not finite");
+  requireMaterial(mesh, materials_.size(), "mesh");
+  primitives_.emplace_back(std::move(mesh));
+  return static_cast<int>(primitives_.size()) - 1;
 }
 
 void Scene::finalize() {
-  faces_.clear();
-  spheres_.clear();
-  for (int b = 0; b < static_cast<int>(boxes_.size()); ++b) {
-    const Box& box = boxes_[static_cast<std::size_t>(b)];
-    const Eigen::Vector3d c = 0.5 * (box.lo + box.hi);
-    spheres_.emplace_back(c.x(), c.y(), c.z(), 0.5 * (box.hi - box.lo).norm());
-    for (int axis = 0; axis < 3; ++axis)
-      for (int sign : {-1, 1}) {
-        FaceGrid f;
-        f.box = b;
-        f.axis = axis;
-        f.sign = sign;
-        f.uAxis = (axis + 1) % 3;
-        f.vAxis = (axis + 2) % 3;
-        f.origin = box.lo;
-        if (sign > 0) f.origin[axis] = box.hi[axis];
-        const double lu = box.hi[f.uAxis] - box.lo[f.uAxis], lv = box.hi[f.vAxis] - box.lo[f.vAxis];
-        // Faces that look into the ground are never seen: one cell keeps the mesh small.
-        const bool hidden = axis == 2 && sign < 0 && box.lo.z() <= 1e-6;
-        f.nu = hidden ? 1 : std::max(1, static_cast<int>(std::ceil(lu / box.cell - 1e-9)));
-        f.nv = hidden ? 1 : std::max(1, static_cast<int>(std::ceil(lv / box.cell - 1e-9)));
-        f.du = lu / f.nu;
-        f.dv = lv / f.nv;
-        f.invDu = 1.0 / f.du;
-        f.invDv = 1.0 / f.dv;
-        const std::size_t n = static_cast<std::size_t>((f.nu + 1) * (f.nv + 1));
-        f.temperature.assign(n, 0.0f);
-        f.sunlight.assign(n, 0.0f);
-        faces_.push_back(std::move(f));
-      }
+  surfaces_.clear();
+  bounds_.clear();
+  for (const Primitive& p : primitives_) {
+    std::array<Eigen::Vector3d, 2> b;
+    boundsOf(p, b[0], b[1]);
+    bounds_.push_back(b);
   }
-  nodes_.clear();
-  order_.resize(boxes_.size());
-  std::iota(order_.begin(), order_.end(), 0);
-  if (!boxes_.empty()) build(0, static_cast<int>(boxes_.size()));
-}
-
-int Scene::build(int first, int count) {
-  Node node;
-  node.lo = Eigen::Vector3d::Constant(kInf);
-  node.hi = Eigen::Vector3d::Constant(-kInf);
-  Eigen::Vector3d clo = node.lo, chi = node.hi;
-  for (int i = first; i < first + count; ++i) {
-    const Box& b = boxes_[static_cast<std::size_t>(order_[static_cast<std::size_t>(i)])];
-    node.lo = node.lo.cwiseMin(b.lo);
-    node.hi = node.hi.cwiseMax(b.hi);
-    const Eigen::Vector3d c = 0.5 * (b.lo + b.hi);
-    clo = clo.cwiseMin(c);
-    chi = chi.cwiseMax(c);
+  embree_ = std::make_unique<Embree>(primitives_);
+  for (std::size_t p = 0; p < primitives_.size(); ++p) {
+    embree_->firstSurface.push_back(static_cast<int>(surfaces_.size()));
+    for (Surface& s : surfacesOf(primitives_[p])) {
+      s.primitive = static_cast<int>(p);
+      s.material = baseOf(primitives_[p]).material;
+      surfaces_.push_back(std::move(s));
+    }
   }
-  const int index = static_cast<int>(nodes_.size());
-  nodes_.push_back(node);
-  if (count <= 2) {
-    nodes_[static_cast<std::size_t>(index)].first = first;
-    nodes_[static_cast<std::size_t>(index)].count = count;
-    return index;
-  }
-  int axis = 0;
-  (chi - clo).maxCoeff(&axis);
-  const auto begin = order_.begin() + first;
-  std::nth_element(begin, begin + count / 2, begin + count, [&](int a, int b) {
-    return boxes_[static_cast<std::size_t>(a)].lo[axis] + boxes_[static_cast<std::size_t>(a)].hi[axis] <
-           boxes_[static_cast<std::size_t>(b)].lo[axis] + boxes_[static_cast<std::size_t>(b)].hi[axis];
-  });
-  const int left = build(first, count / 2);
-  const int right = build(first + count / 2, count - count / 2);
-  nodes_[static_cast<std::size_t>(index)].left = left;
-  nodes_[static_cast<std::size_t>(index)].right = right;
-  return index;
-}
-
-Hit Scene::finishHit(double t, int box, int axis, const Eigen::Vector3d& origin, const Eigen::Vector3d& dir) const {
-  Hit h;
-  if (box < 0) return h;
-  h.t = t;
-  h.box = box;
-  h.point = origin + t * dir;
-  // The ray enters through the face of the slab that bounded it last; it faces the ray.
-  const Box& b = boxes_[static_cast<std::size_t>(box)];
-  const int sign = dir[axis] > 0 ? -1 : 1;
-  h.point[axis] = sign > 0 ? b.hi[axis] : b.lo[axis];  // exactly on the plane
-  h.face = box * 6 + axis * 2 + (sign > 0 ? 1 : 0);
-  h.normal = Eigen::Vector3d::Zero();
-  h.normal[axis] = sign;
-  return h;
+  // A triangle whose centre lies inside another solid (the far asphalt's top a centimetre under
+  // the paving) is never seen and must not be the truth nearest to a voxel.
+  for (Surface& s : surfaces_)
+    for (std::size_t k = 0; k < s.triangles.size(); ++k) {
+      if (!s.visible[k]) continue;
+      const auto& t = s.triangles[k];
+      const Eigen::Vector3d c = (s.vertices[static_cast<std::size_t>(t[0])] + s.vertices[static_cast<std::size_t>(t[1])] +
+                                 s.vertices[static_cast<std::size_t>(t[2])]) / 3;
+      if (insideSolid(c, s.primitive)) s.visible[k] = 0;
+    }
 }
 
 Hit Scene::intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double tMax) const {
-  if (nodes_.empty()) return {};
-  const Eigen::Vector3d inv = dir.cwiseInverse();
-  double best = tMax;
-  int bestBox = -1, bestAxis = 0;
-  int stack[64];
-  int top = 0;
-  stack[top++] = 0;
-  while (top > 0) {
-    const Node& n = nodes_[static_cast<std::size_t>(stack[--top])];
-    double tn;
-    int ax;
-    // Node boxes may contain the origin: accept tn <= 0 for them.
-    {
-      double t0 = -kInf, t1 = best;
-      for (int a = 0; a < 3; ++a) {
-        double u0 = (n.lo[a] - origin[a]) * inv[a], u1 = (n.hi[a] - origin[a]) * inv[a];
-        if (u0 > u1) std::swap(u0, u1);
-        t0 = std::max(t0, u0);
-        t1 = std::min(t1, u1);
-      }
-      if (t0 > t1 || t1 < kEps) continue;
-    }
-    if (n.left < 0) {
-      for (int i = n.first; i < n.first + n.count; ++i) {
-        const int b = order_[static_cast<std::size_t>(i)];
-        const Box& box = boxes_[static_cast<std::size_t>(b)];
-        if (slab(box.lo, box.hi, origin, inv, best, tn, ax) && tn < best) {
-          best = tn;
-          bestBox = b;
-          bestAxis = ax;
-        }
-      }
-    } else {
-      stack[top++] = n.left;
-      stack[top++] = n.right;
-    }
+  if (!embree_) return {};
+  return complete(embree_->scene.intersect(origin, dir, kNear, tMax), origin, dir, tMax);
+}
+
+void Scene::intersect16(const Eigen::Vector3d& origin, const Eigen::Vector3d* dirs, int count, double tMax, Hit* out) const {
+  if (!embree_) {
+    std::fill(out, out + count, Hit{});
+    return;
   }
-  return finishHit(best, bestBox, bestAxis, origin, dir);
+  PrimitiveHit hits[16];
+  embree_->scene.intersect16(origin, dirs, count, kNear, tMax, hits);
+  for (int k = 0; k < count; ++k) out[k] = complete(hits[k], origin, dirs[k], tMax);
+}
+
+Hit Scene::complete(const PrimitiveHit& p, const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double tMax) const {
+  Hit h;
+  if (p.primitive < 0 || !(p.t < tMax)) return h;
+  h.t = p.t;
+  h.primitive = p.primitive;
+  h.surface = embree_->firstSurface[static_cast<std::size_t>(p.primitive)] + p.part;
+  h.point = origin + p.t * dir;
+  const Surface& s = surfaces_[static_cast<std::size_t>(h.surface)];
+  if (s.grid()) {
+    s.locate(h.point, h.triangle, h.weights);
+  } else {
+    h.triangle = p.triangle;
+    const auto& t = s.triangles[static_cast<std::size_t>(p.triangle)];
+    const Eigen::Vector3d &a = s.vertices[static_cast<std::size_t>(t[0])], &b = s.vertices[static_cast<std::size_t>(t[1])],
+                          &c = s.vertices[static_cast<std::size_t>(t[2])];
+    const Eigen::Vector3d n = (b - a).cross(c - a);
+    const double area = n.squaredNorm();
+    const double wb = (h.point - a).cross(c - a).dot(n) / area, wc = (b - a).cross(h.point - a).dot(n) / area;
+    h.weights = {1 - wb - wc, wb, wc};
+  }
+  switch (s.shape) {
+    case SurfaceShape::CylinderSide: {
+      const Eigen::Vector3d d = h.point - s.origin;
+      h.normal = (d - d.dot(s.axis) * s.axis).normalized();
+      break;
+    }
+    case SurfaceShape::Mesh: {
+      const auto& t = s.triangles[static_cast<std::size_t>(h.triangle)];
+      const Eigen::Vector3d& a = s.vertices[static_cast<std::size_t>(t[0])];
+      h.normal = (s.vertices[static_cast<std::size_t>(t[1])] - a).cross(s.vertices[static_cast<std::size_t>(t[2])] - a).normalized();
+      break;
+    }
+    default: h.normal = s.axis;
+  }
+  if (h.normal.dot(dir) > 0) h.normal = -h.normal;
+  return h;
 }
 
 bool Scene::occluded(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double tMax) const {
-  return intersect(origin, dir, tMax).valid();
-}
-
-Hit Scene::intersectBoxes(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double tMax,
-                          const std::vector<Candidate>& candidates) const {
-  const Eigen::Vector3d inv = dir.cwiseInverse();
-  double best = tMax, tn;
-  int bestBox = -1, bestAxis = 0, ax;
-  for (const Candidate& c : candidates) {
-    if (c.bound >= best) break;  // sorted: no farther box can be nearer
-    const Box& box = boxes_[static_cast<std::size_t>(c.box)];
-    if (slab(box.lo, box.hi, origin, inv, best, tn, ax) && tn < best) {
-      best = tn;
-      bestBox = c.box;
-      bestAxis = ax;
-    }
-  }
-  return finishHit(best, bestBox, bestAxis, origin, dir);
-}
-
-void Scene::coneCandidates(const Eigen::Vector3d& apex, const Eigen::Vector3d& axis, double halfAngle,
-                           std::vector<Candidate>& out) const {
-  out.clear();
-  for (int b = 0; b < static_cast<int>(spheres_.size()); ++b) {
-    const Eigen::Vector4d& s = spheres_[static_cast<std::size_t>(b)];
-    const Eigen::Vector3d w = s.head<3>() - apex;
-    const double d = w.norm();
-    const bool inside = d <= s.w();
-    if (!inside && std::acos(std::clamp(w.dot(axis) / d, -1.0, 1.0)) > halfAngle + std::asin(s.w() / d)) continue;
-    const Box& box = boxes_[static_cast<std::size_t>(b)];
-    const double bound = (apex - apex.cwiseMax(box.lo).cwiseMin(box.hi)).norm();  // 0 when inside
-    out.push_back({bound, b});
-  }
-  std::sort(out.begin(), out.end(), [](const Candidate& a, const Candidate& b) { return a.bound < b.bound; });
+  return embree_ && embree_->scene.occluded(origin, dir, kNear, tMax);
 }
 
 double Scene::distanceToSurface(const Eigen::Vector3d& p) const {
   double best = kInf;
-  for (const Box& b : boxes_) {
-    const Eigen::Vector3d q = p - p.cwiseMax(b.lo).cwiseMin(b.hi);
-    const double outside = q.norm();
-    const double d = outside > 0 ? outside : std::min((p - b.lo).minCoeff(), (b.hi - p).minCoeff());
-    best = std::min(best, d);
-  }
+  for (const Primitive& prim : primitives_) best = std::min(best, distanceTo(prim, p));
   return best;
 }
 
-double Scene::interpolate(const FaceGrid& f, const std::vector<float>& field, const Eigen::Vector3d& p) const {
-  // Points lie on the face, so fu, fv >= 0 up to rounding: truncation is floor here.
-  const double fu = std::max(0.0, (p[f.uAxis] - f.origin[f.uAxis]) * f.invDu);
-  const double fv = std::max(0.0, (p[f.vAxis] - f.origin[f.vAxis]) * f.invDv);
-  const int i = std::min(static_cast<int>(fu), f.nu - 1);
-  const int j = std::min(static_cast<int>(fv), f.nv - 1);
-  const double a = std::clamp(fu - i, 0.0, 1.0), b = std::clamp(fv - j, 0.0, 1.0);
-  const int row = f.nu + 1;
-  auto at = [&](int di, int dj) { return static_cast<double>(field[static_cast<std::size_t>(i + di + (j + dj) * row)]); };
-  if (a + b <= 1) return at(0, 0) * (1 - a - b) + at(1, 0) * a + at(0, 1) * b;
-  return at(1, 1) * (a + b - 1) + at(1, 0) * (1 - b) + at(0, 1) * (1 - a);
+bool Scene::insideSolid(const Eigen::Vector3d& p, int except) const {
+  for (std::size_t i = 0; i < primitives_.size(); ++i) {
+    if (static_cast<int>(i) == except) continue;
+    if (i < bounds_.size() && ((p.array() < bounds_[i][0].array()).any() || (p.array() > bounds_[i][1].array()).any())) continue;
+    if (inside(primitives_[i], p, 1e-4)) return true;
+  }
+  return false;
+}
+
+double Scene::interpolate(const Hit& hit, const std::vector<float>& field) const {
+  return surfaces_[static_cast<std::size_t>(hit.surface)].interpolate(field, hit.triangle, hit.weights);
+}
+
+const Material& Scene::materialOf(const Hit& hit) const {
+  return materials_[static_cast<std::size_t>(surfaces_[static_cast<std::size_t>(hit.surface)].material)];
 }
 
 Eigen::Vector3d Scene::albedoAt(const Hit& hit) const {
-  const FaceGrid& f = faces_[static_cast<std::size_t>(hit.face)];
-  const Material& m = materials_[static_cast<std::size_t>(boxes_[static_cast<std::size_t>(hit.box)].material)];
-  Eigen::Vector3d albedo = textureAlbedo(m, hit.point, f.axis);
+  int axis = 0;
+  hit.normal.cwiseAbs().maxCoeff(&axis);  // the texture's plane: the one the surface faces most
+  Eigen::Vector3d albedo = textureAlbedo(materialOf(hit), hit.point, axis);
   // Decals are tested for every pixel: reject by squared distance / bounding box first.
   for (const Stain& s : stains) {
     const double d2 = (hit.point - s.centre).squaredNorm();
@@ -266,13 +219,13 @@ Eigen::Vector3d Scene::albedoAt(const Hit& hit) const {
 }
 
 SurfaceSample Scene::sample(const Hit& hit) const {
-  SurfaceSample s;
-  const FaceGrid& f = faces_[static_cast<std::size_t>(hit.face)];
-  s.temperature = interpolate(f, f.temperature, hit.point);
-  s.sunlight = interpolate(f, f.sunlight, hit.point);
-  s.albedo = albedoAt(hit);
-  s.material = &materials_[static_cast<std::size_t>(boxes_[static_cast<std::size_t>(hit.box)].material)];
-  return s;
+  const Surface& s = surfaces_[static_cast<std::size_t>(hit.surface)];
+  SurfaceSample out;
+  out.temperature = s.interpolate(s.temperature, hit.triangle, hit.weights);
+  out.sunlight = s.interpolate(s.sunlight, hit.triangle, hit.weights);
+  out.albedo = albedoAt(hit);
+  out.material = &materialOf(hit);
+  return out;
 }
 
 }  // namespace thermomap::drivers::sim

@@ -1,11 +1,15 @@
+// The scene YAML: materials, the primitive lists (scene_yaml_primitives.cpp), planted anomalies
+// and the walk, read strictly (core/yaml_section.hpp) so that every error names its field.
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/yaml_section.hpp"
 #include "drivers/sim/scenes.hpp"
 #include "sim/scene_builder.hpp"
-#include "core/yaml_section.hpp"
+#include "sim/scene_yaml_fields.hpp"
 
 namespace thermomap::drivers::sim {
 namespace {
@@ -20,20 +24,8 @@ Texture textureFromName(Section& s, const std::string& name) {
   return it->second;
 }
 
-void requireBox(Section& s, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
-  if (!(hi.array() > lo.array()).all()) s.fail(s.field("max"), "must exceed min on every axis");
-}
-
-Eigen::Vector3d axisNormal(Section& s, const Eigen::Vector3d& n) {
-  if (std::abs(n.norm() - 1) > 1e-9 || n.cwiseAbs().maxCoeff() < 1 - 1e-9)
-    s.fail(s.field("normal"), "must be an axis direction such as [0, -1, 0]");
-  return n;
-}
-
-using Materials = std::map<std::string, int>;  // scene material index by name
-
-Materials readMaterials(Section& top, SceneSetup& setup) {
-  Materials materials;
+SceneMaterials readMaterials(Section& top, SceneSetup& setup) {
+  SceneMaterials materials;
   for (Section& m : top.list("materials")) {
     Material mat;
     std::string texture = "concrete";
@@ -55,77 +47,82 @@ Materials readMaterials(Section& top, SceneSetup& setup) {
   return materials;
 }
 
-int materialOf(Section& s, const Materials& materials) {
-  std::string name;
-  s.read("material", name);
-  const auto it = materials.find(name);
-  if (it == materials.end()) s.fail(s.field("material"), "unknown material '" + name + "'");
-  return it->second;
-}
-
-void readBoxes(Section& top, const Materials& materials, SceneSetup& setup) {
-  for (Section& b : top.list("boxes")) {
-    Box box;
-    box.lo = b.readVector3("min", Eigen::Vector3d::Zero());
-    box.hi = b.readVector3("max", Eigen::Vector3d::Zero());
-    box.material = materialOf(b, materials);
-    b.read("cell", box.cell);
-    b.finish();
-    requireBox(b, box.lo, box.hi);
-    if (!(box.cell > 0)) b.fail(b.field("cell"), "must be positive");
-    setup.scene.addBox(box);
-  }
-}
+// How far from its plane a disc or crack reaches (more than a wall's 3 cm on a curved surface).
+double readDepth(Section& a) { return readPositive(a, "depth", 0.03); }
 
 // The kind-specific fields of an anomaly, after its kind, label and delta. Each returns the
 // number of anomaly ids it takes.
-int readHotSpot(Section& a, const Materials& materials, SceneSetup& setup, int id, const std::string& label, double delta) {
-  const Eigen::Vector3d lo = a.readVector3("min", Eigen::Vector3d::Zero()), hi = a.readVector3("max", Eigen::Vector3d::Zero());
-  const int m = materialOf(a, materials);
+int readHotSpot(Section& a, const SceneMaterials& materials, SceneSetup& setup, int id, const std::string& label,
+                double delta) {
+  const bool box = a.has("min") || a.has("max") || a.has("material");
+  const bool disc = a.has("centre") || a.has("normal") || a.has("radius") || a.has("depth");
+  if (box == disc)
+    a.fail(a.field("kind"), "a hot_spot is either a box (min, max, material) or a disc (centre, normal, radius, depth)");
+  if (disc) {
+    const Eigen::Vector3d centre = readPoint(a, "centre");
+    const Eigen::Vector3d normal = readUnitVector(a, "normal");
+    const double radius = readPositive(a, "radius");
+    const double depth = readDepth(a);
+    a.finish();
+    hotSpot(setup, id, label, centre, normal, radius, delta, depth);
+    return 1;
+  }
+  const Eigen::Vector3d lo = readPoint(a, "min"), hi = readPoint(a, "max");
+  const int m = readMaterial(a, materials);
   a.finish();
-  requireBox(a, lo, hi);
+  if (!(hi.array() > lo.array()).all()) a.fail(a.field("max"), "must exceed min on every axis");
   hotBox(setup, id, label, lo, hi, m, delta);
   return 1;
 }
 
 int readColdDamp(Section& a, SceneSetup& setup, int id, double delta) {
-  const Eigen::Vector3d centre = a.readVector3("centre", Eigen::Vector3d::Zero());
-  const Eigen::Vector3d normal = axisNormal(a, a.readVector3("normal", Eigen::Vector3d::Zero()));
-  double radius = 0.5;
-  a.read("radius", radius);
+  const Eigen::Vector3d centre = readPoint(a, "centre", Eigen::Vector3d::Zero());
+  const Eigen::Vector3d normal = readUnitVector(a, "normal");
+  const double radius = readPositive(a, "radius", 0.5);
+  const double depth = readDepth(a);
   a.finish();
-  if (!(radius > 0)) a.fail(a.field("radius"), "must be positive");
-  dampZone(setup, id, centre, normal, radius, delta);
+  dampZone(setup, id, centre, normal, radius, delta, depth);
   return 1;
 }
 
 int readCrack(Section& a, SceneSetup& setup, int id, double delta) {  // one id per polyline segment
   std::vector<std::vector<double>> points;
   a.read("points", points);
-  const Eigen::Vector3d normal = axisNormal(a, a.readVector3("normal", Eigen::Vector3d::Zero()));
+  const Eigen::Vector3d normal = readUnitVector(a, "normal");
+  const double depth = readDepth(a);
   a.finish();
   std::vector<Eigen::Vector3d> polyline;
   for (const auto& p : points) {
     if (p.size() != 3) a.fail(a.field("points"), "each point needs 3 numbers");
     polyline.emplace_back(p[0], p[1], p[2]);
+    if (!polyline.back().allFinite()) a.fail(a.field("points"), "must be finite");
   }
   if (polyline.size() < 2) a.fail(a.field("points"), "needs at least 2 points");
-  crack(setup, id, polyline, normal, delta);
+  crack(setup, id, polyline, normal, delta, depth);
   return static_cast<int>(polyline.size()) - 1;
 }
 
-void readAnomalies(Section& top, const Materials& materials, SceneSetup& setup) {
+int readHotPipe(Section& a, SceneSetup& setup, int id, const std::string& label, double delta) {
+  const Eigen::Vector3d from = readPoint(a, "a"), to = readPoint(a, "b");
+  const double radius = readPositive(a, "radius");
+  a.finish();
+  if ((to - from).norm() < 1e-6) a.fail(a.field("b"), "must differ from a (a stretch of pipe needs a length)");
+  hotPipe(setup, id, label, from, to, radius, delta);
+  return 1;
+}
+
+void readAnomalies(Section& top, const SceneMaterials& materials, SceneSetup& setup) {
   int id = 1;
   for (Section& a : top.list("anomalies")) {
     std::string kind, label = "anomaly";
-    double delta = 0;
     a.read("kind", kind);
     a.read("label", label);
-    a.read("delta", delta);
+    const double delta = readNumber(a, "delta", 0.0);
     if (kind == "hot_spot") id += readHotSpot(a, materials, setup, id, label, delta);
     else if (kind == "cold_damp") id += readColdDamp(a, setup, id, delta);
     else if (kind == "crack") id += readCrack(a, setup, id, delta);
-    else a.fail(a.field("kind"), "unknown kind '" + kind + "' (expected hot_spot, cold_damp or crack)");
+    else if (kind == "hot_pipe") id += readHotPipe(a, setup, id, label, delta);
+    else a.fail(a.field("kind"), "unknown kind '" + kind + "' (expected hot_spot, cold_damp, crack or hot_pipe)");
   }
 }
 
@@ -141,9 +138,24 @@ void readWalk(Section& w, WalkPlan& plan) {
   double phaseDeg = plan.phase * 180 / M_PI;
   w.read("phase_deg", phaseDeg);
   plan.phase = phaseDeg * M_PI / 180;
+  // The handheld loop: [{t, position, yaw_deg, pitch_deg, hold}], rules in route.hpp.
+  for (Section& r : w.list("route")) {
+    RouteWaypoint p;
+    if (!r.has("t")) r.fail(r.field("t"), "is required");
+    if (!r.has("position")) r.fail(r.field("position"), "is required");
+    r.read("t", p.time);
+    p.position = r.readVector3("position", p.position);
+    r.read("yaw_deg", p.yawDeg);
+    r.read("pitch_deg", p.pitchDeg);
+    r.read("hold", p.hold);
+    r.finish();
+    plan.route.push_back(p);
+  }
   w.finish();
   if (!(plan.semiX > 0 && plan.semiY > 0)) w.fail(w.field("semi_axes"), "must be positive");
   if (!(plan.speed > 0)) w.fail(w.field("speed"), "must be positive");
+  if (w.has("route"))
+    if (const auto problem = findRouteProblem(plan.route)) w.fail(w.field("route") + problem->where, problem->why);
 }
 
 }  // namespace
@@ -160,15 +172,17 @@ SceneSetup parseSceneYaml(const std::string& text, const std::string& source) {
   SceneSetup setup;
   setup.name = source;
   top.read("name", setup.name);
-  const Materials materials = readMaterials(top, setup);
-  readBoxes(top, materials, setup);
+  const SceneMaterials materials = readMaterials(top, setup);
+  // Mesh files sit beside the scene file; a source that is no path leaves them relative to the
+  // working directory.
+  readPrimitives(top, materials, setup, std::filesystem::path(source).parent_path());
   readAnomalies(top, materials, setup);
   if (top.has("walk")) {
     Section w = top.child("walk");
     readWalk(w, setup.walk);
   }
   top.finish();
-  if (setup.scene.boxes().empty()) top.fail("boxes", "a scene needs at least one box");
+  if (setup.scene.primitives().empty()) top.fail("boxes", "a scene needs at least one primitive");
   setup.scene.finalize();
   return setup;
 }

@@ -1,9 +1,13 @@
 #include "drivers/sim/scenes.hpp"
 
+#include <charconv>
+#include <cmath>
+#include <cstdint>
 #include <map>
 
 #include "core/error.hpp"
 #include "drivers/sim/scene_registry.hpp"
+#include "sim/generated_scenes.hpp"
 #include "sim/scene_builder.hpp"
 
 namespace thermomap::drivers::sim {
@@ -15,13 +19,24 @@ const char* anomalyKindName(AnomalyKind kind) {
     case AnomalyKind::HotSpot: return "hot_spot";
     case AnomalyKind::ColdDamp: return "cold_damp";
     case AnomalyKind::Crack: return "crack";
+    case AnomalyKind::HotPipe: return "hot_pipe";
   }
   return "?";
 }
 
+bool isHot(AnomalyKind kind) { return kind == AnomalyKind::HotSpot || kind == AnomalyKind::HotPipe; }
+
 const std::vector<std::string>& sceneNames() {
-  static const std::vector<std::string> names = {"plaza", "hall"};
+  static const std::vector<std::string> names = {"plaza", "hall", "plant"};
   return names;
+}
+
+Eigen::Matrix3d surfaceAxes(const Vector3d& normal) {
+  Vector3d t1 = Vector3d::UnitZ().cross(normal);
+  t1 = t1.norm() > 1e-6 ? t1.normalized() : Vector3d::UnitX();  // a horizontal surface
+  Eigen::Matrix3d axes;
+  axes << t1, normal.cross(t1), normal;
+  return axes;
 }
 
 void hotBox(SceneSetup& setup, int id, const std::string& label, Vector3d lo, Vector3d hi, int material, double delta) {
@@ -29,15 +44,14 @@ void hotBox(SceneSetup& setup, int id, const std::string& label, Vector3d lo, Ve
   a.id = id;
   a.kind = AnomalyKind::HotSpot;
   a.label = label;
-  a.box = setup.scene.addBox({lo, hi, material, 0.05, delta});
+  a.box = setup.scene.addBox(makeBox(lo, hi, material, 0.05, delta));
   a.centre = 0.5 * (lo + hi);
   a.extent = hi - lo;
   a.delta = delta;
   setup.anomalies.push_back(a);
 }
 
-// A damp disc on a wall plane whose normal is `normal` (an axis direction).
-void dampZone(SceneSetup& setup, int id, Vector3d centre, Vector3d normal, double radius, double delta) {
+void dampZone(SceneSetup& setup, int id, Vector3d centre, Vector3d normal, double radius, double delta, double depth) {
   Anomaly a;
   a.id = id;
   a.kind = AnomalyKind::ColdDamp;
@@ -45,13 +59,50 @@ void dampZone(SceneSetup& setup, int id, Vector3d centre, Vector3d normal, doubl
   a.centre = centre;
   a.normal = normal;
   a.radius = radius;
-  a.extent = (Vector3d::Ones() - normal.cwiseAbs()) * 2 * radius;
+  a.axes = surfaceAxes(normal);
+  a.extent = Vector3d(2 * radius, 2 * radius, 0);  // in the surface's plane
   a.delta = delta;
+  a.depth = depth;
   setup.anomalies.push_back(a);
   setup.scene.stains.push_back({centre, radius});
 }
 
-void crack(SceneSetup& setup, int id, const std::vector<Vector3d>& polyline, Vector3d normal, double delta) {
+void hotSpot(SceneSetup& setup, int id, const std::string& label, Vector3d centre, Vector3d normal, double radius,
+             double delta, double depth) {
+  Anomaly a;
+  a.id = id;
+  a.kind = AnomalyKind::HotSpot;
+  a.label = label;
+  a.centre = centre;
+  a.normal = normal;
+  a.radius = radius;
+  a.axes = surfaceAxes(normal);
+  a.extent = Vector3d(2 * radius, 2 * radius, 0);
+  a.delta = delta;
+  a.depth = depth;
+  setup.anomalies.push_back(a);
+}
+
+void hotPipe(SceneSetup& setup, int id, const std::string& label, Vector3d a0, Vector3d b0, double radius, double delta) {
+  Anomaly a;
+  a.id = id;
+  a.kind = AnomalyKind::HotPipe;
+  a.label = label;
+  a.a = a0;
+  a.b = b0;
+  a.centre = 0.5 * (a0 + b0);
+  a.radius = radius;
+  const Vector3d along = (b0 - a0).normalized();
+  // The side the truth's temperature is read from: the top of a lying pipe, the south of a standing one.
+  const Vector3d towards = std::abs(along.z()) < 0.7 ? Vector3d(0, 0, 1) : Vector3d(0, -1, 0);
+  a.normal = (towards - towards.dot(along) * along).normalized();
+  a.axes << along, a.normal.cross(along), a.normal;
+  a.extent = Vector3d((b0 - a0).norm(), 2 * radius, 2 * radius);
+  a.delta = delta;
+  setup.anomalies.push_back(a);
+}
+
+void crack(SceneSetup& setup, int id, const std::vector<Vector3d>& polyline, Vector3d normal, double delta, double depth) {
   for (std::size_t i = 0; i + 1 < polyline.size(); ++i) {
     Anomaly a;
     a.id = id + static_cast<int>(i);
@@ -62,8 +113,11 @@ void crack(SceneSetup& setup, int id, const std::vector<Vector3d>& polyline, Vec
     a.centre = 0.5 * (a.a + a.b);
     a.normal = normal;
     a.radius = 0.08;  // the cooler band either side of the crack
-    a.extent = (a.b - a.a).cwiseAbs() + (Vector3d::Ones() - normal.cwiseAbs()) * 0.016;
+    a.axes = surfaceAxes(normal);
+    const Vector3d ab = a.b - a.a;
+    a.extent = Vector3d(std::abs(ab.dot(a.axes.col(0))) + 0.016, std::abs(ab.dot(a.axes.col(1))) + 0.016, 0);
     a.delta = delta;
+    a.depth = depth;
     setup.anomalies.push_back(a);
     setup.scene.cracks.push_back({a.a, a.b, 0.008});
   }
@@ -89,7 +143,7 @@ Materials addMaterials(Scene& s) {
 }
 
 void box(Scene& s, Vector3d lo, Vector3d hi, int material, double cell = 0.1, double hotDelta = 0) {
-  s.addBox({lo, hi, material, cell, hotDelta});
+  s.addBox(makeBox(lo, hi, material, cell, hotDelta));
 }
 
 void tree(Scene& s, const Materials& m, double x, double y) {
@@ -174,17 +228,33 @@ std::map<std::string, std::function<SceneSetup()>>& registeredScenes() {
 }
 }  // namespace
 
+namespace {
+// "random:SEED": SEED a whole number below 2^64, in decimal.
+std::uint64_t parseRandomSeed(const std::string& name) {
+  const std::string text = name.substr(7);
+  std::uint64_t seed = 0;
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), seed);
+  if (text.empty() || error != std::errc() || end != text.data() + text.size())
+    throw InputError("--scene: '" + name + "': random:SEED needs a whole number 0 to 18446744073709551615 as SEED, not '" +
+                     text + "'");
+  return seed;
+}
+}  // namespace
+
 void registerScene(const std::string& name, std::function<SceneSetup()> make) {
-  if (name == "plaza" || name == "hall") throw UsageError("registerScene: '" + name + "' is a built-in scene");
+  if (name == "plaza" || name == "hall" || name == "plant" || name.starts_with("random:"))
+    throw UsageError("registerScene: '" + name + "' is a built-in scene");
   registeredScenes()[name] = std::move(make);
 }
 
 SceneSetup buildScene(const std::string& name) {
   if (name == "plaza") return plaza();
   if (name == "hall") return hall();
+  if (name == "plant") return plantScene();
+  if (name.starts_with("random:")) return randomScene(parseRandomSeed(name));
   if (const auto it = registeredScenes().find(name); it != registeredScenes().end()) return it->second();
   if (name.size() > 5 && (name.ends_with(".yaml") || name.ends_with(".yml"))) return readSceneYaml(name);
-  throw InputError("scene: unknown scene '" + name + "' (known: plaza, hall, or a scene .yaml file)");
+  throw InputError("scene: unknown scene '" + name + "' (known: plaza, hall, plant, random:SEED, or a scene .yaml file)");
 }
 
 }  // namespace thermomap::drivers::sim

@@ -8,8 +8,10 @@
 #include "drivers/sim/lidar_pattern.hpp"
 #include "drivers/sim/thermal_model.hpp"
 #include "sim/camera_renderer.hpp"
+#include "sim/lidar_returns.hpp"
 #include "sim/noise.hpp"
 #include "sim/parallel.hpp"
+#include "sim/thermal_camera_effects.hpp"
 
 namespace thermomap::drivers::sim {
 
@@ -48,6 +50,22 @@ double gammaLevel(double x) {
 
 }  // namespace
 
+struct Simulator::ThermalEffects {
+  ThermalEffectsModel model;
+};
+
+namespace {
+
+// The thermal camera's corrections, drift and vignetting over the sequence's frames.
+ThermalEffectsModel thermalEffectsOf(const Simulator& sim) {
+  std::vector<double> times(static_cast<std::size_t>(sim.frameCount(Sensor::Thermal)));
+  for (std::size_t k = 0; k < times.size(); ++k) times[k] = sim.frameTime(Sensor::Thermal, static_cast<int>(k));
+  const SimOptions& o = sim.options();
+  return ThermalEffectsModel(o.rig.thermalEffects, o.rig.thermal.model, o.seed, times, !o.noiseFree);
+}
+
+}  // namespace
+
 struct Simulator::Cameras {
   CameraRenderer rgb, thermal;
 };
@@ -78,17 +96,17 @@ double parseTimeOfDay(const std::string& text) {
 }
 
 Simulator::Simulator(SimOptions options)
-    : options_(std::move(options)), trajectory_(WalkPlan{}), T_W_S_(Eigen::Isometry3d::Identity()) {
+    : options_(std::move(options)), T_W_S_(Eigen::Isometry3d::Identity()) {
   options_.validate();
   setup_ = buildScene(options_.scene);
-  trajectory_ = WalkTrajectory(setup_.walk, options_.staticStart, options_.staticStart > 0 ? options_.rampDuration : 0.0);
+  trajectory_ = makeTrajectory(setup_.walk, options_.motion, options_.staticStart, options_.rampDuration);
   env_ = environmentAt(options_.hour);
   // Auto exposure saturates at night: the image goes dark and the gain makes it noisy.
   exposureGain_ = 1.0 / std::max(env_.skyLight + 0.7 * env_.sunIrradiance, 60.0);
   computeSurfaceField(setup_, options_.hour);
 
   // W: origin at the first IMU position, x along its heading, z up.
-  const Eigen::Isometry3d T0 = trajectory_.at(0).T_S_I;
+  const Eigen::Isometry3d T0 = trajectory_->at(0).T_S_I;
   const Eigen::Vector3d forward = T0.linear().col(0);
   Eigen::Isometry3d T_S_W = Eigen::Isometry3d::Identity();
   T_S_W.linear() = Eigen::AngleAxisd(std::atan2(forward.y(), forward.x()), Eigen::Vector3d::UnitZ()).toRotationMatrix();
@@ -108,7 +126,7 @@ Simulator::Simulator(SimOptions options)
   imu_.reserve(static_cast<std::size_t>(n));
   for (int k = 0; k < n; ++k) {
     const double t = frameTime(Sensor::Imu, k);
-    const TrajectoryState s = trajectory_.at(t);
+    const TrajectoryState s = trajectory_->at(t);
     ImuSample sample;
     sample.stamp = recordedStamp(Sensor::Imu, t);
     sample.gyro = s.omega + bg;
@@ -122,9 +140,12 @@ Simulator::Simulator(SimOptions options)
     imu_.push_back(sample);
   }
   cameras_ = std::make_unique<Cameras>(Cameras{CameraRenderer(options_.rig.rgb.model), CameraRenderer(options_.rig.thermal.model)});
+  thermalEffects_ = std::make_unique<ThermalEffects>(ThermalEffects{thermalEffectsOf(*this)});
 }
 
 Simulator::~Simulator() = default;
+
+bool Simulator::thermalFrozen(int k) const { return thermalEffects_->model.frozen(k); }
 
 int Simulator::frameCount(Sensor sensor) const {
   const double count = options_.duration * sensorRate(options_.rig, sensor);
@@ -145,7 +166,7 @@ Nanoseconds Simulator::recordedStamp(Sensor sensor, double t) const {
 }
 
 Eigen::Isometry3d Simulator::T_S_sensor(Sensor sensor, double t) const {
-  const Eigen::Isometry3d T_S_I = trajectory_.at(t).T_S_I;
+  const Eigen::Isometry3d T_S_I = trajectory_->at(t).T_S_I;
   if (sensor == Sensor::Imu) return T_S_I;
   const Eigen::Isometry3d T_S_L = T_S_I * options_.rig.lidar.T_I_L;
   if (sensor == Sensor::Lidar) return T_S_L;
@@ -173,26 +194,31 @@ PointCloud Simulator::lidarScan(int k) const {
     bool valid;
   };
   std::vector<Point> points(beams.size());
+  std::vector<BeamRay> rays(beams.size());
   const Scene& scene = setup_.scene;
   parallelFor(static_cast<int>(beams.size()), 1024, [&](int i) {
     const Beam& b = beams[static_cast<std::size_t>(i)];
-    Point& out = points[static_cast<std::size_t>(i)];
-    out.valid = false;
     // The point's own time, rounded to the recorded nanoseconds so truth and stamp agree exactly.
-    out.dt = static_cast<std::uint32_t>(std::llround((b.t - t0) * 1e9));
-    const Eigen::Isometry3d T_S_L = T_S_sensor(Sensor::Lidar, t0 + out.dt * 1e-9);
-    const Eigen::Vector3d dir = T_S_L.linear() * b.dir;
-    const Hit hit = scene.intersect(T_S_L.translation(), dir, cfg.maxRange);
-    if (!hit.valid()) return;  // sky or beyond range
-    const double cosine = std::abs(hit.normal.dot(dir));
-    const Material& m = scene.materials()[static_cast<std::size_t>(scene.boxes()[static_cast<std::size_t>(hit.box)].material)];
-    if (m.glass && cosine < 0.5) return;  // specular: no return at grazing incidence
-    double range = hit.t;
+    points[static_cast<std::size_t>(i)].dt = static_cast<std::uint32_t>(std::llround((b.t - t0) * 1e9));
+    const Eigen::Isometry3d T_S_L = T_S_sensor(Sensor::Lidar, t0 + points[static_cast<std::size_t>(i)].dt * 1e-9);
+    BeamRay& ray = rays[static_cast<std::size_t>(i)];
+    ray.origin = T_S_L.translation();
+    ray.dir = T_S_L.linear() * b.dir;
+    ray.hit = scene.intersect(ray.origin, ray.dir, cfg.maxRange);
+  });
+  // Second pass: each beam's footprint is judged against its neighbours' hits.
+  const LidarReturns returns(scene, cfg, options_.noiseFree, options_.seed, k);
+  parallelFor(static_cast<int>(beams.size()), 1024, [&](int i) {
+    const auto index = static_cast<std::size_t>(i);
+    Point& out = points[index];
+    const BeamReturn r = returns(rays, index, beamNeighbours(cfg, beams.size(), index));
+    out.valid = r.returned();  // not from the sky, beyond range, grazing glass or below the threshold
+    if (!out.valid) return;
+    double range = r.range;
     if (!options_.noiseFree)
       range += cfg.rangeNoise * gaussApprox(noiseKey(options_.seed, 2, (static_cast<std::uint64_t>(k) << 24) + static_cast<std::uint64_t>(i)));
-    out.p = (b.dir * range).cast<float>();
-    out.intensity = static_cast<float>(2.0 + 250.0 * scene.albedoAt(hit).mean() * cosine);
-    out.valid = true;
+    out.p = (beams[index].dir * range).cast<float>();
+    out.intensity = static_cast<float>(2.0 + 250.0 * r.reflection);
   });
   PointCloud cloud;
   cloud.stamp = recordedStamp(Sensor::Lidar, t0);
@@ -236,8 +262,8 @@ Image Simulator::rgbFrame(int k) const {
 Eigen::Vector3d Simulator::rgbRadiance(const Hit& hit) const {
   if (!hit.valid()) return Eigen::Vector3d(0.55, 0.7, 1.0) * (1.5 * env_.skyLight);  // sky
   const Scene& scene = setup_.scene;
-  const FaceGrid& f = scene.faces()[static_cast<std::size_t>(hit.face)];
-  const double light = env_.skyLight * (0.6 + 0.4 * hit.normal.z()) + scene.interpolate(f, f.sunlight, hit.point);
+  const Surface& surface = scene.surfaces()[static_cast<std::size_t>(hit.surface)];
+  const double light = env_.skyLight * (0.6 + 0.4 * hit.normal.z()) + scene.interpolate(hit, surface.sunlight);
   return scene.albedoAt(hit) * light;
 }
 
@@ -251,16 +277,21 @@ Eigen::Vector3d Simulator::rgbLevels(const Hit& hit) const {
 Image Simulator::thermalFrame(int k) const {
   const RigCamera& cfg = options_.rig.thermal;
   const double t = frameTime(Sensor::Thermal, k);
+  const ThermalEffectsModel& effects = thermalEffects_->model;
+  if (effects.frozen(k)) {  // the shutter is closed: the camera repeats its last image
+    Image image = thermalFrame(effects.shownFrame(k));
+    image.stamp = recordedStamp(Sensor::Thermal, t);
+    return image;
+  }
   const CameraModel& cam = cfg.model;
   const Scene& scene = setup_.scene;
   std::vector<float> apparent(static_cast<std::size_t>(cam.width) * static_cast<std::size_t>(cam.height));
   cameras_->thermal.render(scene, T_S_sensor(Sensor::Thermal, t), 1e4, [&](int x, int y, const Hit& hit) {
     double value = env_.skyTemperature;
     if (hit.valid()) {
-      const FaceGrid& f = scene.faces()[static_cast<std::size_t>(hit.face)];
-      const double emissivity =
-          scene.materials()[static_cast<std::size_t>(scene.boxes()[static_cast<std::size_t>(hit.box)].material)].emissivity;
-      value = apparentTemperature(scene.interpolate(f, f.temperature, hit.point), emissivity, env_.reflectedTemperature);
+      const Surface& surface = scene.surfaces()[static_cast<std::size_t>(hit.surface)];
+      value = apparentTemperature(scene.interpolate(hit, surface.temperature), scene.materialOf(hit).emissivity,
+                                  env_.reflectedTemperature);
     }
     apparent[static_cast<std::size_t>(y * cam.width + x)] = static_cast<float>(value);
   });
@@ -292,11 +323,12 @@ Image Simulator::thermalFrame(int k) const {
   const double netd = options_.noiseFree ? 0.0 : cfg.noise;
   const std::uint64_t stream = streamKey(options_.seed, 1000000 + static_cast<std::uint64_t>(k));
   const ThermalRadiometry& radiometry = options_.rig.radiometry;
+  const double drift = effects.offsetK(t);
   parallelFor(cam.height, 16, [&](int y) {
     std::uint16_t* row = image.row<std::uint16_t>(y);
     for (int x = 0; x < cam.width; ++x) {
       const std::size_t index = static_cast<std::size_t>(y * cam.width + x);
-      double v = apparent[index];
+      double v = static_cast<double>(apparent[index]) + drift + effects.vignettingK(x, y);
       if (netd > 0) v += netd * gaussApprox(indexKey(stream, index));
       row[x] = static_cast<std::uint16_t>(std::clamp(std::llround(radiometry.toCount(v)), 0LL, 65535LL));
     }

@@ -2,23 +2,13 @@
 
 #include <cmath>
 
+#include "core/error.hpp"
+#include "drivers/sim/route_trajectory.hpp"
+#include "motion_math.hpp"
+
 namespace thermomap::drivers::sim {
-namespace {
 
-// a*sin(w t + c) with its first two derivatives.
-struct Wave {
-  double a, w, c;
-  double f(double t) const { return a * std::sin(w * t + c); }
-  double d(double t) const { return a * w * std::cos(w * t + c); }
-  double dd(double t) const { return -a * w * w * std::sin(w * t + c); }
-};
-
-constexpr double kDeg = M_PI / 180.0;
-constexpr double kTwoPi = 2 * M_PI;
-
-}  // namespace
-
-TrajectoryState WalkTrajectory::walk(double t) const {
+TrajectoryState WalkTrajectory::at(double t) const {
   const WalkPlan& P = plan_;
   const double rate = P.speed / std::sqrt(0.5 * (P.semiX * P.semiX + P.semiY * P.semiY));
   const double phi = P.phase + rate * t;
@@ -40,23 +30,13 @@ TrajectoryState WalkTrajectory::walk(double t) const {
   const double pitch = -5 * kDeg + pitchWave.f(t), pitchRate = pitchWave.d(t);
   const double roll = rollWave.f(t), rollRate = rollWave.d(t);
 
-  TrajectoryState s;
-  s.T_S_I.translation() = p;
-  s.T_S_I.linear() = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
-                      Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
-                         .toRotationMatrix();
-  s.velocity = v;
-  s.acceleration = a;
-  // Body rates of R = Rz(yaw) Ry(pitch) Rx(roll).
-  const double sr = std::sin(roll), cr = std::cos(roll), sp = std::sin(pitch), cp = std::cos(pitch);
-  s.omega = Eigen::Vector3d(rollRate - yawRate * sp, pitchRate * cr + yawRate * cp * sr, -pitchRate * sr + yawRate * cp * cr);
-  return s;
+  return eulerState(p, v, a, yaw, yawRate, pitch, pitchRate, roll, rollRate);
 }
 
-TrajectoryState WalkTrajectory::at(double t) const {
+TrajectoryState StartWarp::at(double t) const {
   // Time warp: tau = 0 while static; on the ramp tau' = s(u) = 10u^3 - 15u^4 + 6u^5 (u in [0, 1]),
   // whose first two derivatives vanish at both ends; afterwards tau' = 1.
-  if (staticStart_ <= 0 && ramp_ <= 0) return walk(t);
+  if (staticStart_ <= 0 && ramp_ <= 0) return motion_->at(t);
   double tau = t, rate = 1, rateDot = 0;
   if (t <= staticStart_) {
     tau = 0, rate = 0;
@@ -68,11 +48,27 @@ TrajectoryState WalkTrajectory::at(double t) const {
   } else {
     tau = t - staticStart_ - 0.5 * ramp_;
   }
-  TrajectoryState s = walk(tau);
+  TrajectoryState s = motion_->at(tau);
   s.acceleration = s.acceleration * (rate * rate) + s.velocity * rateDot;
   s.velocity *= rate;
   s.omega *= rate;
   return s;
+}
+
+const char* motionName(Motion motion) { return motion == Motion::Handheld ? "handheld" : "walk"; }
+
+Motion parseMotion(const std::string& text, const std::string& option) {
+  if (text == "walk") return Motion::Walk;
+  if (text == "handheld") return Motion::Handheld;
+  throw InputError(option + ": unknown motion '" + text + "' (expected walk or handheld)");
+}
+
+std::unique_ptr<const Trajectory> makeTrajectory(const WalkPlan& plan, Motion motion, double staticStart, double ramp) {
+  std::unique_ptr<const Trajectory> m;
+  if (motion == Motion::Walk) m = std::make_unique<WalkTrajectory>(plan);
+  else m = std::make_unique<RouteTrajectory>(plan.route.empty() ? handheldRoute(plan) : plan.route);
+  if (staticStart <= 0) return m;
+  return std::make_unique<StartWarp>(std::move(m), staticStart, ramp);
 }
 
 }  // namespace thermomap::drivers::sim

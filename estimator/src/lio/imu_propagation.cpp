@@ -1,10 +1,36 @@
 #include "estimator/lio/imu_propagation.hpp"
 
+#include <Eigen/Cholesky>
 #include <cmath>
 
 #include "estimator/lio/so3.hpp"
 
 namespace thermomap::estimator {
+namespace {
+
+Eigen::Vector3d tilt(const Eigen::Vector2d& d) { return Eigen::Vector3d(d.x(), d.y(), 0); }
+
+// The tilts d with Exp([d, 0]) from = to (both of one magnitude) by Gauss-Newton from d = 0;
+// each step gains about the tilt's order of magnitude, so three reach double precision at the
+// milliradians between the filter's iterates.
+Eigen::Vector2d gravityTilt(const Eigen::Vector3d& to, const Eigen::Vector3d& from) {
+  Eigen::Vector2d d = Eigen::Vector2d::Zero();
+  for (int it = 0; it < 3; ++it) {
+    const Eigen::Vector3d at = so3::exp(tilt(d)) * from;
+    const Eigen::Matrix<double, 3, 2> J = gravityTangent(at);
+    d += (J.transpose() * J).ldlt().solve(J.transpose() * (to - at));
+  }
+  return d;
+}
+
+}  // namespace
+
+Eigen::Matrix<double, 3, 2> gravityTangent(const Eigen::Vector3d& g) {
+  Eigen::Matrix<double, 3, 2> T;
+  T.col(0) = -g.cross(Eigen::Vector3d::UnitX());
+  T.col(1) = -g.cross(Eigen::Vector3d::UnitY());
+  return T;
+}
 
 Eigen::Isometry3d NavState::pose() const {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
@@ -20,7 +46,7 @@ NavState NavState::plus(const Eigen::Matrix<double, kStateDim, 1>& dx) const {
   y.v += dx.segment<3>(idx::vel);
   y.bg += dx.segment<3>(idx::bg);
   y.ba += dx.segment<3>(idx::ba);
-  y.g += dx.segment<3>(idx::grav);
+  y.g = so3::exp(tilt(dx.segment<2>(idx::grav))) * g;
   y.R_IL = so3::normalise(R_IL * so3::exp(dx.segment<3>(idx::rotIL)));
   y.p_IL += dx.segment<3>(idx::posIL);
   return y;
@@ -33,7 +59,7 @@ Eigen::Matrix<double, kStateDim, 1> NavState::minus(const NavState& y) const {
   d.segment<3>(idx::vel) = v - y.v;
   d.segment<3>(idx::bg) = bg - y.bg;
   d.segment<3>(idx::ba) = ba - y.ba;
-  d.segment<3>(idx::grav) = g - y.g;
+  d.segment<2>(idx::grav) = gravityTilt(g, y.g);
   d.segment<3>(idx::rotIL) = so3::log(y.R_IL.transpose() * R_IL);
   d.segment<3>(idx::posIL) = p_IL - y.p_IL;
   return d;
@@ -68,7 +94,7 @@ StepMotion propagate(NavState& x, StateCovariance* P, const ImuSample& a, const 
     F.block<3, 3>(idx::pos, idx::vel) = Eigen::Matrix3d::Identity() * dt;
     F.block<3, 3>(idx::vel, idx::rot) = -Rm * so3::hat(am) * dt;
     F.block<3, 3>(idx::vel, idx::ba) = -Rm * dt;
-    F.block<3, 3>(idx::vel, idx::grav) = Eigen::Matrix3d::Identity() * dt;
+    F.block<3, 2>(idx::vel, idx::grav) = gravityTangent(x.g) * dt;
     StateCovariance FP = F * (*P);
     *P = FP * F.transpose();
     const auto add = [&](int i, double density) { P->block<3, 3>(i, i).diagonal().array() += density * density * dt; };

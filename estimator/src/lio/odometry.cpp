@@ -341,7 +341,8 @@ Eigen::VectorXd gaussNewtonStep(const NormalEquations& eq, const NavState& xi, c
 // features match; the state keeps the prediction when none took a step.
 void iteratedUpdate(NavState& x, StateCovariance& P, std::vector<Feature>& features, const VoxelMap& map, double meanRange,
                     const OdometryOptions& o, ScanResult& result) {
-  const int n = o.estimateExtrinsic ? kStateDim : 18;
+  const int n = o.estimateExtrinsic ? kStateDim : idx::rotIL;
+  const double share = o.estimateExtrinsic ? 1.0 : o.scanInformationShare;
   const NavState prior = x;
   const Eigen::MatrixXd Pinv = P.topLeftCorner(n, n).ldlt().solve(Eigen::MatrixXd::Identity(n, n));
   NavState xi = x;
@@ -353,6 +354,8 @@ void iteratedUpdate(NavState& x, StateCovariance& P, std::vector<Feature>& featu
     result.matchedPoints = eq.matched;
     if (eq.matched < o.minMatches) break;
     removeDegenerateDirections(eq, meanRange, o.degeneracyThreshold, result);
+    eq.HtWH *= share;
+    eq.HtWr *= share;
     const Eigen::VectorXd dx = gaussNewtonStep(eq, xi, prior, Pinv, n, o.estimateExtrinsic, A);
     Vector24 full = Vector24::Zero();
     full.head(n) = dx;
@@ -395,6 +398,25 @@ void writeDeskewedScan(ScanResult& result, const Eigen::Isometry3d& T_W_I, const
   }
 }
 
+// The accelerometer bias a static start leaves open (m/s^2, per axis): the initialisation
+// reads bias plus gravity and cannot split them.
+constexpr double kAccelBiasSigma = 5e-2;
+
+// At rest the accelerometer reads R^T (-g) + b_a: a bias error db_a moves the gravity that fits
+// the reading by R db_a. The prior of [b_a, g] says so (gravity's tilts dg = M db_a, fully
+// correlated with the bias), plus the noise of the mean reading (meanSigma, m/s^2) on g alone.
+// Once the rig turns, the bias turns with it while gravity stays: both become observable.
+void setGravityPrior(const NavState& x, StateCovariance& P, double biasSigma, double meanSigma) {
+  const Eigen::Matrix<double, 3, 2> T = gravityTangent(x.g);
+  const Eigen::Matrix<double, 2, 3> M = (T.transpose() * T).ldlt().solve(T.transpose() * x.R);
+  const Eigen::Matrix3d Pba = Eigen::Matrix3d::Identity() * biasSigma * biasSigma;
+  const double tiltSigma = meanSigma / x.g.norm();
+  P.block<3, 3>(idx::ba, idx::ba) = Pba;
+  P.block<2, 3>(idx::grav, idx::ba) = M * Pba;
+  P.block<3, 2>(idx::ba, idx::grav) = (M * Pba).transpose();
+  P.block<2, 2>(idx::grav, idx::grav) = M * Pba * M.transpose() + Eigen::Matrix2d::Identity() * tiltSigma * tiltSigma;
+}
+
 }  // namespace
 
 Odometry::Odometry(const Rig& rig, const OdometryOptions& options)
@@ -407,6 +429,7 @@ Odometry::Odometry(const Rig& rig, const OdometryOptions& options)
   requireOption(o.downsampleVoxel > 0, "downsample_voxel must be positive");
   requireOption(o.maxIterations >= 1, "max_iterations must be at least 1");
   requireOption(o.outlierSigma > 0, "outlier_sigma must be positive");
+  requireOption(o.scanInformationShare > 0 && o.scanInformationShare <= 1, "scan_information_share must be in (0, 1]");
   requireOption(o.map.voxelSize > 0 && o.map.maxDepth >= 0 && o.map.minPoints >= 3 && o.map.maxPointsPerVoxel >= o.map.minPoints,
                 "map: voxel_size > 0, max_depth >= 0, min_points >= 3, max_points_per_voxel >= min_points");
   x_.R_IL = rig.lidar.T_I_L.linear();
@@ -467,7 +490,9 @@ void Odometry::initialise() {
     throw InputError(fmt("rig moved during IMU initialisation: accelerometer std %.3f m/s^2 (limit %.3f), gyroscope std "
                          "%.4f rad/s (limit %.4f) over the first %.2f s; start the recording with the rig at rest",
                          stdA, limitA, stdW, limitW, options_.initDuration));
-  // Roll and pitch from gravity; yaw zero, so W takes the heading of the first pose.
+  // Roll and pitch from the mean specific force; yaw zero, so W takes the heading of the first
+  // pose. W is this first pose's frame (the map is built in it): the pose is exact by definition,
+  // and what the rest cannot tell apart, the accelerometer bias against a tilt of gravity, is in g.
   const Eigen::Matrix3d tilt = Eigen::Quaterniond::FromTwoVectors(meanA, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   const double yaw = std::atan2(tilt(1, 0), tilt(0, 0));
   x_.R = Eigen::AngleAxisd(-yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * tilt;
@@ -479,12 +504,13 @@ void Odometry::initialise() {
   x_.stamp = last.stamp;
   P_.setZero();
   const auto set = [&](int i, double sigma) { P_.block<3, 3>(i, i).diagonal().setConstant(sigma * sigma); };
-  set(idx::rot, 3e-3);   // accelerometer bias tilts the initial gravity direction
+  // With the extrinsic estimated the map, built through it, is oriented only to the extrinsic's
+  // uncertainty, and so is the first pose against it.
+  set(idx::rot, options_.estimateExtrinsic ? 3e-3 : 1e-4);
   set(idx::pos, 1e-4);
   set(idx::vel, 1e-3);
   set(idx::bg, 1e-3);
-  set(idx::ba, 5e-2);
-  set(idx::grav, 1e-2);
+  setGravityPrior(x_, P_, kAccelBiasSigma, rig_.imu.accelNoise / std::sqrt(options_.initDuration));
   if (options_.estimateExtrinsic) {
     set(idx::rotIL, 1e-2);
     set(idx::posIL, 2e-2);
@@ -493,6 +519,11 @@ void Odometry::initialise() {
   initEnd_ = last.stamp;
   initialised_ = true;
   poses_.emplace_back(x_.stamp, x_.pose());
+}
+
+Eigen::Matrix3d Odometry::levelling() const {
+  if (!initialised_) return Eigen::Matrix3d::Identity();
+  return Eigen::Quaterniond::FromTwoVectors(x_.g, -Eigen::Vector3d::UnitZ()).toRotationMatrix();
 }
 
 std::optional<ScanResult> Odometry::process() {

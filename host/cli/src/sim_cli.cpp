@@ -6,7 +6,7 @@
 namespace thermomap::host {
 
 void addSimOptions(CLI::App& app, SimArgs& args) {
-  app.add_option("--scene", args.scene, "Scene: plaza, hall, or a scene description .yaml file")->capture_default_str();
+  app.add_option("--scene", args.scene, "Scene: plaza, hall, plant, random:SEED (a generated yard), or a scene description .yaml file")->capture_default_str();
   app.add_option("--time", args.time, "Local solar time of day, HH:MM")->capture_default_str();
   app.add_option("--duration", args.duration, "Seconds to record")->capture_default_str();
   app.add_option("--lidar", args.lidar, "LiDAR model: avia or spinning32")->capture_default_str();
@@ -15,6 +15,10 @@ void addSimOptions(CLI::App& app, SimArgs& args) {
   app.add_option("--drop-rate", args.dropRate, "Probability that a camera frame is lost")->capture_default_str();
   app.add_option("--static-start", args.staticStart,
                  "Seconds the rig rests before it eases into the walk (0: moving from the start)")
+      ->capture_default_str();
+  app.add_option("--motion", args.motion,
+                 "Rig motion: walk (a smooth loop) or handheld (stops, turns in place, yaw bursts up to 180 deg/s, "
+                 "tilts, gait and hand shake)")
       ->capture_default_str();
   app.add_option("--outage", args.outages, "SENSOR:START:END (seconds) with no data from SENSOR; repeatable");
 }
@@ -47,6 +51,7 @@ drivers::sim::SimOptions toSimOptions(const SimArgs& args) {
   o.noiseFree = args.noiseFree;
   o.frameDropRate = args.dropRate;
   o.staticStart = args.staticStart;
+  o.motion = drivers::sim::parseMotion(args.motion);
   if (args.lidar != "avia" && args.lidar != "spinning32")
     throw InputError("--lidar: unknown model '" + args.lidar + "' (expected avia or spinning32)");
   o.rig = args.rig.empty() ? defaultRig(args.lidar == "avia" ? LidarModel::Avia : LidarModel::Spinning32)

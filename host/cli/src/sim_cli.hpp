@@ -19,11 +19,12 @@ struct SimArgs {
   bool noiseFree = false;
   double dropRate = 0;
   double staticStart = drivers::sim::SimOptions{}.staticStart;
+  std::string motion = "walk";
   std::vector<std::string> outages;
 };
 
-// Adds --scene --time --duration --lidar --seed --noise-free --drop-rate --static-start --outage
-// (the caller adds --rig, which fills args.rig).
+// Adds --scene --time --duration --lidar --seed --noise-free --drop-rate --static-start --motion
+// --outage (the caller adds --rig, which fills args.rig).
 void addSimOptions(CLI::App& app, SimArgs& args);
 // Throws InputError naming the option.
 drivers::sim::SimOptions toSimOptions(const SimArgs& args);

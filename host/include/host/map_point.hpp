@@ -3,6 +3,7 @@
 // export (host/map_export.hpp), anomalies, surfaces, snapshots, comparison and evaluation share it.
 #include <cstdint>
 #include <glm/glm.hpp>
+#include <limits>
 #include <optional>
 
 namespace thermomap::host {
@@ -10,7 +11,12 @@ namespace thermomap::host {
 struct MapPoint {
   glm::vec3 position{};
   glm::u8vec3 rgb{};
+  // Surface temperature (degrees C) of the voxel's thermal samples: their mean, spread and range
+  // with the radiometric object parameters applied (host/surface_temperature.hpp); as the camera
+  // read them until those are applied.
   float temperature = 0, temperatureStd = 0, temperatureMin = 0, temperatureMax = 0;
+  // The mean as the camera read it (emissivity 1, no reflection removed); NaN where unknown.
+  float apparentTemperature = std::numeric_limits<float>::quiet_NaN();
   float hotProbability = 0;
   std::uint32_t observations = 0;  // camera observations (visible points)
   std::uint32_t points = 0;        // LiDAR points in the voxel

@@ -14,6 +14,7 @@
 
 #include "core/rig.hpp"
 #include "core/trajectory.hpp"
+#include "drivers/recorded_thermal_status.hpp"
 #include "drivers/sensor_message.hpp"
 #include "drivers/sensor_sync.hpp"
 #include "gpu/voxel_map.hpp"
@@ -38,6 +39,9 @@ struct PipelineCounters {
   std::uint64_t framesWithoutPose = 0, framesWithoutScan = 0;  // dropped, counted
   std::uint64_t mapVoxelPasses = 0, mapVoxelsColoured = 0;     // colourise.map_voxels_every: passes, centroids sent
   std::uint64_t scanOnlySubmissions = 0;  // a scan's geometry in a submission of its own (no frame took it)
+  // Thermal frames skipped as repeats during a flat-field correction: flagged by the camera's
+  // recorded status, or (without one) found identical to the previous frame.
+  std::uint64_t ffcFramesSkipped = 0, frozenFramesDetected = 0;
   std::map<std::string, std::uint64_t> skipped;                // reason -> count (sources included)
 };
 
@@ -70,6 +74,11 @@ class MappingPipeline {
   // A frame's GPU work runs on while push() returns (the next scan's odometry overlaps it) and is
   // waited for when the pipeline next needs the GPU; settle() waits for it now.
   void settle();
+  // The thermal camera's recorded flat-field correction states, before the first message: the
+  // frames they flag are skipped. Without them (or with none recorded) a frame that repeats the
+  // previous one is (host/src/pipeline/frozen_frames.hpp).
+  void setThermalStatus(drivers::RecordedThermalStatus status);
+  bool thermalStatusRecorded() const;
 
   const PipelineCounters& counters() const;
   gpu::VoxelMapCounters mapCounters() const;
@@ -85,6 +94,7 @@ class MappingPipeline {
   std::vector<gpu::VoxelRecord> downloadMap() const;
   const PipelineConfig& config() const;
   const std::string& poseSourceName() const;
+  Eigen::Matrix3d levelling() const;  // the pose source's R_G_W (PoseSource::levelling)
   int mapVoxelsEvery() const;  // colourise.map_voxels_every as this device runs it (0: no map passes)
 
  private:

@@ -10,6 +10,7 @@
 #include <optional>
 #include <string>
 
+#include "core/emissivity_zones.hpp"
 #include "core/rig.hpp"
 #include "drivers/sensor_message.hpp"
 #include "drivers/sensor_sync.hpp"
@@ -51,6 +52,10 @@ struct MapRunOptions {
   std::filesystem::path poses;        // a TUM trajectory (T_W_I) instead of the odometry
   std::filesystem::path truth;        // simulated sequence folder: accuracy in the summary
   PipelineConfig config;
+  // --site: emissivity zones applied per voxel (host/surface_temperature.hpp), named in
+  // summary.json by siteName; none: config.radiometry for every voxel.
+  std::optional<EmissivityZones> site;
+  std::string siteName;
   // --georef: where the map lies on the site; summary.json and anomalies.json then give the
   // anomalies' positions in its CRS as well.
   std::optional<Georeference> georef;

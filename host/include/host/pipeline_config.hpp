@@ -1,10 +1,12 @@
 #pragma once
 // The pipeline YAML (`thermomap map --config pipeline.yaml`): voxel map, fusion, colouriser,
-// frame pairing and semantic-layer settings. Every key is optional (defaults below and in the
+// frame pairing, semantic-layer and radiometric settings. Every key is optional (defaults below and in the
 // README); unknown keys are an InputError naming the key.
 #include <filesystem>
+#include <optional>
 #include <string>
 
+#include "host/isolated_voxels.hpp"
 #include "gpu/colouriser.hpp"
 #include "gpu/device_info.hpp"
 #include "gpu/thermal_fusion.hpp"
@@ -43,6 +45,16 @@ struct AnomalyConfig {
   double lineDeltaK = 0.15, lineBelowK = 0.2, lineMaxLuminanceRatio = 0.95, lineMinLengthM = 0.3;
 };
 
+// radiometry.*: the object parameters that turn each voxel's apparent temperature (what the
+// camera reads) into its surface temperature, for voxels no site emissivity zone covers
+// (host/surface_temperature.hpp).
+struct RadiometryConfig {
+  double emissivity = 0.95;
+  // degrees C; absent ("auto"): the median apparent temperature of the map's observed voxels,
+  // the surroundings' temperature (right indoors; outdoors the sky reflects colder: measure it).
+  std::optional<double> reflectedC;
+};
+
 inline gpu::VoxelMapConfig mapDefaults() {
   gpu::VoxelMapConfig c;
   c.initialCapacity = std::size_t(1) << 20;  // a minute of walking without a rehash
@@ -57,6 +69,7 @@ struct PipelineConfig {
   // least this share of the GPU's voxels (each time: 0); fewer stay until a later update.
   double evictMinShare = 0.05;
   bool refineCentroids = true;          // map.refine_centroids: exported centroids onto their local plane
+  IsolatedVoxelFilter isolated;         // map.isolated_*: strays (mixed LiDAR returns) left out of the map
   gpu::FusionConfig fusion;             // fusion.* (the mapper runs its mapping mode: thermal grid only)
   std::string colormap = "ironbow";     // fusion.colormap
   gpu::ColouriseSettings colourise;     // colourise.*
@@ -81,6 +94,7 @@ struct PipelineConfig {
   float mapDepthTolerance = 0.005f;
   double pairToleranceS = 0.02;         // RGB and thermal frames closer than this form a pair
   AnomalyConfig anomalies;
+  RadiometryConfig radiometry;
 
   void validate() const;  // InputError naming the field
   int mapVoxelsEveryOn(gpu::DeviceType device) const;  // map_voxels_every with "auto" resolved

@@ -35,6 +35,9 @@ class PoseSource {
   virtual Nanoseconds coveredUntil() const = 0;  // poseAt answers up to here
   virtual std::map<std::string, std::uint64_t> skipped() const = 0;
   virtual std::string name() const = 0;
+  // R_G_W: the rotation that turns the source's world frame upright, by its gravity estimate
+  // (the odometry's; identity for a given trajectory, whose frame is taken as it is).
+  virtual Eigen::Matrix3d levelling() const { return Eigen::Matrix3d::Identity(); }
 };
 
 // Poses interpolated from `T_W_I`; each point is moved with the pose at its own time.

@@ -8,6 +8,7 @@
 
 #include "core/error.hpp"
 #include "core/trajectory_eval.hpp"
+#include "host/gravity_error.hpp"
 #include "host/map_export.hpp"
 #include "scene_mesh.hpp"
 
@@ -15,7 +16,7 @@ namespace thermomap::host {
 namespace {
 
 struct PlantedAnomaly {
-  std::string kind;  // hot_spot, cold_damp, crack
+  std::string kind;  // hot_spot, hot_pipe, cold_damp, crack
   Eigen::Vector3d centre;
   Eigen::Matrix3d axes;  // columns
   Eigen::Vector3d extent;
@@ -74,7 +75,7 @@ std::vector<Anomaly> alignedTo(const Eigen::Isometry3d& T, std::vector<Anomaly> 
 }
 
 bool kindMatches(const std::string& detected, const std::string& planted) {
-  return detected == (planted == "hot_spot" ? "hot" : "cold");
+  return detected == (planted == "hot_spot" || planted == "hot_pipe" ? "hot" : "cold");
 }
 
 }  // namespace
@@ -94,7 +95,9 @@ Accuracy evaluate(const std::vector<MapPoint>& map, const std::vector<Anomaly>& 
   Eigen::Isometry3d T_truth_map = Eigen::Isometry3d::Identity();
   if (estimate) {
     try {
-      const TrajectoryEvaluation ev = evaluateTrajectory(*estimate, Trajectory::readTum(truthDir / "groundtruth.tum"));
+      const Trajectory truth = Trajectory::readTum(truthDir / "groundtruth.tum");
+      if (const std::optional<GravityError> g = gravityError(*estimate, truth)) acc.gravityErrorDeg = g->meanDeg;
+      const TrajectoryEvaluation ev = evaluateTrajectory(*estimate, truth);
       acc.ateRmse = ev.ateRmse;
       if (ev.planarSpread >= kMinSpread) {
         T_truth_map = ev.T_truth_estimate;
@@ -109,7 +112,7 @@ Accuracy evaluate(const std::vector<MapPoint>& map, const std::vector<Anomaly>& 
   constexpr double kFar = 1.0;  // distances are capped here (a voxel a metre off is simply wrong)
   std::vector<double> distances;
   distances.reserve(map.size());
-  std::size_t within = 0;
+  std::size_t within = 0, apparentWithin = 0;
   double rgbSum = 0;
   for (std::size_t i = 0; i < map.size(); ++i) {
     const MapPoint& p = map[i];
@@ -119,15 +122,17 @@ Accuracy evaluate(const std::vector<MapPoint>& map, const std::vector<Anomaly>& 
     if (errors) errors->distance[i] = float(distances.back());
     if (!hit || hit->distance > options.surfaceDistance) continue;
     const auto& tri = mesh.triangles[std::size_t(hit->triangle)];
-    double truthC = 0;
+    double truthC = 0, truthApparentC = 0;
     Eigen::Vector3d truthRgb = Eigen::Vector3d::Zero();
     for (int c = 0; c < 3; ++c) {
-      truthC += hit->barycentric[c] * double(mesh.apparent[std::size_t(tri[std::size_t(c)])]);
+      truthC += hit->barycentric[c] * double(mesh.surface[std::size_t(tri[std::size_t(c)])]);
+      truthApparentC += hit->barycentric[c] * double(mesh.apparent[std::size_t(tri[std::size_t(c)])]);
       truthRgb += hit->barycentric[c] * mesh.seen[std::size_t(tri[std::size_t(c)])];
     }
     if (std::isfinite(p.temperature)) {
       ++acc.temperatureVoxels;
       within += std::abs(double(p.temperature) - truthC) <= 1.0;
+      apparentWithin += std::abs(double(p.apparentTemperature) - truthApparentC) <= 1.0;
       if (errors) errors->temperature[i] = float(double(p.temperature) - truthC);
     }
     if (p.coloured()) {
@@ -149,6 +154,7 @@ Accuracy evaluate(const std::vector<MapPoint>& map, const std::vector<Anomaly>& 
     acc.mapP95 = distances[k];
   }
   acc.temperatureWithin1K = acc.temperatureVoxels ? double(within) / double(acc.temperatureVoxels) : 0;
+  acc.apparentWithin1K = acc.temperatureVoxels ? double(apparentWithin) / double(acc.temperatureVoxels) : 0;
   acc.rgbMae = acc.rgbVoxels ? rgbSum / double(acc.rgbVoxels) : 0;
 
   const std::vector<PlantedAnomaly> planted = readPlanted(truthDir / "anomalies_truth.json");
@@ -170,11 +176,13 @@ Accuracy evaluate(const std::vector<MapPoint>& map, const std::vector<Anomaly>& 
 
 nlohmann::json accuracyJson(const Accuracy& a) {
   return {{"ate_rmse_m", a.ateRmse ? nlohmann::json(*a.ateRmse) : nlohmann::json(nullptr)},
+          {"gravity_error_deg", a.gravityErrorDeg ? nlohmann::json(*a.gravityErrorDeg) : nlohmann::json(nullptr)},
           {"map_mean_m", a.mapMean},
           {"map_rms_m", a.mapRms},
           {"map_p95_m", a.mapP95},
           {"map_voxels", a.mapVoxels},
           {"temperature_within_1k", a.temperatureWithin1K},
+          {"apparent_within_1k", a.apparentWithin1K},
           {"temperature_voxels", a.temperatureVoxels},
           {"rgb_mae", a.rgbMae},
           {"rgb_voxels", a.rgbVoxels},

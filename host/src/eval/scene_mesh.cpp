@@ -61,19 +61,22 @@ SceneMesh readSceneMesh(const std::filesystem::path& path) {
       (list->type != ply::Type::Int32 && list->type != ply::Type::UInt32))
     throw reader.error("faces must be 'list uchar int vertex_indices'");
   const ply::Element* vertex = h.find("vertex");
-  for (const char* need : {"x", "y", "z", "apparent_temperature", "seen_red", "seen_green", "seen_blue"})
+  for (const char* need : {"x", "y", "z", "temperature", "apparent_temperature", "seen_red", "seen_green", "seen_blue"})
     if (!vertex || !vertex->find(need))
       throw reader.error(std::string("vertex property ") + need + " missing (not a thermomap scene.ply?)");
   const ply::Table t = reader.read();
   const auto column = [&](const char* name) -> const std::vector<double>& { return t.find("vertex", name)->values; };
   const auto &x = column("x"), &y = column("y"), &z = column("z"), &apparent = column("apparent_temperature");
+  const auto& surface = column("temperature");
   const auto &red = column("seen_red"), &green = column("seen_green"), &blue = column("seen_blue");
   SceneMesh m;
   m.vertex.resize(vertex->count);
+  m.surface.resize(vertex->count);
   m.apparent.resize(vertex->count);
   m.seen.resize(vertex->count);
   for (std::size_t i = 0; i < vertex->count; ++i) {
     m.vertex[i] = Eigen::Vector3d(x[i], y[i], z[i]);
+    m.surface[i] = static_cast<float>(surface[i]);
     m.apparent[i] = static_cast<float>(apparent[i]);
     m.seen[i] = Eigen::Vector3d(red[i], green[i], blue[i]);
   }

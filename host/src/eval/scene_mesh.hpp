@@ -1,6 +1,6 @@
 #pragma once
-// The simulator's scene.ply (binary little-endian): vertices with x y z, apparent_temperature and
-// seen_red/green/blue, triangles; and the nearest surface point of a query through a uniform grid.
+// The simulator's scene.ply (binary little-endian): vertices with x y z, temperature (the surface's),
+// apparent_temperature and seen_red/green/blue, triangles; and the nearest surface point of a query through a uniform grid.
 #include <Eigen/Core>
 #include <array>
 #include <filesystem>
@@ -12,7 +12,8 @@ namespace thermomap::host {
 
 struct SceneMesh {
   std::vector<Eigen::Vector3d> vertex;
-  std::vector<float> apparent;               // degrees C
+  std::vector<float> surface;                // degrees C, the true surface temperature
+  std::vector<float> apparent;               // degrees C, as a camera with emissivity 1 reads it
   std::vector<Eigen::Vector3d> seen;         // 8-bit levels
   std::vector<std::array<int, 3>> triangles;
 };

@@ -13,6 +13,7 @@
 #include "gpu/visible_format.hpp"
 #include "drivers/sensor_sync.hpp"
 #include "frame_pairer.hpp"
+#include "frozen_frames.hpp"
 
 namespace thermomap::host {
 namespace {
@@ -101,6 +102,7 @@ struct MappingPipeline::Impl {
   drivers::SensorSync sync;  // clock offsets, time order, frames held until the poses cover them
   FramePairer pairer;
   Nanoseconds lastRgb = -1, lastThermal = -1;
+  FrozenFrameFilter frozen;  // thermal frames repeated during a flat-field correction
 
   PipelineCounters counters;
   std::map<std::string, StageTiming> stages;
@@ -146,6 +148,7 @@ struct MappingPipeline::Impl {
         maxPoints(0),
         rgbOnly(c, (gpu::visibleFrameBytes(r.rgb.model.width, r.rgb.model.height) + 3) / 4, "rgb-only frame"),
         pairer(Nanoseconds(config.pairToleranceS * 1e9), kPartnerTimeout),
+        frozen(r.thermal.timeOffset, r.radiometry.gain),
         queueAtStart(c.queueCounters()) {
     drivers::setRigTimeOffsets(sync, r);
     ensureCapacity(std::size_t(std::max(1.0, r.lidar.pointsPerSecond / r.lidar.rateHz * 1.25)));
@@ -449,6 +452,16 @@ struct MappingPipeline::Impl {
     }
   }
 
+  // A thermal frame that repeats an earlier one during a flat-field correction is counted, not mapped.
+  bool skipFrozen(const Image& thermal) {
+    switch (frozen.check(thermal)) {
+      case FrozenFrameFilter::Verdict::Flagged: ++counters.ffcFramesSkipped; return true;
+      case FrozenFrameFilter::Verdict::Repeated: ++counters.frozenFramesDetected; return true;
+      case FrozenFrameFilter::Verdict::Live: return false;
+    }
+    return false;
+  }
+
   void dispatch(drivers::SensorMessage& m) {  // images are moved out into the frame queues
     if (m.topic == rig.imu.topic) {
       if (const auto* imu = std::get_if<ImuSample>(&m.data)) {
@@ -478,6 +491,7 @@ struct MappingPipeline::Impl {
           return;
         }
         last = image->stamp;
+        if (!isRgb && skipFrozen(*image)) return;
         pairer.push(std::move(*image), isRgb);
         return;
       }
@@ -502,6 +516,8 @@ void MappingPipeline::push(drivers::SensorMessage message) { impl_->push(std::mo
 
 void MappingPipeline::finish() { impl_->finish(); }
 void MappingPipeline::settle() { impl_->settleFrame(); }
+void MappingPipeline::setThermalStatus(drivers::RecordedThermalStatus status) { impl_->frozen.setStatus(std::move(status)); }
+bool MappingPipeline::thermalStatusRecorded() const { return impl_->frozen.flagRecorded(); }
 
 const PipelineCounters& MappingPipeline::counters() const {
   PipelineCounters& c = impl_->counters;
@@ -527,6 +543,7 @@ std::vector<gpu::VoxelRecord> MappingPipeline::downloadMap() const {
 }
 const PipelineConfig& MappingPipeline::config() const { return impl_->cfg; }
 const std::string& MappingPipeline::poseSourceName() const { return impl_->poseName; }
+Eigen::Matrix3d MappingPipeline::levelling() const { return impl_->poses->levelling(); }
 int MappingPipeline::mapVoxelsEvery() const { return impl_->mapPassEvery; }
 
 }  // namespace thermomap::host

@@ -6,6 +6,7 @@
 #include "core/error.hpp"
 #include "core/atomic_file.hpp"
 #include "drivers/recorded_radiometry.hpp"
+#include "drivers/recorded_thermal_status.hpp"
 #include "drivers/rig_yaml.hpp"
 #include "drivers/sim/playback.hpp"
 #include "drivers/sim/recorder.hpp"
@@ -17,6 +18,8 @@
 #include "host/mapping_pipeline.hpp"
 #include "host/snapshot.hpp"
 #include "host/surface.hpp"
+#include "host/surface_temperature.hpp"
+#include "host/levelling.hpp"
 #include "pose_sources.hpp"
 
 namespace thermomap::host {
@@ -95,6 +98,31 @@ Rig openInput(const MapRunOptions& o, std::optional<drivers::sim::Simulator>& si
   bag = std::make_unique<drivers::BagReader>(o.bag.string());
   thermal = recordedRadiometry(o, rigPath, *bag, rig);
   return rig;
+}
+
+// The thermal camera's flat-field correction flags: the simulator's for an in-memory run, a
+// bag's <thermal topic>/status where it has one (o.note hears which). Without them the pipeline
+// finds frozen frames by content.
+void useThermalStatus(MappingPipeline& pipeline, const MapRunOptions& o, const Rig& rig,
+                      const drivers::sim::Simulator* sim, drivers::BagReader* bag) {
+  if (sim) pipeline.setThermalStatus(drivers::RecordedThermalStatus(drivers::sim::thermalStatusChanges(*sim)));
+  if (!bag) return;
+  drivers::RecordedThermalStatus status(*bag, rig.thermal.imageTopic);
+  const std::string topic = drivers::thermalStatusTopic(rig.thermal.imageTopic);
+  if (o.note)
+    o.note(rig.thermal.imageTopic + ": " +
+           (status.recorded() ? "flat-field corrections flagged in the bag's " + topic + ": " +
+                                    std::to_string(status.corrections()) + " (their frames are skipped)"
+                              : "the bag has no " + topic + ": frames repeating the previous one are skipped as frozen"));
+  pipeline.setThermalStatus(std::move(status));
+}
+
+// summary.json's "thermal": how frozen frames were found and how many were skipped.
+nlohmann::json thermalJson(const MappingPipeline& pipeline) {
+  const PipelineCounters& c = pipeline.counters();
+  return {{"ffc_status", pipeline.thermalStatusRecorded() ? "recorded" : "absent"},
+          {"ffc_frames_skipped", c.ffcFramesSkipped},
+          {"frozen_frames_detected", c.frozenFramesDetected}};
 }
 
 std::unique_ptr<PoseSource> makePoses(const MapRunOptions& o, const Rig& rig, const drivers::sim::Simulator* sim) {
@@ -189,29 +217,42 @@ ReplayTimes replayInput(MappingPipeline& pipeline, const MapRunOptions& o, const
 struct MapProducts {
   std::vector<MapPoint> points;
   std::size_t refined = 0;
+  std::size_t isolated = 0;  // stray voxels left out
   std::vector<Anomaly> anomalies;
   std::vector<std::int8_t> semantic;  // per point: 1 in a hot anomaly, -1 in a cold one, else 0
   std::vector<int> anomalyOf;         // per point: its anomaly's id, 0 for none
+  Trajectory trajectory;              // T_G_I per mapped scan, levelled with the map
+  SurfaceTemperatureReport radiometry;
 };
 
-MapProducts buildMap(const MappingPipeline& pipeline, const PipelineConfig& config) {
+MapProducts buildMap(const MappingPipeline& pipeline, const MapRunOptions& o) {
+  const PipelineConfig& config = o.config;
   MapProducts m;
   const std::vector<gpu::VoxelRecord> voxels = pipeline.downloadMap();
   const double voxelSize = config.map.voxelSize;
   m.points = compactMap(voxels, voxelSize);
+  m.isolated = removeIsolatedVoxels(m.points, voxelSize, config.isolated);
   const std::vector<LocalSurface> surfaces = localSurfaces(m.points, voxelSize);
   // The semantic layer looks at the refined centroids (a thin line's profile is measured in its
   // plane, which the range noise of one-point voxels blurs), the surfaces stay those of the raw ones.
   m.refined = config.refineCentroids ? refineCentroids(m.points, surfaces, voxelSize) : 0;
+  // The anomalies are judged on surface temperatures (a low-emissivity surface reflecting the
+  // cold sky reads cold, and is not), each voxel in the zone of its refined centroid.
+  m.radiometry = toSurfaceTemperature(m.points, config.radiometry, o.site ? &*o.site : nullptr, 0.0, pipeline.levelling());
   m.anomalies = findAnomalies(m.points, surfaces, voxelSize, config.anomalies, &m.anomalyOf);
   m.semantic.assign(m.points.size(), 0);
   for (std::size_t i = 0; i < m.points.size(); ++i)
     if (m.anomalyOf[i] > 0) m.semantic[i] = m.anomalies[std::size_t(m.anomalyOf[i] - 1)].kind == "hot" ? 1 : -1;
+  // Levelled last: the semantic layer's cells are the map's voxels, in the frame they were built in.
+  const Eigen::Matrix3d R_G_W = pipeline.levelling();
+  levelPoints(R_G_W, m.points);
+  levelAnomalies(R_G_W, m.anomalies);
+  m.trajectory = levelled(R_G_W, pipeline.trajectory());
   return m;
 }
 
 // Writes the map files, trajectory, anomalies and snapshots as configured; returns their names.
-nlohmann::json writeOutputs(gpu::Context& context, const MappingPipeline& pipeline, const MapRunOptions& o,
+nlohmann::json writeOutputs(gpu::Context& context, const MapRunOptions& o,
                             const MapProducts& m) {
   nlohmann::json files = nlohmann::json::array();
   std::filesystem::create_directories(o.out);
@@ -221,7 +262,7 @@ nlohmann::json writeOutputs(gpu::Context& context, const MappingPipeline& pipeli
     writePly(o.out / "map.ply", m.points, "anomaly_id", ids);
     for (const char* name : {"map.pcd", "map.vtp"}) writeMap(o.out / name, m.points);
     for (const char* name : {"map.ply", "map.pcd", "map.vtp"}) files.push_back(name);
-    pipeline.trajectory().writeTum(o.out / "trajectory.tum");
+    m.trajectory.writeTum(o.out / "trajectory.tum");
     writeAnomaliesJson(o.out / "anomalies.json", m.anomalies, o.georef ? &*o.georef : nullptr);
     writeAnomaliesCsv(o.out / "anomalies.csv", m.anomalies);
     for (const char* name : {"trajectory.tum", "anomalies.json", "anomalies.csv"}) files.push_back(name);
@@ -292,6 +333,7 @@ nlohmann::json countersJson(const MappingPipeline& pipeline, const MapRunOptions
                              {"saturated_samples", mc.saturated},
                              {"saturated_merges", mc.saturatedMerges},
                              {"refined_centroids", m.refined},
+                             {"isolated_voxels_removed", m.isolated},
                              {"restored_voxels", mc.restored},
                              {"oblique_views", mc.oblique},
                              {"map_grows", mc.grows},
@@ -354,6 +396,8 @@ nlohmann::json summaryJson(const RunRecord& r) {
   summary["setup_seconds"] = r.setupSeconds;  // the pipeline's construction, before the first message
   summary["stages"] = stagesJson(pipeline);
   summary["counters"] = countersJson(pipeline, r.o, r.map);
+  summary["thermal"] = thermalJson(pipeline);
+  summary["radiometry"] = surfaceTemperatureJson(r.map.radiometry, r.o.site ? r.o.siteName : std::string());
   summary["map_memory"] = mapMemoryJson(pipeline.mapMemory());
   summary["outputs"] = r.files;
   return summary;
@@ -387,19 +431,20 @@ nlohmann::json runMapping(gpu::Context& context, const MapRunOptions& o) {
   const auto setupStart = Clock::now();
   MappingPipeline pipeline(context, rig, o.config, std::move(poses));
   const double setupSeconds = secondsSince(setupStart);
+  useThermalStatus(pipeline, o, rig, simulator, bag.get());
 
   const ReplayTimes replay = replayInput(pipeline, o, rig, simulator, bag.get(), thermal ? &*thermal : nullptr);
 
   const auto exportStart = Clock::now();
-  const MapProducts map = buildMap(pipeline, o.config);
-  const nlohmann::json files = writeOutputs(context, pipeline, o, map);
+  const MapProducts map = buildMap(pipeline, o);
+  const nlohmann::json files = writeOutputs(context, o, map);
   const double exportSeconds = secondsSince(exportStart);
 
   nlohmann::json summary = summaryJson({o, simulator, pipeline, replay, setupSeconds, exportSeconds, map, files});
   if (o.georef) summary["georeference"] = georeferenceJson(*o.georef, map.anomalies);
   const std::filesystem::path truth = truthFolder(o, simulator);
   if (!truth.empty()) {
-    summary["accuracy"] = accuracyJson(evaluate(map.points, map.anomalies, &pipeline.trajectory(), truth));
+    summary["accuracy"] = accuracyJson(evaluate(map.points, map.anomalies, &map.trajectory, truth));
   }
   writeFileAtomically((o.out / "summary.json").string(), [&](std::ostream& out) { out << summary.dump(2) << "\n"; });
   return summary;

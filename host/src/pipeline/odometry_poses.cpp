@@ -29,6 +29,7 @@ class OdometryPoses final : public PoseSource {
   Nanoseconds coveredUntil() const override { return covered_; }
   std::map<std::string, std::uint64_t> skipped() const override { return odometry_.skipped(); }
   std::string name() const override { return "odometry"; }
+  Eigen::Matrix3d levelling() const override { return odometry_.levelling(); }
 
  private:
   estimator::Odometry odometry_;

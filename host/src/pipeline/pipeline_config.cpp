@@ -1,6 +1,7 @@
 #include "host/pipeline_config.hpp"
 
 #include <charconv>
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
@@ -21,6 +22,12 @@ void readMapSection(Section m, PipelineConfig& c) {
   m.read("active_region_every", c.activeRegionEvery);
   m.read("evict_min_share", c.evictMinShare);
   m.read("refine_centroids", c.refineCentroids);
+  int maxPoints = static_cast<int>(c.isolated.maxPoints);
+  m.read("isolated_max_points", maxPoints);
+  m.read("isolated_min_neighbours", c.isolated.minNeighbours);
+  if (maxPoints < 0) fail("map.isolated_max_points", "must be 0 (off) or more");
+  if (c.isolated.minNeighbours < 1 || c.isolated.minNeighbours > 26) fail("map.isolated_min_neighbours", "must be in [1, 26]");
+  c.isolated.maxPoints = static_cast<std::uint32_t>(maxPoints);
   m.finish();
 }
 
@@ -109,6 +116,21 @@ void readAnomaliesSection(Section s, AnomalyConfig& a) {
   s.finish();
 }
 
+// radiometry.reflected_temperature: degrees C, or "auto".
+void readRadiometrySection(Section s, RadiometryConfig& r) {
+  s.read("emissivity", r.emissivity);
+  std::string reflected;
+  s.read("reflected_temperature", reflected);
+  if (!reflected.empty() && reflected != "auto") {
+    double value = 0;
+    s.read("reflected_temperature", value);
+    r.reflectedC = value;
+  } else if (reflected == "auto") {
+    r.reflectedC.reset();
+  }
+  s.finish();
+}
+
 }  // namespace
 
 void PipelineConfig::validate() const {
@@ -150,6 +172,9 @@ void PipelineConfig::validate() const {
   if (!(anomalies.lineBelowK >= 0)) fail("anomalies.line_below_k", "must not be negative");
   if (!(anomalies.lineMaxLuminanceRatio > 0)) fail("anomalies.line_max_luminance_ratio", "must be positive");
   if (!(anomalies.lineMinLengthM >= 0)) fail("anomalies.line_min_length_m", "must not be negative (0: no lines)");
+  if (!(radiometry.emissivity > 0 && radiometry.emissivity <= 1)) fail("radiometry.emissivity", "must be in (0, 1]");
+  if (radiometry.reflectedC && !(std::isfinite(*radiometry.reflectedC) && *radiometry.reflectedC > -273.15))
+    fail("radiometry.reflected_temperature", "must be above -273.15 degrees C (or auto)");
   fusion.validate();
 }
 
@@ -174,6 +199,7 @@ PipelineConfig parsePipelineYaml(const std::string& text, const std::string& sou
   if (top.has("colourise")) readColouriseSection(top.child("colourise"), c);
   if (top.has("frames")) readFramesSection(top.child("frames"), c);
   if (top.has("anomalies")) readAnomaliesSection(top.child("anomalies"), c.anomalies);
+  if (top.has("radiometry")) readRadiometrySection(top.child("radiometry"), c.radiometry);
   top.finish();
   try {
     c.validate();

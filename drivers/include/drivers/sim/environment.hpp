@@ -4,6 +4,8 @@
 // and sky temperatures.
 #include <Eigen/Core>
 
+#include "core/radiometry.hpp"  // apparentTemperature, surfaceTemperature
+
 namespace thermomap::drivers::sim {
 
 struct Environment {
@@ -18,10 +20,5 @@ struct Environment {
 };
 
 Environment environmentAt(double hour);
-
-// Band radiance mixing (Stefan-Boltzmann): what the thermal camera sees of a surface at
-// `surfaceC` with `emissivity` reflecting `reflectedC`, and the inverse.
-double apparentTemperature(double surfaceC, double emissivity, double reflectedC);
-double surfaceTemperature(double apparentC, double emissivity, double reflectedC);
 
 }  // namespace thermomap::drivers::sim

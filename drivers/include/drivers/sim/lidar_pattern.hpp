@@ -4,6 +4,7 @@
 // the spinning model fires 32 beams over 45 deg vertically at every 0.2 deg of azimuth. Both
 // are functions of absolute time, so the pattern continues across scans.
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -19,5 +20,10 @@ struct Beam {
 
 // Beams fired in [t0, t0 + 1/rate).
 std::vector<Beam> lidarBeams(const RigLidar& lidar, double t0);
+
+// The beams of a scan of `count` that fire next to beams[i] (the same Avia beam's previous and
+// next shots, about 0.7 deg apart; the spinner's next rings up and down and the same ring's
+// previous and next columns), -1 where there is none.
+std::array<long, 4> beamNeighbours(const RigLidar& lidar, std::size_t count, std::size_t i);
 
 }  // namespace thermomap::drivers::sim

@@ -7,6 +7,7 @@
 //   groundtruth.tum        T_W_I at the IMU rate: "stamp tx ty tz qx qy qz qw" (stamp in s)
 //   scene.ply              the scene mesh in W: x y z temperature red green blue, vertex_indices
 //   anomalies_truth.json   planted anomalies in W (id, kind, centre, extent, temperature)
+//   emissivity_zones.yaml  the scene's materials as emissivity zones in W (scene_zones.hpp)
 // Every file (the bag directory too) is written to <name>.tmp and renamed when complete.
 #include <functional>
 #include <string>

@@ -1,100 +1,84 @@
 #pragma once
-// A simulated scene in its own frame S (x east, y north, z up, metres): axis-aligned boxes with
-// materials, ray cast analytically through a BVH. Every box face carries a regular vertex grid
-// (cells split along one diagonal into two triangles); the surface temperature and sunlight are
-// vertex values interpolated linearly across each triangle, so scene.ply, the thermal images and
-// the truth all read the same field.
+// A simulated scene in its own frame S (x east, y north, z up, metres): boxes (with a yaw),
+// cylinders of any axis, planar parallelograms, prisms and triangle meshes, with materials, ray
+// cast through Embree (hits refined in double precision against the primitive's closed form).
+// Every primitive's surface carries a vertex mesh (a regular grid on boxes, planes, prisms and
+// cylinders, the file's own vertices on meshes); the surface temperature and sunlight are
+// vertex values interpolated linearly across each triangle, so scene.ply, the thermal images
+// and the truth all read the same field.
 #include <Eigen/Core>
+#include <array>
+#include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "drivers/sim/primitives.hpp"
+#include "drivers/sim/surface.hpp"
+
 namespace thermomap::drivers::sim {
 
-enum class Texture { Concrete, Paving, Grass, Glass, Foliage, Bark, Metal, Asphalt };
-
-struct Material {
-  std::string name;
-  Texture texture = Texture::Concrete;
-  Eigen::Vector3d albedo{0.5, 0.5, 0.5};  // mean visible reflectance, linear RGB
-  double emissivity = 0.95;               // long-wave; glass lower than concrete
-  double solarGain = 12.0;                // K of surface warming per kW/m^2 absorbed sunlight
-  double lagHours = 2.0;                  // thermal inertia: time constant of the response
-  bool glass = false;                     // no LiDAR return at grazing incidence
-};
-
-// A vertex grid on one face of a box: vertex (i, j) sits at origin + i*du*U + j*dv*V.
-struct FaceGrid {
-  int box = 0;
-  int axis = 0;   // normal axis 0,1,2
-  int sign = 1;   // normal points to +axis or -axis
-  int uAxis = 1, vAxis = 2;
-  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
-  double du = 1, dv = 1;
-  double invDu = 1, invDv = 1;
-  int nu = 1, nv = 1;                // cells
-  std::vector<float> temperature;   // degrees C, (nu+1)*(nv+1), index i + j*(nu+1)
-  std::vector<float> sunlight;      // direct sun irradiance at the vertex now, W/m^2
-  Eigen::Vector3d normal() const;
-};
-
-struct Box {
-  Eigen::Vector3d lo, hi;
-  int material = 0;
-  double cell = 0.1;      // grid edge length on its faces, metres
-  double hotDelta = 0;    // K added to every vertex (planted hot spot), 0 otherwise
-};
+struct PrimitiveHit;  // Embree's answer, before the surface lookup
 
 struct Hit {
-  double t = 0;  // ray parameter (distance for unit directions)
-  int box = -1;
-  int face = -1;  // index into Scene::faces()
+  double t = 0;        // ray parameter (distance for unit directions)
+  int primitive = -1;  // index into Scene::primitives()
+  int surface = -1;    // index into Scene::surfaces()
+  int triangle = -1;   // index into that surface's triangles
+  Eigen::Vector3d weights = Eigen::Vector3d::Zero();  // barycentric weights of its vertices
   Eigen::Vector3d point = Eigen::Vector3d::Zero();
-  Eigen::Vector3d normal = Eigen::Vector3d::Zero();
-  bool valid() const { return box >= 0; }
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();  // unit, facing the ray
+  bool valid() const { return primitive >= 0; }
 };
 
 // What a point of the surface looks like now.
 struct SurfaceSample {
-  double temperature = 0;        // degrees C (true surface temperature)
-  double sunlight = 0;           // W/m^2 direct
-  Eigen::Vector3d albedo;        // textured
+  double temperature = 0;  // degrees C (true surface temperature)
+  double sunlight = 0;     // W/m^2 direct
+  Eigen::Vector3d albedo;  // textured
   const Material* material = nullptr;
 };
 
 class Scene {
  public:
+  Scene();
+  ~Scene();
+  Scene(Scene&&) noexcept;
+  Scene& operator=(Scene&&) noexcept;
+
   int addMaterial(Material m);
+  // Each returns the primitive's index; throws InputError on an empty or degenerate shape.
   int addBox(const Box& box);
-  // Builds the face grids and the BVH; call once all boxes are in.
+  int addCylinder(const Cylinder& cylinder);
+  int addPlane(const Plane& plane);
+  int addPrism(const Prism& prism);
+  int addMesh(Mesh mesh);
+  // Builds the surfaces and the Embree scene; call once all primitives are in.
   void finalize();
 
   Hit intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double tMax) const;
   bool occluded(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double tMax) const;
-  // Unsigned distance from p to the nearest box surface (an independent check of ray casting).
+  // The same for up to 16 unit rays from one origin (neighbouring camera pixels), traced as one
+  // packet: the hits equal intersect()'s.
+  void intersect16(const Eigen::Vector3d& origin, const Eigen::Vector3d* dirs, int count, double tMax, Hit* out) const;
+  // Unsigned distance from p to the nearest primitive surface, in closed form (an independent
+  // check of ray casting).
   double distanceToSurface(const Eigen::Vector3d& p) const;
+  // Whether p lies inside a solid primitive (box or cylinder) other than `except`.
+  bool insideSolid(const Eigen::Vector3d& p, int except = -1) const;
+
   SurfaceSample sample(const Hit& hit) const;
-  // Face-grid interpolation of a vertex field at a surface point of that face.
-  double interpolate(const FaceGrid& f, const std::vector<float>& field, const Eigen::Vector3d& p) const;
+  double interpolate(const Hit& hit, const std::vector<float>& field) const;
   Eigen::Vector3d albedoAt(const Hit& hit) const;
+  const Material& materialOf(const Hit& hit) const;
 
-  const std::vector<Box>& boxes() const { return boxes_; }
+  const std::vector<Primitive>& primitives() const { return primitives_; }
   const std::vector<Material>& materials() const { return materials_; }
-  std::vector<FaceGrid>& faces() { return faces_; }
-  const std::vector<FaceGrid>& faces() const { return faces_; }
-  // Boxes whose bounding sphere reaches inside a cone (apex, unit axis, half angle), nearest
-  // first, each with its distance from the apex (a lower bound on any hit along the cone): the
-  // cameras test only these per image tile and stop once the bound passes the nearest hit.
-  struct Candidate {
-    double bound;
-    int box;
-  };
-  void coneCandidates(const Eigen::Vector3d& apex, const Eigen::Vector3d& axis, double halfAngle,
-                      std::vector<Candidate>& out) const;
-  // Nearest hit among candidates, for a unit `dir` from the cone's apex.
-  Hit intersectBoxes(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double tMax,
-                     const std::vector<Candidate>& candidates) const;
+  std::vector<Surface>& surfaces() { return surfaces_; }
+  const std::vector<Surface>& surfaces() const { return surfaces_; }
+  Primitive& primitive(int i) { return primitives_[static_cast<std::size_t>(i)]; }
 
-  // Thin features drawn into the albedo texture (cracks): segments on a face plane.
+  // Thin features drawn into the albedo texture (cracks): segments on a surface.
   struct Crack {
     Eigen::Vector3d a, b;
     double halfWidth = 0.004;
@@ -108,20 +92,13 @@ class Scene {
   std::vector<Stain> stains;
 
  private:
-  struct Node {
-    Eigen::Vector3d lo, hi;
-    int left = -1, right = -1;  // children, or -1 for a leaf
-    int first = 0, count = 0;   // leaf range in order_
-  };
-  int build(int first, int count);
-  Hit finishHit(double t, int box, int axis, const Eigen::Vector3d& origin, const Eigen::Vector3d& dir) const;
-
+  struct Embree;
+  Hit complete(const PrimitiveHit& p, const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double tMax) const;
   std::vector<Material> materials_;
-  std::vector<Box> boxes_;
-  std::vector<FaceGrid> faces_;  // 6 per box, index box*6 + axis*2 + (sign > 0)
-  std::vector<Node> nodes_;
-  std::vector<int> order_;
-  std::vector<Eigen::Vector4d> spheres_;  // bounding sphere per box: centre, radius
+  std::vector<Primitive> primitives_;
+  std::vector<Surface> surfaces_;
+  std::vector<std::array<Eigen::Vector3d, 2>> bounds_;  // per primitive, for insideSolid's early out
+  std::unique_ptr<Embree> embree_;
 };
 
 }  // namespace thermomap::drivers::sim

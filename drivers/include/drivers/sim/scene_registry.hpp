@@ -10,7 +10,7 @@
 namespace thermomap::drivers::sim {
 
 // `make` returns a finalised SceneSetup (Scene::finalize called). Registering a name again
-// replaces the earlier one; "plaza" and "hall" throw UsageError.
+// replaces the earlier one; "plaza", "hall", "plant" and "random:..." throw UsageError.
 void registerScene(const std::string& name, std::function<SceneSetup()> make);
 
 }  // namespace thermomap::drivers::sim

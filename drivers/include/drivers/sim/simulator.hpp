@@ -40,6 +40,8 @@ struct SimOptions {
   // into the walk over rampDuration seconds; staticStart = 0 walks from t = 0 (a moving start).
   double staticStart = 2.0;
   double rampDuration = 1.5;
+  // walk: the scene's smooth ellipse; handheld: its route of stops, turns, bursts and tilts.
+  Motion motion = Motion::Walk;
   // Throws InputError naming the option (duration, hour, frame_drop_rate, rig fields).
   void validate() const;
 };
@@ -61,9 +63,9 @@ class Simulator {
   const Eigen::Isometry3d& T_W_S() const { return T_W_S_; }
 
   // Truth. stateS is in the scene frame; T_W_I in the world frame.
-  TrajectoryState stateS(double t) const { return trajectory_.at(t); }
-  Eigen::Isometry3d T_W_I(double t) const { return T_W_S_ * trajectory_.at(t).T_S_I; }
-  Eigen::Vector3d velocityW(double t) const { return T_W_S_.linear() * trajectory_.at(t).velocity; }
+  TrajectoryState stateS(double t) const { return trajectory_->at(t); }
+  Eigen::Isometry3d T_W_I(double t) const { return T_W_S_ * trajectory_->at(t).T_S_I; }
+  Eigen::Vector3d velocityW(double t) const { return T_W_S_.linear() * trajectory_->at(t).velocity; }
   Eigen::Isometry3d T_S_sensor(Sensor sensor, double t) const;  // LiDAR or camera pose in S
 
   // Sensor streams. k indexes frames from 0; *Time(k) is the true capture time in seconds.
@@ -73,6 +75,9 @@ class Simulator {
   PointCloud lidarScan(int k) const;
   Image rgbFrame(int k) const;
   Image thermalFrame(int k) const;  // 16-bit counts: degC = rig.radiometry.toCelsius(count)
+  // Whether thermal frame k came during a flat-field correction (rig.thermalEffects): it repeats
+  // the last frame before the correction, bit for bit, with its own stamp, and the camera flags it.
+  bool thermalFrozen(int k) const;
   // Noise-free 8-bit RGB levels (before rounding) of what a pixel whose ray meets `hit` shows;
   // sky for an invalid hit. The renderer uses it; tests use it to check projections.
   Eigen::Vector3d rgbLevels(const Hit& hit) const;
@@ -84,14 +89,16 @@ class Simulator {
  private:
   Eigen::Vector3d rgbRadiance(const Hit& hit) const;  // linear, before exposure
   struct Cameras;
+  struct ThermalEffects;
   SimOptions options_;
   SceneSetup setup_;
   Environment env_;
   double exposureGain_ = 0;
-  WalkTrajectory trajectory_;
+  std::unique_ptr<const Trajectory> trajectory_;
   Eigen::Isometry3d T_W_S_;
   std::vector<ImuSample> imu_;
   std::unique_ptr<Cameras> cameras_;
+  std::unique_ptr<ThermalEffects> thermalEffects_;  // noise-free: none of them
 };
 
 }  // namespace thermomap::drivers::sim

@@ -1,9 +1,11 @@
 #pragma once
 // LiDAR-inertial odometry (FAST-LIO2 filter, VoxelMap map): IMU static initialisation, IESKF
 // propagation, backward-propagation deskew, iterated point-to-plane update against an
-// adaptive voxel map, degeneracy detection. W is gravity-aligned (z up), origin and yaw at the
-// first IMU pose. Feed IMU samples and scans in time order; process() returns one result per
-// scan once the IMU covers its end. Bad input is skipped and counted by reason (skipped()).
+// adaptive voxel map, degeneracy detection. W is the first IMU pose levelled by the static
+// start (origin there, yaw of its heading, z against the mean specific force, so tilted by the
+// accelerometer bias over g); the filter estimates gravity in W, and levelling() turns W upright.
+// Feed IMU samples and scans in time order; process() returns one result per scan once the IMU
+// covers its end. Bad input is skipped and counted by reason (skipped()).
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <deque>
@@ -40,6 +42,13 @@ struct OdometryOptions {
   double convergeRotation = 1e-4;  // rad: stop when an iteration moves less than this...
   double convergeTranslation = 1e-4;  // ...and this (m)
   double outlierSigma = 3.0;       // residuals beyond this many sigma are rejected
+  // The share of a scan's point-to-plane information the update takes. The points' errors are
+  // not independent (one plane fit serves many, the map's planes carry their own pose errors):
+  // at full weight the filter believes the scan's pose to millimetres, and the accelerometer
+  // bias and gravity soak up its centimetre-scale wander (a map tilted by 0.2 deg on `hall`).
+  // Estimating the extrinsic needs the full information to converge within a walk: those runs
+  // take all of it.
+  double scanInformationShare = 0.1;
   int minMatches = 20;             // fewer matched points: the scan only extends the map
   // A direction of the pose is degenerate when the scan's information along it is below this
   // (1/m^2; rotations as the displacement at the features' mean range): 1000 = 3 cm from one scan.
@@ -88,6 +97,10 @@ class Odometry {
   const NavState& state() const { return x_; }
   const StateCovariance& covariance() const { return P_; }
   const VoxelMap& map() const { return map_; }
+  // R_G_W: the smallest rotation that turns the gravity estimate to -z (identity before the
+  // initialisation). The estimate converges as the rig turns; one rotation of everything in W
+  // by the last one gives a map whose z is up.
+  Eigen::Matrix3d levelling() const;
 
  private:
   void skip(const std::string& reason, std::uint64_t n = 1) { skipped_[reason] += n; }

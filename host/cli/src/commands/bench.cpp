@@ -80,9 +80,9 @@ Command addBenchCommand(CLI::App& app, const GlobalOptions& options) {
                   static_cast<unsigned long long>(t["calls"].get<std::uint64_t>()));
     if (s.contains("accuracy")) {
       const auto& a = s["accuracy"];
-      std::printf("  accuracy: ATE %.4f m, map RMS %.4f m, temperature within 1 K %.1f %%\n",
+      std::printf("  accuracy: ATE %.4f m, map RMS %.4f m, temperature within 1 K %.1f %% (apparent %.1f %%)\n",
                   a["ate_rmse_m"].is_null() ? -1.0 : a["ate_rmse_m"].get<double>(), a["map_rms_m"].get<double>(),
-                  100 * a["temperature_within_1k"].get<double>());
+                  100 * a["temperature_within_1k"].get<double>(), 100 * a["apparent_within_1k"].get<double>());
     }
     if (!args->json.empty())
       writeFileAtomically(args->json, [&](std::ostream& out) { out << s.dump(2) << "\n"; });

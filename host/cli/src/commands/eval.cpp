@@ -28,7 +28,8 @@ Command addEvalCommand(CLI::App& app, const GlobalOptions& /*options*/) {
     const Accuracy a = evaluateRun(args->run, args->truth, args->eval, args->errorMap);
     std::printf("ATE RMSE              %s m\n", a.ateRmse ? std::to_string(*a.ateRmse).c_str() : "n/a (no trajectory.tum)");
     std::printf("map to mesh           mean %.4f  RMS %.4f  p95 %.4f m  (%zu voxels)\n", a.mapMean, a.mapRms, a.mapP95, a.mapVoxels);
-    std::printf("temperature within 1K %.2f %%  (%zu observed surface voxels)\n", 100 * a.temperatureWithin1K, a.temperatureVoxels);
+    std::printf("temperature within 1K %.2f %%  surface, %.2f %% apparent  (%zu observed surface voxels)\n",
+                100 * a.temperatureWithin1K, 100 * a.apparentWithin1K, a.temperatureVoxels);
     std::printf("RGB MAE               %.2f levels  (%zu voxels)\n", a.rgbMae, a.rgbVoxels);
     std::printf("anomalies             precision %.2f  recall %.2f  (%zu planted, %zu found, %zu detected)\n",
                 a.anomalyPrecision, a.anomalyRecall, a.anomaliesPlanted, a.anomaliesFound, a.anomaliesDetected);

@@ -5,11 +5,13 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
 #include <optional>
 
+#include "core/emissivity_zones.hpp"
 #include "core/error.hpp"
 #include "drivers/sim/recorder.hpp"
 #include "gpu/context.hpp"
@@ -24,6 +26,9 @@ namespace {
 
 struct MapArgs {
   std::string bag, rig, config, out = "thermomap-out", poses, truth, cache, georef;
+  std::string site;                  // --site SITE.yaml or none
+  double emissivity = 0.95;          // --emissivity (counted: over the pipeline YAML)
+  std::string reflected;             // --reflected-temperature C or auto
   std::string exports;  // --export las,glb,3dtiles
   bool inMemory = false, noSnapshots = false, live = false;
   SimArgs sim;
@@ -40,7 +45,8 @@ std::filesystem::path defaultCache() {
 std::filesystem::path cachedSequence(const MapArgs& a, const drivers::sim::SimOptions& o) {
   std::string key = a.sim.scene + "-" + a.sim.time + "-" + std::to_string(int(o.duration * 10)) + "ds-" + a.sim.lidar +
                     "-seed" + std::to_string(o.seed) + (o.noiseFree ? "-noisefree" : "") +
-                    "-static" + std::to_string(int(o.staticStart * 10));
+                    "-static" + std::to_string(int(o.staticStart * 10)) +
+                    (o.motion == drivers::sim::Motion::Walk ? "" : std::string("-") + drivers::sim::motionName(o.motion));
   for (char& ch : key)
     if (ch == ':' || ch == '/') ch = '_';
   if (!a.sim.rig.empty() || !a.sim.outages.empty() || a.sim.dropRate > 0) {
@@ -75,6 +81,42 @@ std::filesystem::path bagOrSequence(const std::filesystem::path& given) {
     if (!inside.empty()) return inside;
   }
   return bag;
+}
+
+// --emissivity and --reflected-temperature over the pipeline YAML's radiometry.*.
+void applyRadiometryFlags(const MapArgs& a, const CLI::App& sub, RadiometryConfig& r) {
+  if (sub.get_option("--emissivity")->count() > 0) {
+    if (!(a.emissivity > 0 && a.emissivity <= 1)) throw UsageError("map: --emissivity must be in (0, 1]");
+    r.emissivity = a.emissivity;
+  }
+  if (a.reflected.empty()) return;
+  if (a.reflected == "auto") {
+    r.reflectedC.reset();
+    return;
+  }
+  std::size_t end = 0;
+  double c = 0;
+  try {
+    c = std::stod(a.reflected, &end);
+  } catch (const std::exception&) {
+    end = 0;
+  }
+  if (end != a.reflected.size() || !(c > -273.15) || !std::isfinite(c))
+    throw UsageError("map: --reflected-temperature must be degrees C above -273.15 or auto, not '" + a.reflected + "'");
+  r.reflectedC = c;
+}
+
+// The emissivity zones: --site FILE, none with --site none; with neither, those the simulator
+// wrote beside the sequence `map` simulated (simulated: its folder, else empty).
+void chooseSite(const MapArgs& a, const std::filesystem::path& simulated, MapRunOptions& o) {
+  std::filesystem::path file = a.site;
+  if (a.site == "none") return;
+  if (file.empty() && !simulated.empty() && std::filesystem::exists(simulated / "emissivity_zones.yaml"))
+    file = simulated / "emissivity_zones.yaml";
+  if (file.empty()) return;
+  o.site = readEmissivityZones(file);
+  o.siteName = file.string();
+  std::cerr << "map: emissivity zones from " << o.siteName << " (" << o.site->zones.size() << " zones)\n";
 }
 
 class Progress {
@@ -158,11 +200,12 @@ void printSummary(const nlohmann::json& s, const std::filesystem::path& out) {
   }
   if (s.contains("accuracy")) {
     const auto& a = s["accuracy"];
-    std::printf("accuracy: ATE %s m, map mean/RMS/p95 %.4f/%.4f/%.4f m, temperature within 1 K %.1f%%, RGB MAE %.1f, "
-                "anomaly precision %.2f recall %.2f\n",
+    std::printf("accuracy: ATE %s m, map mean/RMS/p95 %.4f/%.4f/%.4f m, temperature within 1 K %.1f%% (apparent "
+                "%.1f%%), RGB MAE %.1f, anomaly precision %.2f recall %.2f\n",
                 a["ate_rmse_m"].is_null() ? "n/a" : std::to_string(a["ate_rmse_m"].get<double>()).c_str(),
                 a["map_mean_m"].get<double>(), a["map_rms_m"].get<double>(), a["map_p95_m"].get<double>(),
-                100 * a["temperature_within_1k"].get<double>(), a["rgb_mae"].get<double>(),
+                100 * a["temperature_within_1k"].get<double>(), 100 * a["apparent_within_1k"].get<double>(),
+                a["rgb_mae"].get<double>(),
                 a["anomaly_precision"].get<double>(), a["anomaly_recall"].get<double>());
   }
 }
@@ -191,6 +234,13 @@ Command addMapCommand(CLI::App& app, const GlobalOptions& options) {
                                               "positions in that CRS in summary.json and anomalies.json");
   c.app->add_option("--export", args->exports, "Also write map.las, map.glb and/or tiles/ (3D Tiles; needs --georef): a "
                                                "comma-separated list of las, glb, 3dtiles");
+  c.app->add_option("--site", args->site, "Emissivity zones YAML (regions of the map frame with their emissivity and "
+                                          "reflected temperature), or none (default: the simulated sequence's "
+                                          "emissivity_zones.yaml when map simulates it)");
+  c.app->add_option("--emissivity", args->emissivity, "Emissivity of the voxels outside any zone, in (0, 1] "
+                                                      "(default: the pipeline YAML's radiometry.emissivity, 0.95)");
+  c.app->add_option("--reflected-temperature", args->reflected, "Reflected apparent temperature, degrees C, or auto (the "
+                                                                "median apparent temperature of the map; default)");
   addSimOptions(*c.app, args->sim);
   CLI::App* sub = c.app;
   c.run = [args, &options, sub] {
@@ -205,6 +255,9 @@ Command addMapCommand(CLI::App& app, const GlobalOptions& options) {
     MapRunOptions o;
     o.out = args->out;
     if (!args->config.empty()) o.config = readPipelineYaml(args->config);
+    applyRadiometryFlags(*args, *sub, o.config.radiometry);
+    if (!args->site.empty()) chooseSite(*args, {}, o);  // its errors before the run
+    std::filesystem::path simulated;  // the folder of the sequence simulated here
     if (!args->georef.empty()) o.georef = readGeoreference(args->georef);  // its errors before the run
     if (!args->exports.empty()) o.gisExports = parseGisFormats(args->exports, "--export");
     if (!o.georef && std::count(o.gisExports.begin(), o.gisExports.end(), GisFormat::Tiles3d))
@@ -226,11 +279,13 @@ Command addMapCommand(CLI::App& app, const GlobalOptions& options) {
         o.simulate = so;
       } else {
         const std::filesystem::path dir = cachedSequence(*args, so);
+        simulated = dir;
         o.bag = dir / "sequence.bag";
         o.rig = dir / "rig.yaml";
         if (o.truth.empty()) o.truth = dir;
       }
     }
+    if (args->site.empty()) chooseSite(*args, simulated, o);
     // Live: Ctrl-C or SIGTERM from here on ends the run with all its outputs (no input before
     // the sensors are open: an empty map).
     std::optional<InterruptGuard> signals;

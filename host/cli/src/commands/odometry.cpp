@@ -17,6 +17,7 @@
 #include "drivers/rig_yaml.hpp"
 #include "estimator/lio/odometry.hpp"
 #include "cli/commands.hpp"
+#include "host/levelling.hpp"
 #include "host/map_export.hpp"
 #include "core/trajectory.hpp"
 
@@ -138,8 +139,12 @@ Command addOdometryCommand(CLI::App& app, const GlobalOptions& /*options*/) {
     if (trajectory.empty()) throw InputError(args->bag + ": the odometry produced no pose (no scan after the IMU initialisation)");
 
     const std::filesystem::path out(args->out);
-    trajectory.writeTum(out / "trajectory.tum");
-    writePcd(out / "map.pcd", grid.points());
+    // Both upright by the final gravity estimate (the odometry's frame leans by the accelerometer bias).
+    const Eigen::Matrix3d R_G_W = lio.levelling();
+    levelled(R_G_W, trajectory).writeTum(out / "trajectory.tum");
+    std::vector<MapPoint> mapPoints = grid.points();
+    levelPoints(R_G_W, mapPoints);
+    writePcd(out / "map.pcd", mapPoints);
     nlohmann::json skipped = nlohmann::json::object();
     for (const auto& [reason, n] : lio.skipped()) skipped[reason] = n;
     for (const auto& [reason, n] : bag.skipped()) skipped["bag: " + reason] = n;

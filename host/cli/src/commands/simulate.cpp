@@ -38,7 +38,8 @@ Command addSimulateCommand(CLI::App& app, const GlobalOptions& /*options*/) {
     auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
     const drivers::sim::Simulator sim(o);  // validates everything before any output
     std::cerr << "simulate: scene " << o.scene << " at " << args->sim.time << ", " << o.duration << " s, "
-              << lidarModelName(o.rig.lidar.model) << ", seed " << o.seed << "\n";
+              << lidarModelName(o.rig.lidar.model) << ", seed " << o.seed << ", " << drivers::sim::motionName(o.motion)
+              << " motion\n";
     std::cerr << "simulate: scene and temperature field ready (" << elapsed() << " s)\n";
     drivers::sim::writeSequence(sim, args->out, [&](double fraction, const std::string& note) {
       std::fprintf(stderr, "simulate: %5.1f%% %s (%.1f s)\n", 100.0 * fraction, note.c_str(), elapsed());
