@@ -39,7 +39,7 @@ struct RigOuster {
 struct LidarReturnSettings {
   double detectionRangeM = 190.0;    // half the echoes of a 10 % target at normal incidence detected here; 0: all
   double beamDivergenceDeg = 0.25;   // full angle of the footprint; 0: a thin ray, no mixed pixels
-  double mixedProbability = 0.7;     // share of footprints on a depth edge that return one range in between
+  double mixedProbability = 0.0;     // share of footprints on a depth edge that return one range in between
   double mixedMinSeparationM = 0.3;  // surfaces nearer than this in depth make no edge
 };
 
