@@ -60,6 +60,7 @@ struct EdgeSim {
     SimOptions o = test::noiseFreeOptions(path.string(), LidarModel::Avia, 2.0);
     o.noiseFree = noiseFree;
     o.rig.lidar.rangeNoise = 0;  // every return not mixed then lies exactly on its surface
+    o.rig.lidar.returns.mixedProbability = 0.7;  // the model on (the rig's default leaves it off)
     return o;
   }
 };

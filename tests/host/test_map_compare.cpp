@@ -204,11 +204,11 @@ TEST(MapCompare, PlyWithAScalarColumnRoundTrips) {
   const auto end = text.find("end_header\n");
   ASSERT_NE(end, std::string::npos);
   EXPECT_NE(text.substr(0, end).find("property float temperature_change\n"), std::string::npos);
-  const std::size_t body = end + 11, record = 47;
+  const std::size_t body = end + 11, record = 51;  // the map's 47 bytes (with apparent_temperature) and the column
   ASSERT_EQ(text.size(), body + 3 * record);
   for (std::size_t i = 0; i < 3; ++i) {
     float v;
-    std::memcpy(&v, text.data() + body + i * record + 43, 4);
+    std::memcpy(&v, text.data() + body + i * record + 47, 4);
     if (std::isnan(values[i])) EXPECT_TRUE(std::isnan(v));
     else EXPECT_EQ(v, values[i]);
   }
