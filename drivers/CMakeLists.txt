@@ -59,6 +59,7 @@ thermomap_add_library(thermomap_drivers
     src/pcap_reader.cpp
     src/pointcloud2.cpp
     src/recorded_radiometry.cpp
+    src/recorded_strings.cpp
     src/recorded_thermal_status.cpp
     src/ros/bag_check.cpp
     src/ros/definitions.cpp

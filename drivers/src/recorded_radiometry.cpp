@@ -6,7 +6,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
-#include "ros/messages.hpp"
+#include "recorded_strings.hpp"
 
 namespace thermomap::drivers {
 namespace {
@@ -21,21 +21,8 @@ std::string radiometryText(const ThermalRadiometry& r) {
 
 RecordedRadiometry::RecordedRadiometry(BagReader& bag, const std::string& imageTopic, const ThermalRadiometry& rig)
     : topic_(radiometryTopic(imageTopic)), rig_(rig) {
-  bool present = false;
-  for (const BagTopic& t : bag.topics()) present = present || t.name == topic_;
-  if (!present) return;
-  bag.playRaw({topic_}, [&](const RawBagMessage& m) {
-    const std::string where = bag.path() + ": " + topic_ + " message at " + std::to_string(m.receiveTime) + " ns";
-    if (ros::ros1TypeName(m.type) != "std_msgs/String")
-      throw InputError(where + ": expected std_msgs/String, got " + m.type);
-    std::string text;
-    try {
-      text = ros::decodeString(m.encoding, m.data, m.size);
-    } catch (const InputError& e) {
-      throw InputError(where + ": " + e.what());
-    }
-    scales_.push_back({m.receiveTime, decodeRadiometry(text, where)});
-    return true;
+  forEachRecordedString(bag, topic_, [&](const std::string& text, Nanoseconds time, const std::string& where) {
+    scales_.push_back({time, decodeRadiometry(text, where)});
   });
 }
 

@@ -4,7 +4,7 @@
 #include <iterator>
 
 #include "core/error.hpp"
-#include "ros/messages.hpp"
+#include "recorded_strings.hpp"
 
 namespace thermomap::drivers {
 namespace {
@@ -17,21 +17,8 @@ void sortByStamp(std::vector<ThermalStatus>& states) {
 
 RecordedThermalStatus::RecordedThermalStatus(BagReader& bag, const std::string& imageTopic) {
   const std::string topic = thermalStatusTopic(imageTopic);
-  bool present = false;
-  for (const BagTopic& t : bag.topics()) present = present || t.name == topic;
-  if (!present) return;
-  bag.playRaw({topic}, [&](const RawBagMessage& m) {
-    const std::string where = bag.path() + ": " + topic + " message at " + std::to_string(m.receiveTime) + " ns";
-    if (ros::ros1TypeName(m.type) != "std_msgs/String")
-      throw InputError(where + ": expected std_msgs/String, got " + m.type);
-    std::string text;
-    try {
-      text = ros::decodeString(m.encoding, m.data, m.size);
-    } catch (const InputError& e) {
-      throw InputError(where + ": " + e.what());
-    }
-    states_.push_back(decodeThermalStatus(text, m.receiveTime, where));
-    return true;
+  forEachRecordedString(bag, topic, [&](const std::string& text, Nanoseconds time, const std::string& where) {
+    states_.push_back(decodeThermalStatus(text, time, where));
   });
   sortByStamp(states_);
 }

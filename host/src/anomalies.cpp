@@ -370,4 +370,19 @@ std::vector<Anomaly> readAnomaliesJson(const std::filesystem::path& path) {
   return out;
 }
 
+void transformAnomalies(const Eigen::Isometry3d& T, std::vector<Anomaly>& anomalies) {
+  for (Anomaly& a : anomalies) {
+    a.centroid = T * a.centroid;
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = -lo;
+    for (int corner = 0; corner < 8; ++corner) {
+      const Eigen::Vector3d c((corner & 1 ? a.boxMax : a.boxMin).x(), (corner & 2 ? a.boxMax : a.boxMin).y(),
+                              (corner & 4 ? a.boxMax : a.boxMin).z());
+      lo = lo.cwiseMin(T * c);
+      hi = hi.cwiseMax(T * c);
+    }
+    a.boxMin = lo;
+    a.boxMax = hi;
+  }
+}
+
 }  // namespace thermomap::host

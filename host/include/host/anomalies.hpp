@@ -20,6 +20,7 @@
 // and joined as above, a cluster is a line when it reaches lineMinLengthM along its main axis
 // and touches no cold region (which already reports it).
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -56,5 +57,7 @@ void writeAnomaliesJson(const std::filesystem::path& path, const std::vector<Ano
                         const Georeference* georef = nullptr);
 void writeAnomaliesCsv(const std::filesystem::path& path, const std::vector<Anomaly>& anomalies);
 std::vector<Anomaly> readAnomaliesJson(const std::filesystem::path& path);
+// The anomalies in another frame: centroids moved, boxes around the moved corners.
+void transformAnomalies(const Eigen::Isometry3d& T, std::vector<Anomaly>& anomalies);
 
 }  // namespace thermomap::host

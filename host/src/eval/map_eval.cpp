@@ -57,20 +57,9 @@ bool overlaps(const Anomaly& d, const PlantedAnomaly& p, double margin) {
   return (p.centre.array() >= lo.array()).all() && (p.centre.array() <= hi.array()).all();
 }
 
-// The detected anomalies in the truth's frame: centroids moved, boxes around the moved corners.
+// The detected anomalies in the truth's frame.
 std::vector<Anomaly> alignedTo(const Eigen::Isometry3d& T, std::vector<Anomaly> anomalies) {
-  for (Anomaly& a : anomalies) {
-    a.centroid = T * a.centroid;
-    Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = -lo;
-    for (int corner = 0; corner < 8; ++corner) {
-      const Eigen::Vector3d c((corner & 1 ? a.boxMax : a.boxMin).x(), (corner & 2 ? a.boxMax : a.boxMin).y(),
-                              (corner & 4 ? a.boxMax : a.boxMin).z());
-      lo = lo.cwiseMin(T * c);
-      hi = hi.cwiseMax(T * c);
-    }
-    a.boxMin = lo;
-    a.boxMax = hi;
-  }
+  transformAnomalies(T, anomalies);
   return anomalies;
 }
 

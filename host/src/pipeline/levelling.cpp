@@ -12,18 +12,9 @@ void levelPoints(const Eigen::Matrix3d& R_G_W, std::vector<MapPoint>& points) {
 }
 
 void levelAnomalies(const Eigen::Matrix3d& R_G_W, std::vector<Anomaly>& anomalies) {
-  for (Anomaly& a : anomalies) {
-    a.centroid = R_G_W * a.centroid;
-    Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = -lo;
-    for (int corner = 0; corner < 8; ++corner) {
-      const Eigen::Vector3d c((corner & 1 ? a.boxMax : a.boxMin).x(), (corner & 2 ? a.boxMax : a.boxMin).y(),
-                              (corner & 4 ? a.boxMax : a.boxMin).z());
-      lo = lo.cwiseMin(R_G_W * c);
-      hi = hi.cwiseMax(R_G_W * c);
-    }
-    a.boxMin = lo;
-    a.boxMax = hi;
-  }
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = R_G_W;
+  transformAnomalies(T, anomalies);
 }
 
 Trajectory levelled(const Eigen::Matrix3d& R_G_W, const Trajectory& T_W_I) {
