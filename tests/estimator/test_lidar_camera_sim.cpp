@@ -1,5 +1,5 @@
 // LiDAR-camera edge calibration against the simulator, where the true rig is known: LiDAR edges
-// (accumulated Avia scans around a camera frame of the plaza) projected with the true extrinsic
+// (accumulated Avia scans around eight camera frames of a plaza loop) projected with the true extrinsic
 // land on the image edges of the visible and the thermal camera, and not with a wrong one; scenes
 // with too few edges (one plane, one wall-floor corner) are reported not observable with the weak
 // directions; from 3 deg / 10 cm off, eight views of one walk loop bring the visible extrinsic
@@ -20,16 +20,6 @@ namespace {
 
 using drivers::sim::Sensor;
 
-const drivers::sim::Simulator& plaza() {
-  static const drivers::sim::Simulator sim([] {
-    drivers::sim::SimOptions o;
-    o.scene = "plaza";
-    o.duration = 3;
-    return o;
-  }());
-  return sim;
-}
-
 // Fraction of the projected LiDAR edge points within 2 px of an image edge pixel.
 double fractionOnEdges(const LidarCameraView& v, const CameraModel& c, const Eigen::Isometry3d& T,
                           const LidarCameraOptions& o, int& count) {
@@ -48,27 +38,6 @@ double fractionOnEdges(const LidarCameraView& v, const CameraModel& c, const Eig
   count = int(d.size());
   if (d.empty()) return 0;
   return double(std::count_if(d.begin(), d.end(), [](float x) { return x <= 2.0f; })) / double(d.size());
-}
-
-class SimulatedRig : public ::testing::TestWithParam<Sensor> {};
-
-TEST_P(SimulatedRig, LidarEdgesLandOnImageEdgesWithTheTrueExtrinsicOnly) {
-  const Sensor camera = GetParam();
-  const auto& sim = plaza();
-  const RigCamera& cam = camera == Sensor::Rgb ? sim.rig().rgb : sim.rig().thermal;
-  const LidarCameraView v = test::simulatedView(sim, camera, 10, 0.5);
-  LidarCameraOptions o;
-  o.thermal = camera == Sensor::Thermal;
-  int n = 0, nWrong = 0;
-  const double atTruth = fractionOnEdges(v, cam.model, cam.T_cam_L, o, n);
-  const double atWrong = fractionOnEdges(v, cam.model, test::perturbed(cam.T_cam_L, 3.0, 0.1, 1), o, nWrong);
-  std::cout << "on edges within 2 px: " << atTruth << " of " << n << " at the truth, " << atWrong << " of " << nWrong
-            << " 3 deg / 10 cm off\n";
-  EXPECT_GT(n, 300);
-  // Measured: visible 0.75 vs 0.09 (Canny on a 0.7 px blur; 0.72 vs 0.09 on 1.5 px, but the wider
-  // blur pulls neighbouring edges apart, a bias), thermal 0.76 vs 0.30 (1.5 px).
-  EXPECT_GT(atTruth, 0.6);
-  EXPECT_GT(atTruth, (camera == Sensor::Rgb ? 5 : 2) * atWrong);
 }
 
 // One loop of the walk (about 40 s) and eight views spread over it: from different places near
@@ -91,6 +60,38 @@ std::vector<LidarCameraView> loopViews(const std::string& scene, Sensor camera) 
   for (int frame : {10, 70, 120, 170, 220, 270, 320, 370})
     views.push_back(test::simulatedView(walkLoop(scene), camera, frame, 0.5));
   return views;
+}
+
+class SimulatedRig : public ::testing::TestWithParam<Sensor> {};
+
+// Pooled over the loop's eight views: in one view the edges no camera can see may dominate (the
+// crease between a shaded wall and the shaded canopy above it has no contrast in either image, as
+// on a real site).
+TEST_P(SimulatedRig, LidarEdgesLandOnImageEdgesWithTheTrueExtrinsicOnly) {
+  const Sensor camera = GetParam();
+  const drivers::sim::Simulator& sim = walkLoop("plaza");
+  const RigCamera& cam = camera == Sensor::Rgb ? sim.rig().rgb : sim.rig().thermal;
+  const Eigen::Isometry3d wrong = test::perturbed(cam.T_cam_L, 3.0, 0.1, 1);
+  LidarCameraOptions o;
+  o.thermal = camera == Sensor::Thermal;
+  double onTruth = 0, onWrong = 0;
+  int n = 0, nWrong = 0;
+  for (const LidarCameraView& v : loopViews("plaza", camera)) {
+    int k = 0;
+    const double truth = fractionOnEdges(v, cam.model, cam.T_cam_L, o, k);
+    onTruth += truth * k;
+    n += k;
+    const double off = fractionOnEdges(v, cam.model, wrong, o, k);
+    onWrong += off * k;
+    nWrong += k;
+  }
+  const double atTruth = onTruth / std::max(n, 1), atWrong = onWrong / std::max(nWrong, 1);
+  std::cout << "on edges within 2 px: " << atTruth << " of " << n << " at the truth, " << atWrong << " of " << nWrong
+            << " 3 deg / 10 cm off\n";
+  EXPECT_GT(n, 8 * 300);
+  // Measured: visible 0.60 vs 0.11, thermal 0.50 vs 0.21 (Canny on a 0.7 px blur, 1.5 px thermal).
+  EXPECT_GT(atTruth, camera == Sensor::Rgb ? 0.55 : 0.4);
+  EXPECT_GT(atTruth, (camera == Sensor::Rgb ? 5 : 2) * atWrong);
 }
 
 // The targets for the visible camera: 0.1 deg and 1 cm from 3 deg / 10 cm off. Measured

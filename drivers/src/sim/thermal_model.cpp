@@ -11,6 +11,11 @@ namespace {
 
 constexpr int kHistory = 8;          // samples of past sunlight
 constexpr double kStepHours = 0.75;  // between them
+// Shadow rays ignore occluders closer than this. A vertex on the edge where a thinner part meets
+// its surface (a board's 2 mm squares, a plate on a wall) would otherwise start inside that part
+// and be shadowed by its far side, and the interpolation smears that shadow over a whole cell.
+// Solid occluders still shadow: their far faces lie beyond it.
+constexpr double kShadowNear = 0.01;
 
 // Whether a surface point with normal n belongs to a disc or crack anomaly's reach.
 bool onAnomalySurface(const Anomaly& a, const Eigen::Vector3d& p, const Eigen::Vector3d& n) {
@@ -87,7 +92,7 @@ void computeSurfaceField(SceneSetup& setup, double hour) {
       for (int j = 0; j < kHistory; ++j) {
         const double cosine = n.dot(past[j].sunDir);
         if (past[j].sunIrradiance <= 0 || cosine <= 0) continue;
-        if (scene.occluded(from, past[j].sunDir, 1e4)) continue;
+        if (scene.occluded(from, past[j].sunDir, 1e4, kShadowNear)) continue;
         const double e = past[j].sunIrradiance * cosine;
         solar += w[j] * e;
         if (j == 0) sunNow = e;
