@@ -3,6 +3,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "support/run_cli.hpp"
@@ -77,6 +78,27 @@ TEST(Cli, MapRadiometryFlagsAndSiteAreCheckedBeforeTheRun) {
   EXPECT_NE(missing.output.find("/nonexistent/zones.yaml: cannot open the emissivity zones"), std::string::npos)
       << missing.output;
   std::filesystem::remove(site);
+}
+
+// A sequence simulated in memory is scored with its scene's emissivity zones, as a cached one is
+// with the emissivity_zones.yaml beside it; --site none leaves every voxel to the global values.
+TEST(Cli, MapInMemoryTakesTheScenesEmissivityZones) {
+  const std::filesystem::path out = std::filesystem::temp_directory_path() / "thermomap_cli_scene_zones";
+  for (const std::string site : {"", " --site none"}) {
+    SCOPED_TRACE(site);
+    std::filesystem::remove_all(out);
+    const CliResult r = run("map --in-memory --scene plaza --duration 1 --no-snapshots" + site + " --out " + out.string());
+    ASSERT_EQ(r.code, 0) << r.output;
+    const nlohmann::json radiometry = nlohmann::json::parse(std::ifstream(out / "summary.json"))["radiometry"];
+    if (site.empty()) {
+      EXPECT_EQ(radiometry["site"], "scene plaza");
+      EXPECT_GT(radiometry["zones"].get<int>(), 10);
+    } else {
+      EXPECT_TRUE(radiometry["site"].is_null()) << radiometry.dump();
+      EXPECT_EQ(radiometry["zones"], 0);
+    }
+  }
+  std::filesystem::remove_all(out);
 }
 
 }  // namespace

@@ -147,7 +147,6 @@ TEST(MapLive, OusterAndThermalCameraIntoOneMap) {
   const nlohmann::json& mem = s["map_memory"];
   // The exported map leaves out the stray voxels the GPU still holds.
   EXPECT_EQ(mem["gpu_voxels"].get<int>(), c["voxels"].get<int>() + c["isolated_voxels_removed"].get<int>()) << mem.dump();
-  EXPECT_GT(c["isolated_voxels_removed"].get<int>(), 0);
   EXPECT_EQ(mem["host_store_voxels"], 0);
   EXPECT_GE(mem["bytes_per_slot"].get<double>(), 80.0);  // five 16-byte arrays, and more buffers
   EXPECT_GE(mem["bytes_per_gpu_voxel"].get<double>(), 80.0 / 0.75);

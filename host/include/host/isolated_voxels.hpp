@@ -10,8 +10,10 @@
 
 namespace thermomap::host {
 
+// Off by default: beyond 30 m a handheld LiDAR's ground and far walls are sparse voxels with few
+// neighbours too (a fifth of the `hall` map), and they are real.
 struct IsolatedVoxelFilter {
-  std::uint32_t maxPoints = 2;  // map.isolated_max_points: voxels with more LiDAR points always stay; 0: off
+  std::uint32_t maxPoints = 0;  // map.isolated_max_points: voxels with more LiDAR points always stay; 0: off
   int minNeighbours = 2;        // map.isolated_min_neighbours: occupied voxels among the 26 around
 };
 

@@ -56,6 +56,9 @@ struct MapRunOptions {
   // summary.json by siteName; none: config.radiometry for every voxel.
   std::optional<EmissivityZones> site;
   std::string siteName;
+  // An in-memory simulated sequence without `site`: its scene's own zones, as the simulator
+  // writes them beside a recorded sequence.
+  bool sceneSite = false;
   // --georef: where the map lies on the site; summary.json and anomalies.json then give the
   // anomalies' positions in its CRS as well.
   std::optional<Georeference> georef;

@@ -33,7 +33,8 @@ SurfaceTemperatureReport toSurfaceTemperature(std::vector<MapPoint>& points, con
                                               const EmissivityZones* site, double margin,
                                               const Eigen::Matrix3d& R_site_points = Eigen::Matrix3d::Identity());
 
-// summary.json's "radiometry" object; `site` names the zones' file ("" for none).
+// summary.json's "radiometry" object; `site` names the zones (their file, or "scene NAME" for a
+// simulated scene's own; "" for none).
 nlohmann::json surfaceTemperatureJson(const SurfaceTemperatureReport& report, const std::string& site);
 
 }  // namespace thermomap::host

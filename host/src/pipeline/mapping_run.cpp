@@ -10,6 +10,7 @@
 #include "drivers/rig_yaml.hpp"
 #include "drivers/sim/playback.hpp"
 #include "drivers/sim/recorder.hpp"
+#include "drivers/sim/scene_zones.hpp"
 #include "host/anomalies.hpp"
 #include "host/georef_json.hpp"
 #include "core/colormap.hpp"
@@ -223,9 +224,23 @@ struct MapProducts {
   std::vector<int> anomalyOf;         // per point: its anomaly's id, 0 for none
   Trajectory trajectory;              // T_G_I per mapped scan, levelled with the map
   SurfaceTemperatureReport radiometry;
+  std::string siteName;               // the emissivity zones applied, if any
 };
 
-MapProducts buildMap(const MappingPipeline& pipeline, const MapRunOptions& o) {
+// The emissivity zones of a run: --site, else for an in-memory simulated sequence with
+// sceneSite its scene's own.
+struct SiteZones {
+  std::optional<EmissivityZones> zones;
+  std::string name;
+};
+
+SiteZones siteZones(const MapRunOptions& o, const drivers::sim::Simulator* sim) {
+  if (o.site) return {o.site, o.siteName};
+  if (o.sceneSite && sim) return {drivers::sim::sceneEmissivityZones(*sim), "scene " + sim->setup().name};
+  return {};
+}
+
+MapProducts buildMap(const MappingPipeline& pipeline, const MapRunOptions& o, const SiteZones& site) {
   const PipelineConfig& config = o.config;
   MapProducts m;
   const std::vector<gpu::VoxelRecord> voxels = pipeline.downloadMap();
@@ -238,7 +253,8 @@ MapProducts buildMap(const MappingPipeline& pipeline, const MapRunOptions& o) {
   m.refined = config.refineCentroids ? refineCentroids(m.points, surfaces, voxelSize) : 0;
   // The anomalies are judged on surface temperatures (a low-emissivity surface reflecting the
   // cold sky reads cold, and is not), each voxel in the zone of its refined centroid.
-  m.radiometry = toSurfaceTemperature(m.points, config.radiometry, o.site ? &*o.site : nullptr, 0.0, pipeline.levelling());
+  m.radiometry = toSurfaceTemperature(m.points, config.radiometry, site.zones ? &*site.zones : nullptr, 0.0, pipeline.levelling());
+  m.siteName = site.zones ? site.name : std::string();
   m.anomalies = findAnomalies(m.points, surfaces, voxelSize, config.anomalies, &m.anomalyOf);
   m.semantic.assign(m.points.size(), 0);
   for (std::size_t i = 0; i < m.points.size(); ++i)
@@ -397,7 +413,7 @@ nlohmann::json summaryJson(const RunRecord& r) {
   summary["stages"] = stagesJson(pipeline);
   summary["counters"] = countersJson(pipeline, r.o, r.map);
   summary["thermal"] = thermalJson(pipeline);
-  summary["radiometry"] = surfaceTemperatureJson(r.map.radiometry, r.o.site ? r.o.siteName : std::string());
+  summary["radiometry"] = surfaceTemperatureJson(r.map.radiometry, r.map.siteName);
   summary["map_memory"] = mapMemoryJson(pipeline.mapMemory());
   summary["outputs"] = r.files;
   return summary;
@@ -436,7 +452,7 @@ nlohmann::json runMapping(gpu::Context& context, const MapRunOptions& o) {
   const ReplayTimes replay = replayInput(pipeline, o, rig, simulator, bag.get(), thermal ? &*thermal : nullptr);
 
   const auto exportStart = Clock::now();
-  const MapProducts map = buildMap(pipeline, o);
+  const MapProducts map = buildMap(pipeline, o, siteZones(o, simulator));
   const nlohmann::json files = writeOutputs(context, o, map);
   const double exportSeconds = secondsSince(exportStart);
 

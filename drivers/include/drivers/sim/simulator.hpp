@@ -26,6 +26,10 @@ struct Outage {
   double start = 0, end = 0;  // seconds since the sequence start
 };
 
+// Changes whenever the same options render a different sequence (a new world model, sensor
+// effect or file), so that a cached sequence of an older simulator is not reused.
+inline constexpr int kSequenceVersion = 2;
+
 struct SimOptions {
   std::string scene = "plaza";
   double hour = 11.0 + 46.0 / 60.0;  // local solar time of day

@@ -46,7 +46,8 @@ std::filesystem::path cachedSequence(const MapArgs& a, const drivers::sim::SimOp
   std::string key = a.sim.scene + "-" + a.sim.time + "-" + std::to_string(int(o.duration * 10)) + "ds-" + a.sim.lidar +
                     "-seed" + std::to_string(o.seed) + (o.noiseFree ? "-noisefree" : "") +
                     "-static" + std::to_string(int(o.staticStart * 10)) +
-                    (o.motion == drivers::sim::Motion::Walk ? "" : std::string("-") + drivers::sim::motionName(o.motion));
+                    (o.motion == drivers::sim::Motion::Walk ? "" : std::string("-") + drivers::sim::motionName(o.motion)) +
+                    "-v" + std::to_string(drivers::sim::kSequenceVersion);
   for (char& ch : key)
     if (ch == ':' || ch == '/') ch = '_';
   if (!a.sim.rig.empty() || !a.sim.outages.empty() || a.sim.dropRate > 0) {
@@ -56,7 +57,7 @@ std::filesystem::path cachedSequence(const MapArgs& a, const drivers::sim::SimOp
   }
   const std::filesystem::path dir = (a.cache.empty() ? defaultCache() : std::filesystem::path(a.cache)) / key;
   bool complete = true;
-  for (const char* f : {"sequence.bag", "rig.yaml", "groundtruth.tum", "scene.ply", "anomalies_truth.json"})
+  for (const char* f : {"sequence.bag", "rig.yaml", "groundtruth.tum", "scene.ply", "anomalies_truth.json", "emissivity_zones.yaml"})
     complete = complete && std::filesystem::exists(dir / f);
   if (complete) {
     std::cerr << "map: using the cached simulated sequence " << dir.string() << "\n";
@@ -107,7 +108,8 @@ void applyRadiometryFlags(const MapArgs& a, const CLI::App& sub, RadiometryConfi
 }
 
 // The emissivity zones: --site FILE, none with --site none; with neither, those the simulator
-// wrote beside the sequence `map` simulated (simulated: its folder, else empty).
+// wrote beside the sequence `map` simulated (simulated: its folder, else empty; an in-memory
+// sequence takes its scene's zones in the run, MapRunOptions::sceneSite).
 void chooseSite(const MapArgs& a, const std::filesystem::path& simulated, MapRunOptions& o) {
   std::filesystem::path file = a.site;
   if (a.site == "none") return;
@@ -277,6 +279,7 @@ Command addMapCommand(CLI::App& app, const GlobalOptions& options) {
       const drivers::sim::SimOptions so = toSimOptions(args->sim);
       if (args->inMemory) {
         o.simulate = so;
+        o.sceneSite = args->site.empty();
       } else {
         const std::filesystem::path dir = cachedSequence(*args, so);
         simulated = dir;
