@@ -170,8 +170,8 @@ Hit Scene::complete(const PrimitiveHit& p, const Eigen::Vector3d& origin, const 
   return h;
 }
 
-bool Scene::occluded(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double tMax, double tNear) const {
-  return embree_ && embree_->scene.occluded(origin, dir, std::max(tNear, kNear), tMax);
+bool Scene::occluded(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double tMax) const {
+  return embree_ && embree_->scene.occluded(origin, dir, kNear, tMax);
 }
 
 double Scene::distanceToSurface(const Eigen::Vector3d& p) const {

@@ -11,11 +11,12 @@ namespace {
 
 constexpr int kHistory = 8;          // samples of past sunlight
 constexpr double kStepHours = 0.75;  // between them
-// Shadow rays ignore occluders closer than this. A vertex on the edge where a thinner part meets
-// its surface (a board's 2 mm squares, a plate on a wall) would otherwise start inside that part
-// and be shadowed by its far side, and the interpolation smears that shadow over a whole cell.
-// Solid occluders still shadow: their far faces lie beyond it.
-constexpr double kShadowNear = 0.01;
+// Shadow rays leave a vertex from this far in front of it. A vertex on the edge where a thinner
+// part meets its surface (a board's 2 mm squares, a window pane 2 cm proud of its wall) would
+// otherwise start on or inside that part and be shadowed by it, and the interpolation would smear
+// that shadow over the whole cell beside it. Thicker occluders (a canopy above a wall, a wall
+// beside the ground) still shadow.
+constexpr double kShadowOffset = 0.03;
 
 // Whether a surface point with normal n belongs to a disc or crack anomaly's reach.
 bool onAnomalySurface(const Anomaly& a, const Eigen::Vector3d& p, const Eigen::Vector3d& n) {
@@ -87,12 +88,12 @@ void computeSurfaceField(SceneSetup& setup, double hour) {
     for (std::size_t k = 0; k < s.vertices.size(); ++k) {
       const Eigen::Vector3d& p = s.vertices[k];
       const Eigen::Vector3d& n = s.normals[k];
-      const Eigen::Vector3d from = p + 1e-4 * n;
+      const Eigen::Vector3d from = p + kShadowOffset * n;
       double solar = 0, sunNow = 0;
       for (int j = 0; j < kHistory; ++j) {
         const double cosine = n.dot(past[j].sunDir);
         if (past[j].sunIrradiance <= 0 || cosine <= 0) continue;
-        if (scene.occluded(from, past[j].sunDir, 1e4, kShadowNear)) continue;
+        if (scene.occluded(from, past[j].sunDir, 1e4)) continue;
         const double e = past[j].sunIrradiance * cosine;
         solar += w[j] * e;
         if (j == 0) sunNow = e;

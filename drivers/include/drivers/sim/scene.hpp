@@ -57,8 +57,7 @@ class Scene {
   void finalize();
 
   Hit intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double tMax) const;
-  // Whether anything lies between tNear and tMax along the ray.
-  bool occluded(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double tMax, double tNear = 1e-7) const;
+  bool occluded(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double tMax) const;
   // The same for up to 16 unit rays from one origin (neighbouring camera pixels), traced as one
   // packet: the hits equal intersect()'s.
   void intersect16(const Eigen::Vector3d& origin, const Eigen::Vector3d* dirs, int count, double tMax, Hit* out) const;
