@@ -7,6 +7,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <iostream>
 #include <limits>
 #include <map>
 #include <optional>
@@ -264,6 +265,41 @@ TEST(ScenePrimitives, RaysFrom50To200MetresStayWithinAMicrometre) {
   const Tally t = castAt(scene, 50, 200, 200, 2);
   EXPECT_GT(t.hits, 480);  // 558 of 1200 with this seed
   RecordProperty("worst_t_error_m", ::testing::PrintToString(t.worstT));
+}
+
+// The cameras trace 16 neighbouring pixels as one packet: every lane must meet what the same ray
+// alone meets, the cylinders' own intersection code included.
+TEST(ScenePrimitives, PacketsOfSixteenRaysMatchSingleRays) {
+  const Scene scene = everyPrimitive();
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> range(3, 15), offset(-0.6, 0.6);
+  int hits = 0, cylinderHits = 0;
+  for (int p = 0; p < kCount; ++p) {
+    const Primitive& primitive = scene.primitives()[static_cast<std::size_t>(p)];
+    Vector3d lo, hi;
+    boundsOf(primitive, lo, hi);
+    for (int packet = 0; packet < 20; ++packet) {
+      const Vector3d origin = centreOf(primitive) + range(rng) * randomUnit(rng);
+      Vector3d dirs[16];
+      for (Vector3d& d : dirs) d = (centreOf(primitive) + Vector3d(offset(rng), offset(rng), offset(rng)).cwiseProduct(hi - lo) - origin).normalized();
+      const int count = packet % 2 ? 16 : 11;  // a row's last packet is short
+      Hit got[16];
+      scene.intersect16(origin, dirs, count, 1e4, got);
+      for (int k = 0; k < count; ++k) {
+        const Hit want = scene.intersect(origin, dirs[k], 1e4);
+        SCOPED_TRACE(::testing::Message() << "primitive " << p << " packet " << packet << " lane " << k);
+        ASSERT_EQ(got[k].valid(), want.valid());
+        if (!want.valid()) continue;
+        EXPECT_EQ(got[k].primitive, want.primitive);
+        EXPECT_NEAR(got[k].t, want.t, 1e-9);
+        ++hits;
+        if (std::holds_alternative<Cylinder>(scene.primitives()[static_cast<std::size_t>(want.primitive)])) ++cylinderHits;
+      }
+    }
+  }
+  std::cout << hits << " hits, " << cylinderHits << " on cylinders\n";
+  EXPECT_GT(hits, 600);  // 767 with this seed
+  EXPECT_GT(cylinderHits, 150);  // 187
 }
 
 TEST(ScenePrimitives, RaysInsideAnOpenTubeMeetItsInnerSide) {

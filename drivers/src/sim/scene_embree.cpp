@@ -47,36 +47,42 @@ void cylinderBounds(const RTCBoundsFunctionArguments* args) {
   b->upper_z = static_cast<float>(hi.z()) + 1e-4f;
 }
 
+// Embree calls these with N = 1 for single rays and N = 16 for the cameras' packets; every
+// valid lane is a ray of its own.
 void cylinderIntersect(const RTCIntersectFunctionNArguments* args) {
-  if (!args->valid[0]) return;
   const Cylinder& c = *static_cast<const Cylinder*>(args->geometryUserPtr);
   const unsigned N = args->N;
   RTCRayN* ray = RTCRayHitN_RayN(args->rayhit, N);
   RTCHitN* hit = RTCRayHitN_HitN(args->rayhit, N);
-  const Eigen::Vector3d o = toVec(RTCRayN_org_x(ray, N, 0), RTCRayN_org_y(ray, N, 0), RTCRayN_org_z(ray, N, 0));
-  const Eigen::Vector3d d = toVec(RTCRayN_dir_x(ray, N, 0), RTCRayN_dir_y(ray, N, 0), RTCRayN_dir_z(ray, N, 0));
-  const PrimitiveHit h = intersectCylinder(c, o, d, RTCRayN_tnear(ray, N, 0), RTCRayN_tfar(ray, N, 0));
-  if (h.t < 0) return;
-  RTCRayN_tfar(ray, N, 0) = static_cast<float>(h.t);
-  RTCHitN_u(hit, N, 0) = static_cast<float>(h.part);
-  RTCHitN_v(hit, N, 0) = 0;
-  RTCHitN_Ng_x(hit, N, 0) = 0;
-  RTCHitN_Ng_y(hit, N, 0) = 0;
-  RTCHitN_Ng_z(hit, N, 0) = 1;
-  RTCHitN_primID(hit, N, 0) = args->primID;
-  RTCHitN_geomID(hit, N, 0) = args->geomID;
-  RTCHitN_instID(hit, N, 0, 0) = args->context->instID[0];
+  for (unsigned i = 0; i < N; ++i) {
+    if (!args->valid[i]) continue;
+    const Eigen::Vector3d o = toVec(RTCRayN_org_x(ray, N, i), RTCRayN_org_y(ray, N, i), RTCRayN_org_z(ray, N, i));
+    const Eigen::Vector3d d = toVec(RTCRayN_dir_x(ray, N, i), RTCRayN_dir_y(ray, N, i), RTCRayN_dir_z(ray, N, i));
+    const PrimitiveHit h = intersectCylinder(c, o, d, RTCRayN_tnear(ray, N, i), RTCRayN_tfar(ray, N, i));
+    if (h.t < 0) continue;
+    RTCRayN_tfar(ray, N, i) = static_cast<float>(h.t);
+    RTCHitN_u(hit, N, i) = static_cast<float>(h.part);
+    RTCHitN_v(hit, N, i) = 0;
+    RTCHitN_Ng_x(hit, N, i) = 0;
+    RTCHitN_Ng_y(hit, N, i) = 0;
+    RTCHitN_Ng_z(hit, N, i) = 1;
+    RTCHitN_primID(hit, N, i) = args->primID;
+    RTCHitN_geomID(hit, N, i) = args->geomID;
+    RTCHitN_instID(hit, N, i, 0) = args->context->instID[0];
+  }
 }
 
 void cylinderOccluded(const RTCOccludedFunctionNArguments* args) {
-  if (!args->valid[0]) return;
   const Cylinder& c = *static_cast<const Cylinder*>(args->geometryUserPtr);
   RTCRayN* r = args->ray;
   const unsigned N = args->N;
-  const Eigen::Vector3d o = toVec(RTCRayN_org_x(r, N, 0), RTCRayN_org_y(r, N, 0), RTCRayN_org_z(r, N, 0));
-  const Eigen::Vector3d d = toVec(RTCRayN_dir_x(r, N, 0), RTCRayN_dir_y(r, N, 0), RTCRayN_dir_z(r, N, 0));
-  if (intersectCylinder(c, o, d, RTCRayN_tnear(r, N, 0), RTCRayN_tfar(r, N, 0)).t >= 0)
-    RTCRayN_tfar(r, N, 0) = -std::numeric_limits<float>::infinity();
+  for (unsigned i = 0; i < N; ++i) {
+    if (!args->valid[i]) continue;
+    const Eigen::Vector3d o = toVec(RTCRayN_org_x(r, N, i), RTCRayN_org_y(r, N, i), RTCRayN_org_z(r, N, i));
+    const Eigen::Vector3d d = toVec(RTCRayN_dir_x(r, N, i), RTCRayN_dir_y(r, N, i), RTCRayN_dir_z(r, N, i));
+    if (intersectCylinder(c, o, d, RTCRayN_tnear(r, N, i), RTCRayN_tfar(r, N, i)).t >= 0)
+      RTCRayN_tfar(r, N, i) = -std::numeric_limits<float>::infinity();
+  }
 }
 
 void initRay(RTCRay& ray, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double tNear, double tMax) {
