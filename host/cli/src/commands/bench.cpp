@@ -55,6 +55,7 @@ Command addBenchCommand(CLI::App& app, const GlobalOptions& options) {
     MapRunOptions o;
     if (!args->config.empty()) o.config = readPipelineYaml(args->config);
     o.simulate = profileOptions(args->profile, args->duration);
+    o.sceneSite = true;  // scored with the scene's emissivity zones, as `map` scores a simulation
     o.renderFirst = true;
     const bool keep = !args->out.empty();
     o.out = keep ? std::filesystem::path(args->out)
