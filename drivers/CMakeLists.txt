@@ -20,7 +20,7 @@ find_package(tinyobjloader REQUIRED)  # meshes in scene files
 
 thermomap_add_library(thermomap_drivers
   SOURCES
-    src/bag/compression.cpp
+    src/compression.cpp
     src/bag/merge_cursors.cpp
     src/bag/mcap_catalog.cpp
     src/bag/mcap_chunk.cpp
@@ -42,7 +42,7 @@ thermomap_add_library(thermomap_drivers
     src/bag/rosbag2_metadata.cpp
     src/bag/sqlite_bag.cpp
     src/bag/sqlite_container.cpp
-    src/bag/sqlite_database.cpp
+    src/sqlite_database.cpp
     src/bag/sqlite_file_state.cpp
     src/bag/sqlite_temp.cpp
     src/bag/sqlite_whole_pages_vfs.cpp

@@ -52,11 +52,11 @@ thermomap_add_fuzzer(cdr
 thermomap_add_fuzzer(mcap
   SOURCES drivers/src/bag/mcap_catalog.cpp drivers/src/bag/mcap_chunk.cpp drivers/src/bag/mcap_cursor.cpp
           drivers/src/bag/mcap_layout.cpp drivers/src/bag/mcap_reader.cpp drivers/src/bag/mcap_records.cpp
-          drivers/src/bag/mcap_source.cpp drivers/src/bag/compression.cpp
+          drivers/src/bag/mcap_source.cpp drivers/src/compression.cpp
   LINK -lzstd -llz4 -lz)
 # The rosbag2 SQLite3 reader on whole files: libsqlite3 itself is not instrumented.
 thermomap_add_fuzzer(sqlite
-  SOURCES drivers/src/bag/sqlite_bag.cpp drivers/src/bag/sqlite_container.cpp drivers/src/bag/sqlite_database.cpp
+  SOURCES drivers/src/bag/sqlite_bag.cpp drivers/src/bag/sqlite_container.cpp drivers/src/sqlite_database.cpp
           drivers/src/bag/sqlite_file_state.cpp drivers/src/bag/sqlite_temp.cpp drivers/src/bag/sqlite_whole_pages_vfs.cpp
-          drivers/src/bag/compression.cpp
+          drivers/src/compression.cpp
   LINK -lsqlite3 -lzstd -llz4)

@@ -13,6 +13,7 @@ thermomap_add_library(thermomap_gpu
     src/thermal_deblur.cpp
     src/thermal_fusion.cpp
     src/voxel_map.cpp
+    src/voxel_store.cpp
     src/colouriser.cpp
     src/renderer.cpp
   PUBLIC_DEPS thermomap_core glm::glm

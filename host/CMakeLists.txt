@@ -1,6 +1,9 @@
 # PROJ resolves the site's CRS and takes map coordinates to the globe (src/georef_proj.cpp);
 # GLOBAL because the static library passes it on to every target that links it.
 find_package(PROJ 9 REQUIRED CONFIG GLOBAL)
+# The tile store: SQLite, zstd (through drivers/compression.hpp) and zlib's CRC-32.
+find_package(SQLite3 REQUIRED)
+find_package(ZLIB REQUIRED)
 
 # The top floor's library: the mapping pipeline that composes the wings below, map I/O (PLY, PCD,
 # VTP, PNG, JSON), anomalies, evaluation and comparison. No command-line parser in its headers.
@@ -43,8 +46,10 @@ thermomap_add_library(thermomap_host
     src/gltf_points.cpp
     src/tileset_export.cpp
     src/gis_export.cpp
+    src/tile_codec.cpp
+    src/tile_store.cpp
   PUBLIC_DEPS thermomap_gpu thermomap_estimator thermomap_drivers thermomap_core
-  PRIVATE_DEPS ${OpenCV_LIBS} nlohmann_json::nlohmann_json yaml-cpp ${VTK_LIBRARIES} PROJ::proj)
+  PRIVATE_DEPS ${OpenCV_LIBS} nlohmann_json::nlohmann_json yaml-cpp ${VTK_LIBRARIES} PROJ::proj SQLite::SQLite3 ZLIB::ZLIB)
 target_include_directories(thermomap_host SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 # The command-line program, on top of the library.

@@ -122,6 +122,8 @@ target_compile_definitions(test_bag_reader PRIVATE THERMOMAP_BAG_DUMP="${CMAKE_C
 # rosbag2's SQLite3 storage and bag directories: rosbag2's own recordings, the writer and
 # salvage, checked against the sqlite3 and zstd tools.
 find_package(SQLite3 REQUIRED)
+# The tile store: its SQLite rows checked (and damaged) through libsqlite3 directly.
+thermomap_add_test(test_tile_store SOURCES host/test_tile_store.cpp LIBS thermomap_host SQLite::SQLite3)
 thermomap_add_test(test_rosbag2_sqlite
   SOURCES drivers/test_rosbag2_data.cpp drivers/test_rosbag2_errors.cpp drivers/test_sqlite_writer.cpp
           drivers/test_sqlite_salvage.cpp

@@ -5,10 +5,12 @@
 #include <cmath>
 #include <cstddef>
 #include <limits>
+#include <unordered_map>
 
 #include "gpu/context.hpp"
 #include "gpu/error.hpp"
 #include "gpu/stream.hpp"
+#include "gpu/voxel_store.hpp"
 #include "voxel_map_impl.hpp"
 
 namespace thermomap::gpu {
@@ -195,7 +197,7 @@ std::size_t VoxelTable::bytes() const {
   return slots.bytes() + owner.bytes() + geo.bytes() + colour.bytes() + temp.bytes() + extra.bytes();
 }
 
-GpuVoxelMap::Impl::Impl(Context& context, VoxelMapConfig cfg)
+GpuVoxelMap::Impl::Impl(Context& context, VoxelMapConfig cfg, std::unique_ptr<VoxelStore> voxelStore)
     : ctx(&context),
       config(cfg),
       int64(context.device().features.bufferInt64Atomics && !cfg.forceTwoPass32),
@@ -208,7 +210,8 @@ GpuVoxelMap::Impl::Impl(Context& context, VoxelMapConfig cfg)
       merge(context, mergeDesc(int64)),
       centres(context, centresDesc()),
       centreNormals(context, centreNormalsDesc()),
-      centreCounts(context, 3, "voxel centre counts") {
+      centreCounts(context, 3, "voxel centre counts"),
+      store(voxelStore ? std::move(voxelStore) : std::make_unique<MemoryVoxelStore>(cfg.voxelSize)) {
   if (!(cfg.voxelSize > 0.0f) || !std::isfinite(cfg.voxelSize))
     throw GpuError("GpuVoxelMap: voxelSize must be positive and finite");
   if (!(cfg.maxLoad > 0.05 && cfg.maxLoad < 0.95)) throw GpuError("GpuVoxelMap: maxLoad must be in (0.05, 0.95)");
@@ -327,8 +330,9 @@ void GpuVoxelMap::Impl::recordAccumulate(Stream& stream, const Buffer<glm::vec4>
   if (!listVisible) recordFinalize(stream);
 }
 
-GpuVoxelMap::GpuVoxelMap(Context& context, VoxelMapConfig config)
-    : impl_(std::make_unique<Impl>(context, config)) {}
+GpuVoxelMap::GpuVoxelMap(Context& context, VoxelMapConfig config) : GpuVoxelMap(context, config, nullptr) {}
+GpuVoxelMap::GpuVoxelMap(Context& context, VoxelMapConfig config, std::unique_ptr<VoxelStore> store)
+    : impl_(std::make_unique<Impl>(context, config, std::move(store))) {}
 GpuVoxelMap::~GpuVoxelMap() = default;
 
 const VoxelMapConfig& GpuVoxelMap::config() const { return impl_->config; }
@@ -340,14 +344,15 @@ std::size_t GpuVoxelMap::gpuBytes() const {
   const Impl& m = *impl_;
   return m.table->bytes() + (m.spare ? m.spare->bytes() : 0) + (m.centreList ? m.centreList->bytes() : 0);
 }
-std::size_t GpuVoxelMap::hostStoreSize() const { return impl_->hostStore.size(); }
+std::size_t GpuVoxelMap::hostStoreSize() const { return impl_->store->size(); }
+VoxelStore& GpuVoxelMap::store() { return *impl_->store; }
 VoxelMapCounters GpuVoxelMap::counters() const { return impl_->totals; }
 
 std::uint32_t GpuVoxelMap::timeMs(Nanoseconds stamp) const { return impl_->baseParams(0, stamp).window.z; }
 
 void GpuVoxelMap::setEpoch(Nanoseconds epoch) {
   Impl& m = *impl_;
-  if (m.size != 0 || m.pending != 0 || m.totals.points != 0 || !m.hostStore.empty())
+  if (m.size != 0 || m.pending != 0 || m.totals.points != 0 || m.store->size() != 0)
     throw std::logic_error("GpuVoxelMap::setEpoch: the map already holds points (times are stored against its epoch)");
   m.config.epoch = epoch;
 }
@@ -501,27 +506,23 @@ void streamOut(GpuVoxelMap::Impl& m, const Eigen::Vector3d& centre, double radiu
   m.recordMerge(s, *old, old->capacity, false, centre, radius, cRehashNew, &evicted, room);
   s.run();
   const auto c = m.counters.download();
-  const auto store = [&](const VoxelRecord& r) {
-    auto [it, fresh] = m.hostStore.try_emplace(r.key, r);
-    if (!fresh) m.totals.saturatedMerges += mergeVoxel(it->second, r);
-  };
   const std::size_t listed = std::min<std::size_t>(c[cEvictListed], room);
   std::vector<glm::uvec4> words(5 * listed);
   if (listed > 0) evicted.download(words.data(), words.size() * sizeof(glm::uvec4));
+  std::vector<VoxelRecord> leaving(listed);
   for (std::size_t i = 0; i < listed; ++i) {
     const glm::uvec4* w = &words[5 * i];
-    VoxelRecord r;
+    VoxelRecord& r = leaving[i];
     r.key = std::uint64_t(w[0].x) | (std::uint64_t(w[0].y) << 32);
     r.time = {w[0].z, w[0].w};
     r.geo = w[1];
     r.colour = w[2];
     r.temp = w[3];
     r.extra = w[4];
-    store(r);
   }
+  m.totals.saturatedMerges += m.store->add(leaving);
   // No room left (the voxel count was off): what kept a count in the old table was evicted.
-  if (c[cEvictListed] > room)
-    for (const VoxelRecord& r : readTable(*old, old->capacity)) store(r);
+  if (c[cEvictListed] > room) m.totals.saturatedMerges += m.store->add(readTable(*old, old->capacity));
   m.size = c[cRehashNew];
   m.totals.evicted += c[cEvicted];
   // On a CPU device the old table stays as the next update's target: a fresh one's first touch
@@ -533,29 +534,12 @@ void streamOut(GpuVoxelMap::Impl& m, const Eigen::Vector3d& centre, double radiu
 }
 
 void streamIn(GpuVoxelMap::Impl& m, const Eigen::Vector3d& centre, double radius) {
-  // Stored voxels within the sphere, nearest first.
-  std::vector<std::pair<double, std::uint64_t>> within;
-  const double vs = m.config.voxelSize;
-  for (const auto& [key, record] : m.hostStore) {
-    const glm::dvec3 ctr = (glm::dvec3(unpackVoxelKey(key)) + 0.5) * vs;
-    const double d = (Eigen::Vector3d(ctr.x, ctr.y, ctr.z) - centre).norm();
-    if (d < radius) within.emplace_back(d, key);
-  }
-  // A table at maxCapacity takes them only up to maxLoad: the merge must find a slot for every
-  // one (a voxel that found none would be lost); the farther ones wait in the store.
+  // A table at maxCapacity takes stored voxels only up to maxLoad: the merge must find a slot
+  // for every one (a voxel that found none would be lost); the farther ones wait in the store.
   const auto room = static_cast<std::size_t>(std::max(0.0, m.config.maxLoad * double(m.maxCapacity) - double(m.size)));
-  if (within.size() > room) {
-    std::sort(within.begin(), within.end());
-    m.totals.restoresDeferred += within.size() - room;
-    within.resize(room);
-  }
-  std::vector<VoxelRecord> back;
-  back.reserve(within.size());
-  for (const auto& [d, key] : within) {
-    auto it = m.hostStore.find(key);
-    back.push_back(it->second);
-    m.hostStore.erase(it);
-  }
+  std::size_t leftWithin = 0;
+  const std::vector<VoxelRecord> back = m.store->takeWithin(centre, radius, room, leftWithin);
+  m.totals.restoresDeferred += leftWithin;
   if (back.empty()) return;
   const std::vector<std::uint32_t> zeros(kVoxelCounters, 0u);
   const std::size_t n = back.size();
@@ -612,12 +596,22 @@ bool GpuVoxelMap::updateActiveRegion(const Eigen::Vector3d& centre, double radiu
   if (out) streamOut(m, centre, radius);
   else ++m.totals.evictionsDeferred;
   streamIn(m, centre, radius);
+  m.store->checkpoint();
   return out;
+}
+
+void GpuVoxelMap::flushToStore() {
+  Impl& m = *impl_;
+  sync();
+  // A sphere no voxel centre lies in: everything leaves.
+  streamOut(m, Eigen::Vector3d::Zero(), 0.0);
+  m.store->checkpoint();
 }
 
 std::vector<VoxelRecord> GpuVoxelMap::download() const {
   const Impl& m = *impl_;
-  std::unordered_map<std::uint64_t, VoxelRecord> all = m.hostStore;
+  std::unordered_map<std::uint64_t, VoxelRecord> all;
+  m.store->forEach([&](const VoxelRecord& r) { all.emplace(r.key, r); });
   for (const VoxelRecord& r : readTable(*m.table, m.table->capacity)) {
     auto [it, fresh] = all.try_emplace(r.key, r);
     if (!fresh) mergeVoxel(it->second, r);

@@ -1,13 +1,13 @@
 #pragma once
 // Internals of GpuVoxelMap shared with the Colouriser (not a public header).
 #include <optional>
-#include <unordered_map>
 
 #include "gpu/colouriser.hpp"
 #include "gpu/gpu_types.hpp"
 #include "gpu/indirect.hpp"
 #include "gpu/kernel.hpp"
 #include "gpu/voxel_map.hpp"
+#include "gpu/voxel_store.hpp"
 
 namespace thermomap::gpu {
 
@@ -119,9 +119,9 @@ struct GpuVoxelMap::Impl {
   std::uint64_t deferredPass = 0;
   std::size_t size = 0, pending = 0;  // voxels at the last sync; new voxels the points recorded since could make
   VoxelMapCounters totals;
-  std::unordered_map<std::uint64_t, VoxelRecord> hostStore;
+  std::unique_ptr<VoxelStore> store;  // the voxels outside the active region
 
-  Impl(Context& context, VoxelMapConfig cfg);
+  Impl(Context& context, VoxelMapConfig cfg, std::unique_ptr<VoxelStore> voxelStore);
   // Grows (records a GPU rehash into `stream`) when `incoming` new voxels could pass maxLoad.
   void reserve(Stream& stream, std::size_t incoming);
   // The same for a pass over points[0, count): the calls over one buffer since the last sync()

@@ -9,7 +9,7 @@
 #include <numeric>
 #include <random>
 
-#include "bag/compression.hpp"
+#include "drivers/compression.hpp"
 #include "bag/container.hpp"
 #include "bag/mcap_reader.hpp"
 #include "core/error.hpp"
@@ -43,8 +43,8 @@ Bytes chunkRecords(std::vector<Sent>& messages, std::uint16_t firstChannel, bool
 }
 
 Bytes stored(const std::string& compression, const Bytes& records) {
-  if (compression == "zstd") return bag::zstdCompress(records.data(), records.size());
-  if (compression == "lz4") return bag::lz4FrameCompress(records.data(), records.size());
+  if (compression == "zstd") return drivers::zstdCompress(records.data(), records.size());
+  if (compression == "lz4") return drivers::lz4FrameCompress(records.data(), records.size());
   return records;
 }
 

@@ -6,7 +6,7 @@
 
 #include <fstream>
 
-#include "bag/compression.hpp"
+#include "drivers/compression.hpp"
 #include "bag/container.hpp"
 #include "bag/mcap_reader.hpp"
 #include "bag/mcap_writer.hpp"
@@ -145,7 +145,7 @@ TEST(McapErrors, LengthPastTheEndOfAnOpenFileIsWhereItWasCut) {
 TEST(McapErrors, AbsurdUncompressedSizeIsRefusedBeforeAnyAllocation) {
   Bytes records;
   test::mcap::frame(records, 0x05, test::mcap::messageBody(1, 0, 1, 1, Bytes(8, 0)).b);
-  const Bytes stored = bag::zstdCompress(records.data(), records.size());
+  const Bytes stored = drivers::zstdCompress(records.data(), records.size());
   Builder b;
   b.schema(1, "sensor_msgs/msg/Imu");
   b.channel(1, 1, "/imu");
@@ -159,7 +159,7 @@ TEST(McapErrors, AbsurdUncompressedSizeIsRefusedBeforeAnyAllocation) {
 TEST(McapErrors, UncompressedSizeLargerThanTheDataDecompressesTo) {
   Bytes records;
   test::mcap::frame(records, 0x05, test::mcap::messageBody(1, 0, 1, 1, Bytes(8, 0)).b);
-  const Bytes stored = bag::lz4FrameCompress(records.data(), records.size());
+  const Bytes stored = drivers::lz4FrameCompress(records.data(), records.size());
   Builder b;
   b.schema(1, "sensor_msgs/msg/Imu");
   b.channel(1, 1, "/imu");
@@ -247,7 +247,7 @@ TEST(McapReading, OverlappingChunksWithChannelsDefinedInsideChunks) {
   test::mcap::frame(bRecords, 0x05, test::mcap::messageBody(1, 2, 200, 200, Bytes{2}).b);
   test::mcap::frame(bRecords, 0x05, test::mcap::messageBody(1, 3, 50, 50, Bytes{3}).b);
   test::mcap::frame(bRecords, 0x05, test::mcap::messageBody(1, 4, 300, 300, Bytes{4}).b);
-  const Bytes lz4 = bag::lz4FrameCompress(a.data(), a.size());
+  const Bytes lz4 = drivers::lz4FrameCompress(a.data(), a.size());
   Builder b;
   b.chunk(a, 100, 300, "lz4", &lz4);
   b.chunk(bRecords, 50, 300);

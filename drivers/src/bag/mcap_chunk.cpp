@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "bag/compression.hpp"
+#include "drivers/compression.hpp"
 #include "bag/mcap_records.hpp"
 #include "core/error.hpp"
 

@@ -13,7 +13,7 @@
 #include <map>
 #include <vector>
 
-#include "bag/compression.hpp"
+#include "drivers/compression.hpp"
 #include "bag/mcap_records.hpp"
 #include "core/error.hpp"
 

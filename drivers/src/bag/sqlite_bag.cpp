@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "bag/compression.hpp"
+#include "drivers/compression.hpp"
 #include "bag/sqlite_file_state.hpp"
 #include "bag/sqlite_whole_pages_vfs.hpp"
 

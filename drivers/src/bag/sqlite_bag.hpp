@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "bag/container.hpp"
-#include "bag/sqlite_database.hpp"
+#include "drivers/sqlite_database.hpp"
 #include "bag/sqlite_temp.hpp"
 
 namespace thermomap::drivers::bag {

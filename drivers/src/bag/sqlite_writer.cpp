@@ -10,7 +10,7 @@
 
 #include "bag/message_writer.hpp"
 #include "bag/rosbag2_metadata.hpp"
-#include "bag/sqlite_database.hpp"
+#include "drivers/sqlite_database.hpp"
 
 namespace thermomap::drivers::bag {
 namespace {

@@ -5,7 +5,8 @@
 // Every per-voxel field is an integer sum, min or max updated with atomics, so the map's content
 // does not depend on thread order: tests compare it bit for bit with tests/reference/voxel_map.
 // The map grows (a GPU rehash into twice the capacity) before the load factor could pass
-// maxLoad, and streams voxels outside a sphere to a host store and back (updateActiveRegion).
+// maxLoad, and streams voxels outside a sphere to a store and back (updateActiveRegion; the store
+// is gpu/voxel_store.hpp's, in RAM unless another is given).
 #include <Eigen/Core>
 #include <cmath>
 #include <cstdint>
@@ -23,6 +24,7 @@ namespace thermomap::gpu {
 
 class Context;
 class Stream;
+class VoxelStore;
 
 inline constexpr std::uint64_t kEmptyVoxelKey = ~0ull;
 std::uint64_t packVoxelKey(glm::ivec3 coord);  // 21 bits per axis, coordinates in [-2^20, 2^20)
@@ -112,7 +114,8 @@ struct ViewCone {
 
 class GpuVoxelMap {
  public:
-  GpuVoxelMap(Context& context, VoxelMapConfig config = {});
+  GpuVoxelMap(Context& context, VoxelMapConfig config = {});  // its store in RAM
+  GpuVoxelMap(Context& context, VoxelMapConfig config, std::unique_ptr<VoxelStore> store);
   ~GpuVoxelMap();
 
   const VoxelMapConfig& config() const;
@@ -170,9 +173,13 @@ class GpuVoxelMap {
                           std::optional<std::size_t> outsideCounted = std::nullopt);
   void recordOutsideCount(Stream& stream, const Eigen::Vector3d& centre, double radius);
   std::size_t outsideCount() const;  // of the last recordOutsideCount, once its stream completed
-  std::size_t hostStoreSize() const;
+  std::size_t hostStoreSize() const;  // voxels in the store
+  VoxelStore& store();
+  // Synchronous: every GPU voxel goes to the store (the table is left empty), which then
+  // checkpoints: at the end of a run, so that the store holds the whole map.
+  void flushToStore();
 
-  // GPU voxels and the host store, merged by key, sorted by key. Synchronous.
+  // GPU voxels and the store, merged by key, sorted by key. Synchronous.
   std::vector<VoxelRecord> download() const;
 
   struct Impl;

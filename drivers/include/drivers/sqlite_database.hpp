@@ -1,7 +1,7 @@
 #pragma once
-// A thin RAII layer over libsqlite3 for the rosbag2 reader and writer: one connection, prepared
-// statements, and every failure an InputError naming the file (SqliteError keeps SQLite's code,
-// so a reader can tell a damaged page from a misuse).
+// A thin RAII layer over libsqlite3 for the rosbag2 reader and writer and the tile store: one
+// connection, prepared statements, and every failure an InputError naming the file (SqliteError
+// keeps SQLite's code, so a reader can tell a damaged page from a misuse).
 #include <sqlite3.h>
 
 #include <cstdint>
@@ -9,7 +9,7 @@
 
 #include "core/error.hpp"
 
-namespace thermomap::drivers::bag {
+namespace thermomap::drivers {
 
 class SqliteError : public InputError {
  public:
@@ -70,4 +70,4 @@ class SqliteStatement {
   sqlite3_stmt* stmt_ = nullptr;
 };
 
-}  // namespace thermomap::drivers::bag
+}  // namespace thermomap::drivers

@@ -1,4 +1,4 @@
-#include "bag/compression.hpp"
+#include "drivers/compression.hpp"
 
 #include <lz4frame.h>
 #include <zstd.h>
@@ -9,7 +9,7 @@
 
 #include "core/error.hpp"
 
-namespace thermomap::drivers::bag {
+namespace thermomap::drivers {
 namespace {
 
 void checkLength(std::size_t got, std::size_t expected, const std::string& what) {
@@ -173,4 +173,4 @@ std::vector<std::uint8_t> lz4FrameCompress(const std::uint8_t* data, std::size_t
   return out;
 }
 
-}  // namespace thermomap::drivers::bag
+}  // namespace thermomap::drivers

@@ -1,9 +1,9 @@
-#include "bag/sqlite_database.hpp"
+#include "drivers/sqlite_database.hpp"
 
 #include <cctype>
 #include <filesystem>
 
-namespace thermomap::drivers::bag {
+namespace thermomap::drivers {
 
 bool SqliteError::damaged() const {
   const int primary = code_ & 0xff;
@@ -114,4 +114,4 @@ const std::uint8_t* SqliteStatement::blob(int column, std::size_t& size) const {
   return p ? static_cast<const std::uint8_t*>(p) : &kEmpty;
 }
 
-}  // namespace thermomap::drivers::bag
+}  // namespace thermomap::drivers

@@ -1,0 +1,55 @@
+#pragma once
+// Where a GpuVoxelMap keeps the voxels outside its active region: in RAM (MemoryVoxelStore, the
+// default) or on disk (host/tile_store.hpp). A store merges what it is given by key
+// (mergeVoxel), so a voxel that leaves, comes back and leaves again keeps every sample, and the
+// map's content does not depend on which store it went through.
+#include <Eigen/Core>
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <span>
+#include <unordered_map>
+#include <vector>
+
+#include "gpu/voxel_map.hpp"
+
+namespace thermomap::gpu {
+
+class VoxelStore {
+ public:
+  virtual ~VoxelStore() = default;
+  // Merges the records in; returns how many parts of merges kept one side (mergeVoxel).
+  virtual std::uint64_t add(std::span<const VoxelRecord> records) = 0;
+  // Removes and returns the stored voxels whose centre lies within `radius` of `centre`: all of
+  // them, or the nearest maxCount; those left within are counted in `leftWithin`.
+  virtual std::vector<VoxelRecord> takeWithin(const Eigen::Vector3d& centre, double radius, std::size_t maxCount,
+                                              std::size_t& leftWithin) = 0;
+  virtual std::size_t size() const = 0;  // voxels held
+  virtual void forEach(const std::function<void(const VoxelRecord&)>& visit) const = 0;  // any order
+  // The map is consistent here (every active-region update ends with one): a store on disk may
+  // commit what it was given since the last.
+  virtual void checkpoint() {}
+};
+
+// The voxel centre's distance to `centre`.
+double voxelCentreDistance(std::uint64_t key, double voxelSize, const Eigen::Vector3d& centre);
+// Of (distance, key) pairs within the radius: all, or the nearest maxCount by distance, then key
+// (the rest counted in leftWithin), so that every store gives back the same voxels.
+void keepNearest(std::vector<std::pair<double, std::uint64_t>>& within, std::size_t maxCount,
+                 std::size_t& leftWithin);
+
+class MemoryVoxelStore final : public VoxelStore {
+ public:
+  explicit MemoryVoxelStore(double voxelSize) : voxelSize_(voxelSize) {}
+  std::uint64_t add(std::span<const VoxelRecord> records) override;
+  std::vector<VoxelRecord> takeWithin(const Eigen::Vector3d& centre, double radius, std::size_t maxCount,
+                                      std::size_t& leftWithin) override;
+  std::size_t size() const override { return voxels_.size(); }
+  void forEach(const std::function<void(const VoxelRecord&)>& visit) const override;
+
+ private:
+  double voxelSize_;
+  std::unordered_map<std::uint64_t, VoxelRecord> voxels_;
+};
+
+}  // namespace thermomap::gpu

@@ -1,0 +1,66 @@
+#pragma once
+// The map on disk: a SQLite database (WAL) of tiles, cubes of tileVoxels voxels a side, one row
+// each holding the tile's voxel records compressed with zstd, with a CRC-32 of the records and
+// a schema version (docs/formats.md). As a GpuVoxelMap's store it takes the voxels that leave
+// the active region and gives back those that come into it. Decoded tiles stay in RAM up to
+// cacheBytes; what changed since the last checkpoint() is one transaction, committed there, so
+// a run killed at any moment leaves a store that opens and holds every voxel stored up to then.
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <vector>
+
+#include "gpu/voxel_store.hpp"
+
+namespace thermomap::host {
+
+inline constexpr int kTileStoreSchema = 1;
+
+struct TileStoreOptions {
+  double voxelSize = 0.05;
+  int tileVoxels = 320;                   // a tile's edge in voxels (16 m at 5 cm)
+  std::size_t cacheBytes = 256u << 20;    // decoded tiles held in RAM (map.host_budget_mb)
+  std::uint64_t maxFileBytes = 0;         // 0: no limit; else the store stops there as on a full disk
+};
+
+struct TileKey {
+  int x = 0, y = 0, z = 0;
+  std::int64_t packed() const;  // the row's key: 16 bits an axis, biased
+  auto operator<=>(const TileKey&) const = default;
+};
+
+class TileStore final : public gpu::VoxelStore {
+ public:
+  // A new store at `path` (an existing file there is an error naming it).
+  static std::unique_ptr<TileStore> create(const std::filesystem::path& path, const TileStoreOptions& options);
+  // An existing store; options.voxelSize and tileVoxels come from it. Read only unless `writable`.
+  // InputError naming the file: not a store, a newer schema, damaged.
+  static std::unique_ptr<TileStore> open(const std::filesystem::path& path, bool writable = false,
+                                         std::size_t cacheBytes = TileStoreOptions{}.cacheBytes);
+  ~TileStore() override;
+
+  std::uint64_t add(std::span<const gpu::VoxelRecord> records) override;
+  std::vector<gpu::VoxelRecord> takeWithin(const Eigen::Vector3d& centre, double radius, std::size_t maxCount,
+                                           std::size_t& leftWithin) override;
+  std::size_t size() const override;
+  void forEach(const std::function<void(const gpu::VoxelRecord&)>& visit) const override;
+  void checkpoint() override;  // commits; InputError naming the file when the disk is full
+
+  const TileStoreOptions& options() const;
+  const std::filesystem::path& path() const;
+  TileKey tileOf(std::uint64_t voxelKey) const;
+  std::vector<TileKey> tiles() const;                          // sorted
+  std::vector<gpu::VoxelRecord> readTile(TileKey key) const;   // sorted by key; checksum verified
+  // Free-form values kept with the map (the epoch, the levelling), committed with it.
+  void setMeta(const std::string& key, const std::string& value);
+  std::optional<std::string> meta(const std::string& key) const;
+  std::size_t peakCacheBytes() const;
+  std::uint64_t commits() const;
+
+ private:
+  struct Impl;
+  explicit TileStore(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace thermomap::host
