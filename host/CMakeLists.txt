@@ -31,6 +31,7 @@ thermomap_add_library(thermomap_host
     src/pipeline/mapping_run.cpp
     src/pipeline/odometry_poses.cpp
     src/pipeline/levelling.cpp
+    src/pipeline/run_store.cpp
     src/anomalies.cpp
     src/cold_lines.cpp
     src/surface.cpp
@@ -48,6 +49,7 @@ thermomap_add_library(thermomap_host
     src/gis_export.cpp
     src/tile_codec.cpp
     src/tile_store.cpp
+    src/store_export.cpp
   PUBLIC_DEPS thermomap_gpu thermomap_estimator thermomap_drivers thermomap_core
   PRIVATE_DEPS ${OpenCV_LIBS} nlohmann_json::nlohmann_json yaml-cpp ${VTK_LIBRARIES} PROJ::proj SQLite::SQLite3 ZLIB::ZLIB)
 target_include_directories(thermomap_host SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

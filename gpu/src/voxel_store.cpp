@@ -24,6 +24,7 @@ std::uint64_t MemoryVoxelStore::add(std::span<const VoxelRecord> records) {
     auto [it, fresh] = voxels_.try_emplace(r.key, r);
     if (!fresh) saturated += mergeVoxel(it->second, r);
   }
+  peak_ = std::max(peak_, voxels_.size());
   return saturated;
 }
 

@@ -56,6 +56,36 @@ ply::Header mapHeader(std::size_t count, bool withColoured, const std::vector<Sc
   return {ply::Format::BinaryLittleEndian, {"thermomap voxel map (one vertex per voxel centroid)"}, {vertex}};
 }
 
+void putPlyRow(ply::RowWriter& w, const MapPoint& p, bool withColoured) {
+  w.put(p.position.x).put(p.position.y).put(p.position.z).put(p.rgb.x).put(p.rgb.y).put(p.rgb.z);
+  w.put(p.temperature).put(p.temperatureStd).put(p.temperatureMin).put(p.temperatureMax);
+  w.put(p.apparentTemperature).put(p.hotProbability);
+  w.put(p.observations).put(p.points);
+  if (withColoured) w.put(p.coloured() ? 1 : 0);
+}
+
+std::string pcdHeader(std::size_t count) {
+  std::ostringstream h;
+  h << "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\n"
+    << "FIELDS x y z rgb temperature temperature_std apparent_temperature hot_probability observations\n"
+    << "SIZE 4 4 4 4 4 4 4 4 4\nTYPE F F F U F F F F U\nCOUNT 1 1 1 1 1 1 1 1 1\n"
+    << "WIDTH " << count << "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " << count << "\nDATA binary\n";
+  return h.str();
+}
+
+// One PCD row: 36 bytes, FIELDS as pcdHeader gives them.
+constexpr std::size_t kPcdRowBytes = 36;
+void putPcdRow(char* row, const MapPoint& p) {
+  static_assert(std::endian::native == std::endian::little);
+  const std::uint32_t rgb = (std::uint32_t(p.rgb.x) << 16) | (std::uint32_t(p.rgb.y) << 8) | std::uint32_t(p.rgb.z);
+  const float f[8] = {p.position.x, p.position.y, p.position.z, 0.0f, p.temperature, p.temperatureStd,
+                      p.apparentTemperature, p.hotProbability};
+  std::memcpy(row, f, 12);
+  std::memcpy(row + 12, &rgb, 4);
+  std::memcpy(row + 16, f + 4, 16);
+  std::memcpy(row + 32, &p.observations, 4);
+}
+
 std::string extensionOf(const std::filesystem::path& p) {
   std::string e = p.extension().string();
   for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
@@ -104,41 +134,15 @@ void writePly(const std::filesystem::path& path, const std::vector<MapPoint>& po
   const bool withColoured = knowsRgbSamples(points);
   ply::write(path, mapHeader(points.size(), withColoured, scalars), [&](ply::RowWriter& w) {
     for (std::size_t i = 0; i < points.size(); ++i) {
-      const MapPoint& p = points[i];
-      w.put(p.position.x).put(p.position.y).put(p.position.z).put(p.rgb.x).put(p.rgb.y).put(p.rgb.z);
-      w.put(p.temperature).put(p.temperatureStd).put(p.temperatureMin).put(p.temperatureMax);
-      w.put(p.apparentTemperature).put(p.hotProbability);
-      w.put(p.observations).put(p.points);
-      if (withColoured) w.put(p.coloured() ? 1 : 0);
+      putPlyRow(w, points[i], withColoured);
       for (const ScalarField& s : scalars) w.put(s.second[i]);
     }
   });
 }
 
 void writePcd(const std::filesystem::path& path, const std::vector<MapPoint>& points) {
-  std::ostringstream h;
-  h << "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\n"
-    << "FIELDS x y z rgb temperature temperature_std apparent_temperature hot_probability observations\n"
-    << "SIZE 4 4 4 4 4 4 4 4 4\nTYPE F F F U F F F F U\nCOUNT 1 1 1 1 1 1 1 1 1\n"
-    << "WIDTH " << points.size() << "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " << points.size()
-    << "\nDATA binary\n";
-  std::vector<char> body;
-  body.reserve(points.size() * 36);
-  for (const MapPoint& p : points) {
-    put(body, p.position.x);
-    put(body, p.position.y);
-    put(body, p.position.z);
-    put(body, (std::uint32_t(p.rgb.x) << 16) | (std::uint32_t(p.rgb.y) << 8) | std::uint32_t(p.rgb.z));
-    put(body, p.temperature);
-    put(body, p.temperatureStd);
-    put(body, p.apparentTemperature);
-    put(body, p.hotProbability);
-    put(body, p.observations);
-  }
-  const std::string header = h.str();
-  writeFileAtomically(path.string(), [&](std::ostream& out) {
-    out.write(header.data(), static_cast<std::streamsize>(header.size()));
-    out.write(body.data(), static_cast<std::streamsize>(body.size()));
+  writeMapStreamed(path, points.size(), knowsRgbSamples(points), [&](const std::function<void(const MapPoint&)>& visit) {
+    for (const MapPoint& p : points) visit(p);
   });
 }
 
@@ -192,6 +196,44 @@ void writeVtp(const std::filesystem::path& path, const std::vector<MapPoint>& po
   if (writer->Write() != 1) throw InputError("cannot write '" + path.string() + "': vtkXMLPolyDataWriter failed");
   const std::string text = writer->GetOutputString();
   writeFileAtomically(path.string(), [&](std::ostream& out) { out.write(text.data(), static_cast<std::streamsize>(text.size())); });
+}
+
+void writeMapStreamed(const std::filesystem::path& path, std::size_t count, bool withColoured, const PointVisitor& points) {
+  const std::string e = extensionOf(path);
+  const auto checkCount = [&](std::size_t visited) {
+    if (visited != count)
+      throw InputError("cannot write '" + path.string() + "': " + std::to_string(visited) + " points for a header of " +
+                       std::to_string(count));
+  };
+  if (e == ".ply") {
+    ply::write(path, mapHeader(count, withColoured, {}), [&](ply::RowWriter& w) {
+      std::size_t n = 0;
+      points([&](const MapPoint& p) {
+        if (n++ < count) putPlyRow(w, p, withColoured);
+      });
+      checkCount(n);
+    });
+  } else if (e == ".pcd") {
+    const std::string header = pcdHeader(count);
+    writeFileAtomically(path.string(), [&](std::ostream& out) {
+      out.write(header.data(), static_cast<std::streamsize>(header.size()));
+      char row[kPcdRowBytes];
+      std::size_t n = 0;
+      points([&](const MapPoint& p) {
+        putPcdRow(row, p);
+        if (n++ < count) out.write(row, std::streamsize(kPcdRowBytes));
+      });
+      checkCount(n);
+    });
+  } else if (e == ".vtp") {
+    std::vector<MapPoint> all;
+    all.reserve(count);
+    points([&](const MapPoint& p) { all.push_back(p); });
+    checkCount(all.size());
+    writeVtp(path, all);
+  } else {
+    throw InputError("map output '" + path.string() + "': unknown extension (use .ply, .pcd or .vtp)");
+  }
 }
 
 void writeMap(const std::filesystem::path& path, const std::vector<MapPoint>& points) {

@@ -404,7 +404,7 @@ void TileStore::setMeta(const std::string& key, const std::string& value) {
 }
 
 std::optional<std::string> TileStore::meta(const std::string& key) const { return impl_->readMeta(key); }
-std::size_t TileStore::peakCacheBytes() const { return impl_->peakCacheBytes; }
+std::size_t TileStore::peakBytes() const { return impl_->peakCacheBytes; }
 std::uint64_t TileStore::commits() const { return impl_->commits; }
 
 }  // namespace thermomap::host

@@ -119,7 +119,7 @@ TEST_F(TileStoreTest, HoldsAndGivesBackWhatTheMemoryStoreDoes) {
   // touches up to four of them here; a merge's vector may hold twice its records).
   std::size_t largest = 0;
   for (const TileKey& k : tiles->tiles()) largest = std::max(largest, tiles->readTile(k).size());
-  EXPECT_LE(tiles->peakCacheBytes(), o.cacheBytes + 8 * largest * sizeof(VoxelRecord));
+  EXPECT_LE(tiles->peakBytes(), o.cacheBytes + 8 * largest * sizeof(VoxelRecord));
   tiles->checkpoint();
   tiles.reset();
   const auto reopened = TileStore::open(dir_ / "store.sqlite");

@@ -25,6 +25,7 @@ class VoxelStore {
   virtual std::vector<VoxelRecord> takeWithin(const Eigen::Vector3d& centre, double radius, std::size_t maxCount,
                                               std::size_t& leftWithin) = 0;
   virtual std::size_t size() const = 0;  // voxels held
+  virtual std::size_t peakBytes() const = 0;  // the most RAM its voxels took (an estimate for RAM's)
   virtual void forEach(const std::function<void(const VoxelRecord&)>& visit) const = 0;  // any order
   // The map is consistent here (every active-region update ends with one): a store on disk may
   // commit what it was given since the last.
@@ -45,10 +46,14 @@ class MemoryVoxelStore final : public VoxelStore {
   std::vector<VoxelRecord> takeWithin(const Eigen::Vector3d& centre, double radius, std::size_t maxCount,
                                       std::size_t& leftWithin) override;
   std::size_t size() const override { return voxels_.size(); }
+  std::size_t peakBytes() const override { return peak_ * kEntryBytes; }
   void forEach(const std::function<void(const VoxelRecord&)>& visit) const override;
 
  private:
+  // A hash node (key, record, next pointer, cached hash) and its bucket pointer.
+  static constexpr std::size_t kEntryBytes = sizeof(std::pair<const std::uint64_t, VoxelRecord>) + 3 * sizeof(void*);
   double voxelSize_;
+  std::size_t peak_ = 0;
   std::unordered_map<std::uint64_t, VoxelRecord> voxels_;
 };
 

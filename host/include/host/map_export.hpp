@@ -14,6 +14,7 @@
 // surface temperature (MapPoint), `apparent_temperature` the camera's reading. Files are written to
 // a temporary name in the same folder and renamed, so a reader never sees a partial file.
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -37,6 +38,10 @@ void writePcd(const std::filesystem::path& path, const std::vector<MapPoint>& po
 void writeVtp(const std::filesystem::path& path, const std::vector<MapPoint>& points);
 // By extension (.ply, .pcd, .vtp); InputError for any other.
 void writeMap(const std::filesystem::path& path, const std::vector<MapPoint>& points);
+// The same files from `count` points that `points` hands to its visitor in order, for a map too
+// large to hold: PLY and PCD rows are written as they come (VTK's VTP writer holds them all).
+using PointVisitor = std::function<void(const std::function<void(const MapPoint&)>&)>;
+void writeMapStreamed(const std::filesystem::path& path, std::size_t count, bool withColoured, const PointVisitor& points);
 
 // Reads a PLY written by writePly (or any PLY whose vertices have x y z; missing fields are 0,
 // missing temperatures NaN, apparent_temperature the file's temperature where it has none,

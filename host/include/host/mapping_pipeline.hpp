@@ -18,6 +18,7 @@
 #include "drivers/sensor_message.hpp"
 #include "drivers/sensor_sync.hpp"
 #include "gpu/voxel_map.hpp"
+#include "gpu/voxel_store.hpp"
 #include "host/pipeline_config.hpp"
 #include "host/pose_source.hpp"
 
@@ -54,15 +55,18 @@ struct PipelineQueue {
 };
 
 // The voxel map's memory: every GPU buffer of its table, its slots, the voxels on the GPU (as of
-// the last sync) and in the host store.
+// the last sync) and in the store; the most GPU memory the table took (after a frame) and the
+// most RAM the store's voxels took (gpu::VoxelStore::peakBytes).
 struct MapMemory {
   std::size_t gpuBytes = 0, slots = 0, gpuVoxels = 0, hostStoreVoxels = 0;
+  std::size_t peakGpuBytes = 0, peakHostBytes = 0;
 };
 
 class MappingPipeline {
  public:
+  // The voxels outside the active region go to `store` (default: RAM).
   MappingPipeline(gpu::Context& context, const Rig& rig, const PipelineConfig& config,
-                  std::unique_ptr<PoseSource> poses);
+                  std::unique_ptr<PoseSource> poses, std::unique_ptr<gpu::VoxelStore> store = nullptr);
   ~MappingPipeline();
   MappingPipeline(const MappingPipeline&) = delete;
   MappingPipeline& operator=(const MappingPipeline&) = delete;
@@ -92,6 +96,10 @@ class MappingPipeline {
   const Trajectory& trajectory() const;  // T_W_I per mapped scan
   std::size_t framesProcessed() const;   // camera frame events (pairs count once)
   std::vector<gpu::VoxelRecord> downloadMap() const;
+  // After finish(): every voxel on the GPU goes to the store, which commits (a tile store then
+  // holds the whole map); mapMemory() keeps what it was before.
+  void flushMapToStore();
+  Nanoseconds mapEpoch() const;  // the voxel map's time base (its first message)
   const PipelineConfig& config() const;
   const std::string& poseSourceName() const;
   Eigen::Matrix3d levelling() const;  // the pose source's R_G_W (PoseSource::levelling)

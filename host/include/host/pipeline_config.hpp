@@ -61,8 +61,23 @@ inline gpu::VoxelMapConfig mapDefaults() {
   return c;
 }
 
+// map.store and the budgets: where the voxels outside the active region go (a run's tile store,
+// DIR/store.sqlite, host/tile_store.hpp) and the memory the map may take.
+struct MapStoreConfig {
+  bool onDisk = true;       // map.store: the tile store (false: RAM, as a run with no output folder)
+  double tileSize = 16.0;   // map.tile_size: a tile's edge, m (rounded to whole voxels)
+  // map.host_budget_mb: decoded tiles held in RAM; 0: a quarter of the machine's memory, at most 4 GiB.
+  double hostBudgetMb = 0;
+  // map.gpu_budget_mb: the voxel table's most memory, with the copy a rehash needs beside it;
+  // 0: what the device can bind.
+  double gpuBudgetMb = 0;
+  double maxMb = 0;         // map.store_max_mb: the store file's most size (as a full disk); 0: none
+  std::size_t hostBudgetBytes() const;  // 0 resolved
+};
+
 struct PipelineConfig {
   gpu::VoxelMapConfig map = mapDefaults();  // voxel_size (0.05 m), initial_capacity (2^20), max_load
+  MapStoreConfig store;                     // map.store, map.tile_size, map.*_budget_mb, map.store_max_mb
   double activeRadius = 60.0;           // m: voxels farther from the sensor go to the host store
   int activeRegionEvery = 50;           // scans between active-region updates (a synchronous transfer)
   // map.evict_min_share: an update streams the voxels outside the radius out only when they are at

@@ -43,6 +43,7 @@ class TileStore final : public gpu::VoxelStore {
   std::vector<gpu::VoxelRecord> takeWithin(const Eigen::Vector3d& centre, double radius, std::size_t maxCount,
                                            std::size_t& leftWithin) override;
   std::size_t size() const override;
+  std::size_t peakBytes() const override;  // of the cache
   void forEach(const std::function<void(const gpu::VoxelRecord&)>& visit) const override;
   void checkpoint() override;  // commits; InputError naming the file when the disk is full
 
@@ -54,7 +55,6 @@ class TileStore final : public gpu::VoxelStore {
   // Free-form values kept with the map (the epoch, the levelling), committed with it.
   void setMeta(const std::string& key, const std::string& value);
   std::optional<std::string> meta(const std::string& key) const;
-  std::size_t peakCacheBytes() const;
   std::uint64_t commits() const;
 
  private:

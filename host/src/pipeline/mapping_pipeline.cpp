@@ -1,6 +1,7 @@
 #include "host/mapping_pipeline.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <optional>
 
@@ -11,6 +12,7 @@
 #include "gpu/thermal_deblur.hpp"
 #include "gpu/thermal_fusion.hpp"
 #include "gpu/visible_format.hpp"
+#include "gpu/voxel_store.hpp"
 #include "drivers/sensor_sync.hpp"
 #include "frame_pairer.hpp"
 #include "frozen_frames.hpp"
@@ -24,6 +26,19 @@ double msSince(Clock::time_point start) { return std::chrono::duration<double, s
 // A camera that has sent nothing for this long is taken as failed: frames of the other camera
 // stop waiting for a partner.
 constexpr Nanoseconds kPartnerTimeout = 500'000'000;
+
+// map.gpu_budget_mb as the table's largest capacity: the table (at most 84 bytes a slot, the
+// 32-bit insertion path's) and the copy beside it while it grows or streams out (a CPU device
+// keeps that copy for the next update) fit in the budget.
+gpu::VoxelMapConfig withinGpuBudget(const PipelineConfig& config) {
+  gpu::VoxelMapConfig c = config.map;
+  if (config.store.gpuBudgetMb <= 0) return c;
+  constexpr double kBytesPerSlotAndCopy = 2 * 84;
+  const auto slots = static_cast<std::size_t>(config.store.gpuBudgetMb * 1048576.0 / kBytesPerSlotAndCopy);
+  c.maxCapacity = std::bit_floor(std::max<std::size_t>(slots, 64));
+  if (c.maxCapacity < c.initialCapacity) c.initialCapacity = c.maxCapacity;
+  return c;
+}
 
 gpu::FusionConfig fusionFor(const Rig& rig, gpu::FusionConfig c) {
   // The mapper samples only the raw RGB frame and the thermal-grid products: no registration
@@ -121,6 +136,8 @@ struct MappingPipeline::Impl {
   // for the one frame in flight, and the active region's streaming when voxels leave or return.
   gpu::QueueCounters queueAtStart;
   std::uint64_t frameWaits = 0, regionWaits = 0;
+  std::size_t peakGpuBytes = 0;             // the map's, after each frame
+  std::optional<MapMemory> memoryAtFlush;   // as it was before flushMapToStore emptied the GPU
   std::optional<PipelineQueue> queueAtFinish;
 
   PipelineQueue queue() const {
@@ -130,10 +147,11 @@ struct MappingPipeline::Impl {
     return {now.submissions - queueAtStart.submissions, waits - frameWaits - regionWaits, frameWaits, regionWaits};
   }
 
-  Impl(gpu::Context& c, const Rig& r, const PipelineConfig& config, std::unique_ptr<PoseSource> p)
+  Impl(gpu::Context& c, const Rig& r, const PipelineConfig& config, std::unique_ptr<PoseSource> p,
+       std::unique_ptr<gpu::VoxelStore> store)
       : ctx(c), rig(r), cfg(config), poses(std::move(p)), poseName(poses->name()),
         T_I_C(r.lidar.T_I_L * r.rgb.T_cam_L.inverse()), T_I_T(r.lidar.T_I_L * r.thermal.T_cam_L.inverse()),
-        voxelMap(c, config.map),
+        voxelMap(c, withinGpuBudget(config), store ? std::move(store) : std::make_unique<gpu::MemoryVoxelStore>(config.map.voxelSize)),
         stream(c, 48),
         fusion(c, r.rgb.model.width, r.rgb.model.height, r.thermal.model.width, r.thermal.model.height,
                fusionFor(r, config.fusion),
@@ -357,6 +375,7 @@ struct MappingPipeline::Impl {
     }
     addStageTimes(f.recordMs + msSince(start), f.stage);
     if (f.regionCentre) updateActiveRegion(*f.regionCentre);
+    peakGpuBytes = std::max(peakGpuBytes, voxelMap.gpuBytes());
   }
 
   // The voxels outside the active region were counted in the frame that just completed; they
@@ -503,11 +522,11 @@ struct MappingPipeline::Impl {
 };
 
 MappingPipeline::MappingPipeline(gpu::Context& context, const Rig& rig, const PipelineConfig& config,
-                                 std::unique_ptr<PoseSource> poses) {
+                                 std::unique_ptr<PoseSource> poses, std::unique_ptr<gpu::VoxelStore> store) {
   rig.validate();
   config.validate();
   if (!poses) throw UsageError("mapping pipeline: no pose source");
-  impl_ = std::make_unique<Impl>(context, rig, config, std::move(poses));
+  impl_ = std::make_unique<Impl>(context, rig, config, std::move(poses), std::move(store));
 }
 
 MappingPipeline::~MappingPipeline() = default;
@@ -531,8 +550,18 @@ PipelineQueue MappingPipeline::queue() const { return impl_->queue(); }
 drivers::SensorSync& MappingPipeline::sync() { return impl_->sync; }
 const drivers::SensorSync& MappingPipeline::sync() const { return impl_->sync; }
 MapMemory MappingPipeline::mapMemory() const {
-  const gpu::GpuVoxelMap& m = impl_->voxelMap;
-  return {m.gpuBytes(), m.capacity(), m.size(), m.hostStoreSize()};
+  if (impl_->memoryAtFlush) return *impl_->memoryAtFlush;
+  gpu::GpuVoxelMap& m = impl_->voxelMap;
+  return {m.gpuBytes(), m.capacity(), m.size(), m.hostStoreSize(), std::max(impl_->peakGpuBytes, m.gpuBytes()),
+          m.store().peakBytes()};
+}
+Nanoseconds MappingPipeline::mapEpoch() const { return impl_->voxelMap.config().epoch; }
+void MappingPipeline::flushMapToStore() {
+  impl_->settleFrame();
+  impl_->memoryAtFlush = mapMemory();
+  impl_->voxelMap.flushToStore();
+  impl_->memoryAtFlush->hostStoreVoxels = impl_->voxelMap.hostStoreSize();
+  impl_->memoryAtFlush->peakHostBytes = impl_->voxelMap.store().peakBytes();
 }
 const std::map<std::string, StageTiming>& MappingPipeline::stages() const { return impl_->stages; }
 const Trajectory& MappingPipeline::trajectory() const { return impl_->trajectory; }

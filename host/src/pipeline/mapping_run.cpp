@@ -18,10 +18,12 @@
 #include "host/map_export.hpp"
 #include "host/mapping_pipeline.hpp"
 #include "host/snapshot.hpp"
+#include "host/store_export.hpp"
 #include "host/surface.hpp"
 #include "host/surface_temperature.hpp"
 #include "host/levelling.hpp"
 #include "pose_sources.hpp"
+#include "run_store.hpp"
 
 namespace thermomap::host {
 namespace {
@@ -267,6 +269,20 @@ MapProducts buildMap(const MappingPipeline& pipeline, const MapRunOptions& o, co
   return m;
 }
 
+// What an export of the run's store needs to give map.ply's points.
+StoredMapFacts storedMapFacts(const MappingPipeline& pipeline, const MapRunOptions& o, const SiteZones& site,
+                              const MapProducts& m) {
+  StoredMapFacts f;
+  f.R_G_W = pipeline.levelling();
+  f.epoch = pipeline.mapEpoch();
+  f.refineCentroids = o.config.refineCentroids;
+  f.isolated = o.config.isolated;
+  f.radiometry.emissivity = m.radiometry.emissivity;
+  f.radiometry.reflectedC = m.radiometry.reflectedC;
+  if (site.zones) f.zonesYaml = emissivityZonesYaml(*site.zones);
+  return f;
+}
+
 // Writes the map files, trajectory, anomalies and snapshots as configured; returns their names.
 nlohmann::json writeOutputs(gpu::Context& context, const MapRunOptions& o,
                             const MapProducts& m) {
@@ -370,14 +386,20 @@ nlohmann::json countersJson(const MappingPipeline& pipeline, const MapRunOptions
   return counters;
 }
 
-nlohmann::json mapMemoryJson(const MapMemory& mem) {
+nlohmann::json mapMemoryJson(const MapMemory& mem, const MapStoreConfig& budgets) {
+  const auto budget = [](double mb) { return mb > 0 ? nlohmann::json(std::size_t(mb * 1048576.0)) : nlohmann::json("device"); };
   return {{"gpu_bytes", mem.gpuBytes},
           {"slots", mem.slots},
           {"gpu_voxels", mem.gpuVoxels},
           {"host_store_voxels", mem.hostStoreVoxels},
           {"bytes_per_slot", double(mem.gpuBytes) / double(std::max<std::size_t>(mem.slots, 1))},
           {"bytes_per_gpu_voxel", mem.gpuVoxels > 0 ? nlohmann::json(double(mem.gpuBytes) / double(mem.gpuVoxels))
-                                                     : nlohmann::json(nullptr)}};
+                                                     : nlohmann::json(nullptr)},
+          {"peak_gpu_bytes", mem.peakGpuBytes},
+          {"peak_host_bytes", mem.peakHostBytes},
+          {"gpu_budget_bytes", budget(budgets.gpuBudgetMb)},
+          {"host_budget_bytes", budgets.hostBudgetBytes()},
+          {"process_peak_rss_bytes", processPeakRssBytes()}};
 }
 
 // What summary.json says of a run, its accuracy aside.
@@ -389,6 +411,7 @@ struct RunRecord {
   double setupSeconds, exportSeconds;
   const MapProducts& map;
   const nlohmann::json& files;
+  const TileStore* store;  // the run's, if any
 };
 
 nlohmann::json summaryJson(const RunRecord& r) {
@@ -414,7 +437,8 @@ nlohmann::json summaryJson(const RunRecord& r) {
   summary["counters"] = countersJson(pipeline, r.o, r.map);
   summary["thermal"] = thermalJson(pipeline);
   summary["radiometry"] = surfaceTemperatureJson(r.map.radiometry, r.map.siteName);
-  summary["map_memory"] = mapMemoryJson(pipeline.mapMemory());
+  summary["map_memory"] = mapMemoryJson(pipeline.mapMemory(), r.o.config.store);
+  if (r.store) summary["store"] = runStoreJson(*r.store);
   summary["outputs"] = r.files;
   return summary;
 }
@@ -445,18 +469,24 @@ nlohmann::json runMapping(gpu::Context& context, const MapRunOptions& o) {
   std::unique_ptr<PoseSource> poses = makePoses(o, rig, simulator);
   // Made before the first message (GPU buffers, the map's table), and timed apart from the run.
   const auto setupStart = Clock::now();
-  MappingPipeline pipeline(context, rig, o.config, std::move(poses));
+  std::unique_ptr<TileStore> tiles = makeRunStore(o);
+  TileStore* store = tiles.get();  // the pipeline's from here
+  MappingPipeline pipeline(context, rig, o.config, std::move(poses), std::move(tiles));
   const double setupSeconds = secondsSince(setupStart);
   useThermalStatus(pipeline, o, rig, simulator, bag.get());
 
   const ReplayTimes replay = replayInput(pipeline, o, rig, simulator, bag.get(), thermal ? &*thermal : nullptr);
 
   const auto exportStart = Clock::now();
-  const MapProducts map = buildMap(pipeline, o, siteZones(o, simulator));
-  const nlohmann::json files = writeOutputs(context, o, map);
+  const SiteZones site = siteZones(o, simulator);
+  if (store) pipeline.flushMapToStore();
+  const MapProducts map = buildMap(pipeline, o, site);
+  if (store) writeStoredMapFacts(*store, storedMapFacts(pipeline, o, site, map));
+  nlohmann::json files = writeOutputs(context, o, map);
+  if (store) files.push_back(kRunStoreName);
   const double exportSeconds = secondsSince(exportStart);
 
-  nlohmann::json summary = summaryJson({o, simulator, pipeline, replay, setupSeconds, exportSeconds, map, files});
+  nlohmann::json summary = summaryJson({o, simulator, pipeline, replay, setupSeconds, exportSeconds, map, files, store});
   if (o.georef) summary["georeference"] = georeferenceJson(*o.georef, map.anomalies);
   const std::filesystem::path truth = truthFolder(o, simulator);
   if (!truth.empty()) {

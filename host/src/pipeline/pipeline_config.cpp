@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 
@@ -22,6 +23,11 @@ void readMapSection(Section m, PipelineConfig& c) {
   m.read("active_region_every", c.activeRegionEvery);
   m.read("evict_min_share", c.evictMinShare);
   m.read("refine_centroids", c.refineCentroids);
+  m.read("store", c.store.onDisk);
+  m.read("tile_size", c.store.tileSize);
+  m.read("host_budget_mb", c.store.hostBudgetMb);
+  m.read("gpu_budget_mb", c.store.gpuBudgetMb);
+  m.read("store_max_mb", c.store.maxMb);
   int maxPoints = static_cast<int>(c.isolated.maxPoints);
   m.read("isolated_max_points", maxPoints);
   m.read("isolated_min_neighbours", c.isolated.minNeighbours);
@@ -133,12 +139,30 @@ void readRadiometrySection(Section s, RadiometryConfig& r) {
 
 }  // namespace
 
+std::size_t MapStoreConfig::hostBudgetBytes() const {
+  if (hostBudgetMb > 0) return static_cast<std::size_t>(hostBudgetMb * 1048576.0);
+  std::ifstream meminfo("/proc/meminfo");
+  std::string line;
+  while (std::getline(meminfo, line)) {
+    unsigned long long kb = 0;
+    if (std::sscanf(line.c_str(), "MemTotal: %llu kB", &kb) == 1)
+      return std::min<std::size_t>(static_cast<std::size_t>(kb) * 1024 / 4, std::size_t(4) << 30);
+  }
+  return std::size_t(1) << 30;  // no /proc: 1 GiB
+}
+
 void PipelineConfig::validate() const {
   if (!(map.voxelSize > 0.005f && map.voxelSize <= 10.0f)) fail("map.voxel_size", "must be in (0.005, 10] m");
   if (!(map.maxLoad > 0.1 && map.maxLoad < 0.95)) fail("map.max_load", "must be in (0.1, 0.95)");
   if (!(activeRadius > 0)) fail("map.active_radius", "must be positive");
   if (activeRegionEvery < 1) fail("map.active_region_every", "must be at least 1");
   if (!(evictMinShare >= 0 && evictMinShare < 1)) fail("map.evict_min_share", "must be in [0, 1)");
+  const double voxel = map.voxelSize;
+  if (!(store.tileSize >= 2 * voxel && store.tileSize <= 4096 * voxel))
+    fail("map.tile_size", "must be 2 to 4096 voxels");
+  if (!(store.hostBudgetMb >= 0)) fail("map.host_budget_mb", "must be 0 (auto) or more");
+  if (!(store.gpuBudgetMb >= 0)) fail("map.gpu_budget_mb", "must be 0 (auto) or more");
+  if (!(store.maxMb >= 0)) fail("map.store_max_mb", "must be 0 (none) or more");
   if (!(pairToleranceS >= 0 && pairToleranceS < 1)) fail("frames.pair_tolerance", "must be in [0, 1) s");
   if (!(colourise.minRange >= 0 && colourise.maxRange > colourise.minRange))
     fail("colourise.max_range", "must be above colourise.min_range >= 0");

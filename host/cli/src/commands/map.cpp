@@ -30,9 +30,23 @@ struct MapArgs {
   double emissivity = 0.95;          // --emissivity (counted: over the pipeline YAML)
   std::string reflected;             // --reflected-temperature C or auto
   std::string exports;  // --export las,glb,3dtiles
-  bool inMemory = false, noSnapshots = false, live = false;
+  bool inMemory = false, noSnapshots = false, live = false, noStore = false;
+  double gpuBudgetMb = 0, hostBudgetMb = 0;  // --gpu-budget-mb, --host-budget-mb (counted: over the YAML)
   SimArgs sim;
 };
+
+// --no-store and the budgets over the pipeline YAML's map.*.
+void applyStoreFlags(const MapArgs& a, const CLI::App& sub, MapStoreConfig& c) {
+  if (a.noStore) c.onDisk = false;
+  if (sub.get_option("--gpu-budget-mb")->count() > 0) {
+    if (!(a.gpuBudgetMb > 0)) throw UsageError("map: --gpu-budget-mb must be positive");
+    c.gpuBudgetMb = a.gpuBudgetMb;
+  }
+  if (sub.get_option("--host-budget-mb")->count() > 0) {
+    if (!(a.hostBudgetMb > 0)) throw UsageError("map: --host-budget-mb must be positive");
+    c.hostBudgetMb = a.hostBudgetMb;
+  }
+}
 
 std::filesystem::path defaultCache() {
   if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) return std::filesystem::path(x) / "thermomap";
@@ -243,6 +257,11 @@ Command addMapCommand(CLI::App& app, const GlobalOptions& options) {
                                                       "(default: the pipeline YAML's radiometry.emissivity, 0.95)");
   c.app->add_option("--reflected-temperature", args->reflected, "Reflected apparent temperature, degrees C, or auto (the "
                                                                 "median apparent temperature of the map; default)");
+  c.app->add_flag("--no-store", args->noStore, "Keep the voxels outside the active region in RAM, not in DIR/store.sqlite");
+  c.app->add_option("--gpu-budget-mb", args->gpuBudgetMb, "GPU memory the voxel table may take, MiB (default: "
+                                                          "map.gpu_budget_mb, else what the device can bind)");
+  c.app->add_option("--host-budget-mb", args->hostBudgetMb, "RAM the store's tiles may take, MiB (default: "
+                                                            "map.host_budget_mb, else a quarter of the memory, at most 4096)");
   addSimOptions(*c.app, args->sim);
   CLI::App* sub = c.app;
   c.run = [args, &options, sub] {
@@ -258,6 +277,7 @@ Command addMapCommand(CLI::App& app, const GlobalOptions& options) {
     o.out = args->out;
     if (!args->config.empty()) o.config = readPipelineYaml(args->config);
     applyRadiometryFlags(*args, *sub, o.config.radiometry);
+    applyStoreFlags(*args, *sub, o.config.store);
     if (!args->site.empty()) chooseSite(*args, {}, o);  // its errors before the run
     std::filesystem::path simulated;  // the folder of the sequence simulated here
     if (!args->georef.empty()) o.georef = readGeoreference(args->georef);  // its errors before the run
