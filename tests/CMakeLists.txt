@@ -124,6 +124,9 @@ target_compile_definitions(test_bag_reader PRIVATE THERMOMAP_BAG_DUMP="${CMAKE_C
 find_package(SQLite3 REQUIRED)
 # The tile store: its SQLite rows checked (and damaged) through libsqlite3 directly.
 thermomap_add_test(test_tile_store SOURCES host/test_tile_store.cpp LIBS thermomap_host SQLite::SQLite3)
+thermomap_add_test(test_store_cli SOURCES host/test_store_cli.cpp LIBS thermomap_host nlohmann_json::nlohmann_json)
+target_compile_definitions(test_store_cli PRIVATE THERMOMAP_EXE="$<TARGET_FILE:thermomap>")
+add_dependencies(test_store_cli thermomap)
 thermomap_add_test(test_rosbag2_sqlite
   SOURCES drivers/test_rosbag2_data.cpp drivers/test_rosbag2_errors.cpp drivers/test_sqlite_writer.cpp
           drivers/test_sqlite_salvage.cpp

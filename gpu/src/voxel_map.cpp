@@ -603,8 +603,10 @@ bool GpuVoxelMap::updateActiveRegion(const Eigen::Vector3d& centre, double radiu
 void GpuVoxelMap::flushToStore() {
   Impl& m = *impl_;
   sync();
-  // A sphere no voxel centre lies in: everything leaves.
+  // A sphere no voxel centre lies in: everything leaves (not counted as the run's evictions).
+  const std::uint64_t evicted = m.totals.evicted;
   streamOut(m, Eigen::Vector3d::Zero(), 0.0);
+  m.totals.evicted = evicted;
   m.store->checkpoint();
 }
 
