@@ -576,6 +576,10 @@ void streamIn(GpuVoxelMap::Impl& m, const Eigen::Vector3d& centre, double radius
   m.counters.upload(zeros);
 }
 
+void checkpointStore(GpuVoxelMap::Impl& m) {
+  m.store->checkpoint(m.store->keepsResident() ? readTable(*m.table, m.table->capacity) : std::vector<VoxelRecord>{});
+}
+
 }  // namespace
 
 void GpuVoxelMap::recordOutsideCount(Stream& stream, const Eigen::Vector3d& centre, double radius) {
@@ -596,7 +600,7 @@ bool GpuVoxelMap::updateActiveRegion(const Eigen::Vector3d& centre, double radiu
   if (out) streamOut(m, centre, radius);
   else ++m.totals.evictionsDeferred;
   streamIn(m, centre, radius);
-  m.store->checkpoint();
+  checkpointStore(m);
   return out;
 }
 
@@ -607,7 +611,7 @@ void GpuVoxelMap::flushToStore() {
   const std::uint64_t evicted = m.totals.evicted;
   streamOut(m, Eigen::Vector3d::Zero(), 0.0);
   m.totals.evicted = evicted;
-  m.store->checkpoint();
+  m.store->checkpoint({});
 }
 
 std::vector<VoxelRecord> GpuVoxelMap::download() const {

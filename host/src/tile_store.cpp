@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <set>
 #include <optional>
 #include <unordered_map>
 #include <unordered_set>
@@ -88,6 +89,7 @@ struct TileStore::Impl {
   drivers::SqliteDatabase db;
   bool writable;
   std::map<std::int64_t, std::size_t> index;  // every tile: voxels held (on disk or in the cache)
+  std::map<std::int64_t, std::size_t> residentIndex;  // the last checkpoint's GPU voxels, by tile
   std::unordered_map<std::int64_t, CachedTile> cache;
   std::size_t cacheBytes = 0, peakCacheBytes = 0, voxelCount = 0;
   std::uint64_t clock = 0, commits = 0;
@@ -120,13 +122,14 @@ struct TileStore::Impl {
     inTransaction = true;
   }
 
-  std::vector<gpu::VoxelRecord> readRow(std::int64_t packed) const {
+  // A row of `tiles` or `resident`.
+  std::vector<gpu::VoxelRecord> readRow(std::int64_t packed, const char* table = "tiles") const {
     drivers::SqliteStatement s(const_cast<drivers::SqliteDatabase&>(db),
-                               "SELECT voxels, crc32, data FROM tiles WHERE key = ?");
+                               std::string("SELECT voxels, crc32, data FROM ") + table + " WHERE key = ?");
     s.bind(1, packed);
     const TileKey k = unpackTile(packed);
-    const std::string what = path.string() + ": tile (" + std::to_string(k.x) + ", " + std::to_string(k.y) + ", " +
-                             std::to_string(k.z) + ")";
+    const std::string what = path.string() + ": " + (std::string(table) == "tiles" ? "tile" : "resident tile") + " (" +
+                             std::to_string(k.x) + ", " + std::to_string(k.y) + ", " + std::to_string(k.z) + ")";
     if (!s.step()) throw InputError(what + ": missing");
     const auto count = static_cast<std::size_t>(s.integer(0));
     const auto crc = static_cast<std::uint32_t>(s.integer(1));
@@ -142,11 +145,11 @@ struct TileStore::Impl {
     return decodeTileRecords(raw, what);
   }
 
-  void writeRow(std::int64_t packed, const std::vector<gpu::VoxelRecord>& voxels) {
+  void writeRow(std::int64_t packed, const std::vector<gpu::VoxelRecord>& voxels, const char* table = "tiles") {
     writing("writing a tile", [&] {
       begin();
       if (voxels.empty()) {
-        drivers::SqliteStatement s(db, "DELETE FROM tiles WHERE key = ?");
+        drivers::SqliteStatement s(db, std::string("DELETE FROM ") + table + " WHERE key = ?");
         s.bind(1, packed);
         s.step();
         return;
@@ -154,7 +157,8 @@ struct TileStore::Impl {
       const std::vector<std::uint8_t> raw = encodeTileRecords(voxels);
       const std::vector<std::uint8_t> packedBytes = drivers::zstdCompress(raw.data(), raw.size(), 3);
       const TileKey k = unpackTile(packed);
-      drivers::SqliteStatement s(db, "INSERT OR REPLACE INTO tiles (key, x, y, z, voxels, crc32, data) VALUES (?, ?, ?, ?, ?, ?, ?)");
+      drivers::SqliteStatement s(db, std::string("INSERT OR REPLACE INTO ") + table +
+                                         " (key, x, y, z, voxels, crc32, data) VALUES (?, ?, ?, ?, ?, ?, ?)");
       s.bind(1, packed);
       s.bind(2, std::int64_t(k.x));
       s.bind(3, std::int64_t(k.y));
@@ -250,9 +254,10 @@ std::unique_ptr<TileStore> TileStore::create(const std::filesystem::path& path, 
   impl->options = options;
   impl->configure();
   impl->db.exec("CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL)");
-  impl->db.exec(
-      "CREATE TABLE tiles (key INTEGER PRIMARY KEY, x INTEGER NOT NULL, y INTEGER NOT NULL, z INTEGER NOT NULL,"
-      " voxels INTEGER NOT NULL, crc32 INTEGER NOT NULL, data BLOB NOT NULL)");
+  for (const char* table : {"tiles", "resident"})
+    impl->db.exec(std::string("CREATE TABLE ") + table +
+                  " (key INTEGER PRIMARY KEY, x INTEGER NOT NULL, y INTEGER NOT NULL, z INTEGER NOT NULL,"
+                  " voxels INTEGER NOT NULL, crc32 INTEGER NOT NULL, data BLOB NOT NULL)");
   impl->writeMeta("schema_version", std::to_string(kTileStoreSchema));
   impl->writeMeta("voxel_size", number(options.voxelSize));
   impl->writeMeta("tile_voxels", std::to_string(options.tileVoxels));
@@ -267,7 +272,8 @@ std::unique_ptr<TileStore> TileStore::open(const std::filesystem::path& path, bo
   auto impl = std::make_unique<Impl>(path, writable ? SQLITE_OPEN_READWRITE : SQLITE_OPEN_READONLY, writable);
   Impl& m = *impl;
   try {
-    if (!m.db.hasTable("meta") || !m.db.hasTable("tiles")) m.fail("not a thermomap tile store (no meta and tiles tables)");
+    if (!m.db.hasTable("meta") || !m.db.hasTable("tiles") || !m.db.hasTable("resident"))
+      m.fail("not a thermomap tile store (no meta, tiles and resident tables)");
   } catch (const drivers::SqliteError& e) {
     m.fail(std::string("not a thermomap tile store: ") + e.what());
   }
@@ -292,6 +298,8 @@ std::unique_ptr<TileStore> TileStore::open(const std::filesystem::path& path, bo
     m.index[s.integer(0)] = static_cast<std::size_t>(s.integer(1));
     m.voxelCount += static_cast<std::size_t>(s.integer(1));
   }
+  drivers::SqliteStatement r(m.db, "SELECT key, voxels FROM resident");
+  while (r.step()) m.residentIndex[r.integer(0)] = static_cast<std::size_t>(r.integer(1));
   return std::unique_ptr<TileStore>(new TileStore(std::move(impl)));
 }
 
@@ -381,21 +389,48 @@ void TileStore::checkpoint() {
   ++m.commits;
 }
 
+void TileStore::checkpoint(const std::vector<gpu::VoxelRecord>& resident) {
+  Impl& m = *impl_;
+  if (!m.writable) m.fail("opened read only");
+  std::map<std::int64_t, std::vector<gpu::VoxelRecord>> byTile;
+  for (const gpu::VoxelRecord& r : resident) byTile[tileOf(r.key).packed()].push_back(r);
+  for (const auto& [packed, count] : m.residentIndex)
+    if (!byTile.count(packed)) m.writeRow(packed, {}, "resident");
+  m.residentIndex.clear();
+  for (auto& [packed, records] : byTile) {
+    std::sort(records.begin(), records.end(), [](const auto& a, const auto& b) { return a.key < b.key; });
+    m.writeRow(packed, records, "resident");
+    m.residentIndex[packed] = records.size();
+  }
+  checkpoint();
+}
+
+std::size_t TileStore::residentVoxels() const {
+  std::size_t n = 0;
+  for (const auto& [packed, count] : impl_->residentIndex) n += count;
+  return n;
+}
+
 const TileStoreOptions& TileStore::options() const { return impl_->options; }
 const std::filesystem::path& TileStore::path() const { return impl_->path; }
 
 std::vector<TileKey> TileStore::tiles() const {
+  std::set<std::int64_t> keys;
+  for (const auto& [packed, count] : impl_->index) keys.insert(packed);
+  for (const auto& [packed, count] : impl_->residentIndex) keys.insert(packed);
   std::vector<TileKey> out;
-  for (const auto& [packed, count] : impl_->index) out.push_back(unpackTile(packed));
+  for (const std::int64_t packed : keys) out.push_back(unpackTile(packed));
   std::sort(out.begin(), out.end());
   return out;
 }
 
 std::vector<gpu::VoxelRecord> TileStore::readTile(TileKey key) const {
-  auto it = impl_->cache.find(key.packed());
-  if (it != impl_->cache.end()) return it->second.voxels;
-  if (!impl_->index.count(key.packed())) return {};
-  return impl_->readRow(key.packed());
+  const std::int64_t packed = key.packed();
+  std::vector<gpu::VoxelRecord> out;
+  if (auto it = impl_->cache.find(packed); it != impl_->cache.end()) out = it->second.voxels;
+  else if (impl_->index.count(packed)) out = impl_->readRow(packed);
+  if (impl_->residentIndex.count(packed)) mergeSorted(out, impl_->readRow(packed, "resident"));
+  return out;
 }
 
 void TileStore::setMeta(const std::string& key, const std::string& value) {

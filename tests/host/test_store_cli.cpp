@@ -8,6 +8,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <thread>
 #include <tuple>
 
 #include "host/map_export.hpp"
@@ -112,6 +113,34 @@ TEST(StoreCli, AFullDiskStopsTheRunWithAClearMessageAndTheStoreStillOpens) {
   EXPECT_NE(r.output.find("can be resumed"), std::string::npos) << r.output;
   const auto store = TileStore::open(out / "store.sqlite");
   EXPECT_GT(store->size(), 0u);
+}
+
+// SIGKILL in the middle of a run: the store opens and exports the map as of its last
+// checkpoint (its tiles with the GPU's voxels then), as many voxels as the run had by then.
+TEST(StoreCli, ARunKilledMidwayLeavesAStoreThatOpensAndExports) {
+  const fs::path out = kRoot / "killed";
+  fs::remove_all(out);
+  fs::create_directories(out);
+  const pid_t child = test::startThermomap({"map", "--in-memory", "--scene", "plaza", "--duration", "30", "--no-snapshots",
+                                            "--config", smallRegionConfig().string(), "--out", out.string()},
+                                           out / "stderr.txt");
+  std::size_t held = 0;
+  for (int i = 0; i < 240 && held < 30000; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    try {
+      const auto store = TileStore::open(out / "store.sqlite");
+      std::size_t n = 0;
+      for (const TileKey& k : store->tiles()) n += store->readTile(k).size();
+      held = n;
+    } catch (const std::exception&) {  // not made yet
+    }
+  }
+  EXPECT_EQ(test::stopChild(child, SIGKILL), -1);
+  ASSERT_GE(held, 30000u) << readAll(out / "stderr.txt");
+  const CliResult e = test::runThermomap("export " + out.string() + " --out " + (kRoot / "killed.ply").string());
+  ASSERT_EQ(e.code, 0) << e.output;
+  const std::size_t exported = readMapPly(kRoot / "killed.ply").size();
+  EXPECT_GE(exported, held * 9 / 10) << e.output;  // the checkpoint read last, or a later one
 }
 
 TEST(StoreCli, ExportOfAStoreChecksItsArguments) {

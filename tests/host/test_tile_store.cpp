@@ -140,6 +140,47 @@ TEST_F(TileStoreTest, WhatWasNotCheckpointedIsNotInTheStore) {
   expectSame(contents(*TileStore::open(path)), contents(first));
 }
 
+// The resident rows (a copy of the GPU's voxels at a checkpoint) are merged into the tiles
+// readTile gives, replaced at each checkpoint, and not part of what the map streams back.
+TEST_F(TileStoreTest, ResidentVoxelsOfTheLastCheckpointAreReadWithTheirTiles) {
+  const fs::path path = dir_ / "store.sqlite";
+  auto s = TileStore::create(path, {});
+  const auto stored = randomVoxels(4000, 11), resident = randomVoxels(3000, 12), later = randomVoxels(500, 13);
+  s->add(stored);
+  // The GPU hands over its table's voxels: one record a key.
+  std::map<std::uint64_t, VoxelRecord> residentByKey;
+  for (const VoxelRecord& r : resident) residentByKey.emplace(r.key, r);
+  std::vector<VoxelRecord> residentOnce;
+  for (const auto& [key, r] : residentByKey) residentOnce.push_back(r);
+  s->checkpoint(residentOnce);
+  gpu::MemoryVoxelStore own(0.05);
+  own.add(stored);
+  expectSame(contents(*s), contents(own));  // what streams back: the stored voxels only
+  EXPECT_EQ(s->residentVoxels(), residentOnce.size());
+  gpu::MemoryVoxelStore whole(0.05);
+  whole.add(stored);
+  whole.add(residentOnce);
+  const auto readAll = [](const TileStore& t) {
+    std::map<std::uint64_t, VoxelRecord> out;
+    for (const TileKey& k : t.tiles())
+      for (const VoxelRecord& r : t.readTile(k)) EXPECT_TRUE(out.emplace(r.key, r).second);
+    return out;
+  };
+  expectSame(readAll(*s), contents(whole));
+  s.reset();
+  const auto reopened = TileStore::open(path, true);
+  EXPECT_EQ(reopened->residentVoxels(), residentOnce.size());
+  expectSame(readAll(*reopened), contents(whole));
+  // The next checkpoint's resident voxels replace the last's.
+  reopened->checkpoint(later);
+  gpu::MemoryVoxelStore next(0.05);
+  next.add(stored);
+  next.add(later);
+  expectSame(readAll(*reopened), contents(next));
+  reopened->checkpoint({});
+  expectSame(readAll(*reopened), contents(*reopened));
+}
+
 TEST_F(TileStoreTest, ANewerSchemaIsRefusedNamingTheVersion) {
   const fs::path path = dir_ / "store.sqlite";
   TileStore::create(path, {}).reset();
@@ -299,6 +340,17 @@ TEST_F(TileStoreGpuTest, AVoxelMapStreamsThroughTilesAsThroughRam) {
   const auto a = ram.download(), c = tiled.download();
   ASSERT_EQ(a.size(), c.size());
   for (std::size_t i = 0; i < a.size(); ++i) ASSERT_TRUE(same(a[i], c[i])) << "voxel " << i;
+  // The store alone (another connection, the map still open) holds the whole map as of the last
+  // update: its tiles with the GPU's voxels of that moment.
+  {
+    const auto reader = TileStore::open(dir / "store.sqlite");
+    std::map<std::uint64_t, VoxelRecord> held;
+    for (const TileKey& k : reader->tiles())
+      for (const VoxelRecord& r : reader->readTile(k)) held.emplace(r.key, r);
+    ASSERT_EQ(held.size(), a.size());
+    std::size_t j = 0;
+    for (const auto& [key, r] : held) ASSERT_TRUE(same(r, a[j++]));
+  }
   tiled.flushToStore();
   EXPECT_EQ(tiled.size(), 0u);
   EXPECT_EQ(tiled.hostStoreSize(), a.size());

@@ -66,7 +66,7 @@ struct VoxelRecord {
 // at 30 C, 5k at 1000 C).
 inline constexpr std::uint32_t kVoxelPointLimit = 1u << 20, kVoxelColourWeightLimit = 1u << 22;
 inline constexpr std::int32_t kVoxelTemperatureSumLimit = 1 << 29;
-// As the GPU merge kernel, for the host store and download(). A part (geometry, colour,
+// As the GPU merge kernel, for the stores and download(). A part (geometry, colour,
 // temperature with its extremes and hot count) whose merged sums would pass twice its limit keeps
 // the record with more samples alone. Returns how many parts did (VoxelMapCounters::saturatedMerges).
 int mergeVoxel(VoxelRecord& into, const VoxelRecord& from);
@@ -89,11 +89,11 @@ struct VoxelMapCounters {
   std::uint64_t inserted = 0;  // points that created a voxel
   std::uint64_t updated = 0;   // points added to an existing voxel
   std::uint64_t dropped = 0;   // points not stored: non-finite or outside the key range, or table full
-  std::uint64_t evicted = 0;   // voxels streamed out to the host store
-  std::uint64_t restored = 0;  // voxels streamed back in from the host store
+  std::uint64_t evicted = 0;   // voxels streamed out to the store (during the run)
+  std::uint64_t restored = 0;  // voxels streamed back in from the store
   std::uint64_t grows = 0;     // rehashes into a larger table
   std::uint64_t evictionsDeferred = 0;  // active-region updates that left the few voxels outside in place
-  // Stored voxels within the active region left in the host store because the table, at
+  // Stored voxels within the active region left in the store because the table, at
   // maxCapacity, had no room for them below maxLoad (they come back at a later update with room).
   std::uint64_t restoresDeferred = 0;
   // Camera work (Colouriser): projected into the image, visible, occluded (depth test), out of
@@ -162,7 +162,7 @@ class GpuVoxelMap {
   // After a Deferred pass into `out` whose centreCount() is count, and the cameras' recordVisible.
   void recordDeferredNormals(Stream& stream, Buffer<glm::vec4>& out, std::size_t count);
 
-  // Synchronous: voxels whose centre is farther than radius from centre go to the host store;
+  // Synchronous: voxels whose centre is farther than radius from centre go to the store;
   // stored voxels within the radius come back to the GPU. With minOutsideShare > 0 the voxels
   // outside are counted first, and they go out only when they are at least that share of the
   // GPU's voxels (streaming out is a rehash of the whole table; counted in

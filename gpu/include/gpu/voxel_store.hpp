@@ -28,8 +28,10 @@ class VoxelStore {
   virtual std::size_t peakBytes() const = 0;  // the most RAM its voxels took (an estimate for RAM's)
   virtual void forEach(const std::function<void(const VoxelRecord&)>& visit) const = 0;  // any order
   // The map is consistent here (every active-region update ends with one): a store on disk may
-  // commit what it was given since the last.
-  virtual void checkpoint() {}
+  // commit what it was given since the last. A store that keepsResident() is handed the voxels
+  // on the GPU too (a copy; they stay there), so that it holds the whole map as of this moment.
+  virtual bool keepsResident() const { return false; }
+  virtual void checkpoint(const std::vector<VoxelRecord>& /*resident*/) {}
 };
 
 // The voxel centre's distance to `centre`.

@@ -24,7 +24,7 @@
 
 namespace thermomap::host {
 
-// One point per voxel (host store included when given GpuVoxelMap::download()), temperatures as
+// One point per voxel (the store included when given GpuVoxelMap::download()), temperatures as
 // the camera read them (host/surface_temperature.hpp turns them into surface temperatures).
 std::vector<MapPoint> compactMap(const std::vector<gpu::VoxelRecord>& voxels, double voxelSize);
 

@@ -78,7 +78,7 @@ struct MapStoreConfig {
 struct PipelineConfig {
   gpu::VoxelMapConfig map = mapDefaults();  // voxel_size (0.05 m), initial_capacity (2^20), max_load
   MapStoreConfig store;                     // map.store, map.tile_size, map.*_budget_mb, map.store_max_mb
-  double activeRadius = 60.0;           // m: voxels farther from the sensor go to the host store
+  double activeRadius = 60.0;           // m: voxels farther from the sensor go to the store
   int activeRegionEvery = 50;           // scans between active-region updates (a synchronous transfer)
   // map.evict_min_share: an update streams the voxels outside the radius out only when they are at
   // least this share of the GPU's voxels (each time: 0); fewer stay until a later update.

@@ -3,8 +3,9 @@
 // each holding the tile's voxel records compressed with zstd, with a CRC-32 of the records and
 // a schema version (docs/formats.md). As a GpuVoxelMap's store it takes the voxels that leave
 // the active region and gives back those that come into it. Decoded tiles stay in RAM up to
-// cacheBytes; what changed since the last checkpoint() is one transaction, committed there, so
-// a run killed at any moment leaves a store that opens and holds every voxel stored up to then.
+// cacheBytes; what changed since the last checkpoint() is one transaction, committed there with
+// a copy of the voxels then on the GPU (the resident rows), so a run killed at any moment leaves
+// a store that opens and holds the whole map as of its last checkpoint.
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -45,13 +46,20 @@ class TileStore final : public gpu::VoxelStore {
   std::size_t size() const override;
   std::size_t peakBytes() const override;  // of the cache
   void forEach(const std::function<void(const gpu::VoxelRecord&)>& visit) const override;
-  void checkpoint() override;  // commits; InputError naming the file when the disk is full
+  bool keepsResident() const override { return true; }
+  // Replaces the resident rows with `resident` and commits; InputError naming the file when the
+  // disk is full. checkpoint() keeps the resident rows as they are.
+  void checkpoint(const std::vector<gpu::VoxelRecord>& resident) override;
+  void checkpoint();
+  std::size_t residentVoxels() const;  // of the last checkpoint
 
   const TileStoreOptions& options() const;
   const std::filesystem::path& path() const;
   TileKey tileOf(std::uint64_t voxelKey) const;
-  std::vector<TileKey> tiles() const;                          // sorted
-  std::vector<gpu::VoxelRecord> readTile(TileKey key) const;   // sorted by key; checksum verified
+  // The map's tiles, those with resident voxels included, sorted; a tile's voxels with its
+  // resident ones merged in (the whole map of a killed run), sorted by key, checksums verified.
+  std::vector<TileKey> tiles() const;
+  std::vector<gpu::VoxelRecord> readTile(TileKey key) const;
   // Free-form values kept with the map (the epoch, the levelling), committed with it.
   void setMeta(const std::string& key, const std::string& value);
   std::optional<std::string> meta(const std::string& key) const;
