@@ -352,7 +352,8 @@ std::uint32_t GpuVoxelMap::timeMs(Nanoseconds stamp) const { return impl_->baseP
 
 void GpuVoxelMap::setEpoch(Nanoseconds epoch) {
   Impl& m = *impl_;
-  if (m.size != 0 || m.pending != 0 || m.totals.points != 0 || m.store->size() != 0)
+  // (A store may hold a resumed run's voxels: the pipeline checks that their epoch is this one.)
+  if (m.size != 0 || m.pending != 0 || m.totals.points != 0)
     throw std::logic_error("GpuVoxelMap::setEpoch: the map already holds points (times are stored against its epoch)");
   m.config.epoch = epoch;
 }
@@ -533,6 +534,8 @@ void streamOut(GpuVoxelMap::Impl& m, const Eigen::Vector3d& centre, double radiu
   m.counters.upload(zeros);
 }
 
+void mergeIntoTable(GpuVoxelMap::Impl& m, const std::vector<VoxelRecord>& records);
+
 void streamIn(GpuVoxelMap::Impl& m, const Eigen::Vector3d& centre, double radius) {
   // A table at maxCapacity takes stored voxels only up to maxLoad: the merge must find a slot
   // for every one (a voxel that found none would be lost); the farther ones wait in the store.
@@ -540,7 +543,14 @@ void streamIn(GpuVoxelMap::Impl& m, const Eigen::Vector3d& centre, double radius
   std::size_t leftWithin = 0;
   const std::vector<VoxelRecord> back = m.store->takeWithin(centre, radius, room, leftWithin);
   m.totals.restoresDeferred += leftWithin;
+  mergeIntoTable(m, back);
+  m.totals.restored += back.size();
+}
+
+void mergeIntoTable(GpuVoxelMap::Impl& m, const std::vector<VoxelRecord>& back) {
   if (back.empty()) return;
+  const Eigen::Vector3d centre = Eigen::Vector3d::Zero();  // keepAll: the sphere does not matter
+  const double radius = 0.0;
   const std::vector<std::uint32_t> zeros(kVoxelCounters, 0u);
   const std::size_t n = back.size();
   VoxelTable src(*m.ctx, n, false);
@@ -572,7 +582,6 @@ void streamIn(GpuVoxelMap::Impl& m, const Eigen::Vector3d& centre, double radius
   m.reservedFor.clear();
   m.retired.clear();
   m.retiredLists.clear();
-  m.totals.restored += n;
   m.counters.upload(zeros);
 }
 
@@ -602,6 +611,11 @@ bool GpuVoxelMap::updateActiveRegion(const Eigen::Vector3d& centre, double radiu
   streamIn(m, centre, radius);
   checkpointStore(m);
   return out;
+}
+
+void GpuVoxelMap::loadRecords(const std::vector<VoxelRecord>& records) {
+  sync();
+  mergeIntoTable(*impl_, records);
 }
 
 void GpuVoxelMap::flushToStore() {

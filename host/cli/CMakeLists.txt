@@ -3,6 +3,7 @@
 thermomap_add_library(thermomap_cli
   SOURCES
     src/sim_cli.cpp
+    src/resume_args.cpp
     src/commands/bag_info.cpp
     src/commands/bag_repair.cpp
     src/commands/bench.cpp

@@ -405,6 +405,16 @@ void TileStore::checkpoint(const std::vector<gpu::VoxelRecord>& resident) {
   checkpoint();
 }
 
+std::vector<gpu::VoxelRecord> TileStore::residentRecords() const {
+  std::vector<gpu::VoxelRecord> out;
+  for (const auto& [packed, count] : impl_->residentIndex) {
+    const auto rows = impl_->readRow(packed, "resident");
+    out.insert(out.end(), rows.begin(), rows.end());
+  }
+  std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.key < b.key; });
+  return out;
+}
+
 std::size_t TileStore::residentVoxels() const {
   std::size_t n = 0;
   for (const auto& [packed, count] : impl_->residentIndex) n += count;

@@ -115,32 +115,54 @@ TEST(StoreCli, AFullDiskStopsTheRunWithAClearMessageAndTheStoreStillOpens) {
   EXPECT_GT(store->size(), 0u);
 }
 
-// SIGKILL in the middle of a run: the store opens and exports the map as of its last
-// checkpoint (its tiles with the GPU's voxels then), as many voxels as the run had by then.
-TEST(StoreCli, ARunKilledMidwayLeavesAStoreThatOpensAndExports) {
-  const fs::path out = kRoot / "killed";
-  fs::remove_all(out);
-  fs::create_directories(out);
-  const pid_t child = test::startThermomap({"map", "--in-memory", "--scene", "plaza", "--duration", "30", "--no-snapshots",
-                                            "--config", smallRegionConfig().string(), "--out", out.string()},
-                                           out / "stderr.txt");
-  std::size_t held = 0;
-  for (int i = 0; i < 240 && held < 30000; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+// Waits until the run's store has checkpointed at least `jobs` submissions, then kills it.
+void killAfterCheckpoint(pid_t child, const fs::path& out, std::uint64_t jobs) {
+  for (int i = 0; i < 600; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
     try {
       const auto store = TileStore::open(out / "store.sqlite");
-      std::size_t n = 0;
-      for (const TileKey& k : store->tiles()) n += store->readTile(k).size();
-      held = n;
+      const auto done = store->meta("checkpoint_jobs");
+      if (done && std::stoull(*done) >= jobs) break;
     } catch (const std::exception&) {  // not made yet
     }
   }
-  EXPECT_EQ(test::stopChild(child, SIGKILL), -1);
-  ASSERT_GE(held, 30000u) << readAll(out / "stderr.txt");
+  EXPECT_EQ(test::stopChild(child, SIGKILL), -1) << "the run ended before it was killed";
+}
+
+// SIGKILL twice in a run, each after a checkpoint: the store opens and exports the map of its
+// last checkpoint, `map --resume DIR` goes on (killed again), and the final map.ply is the
+// same, byte for byte, as that of a run never killed.
+TEST(StoreCli, ARunKilledAndResumedEndsWithTheMapOfARunNeverKilled) {
+  const std::string flags = "--config " + smallRegionConfig().string();
+  const fs::path whole = kRoot / "never_killed", out = kRoot / "killed";
+  ASSERT_EQ(mapRun(whole, flags).code, 0);
+  fs::remove_all(out);
+  fs::create_directories(out);
+  const std::vector<std::string> command = {"map", "--in-memory", "--scene", "plaza", "--duration", "4", "--no-snapshots",
+                                            "--cache", (kRoot / "cache").string(), "--out", out.string(), "--config",
+                                            smallRegionConfig().string()};
+  killAfterCheckpoint(test::startThermomap(command, out / "stderr1.txt"), out, 8);
+  {
+    const auto store = TileStore::open(out / "store.sqlite");
+    EXPECT_FALSE(store->meta("finished").has_value());
+    EXPECT_GT(store->residentVoxels(), 1000u);
+  }
   const CliResult e = test::runThermomap("export " + out.string() + " --out " + (kRoot / "killed.ply").string());
   ASSERT_EQ(e.code, 0) << e.output;
-  const std::size_t exported = readMapPly(kRoot / "killed.ply").size();
-  EXPECT_GE(exported, held * 9 / 10) << e.output;  // the checkpoint read last, or a later one
+  EXPECT_GT(readMapPly(kRoot / "killed.ply").size(), 10000u);
+  killAfterCheckpoint(test::startThermomap({"map", "--resume", out.string()}, out / "stderr2.txt"), out, 20);
+  const CliResult last = test::runThermomap("map --resume " + out.string());
+  ASSERT_EQ(last.code, 0) << last.output;
+  EXPECT_TRUE(readAll(out / "map.ply") == readAll(whole / "map.ply")) << "the resumed run's map.ply differs";
+  const CliResult again = test::runThermomap("map --resume " + out.string());
+  EXPECT_EQ(again.code, 1);
+  EXPECT_NE(again.output.find("the run finished; there is nothing to resume"), std::string::npos) << again.output;
+}
+
+TEST(StoreCli, ResumeNeedsAStoreMadeByMap) {
+  const CliResult none = test::runThermomap("map --resume " + (kRoot / "no_such_run").string());
+  EXPECT_EQ(none.code, 1);
+  EXPECT_NE(none.output.find("no_such_run/store.sqlite: no tile store here"), std::string::npos) << none.output;
 }
 
 TEST(StoreCli, ExportOfAStoreChecksItsArguments) {

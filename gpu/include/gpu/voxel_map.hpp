@@ -175,6 +175,9 @@ class GpuVoxelMap {
   std::size_t outsideCount() const;  // of the last recordOutsideCount, once its stream completed
   std::size_t hostStoreSize() const;  // voxels in the store
   VoxelStore& store();
+  // Synchronous: the records (one a key, such as a checkpoint's resident voxels) are merged into
+  // the GPU's table, growing it as needed.
+  void loadRecords(const std::vector<VoxelRecord>& records);
   // Synchronous: every GPU voxel goes to the store (the table is left empty), which then
   // checkpoints: at the end of a run, so that the store holds the whole map.
   void flushToStore();

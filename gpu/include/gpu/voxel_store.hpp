@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <functional>
 #include <span>
+#include <string>
 #include <unordered_map>
 #include <vector>
 
@@ -31,6 +32,9 @@ class VoxelStore {
   // commit what it was given since the last. A store that keepsResident() is handed the voxels
   // on the GPU too (a copy; they stay there), so that it holds the whole map as of this moment.
   virtual bool keepsResident() const { return false; }
+  // A fact about the map's progress (what a resumed run starts from), committed with the next
+  // checkpoint; a store in RAM forgets it.
+  virtual void noteProgress(const std::string& /*key*/, const std::string& /*value*/) {}
   virtual void checkpoint(const std::vector<VoxelRecord>& /*resident*/) {}
 };
 

@@ -45,8 +45,16 @@ int main(int argc, char** argv) {
       host::addExportCommand(app, options),
   };
 
+  std::vector<std::string> args(argv + 1, argv + argc);
   try {
-    app.parse(argc, argv);
+    args = host::expandResume(args);
+  } catch (const std::exception& e) {  // the store of `map --resume DIR`
+    std::cerr << "thermomap: " << e.what() << "\n";
+    return 1;
+  }
+  options.command.assign(args.begin() + std::ptrdiff_t(host::subcommandIndex(args)), args.end());
+  try {
+    app.parse(std::vector<std::string>(args.rbegin(), args.rend()));  // CLI11 takes them last first
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -100,6 +101,13 @@ class MappingPipeline {
   // holds the whole map); mapMemory() keeps what it was before.
   void flushMapToStore();
   Nanoseconds mapEpoch() const;  // the voxel map's time base (its first message)
+  // Before the first message, to continue a killed run's store: the same input is given again
+  // from its start; the first `jobs` GPU submissions only rebuild the odometry's and the
+  // fusion's state (their map work is in the store), then the store's copy of the GPU's voxels
+  // (`resident`) goes back to the GPU and the mapping goes on from there. Each active-region
+  // update notes the submissions made so far (the store's checkpoint_jobs) for the next resume.
+  // `epoch`: the store's map epoch; an input whose first stamp differs is an InputError.
+  void resumeAt(std::uint64_t jobs, std::vector<gpu::VoxelRecord> resident, std::optional<Nanoseconds> epoch);
   const PipelineConfig& config() const;
   const std::string& poseSourceName() const;
   Eigen::Matrix3d levelling() const;  // the pose source's R_G_W (PoseSource::levelling)

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "core/emissivity_zones.hpp"
 #include "core/rig.hpp"
@@ -75,9 +76,16 @@ struct MapRunOptions {
   std::function<void(const std::string& line)> warning;
   // An input with no known end: called about every 0.25 s with what is mapped so far.
   std::function<void(std::size_t frames, std::uint64_t scansMapped)> openProgress;
+  // The command that made the run (kept in its store, for `map --resume`), and whether this run
+  // continues the killed run whose store is in `out` (MappingPipeline::resumeAt).
+  std::vector<std::string> commandLine;
+  bool resume = false;
 };
 
 // Runs the job, writes the outputs and returns summary.json's content.
 nlohmann::json runMapping(gpu::Context& context, const MapRunOptions& options);
+// The command (its MapRunOptions::commandLine) that made the killed run in runDir, read from its
+// store; InputError naming the store when there is none, or the run finished.
+std::vector<std::string> resumableMapCommand(const std::filesystem::path& runDir);
 
 }  // namespace thermomap::host

@@ -52,6 +52,8 @@ class TileStore final : public gpu::VoxelStore {
   void checkpoint(const std::vector<gpu::VoxelRecord>& resident) override;
   void checkpoint();
   std::size_t residentVoxels() const;  // of the last checkpoint
+  std::vector<gpu::VoxelRecord> residentRecords() const;  // sorted by key
+  void noteProgress(const std::string& key, const std::string& value) override { setMeta(key, value); }
 
   const TileStoreOptions& options() const;
   const std::filesystem::path& path() const;

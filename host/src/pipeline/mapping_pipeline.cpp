@@ -137,6 +137,10 @@ struct MappingPipeline::Impl {
   gpu::QueueCounters queueAtStart;
   std::uint64_t frameWaits = 0, regionWaits = 0;
   std::size_t peakGpuBytes = 0;             // the map's, after each frame
+  std::uint64_t jobs = 0;                   // GPU submissions made
+  std::optional<std::uint64_t> resumeJobs;  // resumeAt: the submissions whose map work is in the store
+  std::vector<gpu::VoxelRecord> resumeResident;
+  std::optional<Nanoseconds> resumeEpoch;  // the store's map epoch: the input's first stamp must give it
   std::optional<MapMemory> memoryAtFlush;   // as it was before flushMapToStore emptied the GPU
   std::optional<PipelineQueue> queueAtFinish;
 
@@ -183,6 +187,9 @@ struct MappingPipeline::Impl {
 
   void setEpoch(Nanoseconds stamp) {
     if (epochSet) return;
+    if (resumeEpoch && *resumeEpoch != stamp)
+      throw InputError("resume: the input begins at " + std::to_string(stamp) + " ns, the store's map at " +
+                       std::to_string(*resumeEpoch) + " ns: not the input the store was made from");
     epochSet = true;
     pairer.setStart(stamp);
     voxelMap.setEpoch(stamp);
@@ -266,21 +273,29 @@ struct MappingPipeline::Impl {
   void submitJob(const FramePair* frame, const Eigen::Isometry3d* T_W_I) {
     settleFrame();
     const auto start = Clock::now();
+    if (resumeJobs && jobs == *resumeJobs) {  // the killed run's map is back: map from here on
+      voxelMap.loadRecords(resumeResident);
+      resumeResident = {};
+      resumeJobs.reset();
+    }
+    const bool mapping = !resumeJobs;
+    ++jobs;
     // The n-th, 2n-th, ... frame: not the first, whose map holds little more than the scan it colours.
-    const bool mapPass = frame && mapPassEvery > 0 && (frames + 1) % std::size_t(mapPassEvery) == 0;
+    const bool mapPass = mapping && frame && mapPassEvery > 0 && (frames + 1) % std::size_t(mapPassEvery) == 0;
     stream.begin();
     // The scan's geometry rides with the frame's first camera (one hash lookup per point instead of
     // two; its voxels then carry the frame's time, within the pairing tolerance of the scan's), but
     // goes first on its own where the map's centroids are taken before the cameras sample.
-    const bool insertWithCamera = !scan.inMap && frame && !mapPass;
-    if (!scan.inMap && !insertWithCamera) {
+    const bool insertWithCamera = mapping && !scan.inMap && frame && !mapPass;
+    if (mapping && !scan.inMap && !insertWithCamera) {
       voxelMap.recordInsert(stream, *scanBuf, scan.count, scan.stamp);
       if (!frame) ++counters.scanOnlySubmissions;
     }
     const std::size_t mapVoxelsBound = voxelMap.size() + (scan.inMap ? 0 : scan.count);
     scan.inMap = true;
     if (mapPass) recordCentres(viewCone(*T_W_I), mapVoxelsBound);
-    if (frame) recordCameras(*frame, *T_W_I, insertWithCamera, mapPass);
+    if (frame) recordCameras(*frame, *T_W_I, insertWithCamera, mapPass, mapping);
+    if (!mapping) regionDue.reset();  // the store holds the region's streaming up to the resume
     if (regionDue) voxelMap.recordOutsideCount(stream, *regionDue, cfg.activeRadius);
     // CPU and GPU overlap: the submission runs while the pipeline goes on with the next messages
     // (the odometry of the next scan); whatever touches the GPU's buffers settles it first.
@@ -294,7 +309,9 @@ struct MappingPipeline::Impl {
 
   // The frame's camera work: the fusion of a pair, or a single frame as it came, and each camera's
   // samples of the latest scan (and of the map's centroids on a map pass).
-  void recordCameras(const FramePair& frame, const Eigen::Isometry3d& T_W_I, bool insertWithCamera, bool mapPass) {
+  // Without `mapping` (a resumed run's replay), only the fusion's state is rebuilt.
+  void recordCameras(const FramePair& frame, const Eigen::Isometry3d& T_W_I, bool insertWithCamera, bool mapPass,
+                     bool mapping) {
     const Image* rgb = frame.rgb ? &*frame.rgb : nullptr;
     const Image* thermal = frame.thermal ? &*frame.thermal : nullptr;
     const Nanoseconds t = frame.stamp();
@@ -313,6 +330,7 @@ struct MappingPipeline::Impl {
       thermalImages = recordThermalOnly(*thermal);
       ++counters.thermalOnlyFrames;
     }
+    if (!mapping) return;
     const Eigen::Isometry3d T_W_C = T_W_I * T_I_C, T_W_T = T_W_I * T_I_T;
     if (rgb)
       visibleCol->record(stream, voxelMap, *scanBuf, scan.count, T_W_C, visible, t,
@@ -383,6 +401,9 @@ struct MappingPipeline::Impl {
   void updateActiveRegion(const Eigen::Vector3d& centre) {
     const auto start = Clock::now();
     const gpu::QueueCounters before = ctx.queueCounters();
+    // The submissions whose map work this update's checkpoint holds: where a resume starts.
+    voxelMap.store().noteProgress("checkpoint_jobs", std::to_string(jobs));
+    voxelMap.store().noteProgress("epoch_ns", std::to_string(voxelMap.config().epoch));
     voxelMap.updateActiveRegion(centre, cfg.activeRadius, cfg.evictMinShare, voxelMap.outsideCount());
     regionWaits += ctx.queueCounters().hostWaits - before.hostWaits;
     StageTiming& region = stages["active_region"];
@@ -556,6 +577,12 @@ MapMemory MappingPipeline::mapMemory() const {
           m.store().peakBytes()};
 }
 Nanoseconds MappingPipeline::mapEpoch() const { return impl_->voxelMap.config().epoch; }
+void MappingPipeline::resumeAt(std::uint64_t jobs, std::vector<gpu::VoxelRecord> resident, std::optional<Nanoseconds> epoch) {
+  if (impl_->jobs != 0 || impl_->epochSet) throw std::logic_error("MappingPipeline::resumeAt: after the first message");
+  impl_->resumeJobs = jobs;
+  impl_->resumeResident = std::move(resident);
+  impl_->resumeEpoch = epoch;
+}
 void MappingPipeline::flushMapToStore() {
   impl_->settleFrame();
   impl_->memoryAtFlush = mapMemory();

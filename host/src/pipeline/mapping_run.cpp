@@ -472,6 +472,10 @@ nlohmann::json runMapping(gpu::Context& context, const MapRunOptions& o) {
   std::unique_ptr<TileStore> tiles = makeRunStore(o);
   TileStore* store = tiles.get();  // the pipeline's from here
   MappingPipeline pipeline(context, rig, o.config, std::move(poses), std::move(tiles));
+  if (o.resume) {
+    ResumePoint from = resumePoint(*store);
+    pipeline.resumeAt(from.jobs, std::move(from.resident), from.epoch);
+  }
   const double setupSeconds = secondsSince(setupStart);
   useThermalStatus(pipeline, o, rig, simulator, bag.get());
 
@@ -481,7 +485,10 @@ nlohmann::json runMapping(gpu::Context& context, const MapRunOptions& o) {
   const SiteZones site = siteZones(o, simulator);
   if (store) pipeline.flushMapToStore();
   const MapProducts map = buildMap(pipeline, o, site);
-  if (store) writeStoredMapFacts(*store, storedMapFacts(pipeline, o, site, map));
+  if (store) {
+    writeStoredMapFacts(*store, storedMapFacts(pipeline, o, site, map));
+    markRunFinished(*store);
+  }
   nlohmann::json files = writeOutputs(context, o, map);
   if (store) files.push_back(kRunStoreName);
   const double exportSeconds = secondsSince(exportStart);

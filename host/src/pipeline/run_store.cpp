@@ -10,16 +10,53 @@ namespace thermomap::host {
 
 std::unique_ptr<TileStore> makeRunStore(const MapRunOptions& o) {
   const MapStoreConfig& c = o.config.store;
+  const std::filesystem::path path = o.out / kRunStoreName;
+  if (o.resume) {
+    if (!c.onDisk) throw UsageError("map: --resume needs the tile store (map.store is off)");
+    auto store = TileStore::open(path, true, c.hostBudgetBytes());
+    if (store->meta("finished")) throw InputError(path.string() + ": the run finished; there is nothing to resume");
+    return store;
+  }
   if (!c.onDisk) return nullptr;
   std::filesystem::create_directories(o.out);
-  const std::filesystem::path path = o.out / kRunStoreName;
   for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(path.string() + suffix);
   TileStoreOptions t;
   t.voxelSize = o.config.map.voxelSize;
   t.tileVoxels = std::max(2, static_cast<int>(std::lround(c.tileSize / t.voxelSize)));
   t.cacheBytes = c.hostBudgetBytes();
   t.maxFileBytes = static_cast<std::uint64_t>(c.maxMb * 1048576.0);
-  return TileStore::create(path, t);
+  auto store = TileStore::create(path, t);
+  if (!o.commandLine.empty()) {
+    store->setMeta("command", nlohmann::json(o.commandLine).dump());
+    store->checkpoint();
+  }
+  return store;
+}
+
+ResumePoint resumePoint(const TileStore& store) {
+  ResumePoint p;
+  if (const auto jobs = store.meta("checkpoint_jobs")) p.jobs = std::stoull(*jobs);
+  if (const auto epoch = store.meta("epoch_ns"); epoch && p.jobs > 0) p.epoch = std::stoll(*epoch);
+  p.resident = store.residentRecords();
+  return p;
+}
+
+std::vector<std::string> resumableMapCommand(const std::filesystem::path& runDir) {
+  const auto store = TileStore::open(runDir / kRunStoreName);
+  const std::string name = store->path().string();
+  if (store->meta("finished")) throw InputError(name + ": the run finished; there is nothing to resume");
+  const auto text = store->meta("command");
+  if (!text) throw InputError(name + ": meta.command is missing (the store was not made by thermomap map)");
+  try {
+    return nlohmann::json::parse(*text).get<std::vector<std::string>>();
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(name + ": meta.command: " + e.what());
+  }
+}
+
+void markRunFinished(TileStore& store) {
+  store.setMeta("finished", "1");
+  store.checkpoint();
 }
 
 nlohmann::json runStoreJson(const TileStore& store) {

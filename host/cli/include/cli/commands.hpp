@@ -4,6 +4,8 @@
 // them; errors propagate as exceptions (InputError -> exit 1, UsageError -> exit 2).
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <string>
+#include <vector>
 
 #include "gpu/context.hpp"
 
@@ -12,7 +14,13 @@ namespace thermomap::host {
 // Options shared by every command (set by flags before the subcommand, or the environment).
 struct GlobalOptions {
   gpu::ContextOptions gpu;
+  std::vector<std::string> command;  // the arguments from the subcommand's name on
 };
+
+// `[global options] map --resume DIR` becomes the command that made DIR's killed run, with
+// `--resume DIR` (read from DIR/store.sqlite); any other command line is returned as it is.
+std::vector<std::string> expandResume(const std::vector<std::string>& args);
+std::size_t subcommandIndex(const std::vector<std::string>& args);  // past the global options
 
 struct Command {
   CLI::App* app = nullptr;

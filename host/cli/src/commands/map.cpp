@@ -31,6 +31,7 @@ struct MapArgs {
   std::string reflected;             // --reflected-temperature C or auto
   std::string exports;  // --export las,glb,3dtiles
   bool inMemory = false, noSnapshots = false, live = false, noStore = false;
+  std::string resume;  // --resume DIR (main gives the killed run's command with it)
   double gpuBudgetMb = 0, hostBudgetMb = 0;  // --gpu-budget-mb, --host-budget-mb (counted: over the YAML)
   SimArgs sim;
 };
@@ -257,6 +258,8 @@ Command addMapCommand(CLI::App& app, const GlobalOptions& options) {
                                                       "(default: the pipeline YAML's radiometry.emissivity, 0.95)");
   c.app->add_option("--reflected-temperature", args->reflected, "Reflected apparent temperature, degrees C, or auto (the "
                                                                 "median apparent temperature of the map; default)");
+  c.app->add_option("--resume", args->resume, "Continue the killed run whose store.sqlite is in DIR, with the command "
+                                              "that made it (docs/cli.md)");
   c.app->add_flag("--no-store", args->noStore, "Keep the voxels outside the active region in RAM, not in DIR/store.sqlite");
   c.app->add_option("--gpu-budget-mb", args->gpuBudgetMb, "GPU memory the voxel table may take, MiB (default: "
                                                           "map.gpu_budget_mb, else what the device can bind)");
@@ -275,6 +278,11 @@ Command addMapCommand(CLI::App& app, const GlobalOptions& options) {
     }
     MapRunOptions o;
     o.out = args->out;
+    o.commandLine = options.command;
+    if (!args->resume.empty()) {
+      o.resume = true;
+      o.out = args->resume;  // the folder may have moved since
+    }
     if (!args->config.empty()) o.config = readPipelineYaml(args->config);
     applyRadiometryFlags(*args, *sub, o.config.radiometry);
     applyStoreFlags(*args, *sub, o.config.store);
