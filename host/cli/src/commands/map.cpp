@@ -280,6 +280,7 @@ Command addMapCommand(CLI::App& app, const GlobalOptions& options) {
     o.out = args->out;
     o.commandLine = options.command;
     if (!args->resume.empty()) {
+      if (args->live) throw UsageError("map: --resume: a live input cannot be read again (map the run's recording instead)");
       o.resume = true;
       o.out = args->resume;  // the folder may have moved since
     }
