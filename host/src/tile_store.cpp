@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <future>
 #include <map>
 #include <set>
 #include <optional>
@@ -94,6 +95,15 @@ struct TileStore::Impl {
   std::size_t cacheBytes = 0, peakCacheBytes = 0, voxelCount = 0;
   std::uint64_t clock = 0, commits = 0;
   bool inTransaction = false;
+  // The last checkpoint's writing and commit, on a thread of its own while the map goes on;
+  // every other call waits for it first (and rethrows what it threw: a full disk).
+  mutable std::future<void> pending;
+
+  void settle() const {
+    if (!pending.valid()) return;
+    std::future<void> done = std::move(const_cast<std::future<void>&>(pending));
+    done.get();
+  }
 
   Impl(const std::filesystem::path& p, int flags, bool canWrite)
       : path(p), db(p.string(), drivers::sqliteUri(p.string(), ""), flags), writable(canWrite) {}
@@ -145,7 +155,9 @@ struct TileStore::Impl {
     return decodeTileRecords(raw, what);
   }
 
+  // Resident rows are rewritten at every checkpoint: the faster zstd level.
   void writeRow(std::int64_t packed, const std::vector<gpu::VoxelRecord>& voxels, const char* table = "tiles") {
+    const int level = std::string(table) == "tiles" ? 3 : 1;
     writing("writing a tile", [&] {
       begin();
       if (voxels.empty()) {
@@ -155,7 +167,7 @@ struct TileStore::Impl {
         return;
       }
       const std::vector<std::uint8_t> raw = encodeTileRecords(voxels);
-      const std::vector<std::uint8_t> packedBytes = drivers::zstdCompress(raw.data(), raw.size(), 3);
+      const std::vector<std::uint8_t> packedBytes = drivers::zstdCompress(raw.data(), raw.size(), level);
       const TileKey k = unpackTile(packed);
       drivers::SqliteStatement s(db, std::string("INSERT OR REPLACE INTO ") + table +
                                          " (key, x, y, z, voxels, crc32, data) VALUES (?, ?, ?, ?, ?, ?, ?)");
@@ -244,6 +256,10 @@ struct TileStore::Impl {
 TileStore::TileStore(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 TileStore::~TileStore() {
   // An unfinished transaction is rolled back by SQLite: the store keeps its last checkpoint.
+  try {
+    impl_->settle();
+  } catch (const std::exception&) {  // a checkpoint that failed: the store keeps the one before
+  }
 }
 
 std::unique_ptr<TileStore> TileStore::create(const std::filesystem::path& path, const TileStoreOptions& options) {
@@ -311,6 +327,7 @@ TileKey TileStore::tileOf(std::uint64_t voxelKey) const {
 
 std::uint64_t TileStore::add(std::span<const gpu::VoxelRecord> records) {
   Impl& m = *impl_;
+  m.settle();
   if (!m.writable) m.fail("opened read only");
   std::map<std::int64_t, std::vector<gpu::VoxelRecord>> byTile;
   for (const gpu::VoxelRecord& r : records) byTile[tileOf(r.key).packed()].push_back(r);
@@ -330,6 +347,7 @@ std::uint64_t TileStore::add(std::span<const gpu::VoxelRecord> records) {
 std::vector<gpu::VoxelRecord> TileStore::takeWithin(const Eigen::Vector3d& centre, double radius, std::size_t maxCount,
                                                     std::size_t& leftWithin) {
   Impl& m = *impl_;
+  m.settle();
   const double edge = m.options.tileVoxels * m.options.voxelSize;
   std::vector<std::int64_t> candidates;
   for (const auto& [packed, count] : m.index) {
@@ -365,9 +383,13 @@ std::vector<gpu::VoxelRecord> TileStore::takeWithin(const Eigen::Vector3d& centr
   return out;
 }
 
-std::size_t TileStore::size() const { return impl_->voxelCount; }
+std::size_t TileStore::size() const {
+  impl_->settle();
+  return impl_->voxelCount;
+}
 
 void TileStore::forEach(const std::function<void(const gpu::VoxelRecord&)>& visit) const {
+  impl_->settle();
   for (const auto& [packed, count] : impl_->index) {
     auto it = impl_->cache.find(packed);
     if (it != impl_->cache.end()) {
@@ -380,6 +402,12 @@ void TileStore::forEach(const std::function<void(const gpu::VoxelRecord&)>& visi
 
 void TileStore::checkpoint() {
   Impl& m = *impl_;
+  m.settle();
+  commitNow();
+}
+
+void TileStore::commitNow() {
+  Impl& m = *impl_;
   if (!m.writable) return;
   for (auto& [packed, t] : m.cache) m.writeBack(packed, t);
   // Tiles emptied and left the cache already have their rows deleted inside the transaction.
@@ -389,23 +417,29 @@ void TileStore::checkpoint() {
   ++m.commits;
 }
 
-void TileStore::checkpoint(const std::vector<gpu::VoxelRecord>& resident) {
+void TileStore::checkpoint(std::vector<gpu::VoxelRecord> resident) {
   Impl& m = *impl_;
+  m.settle();
   if (!m.writable) m.fail("opened read only");
-  std::map<std::int64_t, std::vector<gpu::VoxelRecord>> byTile;
-  for (const gpu::VoxelRecord& r : resident) byTile[tileOf(r.key).packed()].push_back(r);
-  for (const auto& [packed, count] : m.residentIndex)
-    if (!byTile.count(packed)) m.writeRow(packed, {}, "resident");
-  m.residentIndex.clear();
-  for (auto& [packed, records] : byTile) {
-    std::sort(records.begin(), records.end(), [](const auto& a, const auto& b) { return a.key < b.key; });
-    m.writeRow(packed, records, "resident");
-    m.residentIndex[packed] = records.size();
-  }
-  checkpoint();
+  m.pending = std::async(std::launch::async, [this, records = std::move(resident)]() mutable {
+    Impl& w = *impl_;
+    std::map<std::int64_t, std::vector<gpu::VoxelRecord>> byTile;
+    for (const gpu::VoxelRecord& r : records) byTile[tileOf(r.key).packed()].push_back(r);
+    records = {};
+    for (const auto& [packed, count] : w.residentIndex)
+      if (!byTile.count(packed)) w.writeRow(packed, {}, "resident");
+    w.residentIndex.clear();
+    for (auto& [packed, tile] : byTile) {
+      std::sort(tile.begin(), tile.end(), [](const auto& a, const auto& b) { return a.key < b.key; });
+      w.writeRow(packed, tile, "resident");
+      w.residentIndex[packed] = tile.size();
+    }
+    commitNow();
+  });
 }
 
 std::vector<gpu::VoxelRecord> TileStore::residentRecords() const {
+  impl_->settle();
   std::vector<gpu::VoxelRecord> out;
   for (const auto& [packed, count] : impl_->residentIndex) {
     const auto rows = impl_->readRow(packed, "resident");
@@ -416,6 +450,7 @@ std::vector<gpu::VoxelRecord> TileStore::residentRecords() const {
 }
 
 std::size_t TileStore::residentVoxels() const {
+  impl_->settle();
   std::size_t n = 0;
   for (const auto& [packed, count] : impl_->residentIndex) n += count;
   return n;
@@ -425,6 +460,7 @@ const TileStoreOptions& TileStore::options() const { return impl_->options; }
 const std::filesystem::path& TileStore::path() const { return impl_->path; }
 
 std::vector<TileKey> TileStore::tiles() const {
+  impl_->settle();
   std::set<std::int64_t> keys;
   for (const auto& [packed, count] : impl_->index) keys.insert(packed);
   for (const auto& [packed, count] : impl_->residentIndex) keys.insert(packed);
@@ -435,6 +471,7 @@ std::vector<TileKey> TileStore::tiles() const {
 }
 
 std::vector<gpu::VoxelRecord> TileStore::readTile(TileKey key) const {
+  impl_->settle();
   const std::int64_t packed = key.packed();
   std::vector<gpu::VoxelRecord> out;
   if (auto it = impl_->cache.find(packed); it != impl_->cache.end()) out = it->second.voxels;
@@ -444,12 +481,19 @@ std::vector<gpu::VoxelRecord> TileStore::readTile(TileKey key) const {
 }
 
 void TileStore::setMeta(const std::string& key, const std::string& value) {
+  impl_->settle();
   if (!impl_->writable) impl_->fail("opened read only");
   impl_->writeMeta(key, value);
 }
 
-std::optional<std::string> TileStore::meta(const std::string& key) const { return impl_->readMeta(key); }
+std::optional<std::string> TileStore::meta(const std::string& key) const {
+  impl_->settle();
+  return impl_->readMeta(key);
+}
 std::size_t TileStore::peakBytes() const { return impl_->peakCacheBytes; }
-std::uint64_t TileStore::commits() const { return impl_->commits; }
+std::uint64_t TileStore::commits() const {
+  impl_->settle();
+  return impl_->commits;
+}
 
 }  // namespace thermomap::host

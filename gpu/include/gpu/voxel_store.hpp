@@ -35,7 +35,7 @@ class VoxelStore {
   // A fact about the map's progress (what a resumed run starts from), committed with the next
   // checkpoint; a store in RAM forgets it.
   virtual void noteProgress(const std::string& /*key*/, const std::string& /*value*/) {}
-  virtual void checkpoint(const std::vector<VoxelRecord>& /*resident*/) {}
+  virtual void checkpoint(std::vector<VoxelRecord> /*resident*/) {}
 };
 
 // The voxel centre's distance to `centre`.

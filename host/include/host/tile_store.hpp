@@ -47,9 +47,10 @@ class TileStore final : public gpu::VoxelStore {
   std::size_t peakBytes() const override;  // of the cache
   void forEach(const std::function<void(const gpu::VoxelRecord&)>& visit) const override;
   bool keepsResident() const override { return true; }
-  // Replaces the resident rows with `resident` and commits; InputError naming the file when the
-  // disk is full. checkpoint() keeps the resident rows as they are.
-  void checkpoint(const std::vector<gpu::VoxelRecord>& resident) override;
+  // Replaces the resident rows with `resident` and commits, on a thread of its own: the next
+  // call waits for it, and throws what it threw (InputError naming the file when the disk is
+  // full). checkpoint() commits now and keeps the resident rows as they are.
+  void checkpoint(std::vector<gpu::VoxelRecord> resident) override;
   void checkpoint();
   std::size_t residentVoxels() const;  // of the last checkpoint
   std::vector<gpu::VoxelRecord> residentRecords() const;  // sorted by key
@@ -70,6 +71,7 @@ class TileStore final : public gpu::VoxelStore {
  private:
   struct Impl;
   explicit TileStore(std::unique_ptr<Impl> impl);
+  void commitNow();
   std::unique_ptr<Impl> impl_;
 };
 
