@@ -107,12 +107,16 @@ TEST(StoreCli, ARunThroughItsStoreMapsAsOneInRamAndExportsTheSameMap) {
 
 TEST(StoreCli, AFullDiskStopsTheRunWithAClearMessageAndTheStoreStillOpens) {
   const fs::path out = kRoot / "full";
-  const CliResult r = mapRun(out, "--config " + smallRegionConfig("  store_max_mb: 1\n").string());
+  const CliResult r = mapRun(out, "--config " + smallRegionConfig("  store_max_mb: 3\n").string());
   EXPECT_EQ(r.code, 1) << r.output;
   EXPECT_NE(r.output.find((out / "store.sqlite").string() + ": disk full"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("can be resumed"), std::string::npos) << r.output;
+  // The map of the last checkpoint that fitted.
   const auto store = TileStore::open(out / "store.sqlite");
-  EXPECT_GT(store->size(), 0u);
+  std::size_t held = 0;
+  for (const TileKey& k : store->tiles()) held += store->readTile(k).size();
+  EXPECT_GT(held, 10000u);
+  EXPECT_FALSE(store->meta("finished").has_value());
 }
 
 // Waits until the run's store has checkpointed at least `jobs` submissions, then kills it.

@@ -98,7 +98,7 @@ class MappingPipeline {
   std::size_t framesProcessed() const;   // camera frame events (pairs count once)
   std::vector<gpu::VoxelRecord> downloadMap() const;
   // After finish(): every voxel on the GPU goes to the store, which commits (a tile store then
-  // holds the whole map); mapMemory() keeps what it was before.
+  // holds the whole map); mapMemory() keeps what it was before (the store's peak aside).
   void flushMapToStore();
   Nanoseconds mapEpoch() const;  // the voxel map's time base (its first message)
   // Before the first message, to continue a killed run's store: the same input is given again

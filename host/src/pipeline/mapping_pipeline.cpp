@@ -587,7 +587,6 @@ void MappingPipeline::flushMapToStore() {
   impl_->settleFrame();
   impl_->memoryAtFlush = mapMemory();
   impl_->voxelMap.flushToStore();
-  impl_->memoryAtFlush->hostStoreVoxels = impl_->voxelMap.hostStoreSize();
   impl_->memoryAtFlush->peakHostBytes = impl_->voxelMap.store().peakBytes();
 }
 const std::map<std::string, StageTiming>& MappingPipeline::stages() const { return impl_->stages; }
