@@ -142,10 +142,15 @@ TEST(StoreCli, ARunKilledAndResumedEndsWithTheMapOfARunNeverKilled) {
   ASSERT_EQ(mapRun(whole, flags).code, 0);
   fs::remove_all(out);
   fs::create_directories(out);
+  // Started in kRoot with relative paths: a resume from anywhere finds them.
   const std::vector<std::string> command = {"map", "--in-memory", "--scene", "plaza", "--duration", "4", "--no-snapshots",
-                                            "--cache", (kRoot / "cache").string(), "--out", out.string(), "--config",
-                                            smallRegionConfig().string()};
-  killAfterCheckpoint(test::startThermomap(command, out / "stderr1.txt"), out, 8);
+                                            "--cache", "cache", "--out", "killed", "--config",
+                                            smallRegionConfig().filename().string()};
+  const fs::path here = fs::current_path();
+  fs::current_path(kRoot);
+  const pid_t first = test::startThermomap(command, out / "stderr1.txt");
+  fs::current_path(here);
+  killAfterCheckpoint(first, out, 8);
   {
     const auto store = TileStore::open(out / "store.sqlite");
     EXPECT_FALSE(store->meta("finished").has_value());

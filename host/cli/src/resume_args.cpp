@@ -2,6 +2,7 @@
 #include <filesystem>
 
 #include "cli/commands.hpp"
+#include "core/error.hpp"
 #include "host/mapping_run.hpp"
 
 namespace thermomap::host {
@@ -19,10 +20,20 @@ std::size_t subcommandIndex(const std::vector<std::string>& args) {
 std::vector<std::string> expandResume(const std::vector<std::string>& args) {
   const std::size_t i = subcommandIndex(args);
   if (i + 3 != args.size() || args[i] != "map" || args[i + 1] != "--resume") return args;
+  const std::filesystem::path runDir = std::filesystem::absolute(args[i + 2]);
+  const ResumableCommand command = resumableMapCommand(runDir);
+  // The command's relative paths (the bag, the rig, the config) are from where it ran.
+  if (!command.workingDirectory.empty()) {
+    std::error_code ec;
+    std::filesystem::current_path(command.workingDirectory, ec);
+    if (ec)
+      throw InputError(runDir.string() + ": the run's folder " + command.workingDirectory.string() +
+                       " (its command's relative paths start there): " + ec.message());
+  }
   std::vector<std::string> out(args.begin(), args.begin() + std::ptrdiff_t(i));
-  for (const std::string& a : resumableMapCommand(args[i + 2])) out.push_back(a);
+  out.insert(out.end(), command.arguments.begin(), command.arguments.end());
   out.push_back("--resume");
-  out.push_back(args[i + 2]);
+  out.push_back(runDir.string());
   return out;
 }
 

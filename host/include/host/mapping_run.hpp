@@ -84,8 +84,13 @@ struct MapRunOptions {
 
 // Runs the job, writes the outputs and returns summary.json's content.
 nlohmann::json runMapping(gpu::Context& context, const MapRunOptions& options);
-// The command (its MapRunOptions::commandLine) that made the killed run in runDir, read from its
-// store; InputError naming the store when there is none, or the run finished.
-std::vector<std::string> resumableMapCommand(const std::filesystem::path& runDir);
+// The command (its MapRunOptions::commandLine) that made the killed run in runDir, and the
+// folder it ran in (its relative paths are from there), read from its store; InputError naming
+// the store when there is none, or the run finished.
+struct ResumableCommand {
+  std::vector<std::string> arguments;
+  std::filesystem::path workingDirectory;  // empty: not recorded
+};
+ResumableCommand resumableMapCommand(const std::filesystem::path& runDir);
 
 }  // namespace thermomap::host

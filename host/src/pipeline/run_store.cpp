@@ -28,6 +28,7 @@ std::unique_ptr<TileStore> makeRunStore(const MapRunOptions& o) {
   auto store = TileStore::create(path, t);
   if (!o.commandLine.empty()) {
     store->setMeta("command", nlohmann::json(o.commandLine).dump());
+    store->setMeta("working_directory", std::filesystem::current_path().string());  // of its relative paths
     store->checkpoint();
   }
   return store;
@@ -41,17 +42,20 @@ ResumePoint resumePoint(const TileStore& store) {
   return p;
 }
 
-std::vector<std::string> resumableMapCommand(const std::filesystem::path& runDir) {
+ResumableCommand resumableMapCommand(const std::filesystem::path& runDir) {
   const auto store = TileStore::open(runDir / kRunStoreName);
   const std::string name = store->path().string();
   if (store->meta("finished")) throw InputError(name + ": the run finished; there is nothing to resume");
   const auto text = store->meta("command");
   if (!text) throw InputError(name + ": meta.command is missing (the store was not made by thermomap map)");
+  ResumableCommand c;
   try {
-    return nlohmann::json::parse(*text).get<std::vector<std::string>>();
+    c.arguments = nlohmann::json::parse(*text).get<std::vector<std::string>>();
   } catch (const nlohmann::json::exception& e) {
     throw InputError(name + ": meta.command: " + e.what());
   }
+  c.workingDirectory = store->meta("working_directory").value_or(std::string());
+  return c;
 }
 
 void markRunFinished(TileStore& store) {
