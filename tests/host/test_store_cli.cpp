@@ -168,6 +168,24 @@ TEST(StoreCli, ARunKilledAndResumedEndsWithTheMapOfARunNeverKilled) {
   EXPECT_NE(again.output.find("the run finished; there is nothing to resume"), std::string::npos) << again.output;
 }
 
+// A GPU budget far below the map (16 MiB: 65536 slots, 49k voxels at max_load, for a map of
+// 230k): the active region shrinks to keep room, nothing is dropped, and the map holds the same
+// voxels as a run without a budget.
+TEST(StoreCli, AGpuBudgetBelowTheMapKeepsTheTableWithinItAndDropsNothing) {
+  const fs::path budget = kRoot / "budget", free = kRoot / "no_budget";
+  const CliResult a = mapRun(budget, "--gpu-budget-mb 16");
+  ASSERT_EQ(a.code, 0) << a.output;
+  ASSERT_EQ(mapRun(free, "").code, 0);
+  const nlohmann::json s = summaryOf(budget), r = summaryOf(free);
+  EXPECT_EQ(s["map_memory"]["gpu_budget_bytes"], 16u << 20);
+  EXPECT_LE(s["map_memory"]["peak_gpu_bytes"].get<std::size_t>(), 16u << 20);
+  EXPECT_EQ(s["map_memory"]["slots"], 65536);
+  EXPECT_GT(s["counters"]["active_region_shrinks"].get<int>(), 0);
+  EXPECT_EQ(s["counters"]["map_dropped_points"], 0);
+  EXPECT_EQ(s["counters"]["voxels"], r["counters"]["voxels"]);
+  EXPECT_GT(r["map_memory"]["peak_gpu_bytes"].get<std::size_t>(), 4 * (16u << 20));
+}
+
 TEST(StoreCli, ResumeNeedsAStoreMadeByMap) {
   const CliResult none = test::runThermomap("map --resume " + (kRoot / "no_such_run").string());
   EXPECT_EQ(none.code, 1);

@@ -41,6 +41,8 @@ struct PipelineCounters {
   std::uint64_t framesWithoutPose = 0, framesWithoutScan = 0;  // dropped, counted
   std::uint64_t mapVoxelPasses = 0, mapVoxelsColoured = 0;     // colourise.map_voxels_every: passes, centroids sent
   std::uint64_t scanOnlySubmissions = 0;  // a scan's geometry in a submission of its own (no frame took it)
+  // Active-region updates again with a smaller radius: the table at map.gpu_budget_mb was nearly full.
+  std::uint64_t activeRegionShrinks = 0;
   // Thermal frames skipped as repeats during a flat-field correction: flagged by the camera's
   // recorded status, or (without one) found identical to the previous frame.
   std::uint64_t ffcFramesSkipped = 0, frozenFramesDetected = 0;

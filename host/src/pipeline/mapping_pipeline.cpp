@@ -124,6 +124,7 @@ struct MappingPipeline::Impl {
   Trajectory trajectory;
   std::size_t frames = 0, scansSinceRegion = 0;
   std::optional<Eigen::Vector3d> regionDue;  // the active region's centre, counted in the next submission
+  double activeRadius;  // map.active_radius, smaller while the table at its largest is nearly full
   struct InFlightFrame {
     double recordMs;    // CPU time to record it
     const char* stage;  // its stage name
@@ -171,6 +172,7 @@ struct MappingPipeline::Impl {
         rgbOnly(c, (gpu::visibleFrameBytes(r.rgb.model.width, r.rgb.model.height) + 3) / 4, "rgb-only frame"),
         pairer(Nanoseconds(config.pairToleranceS * 1e9), kPartnerTimeout),
         frozen(r.thermal.timeOffset, r.radiometry.gain),
+        activeRadius(config.activeRadius),
         queueAtStart(c.queueCounters()) {
     drivers::setRigTimeOffsets(sync, r);
     ensureCapacity(std::size_t(std::max(1.0, r.lidar.pointsPerSecond / r.lidar.rateHz * 1.25)));
@@ -242,7 +244,7 @@ struct MappingPipeline::Impl {
     StageTiming& prep = stages["scan_upload"];
     prep.cpuMs += msSince(start);
     ++prep.calls;
-    if (++scansSinceRegion >= std::size_t(cfg.activeRegionEvery)) {
+    if (++scansSinceRegion >= std::size_t(cfg.activeRegionEvery) || tableNearlyFull(pointScratch.size())) {
       scansSinceRegion = 0;
       regionDue = s.T_W_I.translation();
     }
@@ -296,7 +298,7 @@ struct MappingPipeline::Impl {
     if (mapPass) recordCentres(viewCone(*T_W_I), mapVoxelsBound);
     if (frame) recordCameras(*frame, *T_W_I, insertWithCamera, mapPass, mapping);
     if (!mapping) regionDue.reset();  // the store holds the region's streaming up to the resume
-    if (regionDue) voxelMap.recordOutsideCount(stream, *regionDue, cfg.activeRadius);
+    if (regionDue) voxelMap.recordOutsideCount(stream, *regionDue, activeRadius);
     // CPU and GPU overlap: the submission runs while the pipeline goes on with the next messages
     // (the odometry of the next scan); whatever touches the GPU's buffers settles it first.
     stream.submit();
@@ -404,11 +406,34 @@ struct MappingPipeline::Impl {
     // The submissions whose map work this update's checkpoint holds: where a resume starts.
     voxelMap.store().noteProgress("checkpoint_jobs", std::to_string(jobs));
     voxelMap.store().noteProgress("epoch_ns", std::to_string(voxelMap.config().epoch));
-    voxelMap.updateActiveRegion(centre, cfg.activeRadius, cfg.evictMinShare, voxelMap.outsideCount());
+    voxelMap.updateActiveRegion(centre, activeRadius, cfg.evictMinShare, voxelMap.outsideCount());
+    keepWithinGpuBudget(centre);
     regionWaits += ctx.queueCounters().hostWaits - before.hostWaits;
     StageTiming& region = stages["active_region"];
     region.cpuMs += msSince(start);
     ++region.calls;
+  }
+
+  // The table at its largest (map.gpu_budget_mb) is nearly full when the points of about two
+  // scans more could pass map.max_load: the active region is then due at once.
+  bool tableNearlyFull(std::size_t scanPoints) const {
+    return voxelMap.capacity() == voxelMap.maxCapacity() &&
+           double(voxelMap.size() + 2 * scanPoints) > cfg.map.maxLoad * double(voxelMap.maxCapacity());
+  }
+
+  // At its largest the table keeps room: the active region shrinks (by 0.7, to at least
+  // kMinActiveRadius) until its voxels fill at most half of what the table may hold, and grows
+  // back (by 1.25, to map.active_radius) while they fill less than a quarter.
+  static constexpr double kMinActiveRadius = 2.0;
+  void keepWithinGpuBudget(const Eigen::Vector3d& centre) {
+    if (voxelMap.capacity() != voxelMap.maxCapacity()) return;
+    const double limit = cfg.map.maxLoad * double(voxelMap.maxCapacity());
+    while (double(voxelMap.size()) > 0.5 * limit && activeRadius > kMinActiveRadius) {
+      activeRadius = std::max(kMinActiveRadius, activeRadius * 0.7);
+      voxelMap.updateActiveRegion(centre, activeRadius);
+      ++counters.activeRegionShrinks;
+    }
+    if (double(voxelMap.size()) < 0.25 * limit) activeRadius = std::min(cfg.activeRadius, activeRadius * 1.25);
   }
 
   // What both cameras may see from the rig at T_W_I: a cone around the RGB camera's axis wide

@@ -361,6 +361,7 @@ nlohmann::json countersJson(const MappingPipeline& pipeline, const MapRunOptions
                              {"map_dropped_points", mc.dropped},
                              {"evicted_voxels", mc.evicted},
                              {"evictions_deferred", mc.evictionsDeferred},
+                             {"active_region_shrinks", c.activeRegionShrinks},
                              {"restores_deferred", mc.restoresDeferred},
                              {"saturated_samples", mc.saturated},
                              {"saturated_merges", mc.saturatedMerges},
