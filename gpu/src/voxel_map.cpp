@@ -458,14 +458,25 @@ namespace {
 // shaders/voxel_key.glsl: voxelPresent
 bool present(const glm::uvec4& geo, const glm::uvec4& extra) { return geo.x != 0 || extra.w != 0; }
 
+// In blocks of slots: a few MB of scratch stay in cache, where whole-table copies (80 bytes a
+// slot, fresh pages) cost more than the reading itself (a checkpoint reads the table each time).
 std::vector<VoxelRecord> readTable(const VoxelTable& t, std::size_t count) {
-  const auto slots = t.slots.download();
-  const auto geo = t.geo.download(), colour = t.colour.download(), temp = t.temp.download(),
-             extra = t.extra.download();
+  constexpr std::size_t kBlock = 1 << 14;
+  std::vector<VoxelSlot> slots(kBlock);
+  std::vector<glm::uvec4> geo(kBlock), colour(kBlock), temp(kBlock), extra(kBlock);
   std::vector<VoxelRecord> out;
-  for (std::size_t i = 0; i < std::min(count, t.capacity); ++i) {
-    if (slots[i].key == kEmptyVoxelKey || !present(geo[i], extra[i])) continue;
-    out.push_back({slots[i].key, geo[i], colour[i], temp[i], extra[i], slots[i].time});
+  const std::size_t n = std::min(count, t.capacity);
+  for (std::size_t first = 0; first < n; first += kBlock) {
+    const std::size_t m = std::min(kBlock, n - first);
+    t.slots.download(std::span<VoxelSlot>(slots.data(), m), first);
+    t.geo.download(std::span<glm::uvec4>(geo.data(), m), first);
+    t.colour.download(std::span<glm::uvec4>(colour.data(), m), first);
+    t.temp.download(std::span<glm::uvec4>(temp.data(), m), first);
+    t.extra.download(std::span<glm::uvec4>(extra.data(), m), first);
+    for (std::size_t i = 0; i < m; ++i) {
+      if (slots[i].key == kEmptyVoxelKey || !present(geo[i], extra[i])) continue;
+      out.push_back({slots[i].key, geo[i], colour[i], temp[i], extra[i], slots[i].time});
+    }
   }
   return out;
 }
