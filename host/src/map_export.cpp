@@ -26,13 +26,6 @@ namespace thermomap::host {
 
 namespace {
 
-template <class T>
-void put(std::vector<char>& out, T v) {
-  static_assert(std::endian::native == std::endian::little);
-  const auto* b = reinterpret_cast<const char*>(&v);
-  out.insert(out.end(), b, b + sizeof(T));
-}
-
 // The `coloured` property goes into files whose points know it; maps built without it (e.g. an
 // intensity map) keep the layout they had, and readers of either keep guessing from the colour.
 bool knowsRgbSamples(const std::vector<MapPoint>& points) {

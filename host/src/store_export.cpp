@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <unordered_map>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -31,18 +33,56 @@ std::string matrixText(const Eigen::Matrix3d& m) {
   return out.str();
 }
 
+// A store's decoded tiles, the least recently used leaving past kBytes: each tile is a halo of
+// up to 26 others, which then come from RAM rather than being read and decompressed again.
+class TileReader {
+ public:
+  explicit TileReader(const TileStore& store) : store_(store) {}
+  const TileStore& store() const { return store_; }
+
+  std::shared_ptr<const std::vector<gpu::VoxelRecord>> tile(TileKey key) {
+    const std::int64_t packed = key.packed();
+    auto it = tiles_.find(packed);
+    if (it == tiles_.end()) {
+      auto records = std::make_shared<const std::vector<gpu::VoxelRecord>>(store_.readTile(key));
+      bytes_ += records->size() * sizeof(gpu::VoxelRecord);
+      it = tiles_.emplace(packed, Cached{std::move(records), 0}).first;
+    }
+    it->second.lastUse = ++clock_;
+    auto records = it->second.records;
+    while (bytes_ > kBytes && tiles_.size() > 1) {
+      auto lru = std::min_element(tiles_.begin(), tiles_.end(),
+                                  [](const auto& a, const auto& b) { return a.second.lastUse < b.second.lastUse; });
+      bytes_ -= lru->second.records->size() * sizeof(gpu::VoxelRecord);
+      tiles_.erase(lru);
+    }
+    return records;
+  }
+
+ private:
+  static constexpr std::size_t kBytes = std::size_t(256) << 20;
+  struct Cached {
+    std::shared_ptr<const std::vector<gpu::VoxelRecord>> records;
+    std::uint64_t lastUse;
+  };
+  const TileStore& store_;
+  std::unordered_map<std::int64_t, Cached> tiles_;
+  std::size_t bytes_ = 0;
+  std::uint64_t clock_ = 0;
+};
+
 // The tile's voxels and those of its neighbours within the halo, with a flag for the tile's own.
-std::vector<gpu::VoxelRecord> withHalo(const TileStore& store, TileKey tile, std::vector<char>& own) {
-  const int n = store.options().tileVoxels;
+std::vector<gpu::VoxelRecord> withHalo(TileReader& reader, TileKey tile, std::vector<char>& own) {
+  const int n = reader.store().options().tileVoxels;
   const glm::ivec3 lo(tile.x * n - kHaloVoxels, tile.y * n - kHaloVoxels, tile.z * n - kHaloVoxels);
   const glm::ivec3 hi = lo + glm::ivec3(n + 2 * kHaloVoxels);  // exclusive
-  std::vector<gpu::VoxelRecord> out = store.readTile(tile);
+  std::vector<gpu::VoxelRecord> out = *reader.tile(tile);
   own.assign(out.size(), 1);
   for (int dz = -1; dz <= 1; ++dz)
     for (int dy = -1; dy <= 1; ++dy)
       for (int dx = -1; dx <= 1; ++dx) {
         if (!dx && !dy && !dz) continue;
-        for (const gpu::VoxelRecord& r : store.readTile({tile.x + dx, tile.y + dy, tile.z + dz})) {
+        for (const gpu::VoxelRecord& r : *reader.tile({tile.x + dx, tile.y + dy, tile.z + dz})) {
           const glm::ivec3 v = gpu::unpackVoxelKey(r.key);
           if (glm::all(glm::greaterThanEqual(v, lo)) && glm::all(glm::lessThan(v, hi))) {
             out.push_back(r);
@@ -76,11 +116,11 @@ void followRemoval(const std::vector<MapPoint>& before, const std::vector<MapPoi
 }
 
 // The tile's points as the run's buildMap made them (anomalies aside).
-std::vector<MapPoint> tilePoints(const TileStore& store, TileKey tile, const StoredMapFacts& facts,
+std::vector<MapPoint> tilePoints(TileReader& reader, TileKey tile, const StoredMapFacts& facts,
                                  const EmissivityZones* zones) {
-  const double vs = store.options().voxelSize;
+  const double vs = reader.store().options().voxelSize;
   std::vector<char> own;
-  std::vector<MapPoint> points = compactMap(withHalo(store, tile, own), vs);
+  std::vector<MapPoint> points = compactMap(withHalo(reader, tile, own), vs);
   if (facts.isolated.maxPoints > 0) {
     const std::vector<MapPoint> before = points;
     removeIsolatedVoxels(points, vs, facts.isolated);
@@ -152,9 +192,10 @@ StoreExportResult exportStore(const std::filesystem::path& storePath, const std:
   {
     std::ofstream s(spool, std::ios::binary | std::ios::trunc);
     if (!s) throw InputError("cannot write '" + spool.string() + "'");
+    TileReader reader(*store);
     for (const TileKey& tile : store->tiles()) {
       ++result.tiles;
-      for (const MapPoint& p : tilePoints(*store, tile, facts, zones ? &*zones : nullptr)) {
+      for (const MapPoint& p : tilePoints(reader, tile, facts, zones ? &*zones : nullptr)) {
         if (box && !box->contains(Eigen::Vector3d(p.position.x, p.position.y, p.position.z))) continue;
         withColoured = withColoured || p.rgbSampled.has_value();
         s.write(reinterpret_cast<const char*>(&p), sizeof p);
