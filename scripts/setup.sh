@@ -16,7 +16,8 @@ packages=(
   libceres-dev libnanoflann-dev libpcap-dev libaravis-dev aravis-tools libusb-1.0-0-dev
   libsqlite3-dev sqlite3 libzstd-dev liblz4-dev zstd
   libembree-dev libtinyobjloader-dev
-  chromium fonts-liberation
+  chromium fonts-liberation poppler-utils
+  libwebsocketpp-dev libasio-dev libjs-three
   libproj-dev proj-bin
   clang-14 libclang-rt-14-dev
 )

@@ -101,6 +101,22 @@ target_compile_definitions(test_colourise PRIVATE THERMOMAP_SHARED_DATA="${THERM
                                                   THERMOMAP_EXE="$<TARGET_FILE:thermomap>")
 add_dependencies(test_colourise thermomap)
 thermomap_add_test(test_snapshot SOURCES host/test_snapshot.cpp LIBS thermomap_host)
+thermomap_add_test(test_report SOURCES host/test_report.cpp LIBS thermomap_host)
+target_include_directories(test_report PRIVATE ${PROJECT_SOURCE_DIR}/host/src/report)
+# The report as a user runs it, checked by tests/report/check_report.py (Python's html.parser,
+# headless Chromium, poppler's pdftotext).
+thermomap_add_test(test_report_cli SOURCES host/test_report_cli.cpp LIBS nlohmann_json::nlohmann_json ${OpenCV_LIBS})
+target_compile_definitions(test_report_cli PRIVATE THERMOMAP_EXE="$<TARGET_FILE:thermomap>"
+                           THERMOMAP_CHECK_REPORT="${CMAKE_CURRENT_SOURCE_DIR}/report/check_report.py")
+target_include_directories(test_report_cli PRIVATE ${OpenCV_INCLUDE_DIRS})
+add_dependencies(test_report_cli thermomap)
+# The live viewer's server, checked by @foxglove/ws-protocol (tests/node), Python and Chromium.
+thermomap_add_test(test_live_view SOURCES host/test_live_view.cpp LIBS nlohmann_json::nlohmann_json)
+target_compile_definitions(test_live_view PRIVATE THERMOMAP_EXE="$<TARGET_FILE:thermomap>"
+                           THERMOMAP_NODE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/node"
+                           THERMOMAP_PNG_READER="${CMAKE_CURRENT_SOURCE_DIR}/report")
+add_dependencies(test_live_view thermomap)
+thermomap_add_test(test_camera_evidence SOURCES host/test_camera_evidence.cpp LIBS thermomap_host ${OpenCV_LIBS})
 thermomap_add_test(test_simulate_cli SOURCES drivers/test_simulate_cli.cpp LIBS thermomap_core nlohmann_json::nlohmann_json)
 target_compile_definitions(test_simulate_cli PRIVATE THERMOMAP_EXE="$<TARGET_FILE:thermomap>"
                           THERMOMAP_BAG_SUMMARY="${CMAKE_CURRENT_SOURCE_DIR}/drivers/bag_summary.py")

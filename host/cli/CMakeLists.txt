@@ -25,7 +25,9 @@ thermomap_add_library(thermomap_cli
     src/commands/record.cpp
     src/commands/record_summary.cpp
     src/commands/render.cpp
+    src/commands/report.cpp
     src/commands/simulate.cpp
+    src/commands/view.cpp
   PUBLIC_DEPS thermomap_host CLI11::CLI11
   PRIVATE_DEPS ${OpenCV_LIBS} nlohmann_json::nlohmann_json yaml-cpp)
 target_include_directories(thermomap_cli PRIVATE src)

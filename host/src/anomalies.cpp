@@ -238,11 +238,15 @@ std::vector<Anomaly> findAnomalies(const std::vector<MapPoint>& points, const st
       sumSurround += k.surrounding[i];
       a.maxC = hot ? std::max(a.maxC, double(v.temperatureMax)) : std::min(a.maxC, t);
       a.views = std::max(a.views, int(v.thermalSamples));
+      // Normals are signless: each counts in the sense of the first.
+      const Eigen::Vector3d n(surfaces[i].normal.x, surfaces[i].normal.y, surfaces[i].normal.z);
+      a.normal += a.normal.dot(n) < 0 ? -n : n;
       first = std::min(first, v.firstMs);
       last = std::max(last, v.lastMs);
     }
     const double n = double(members.size());
     a.centroid /= n;
+    if (a.normal.norm() > 1e-9) a.normal.normalize();
     a.meanC = sumT / n;
     a.surroundingC = sumSurround / n;
     a.areaM2 = n * voxelSize * voxelSize;
@@ -315,12 +319,21 @@ nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : 
 void writeAnomaliesJson(const std::filesystem::path& path, const std::vector<Anomaly>& anomalies,
                         const Georeference* georef) {
   nlohmann::json list = nlohmann::json::array();
-  for (const Anomaly& a : anomalies)
+  for (const Anomaly& a : anomalies) {
     list.push_back({{"id", a.id}, {"kind", a.kind}, {"shape", a.shape}, {"centroid", vec(a.centroid)}, {"bbox_min", vec(a.boxMin)},
                     {"bbox_max", vec(a.boxMax)}, {"area_m2", a.areaM2}, {"max_temperature_C", number(a.maxC)},
                     {"mean_temperature_C", number(a.meanC)}, {"surrounding_temperature_C", number(a.surroundingC)},
                     {"voxels", a.voxels}, {"views", a.views}, {"first_seen_s", a.firstSeenS},
-                    {"last_seen_s", a.lastSeenS}});
+                    {"last_seen_s", a.lastSeenS}, {"normal", vec(a.normal)}});
+    if (a.bestView)
+      list.back()["best_view"] = nlohmann::json{{"frame", a.bestView->frame}, {"time_s", a.bestView->timeS},
+                                                {"eye", vec(a.bestView->eye)},
+                                                {"orientation_wxyz", {a.bestView->orientation.w(), a.bestView->orientation.x(),
+                                                                      a.bestView->orientation.y(), a.bestView->orientation.z()}},
+                                                {"distance_m", a.bestView->distanceM},
+                                                {"incidence_deg", number(a.bestView->incidenceDeg)},
+                                                {"spot_temperature_C", number(a.bestView->spotC)}};
+  }
   nlohmann::json doc = {{"frame", "W"}, {"anomalies", list}};
   if (georef) {
     doc["crs"] = georef->crs;
@@ -362,6 +375,32 @@ std::vector<Anomaly> readAnomaliesJson(const std::filesystem::path& path) {
       a.boxMax = vec(j.at("bbox_max"));
       a.areaM2 = j.at("area_m2").get<double>();
       a.voxels = j.at("voxels").get<int>();
+      const auto temperature = [&](const char* key) {
+        return j.contains(key) && j[key].is_number() ? j[key].get<double>() : std::nan("");
+      };
+      a.maxC = temperature("max_temperature_C");
+      a.meanC = temperature("mean_temperature_C");
+      a.surroundingC = temperature("surrounding_temperature_C");
+      a.views = j.value("views", 0);
+      a.firstSeenS = j.value("first_seen_s", 0.0);
+      a.lastSeenS = j.value("last_seen_s", 0.0);
+      if (j.contains("normal")) a.normal = vec(j.at("normal"));  // files from before normals were kept
+      if (j.contains("best_view")) {
+        const nlohmann::json& v = j["best_view"];
+        AnomalyView view;
+        view.frame = v.at("frame").get<std::uint64_t>();
+        view.timeS = v.at("time_s").get<double>();
+        view.eye = vec(v.at("eye"));
+        if (v.contains("orientation_wxyz")) {
+          const nlohmann::json& q = v["orientation_wxyz"];
+          view.orientation = Eigen::Quaterniond(q.at(0).get<double>(), q.at(1).get<double>(), q.at(2).get<double>(),
+                                                q.at(3).get<double>());
+        }
+        view.distanceM = v.at("distance_m").get<double>();
+        view.incidenceDeg = v["incidence_deg"].is_number() ? v["incidence_deg"].get<double>() : std::nan("");
+        view.spotC = v["spot_temperature_C"].is_number() ? v["spot_temperature_C"].get<double>() : std::nan("");
+        a.bestView = view;
+      }
       out.push_back(a);
     }
   } catch (const nlohmann::json::exception& e) {
@@ -382,6 +421,20 @@ void transformAnomalies(const Eigen::Isometry3d& T, std::vector<Anomaly>& anomal
     }
     a.boxMin = lo;
     a.boxMax = hi;
+    a.normal = T.linear() * a.normal;
+    if (a.bestView) {
+      a.bestView->eye = T * a.bestView->eye;
+      a.bestView->orientation = Eigen::Quaterniond(T.linear() * a.bestView->orientation.toRotationMatrix());
+    }
+  }
+}
+
+void orientNormals(std::vector<Anomaly>& anomalies, const std::vector<Eigen::Vector3d>& viewpoints) {
+  for (Anomaly& a : anomalies) {
+    const Eigen::Vector3d* nearest = nullptr;
+    for (const Eigen::Vector3d& v : viewpoints)
+      if (!nearest || (v - a.centroid).squaredNorm() < (*nearest - a.centroid).squaredNorm()) nearest = &v;
+    if (nearest && a.normal.dot(*nearest - a.centroid) < 0) a.normal = -a.normal;
   }
 }
 

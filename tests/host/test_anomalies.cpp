@@ -292,7 +292,13 @@ TEST(Anomalies, StrongContrastIsHotWithoutTheFrameThreshold) {
 }
 
 TEST(Anomalies, JsonAndCsvRoundTrip) {
-  const std::vector<Anomaly> found = findAnomalies(wall(), kVoxel, AnomalyConfig{});
+  std::vector<Anomaly> found = findAnomalies(wall(), kVoxel, AnomalyConfig{});
+  ASSERT_FALSE(found.empty());
+  // The wall's normal (the plane y = 0), turned towards a viewpoint in front of it.
+  EXPECT_NEAR(std::abs(found[0].normal.y()), 1.0, 1e-3);
+  orientNormals(found, {Eigen::Vector3d(0, -5, 0)});
+  EXPECT_NEAR(found[0].normal.y(), -1.0, 1e-3);
+  found[0].bestView = AnomalyView{42, 4.2, Eigen::Vector3d(1, -5, 2), Eigen::Quaterniond(0.5, 0.5, -0.5, 0.5), 5.5, 3.0, 61.5};
   const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) / "thermomap_anomalies";
   std::filesystem::create_directories(dir);
   writeAnomaliesJson(dir / "anomalies.json", found);
@@ -304,7 +310,17 @@ TEST(Anomalies, JsonAndCsvRoundTrip) {
     EXPECT_EQ(back[i].voxels, found[i].voxels);
     EXPECT_EQ(back[i].shape, found[i].shape);
     EXPECT_LT((back[i].centroid - found[i].centroid).norm(), 1e-9);
+    EXPECT_LT((back[i].normal - found[i].normal).norm(), 1e-9);
+    EXPECT_DOUBLE_EQ(back[i].maxC, found[i].maxC);
+    EXPECT_EQ(back[i].views, found[i].views);
+    EXPECT_EQ(back[i].bestView.has_value(), i == 0);
   }
+  const AnomalyView& v = *back[0].bestView;
+  EXPECT_EQ(v.frame, 42u);
+  EXPECT_DOUBLE_EQ(v.timeS, 4.2);
+  EXPECT_LT((v.eye - Eigen::Vector3d(1, -5, 2)).norm(), 1e-12);
+  EXPECT_NEAR(v.orientation.angularDistance(Eigen::Quaterniond(0.5, 0.5, -0.5, 0.5)), 0.0, 1e-12);
+  EXPECT_DOUBLE_EQ(v.spotC, 61.5);
   std::ifstream csv(dir / "anomalies.csv");
   std::string header, line;
   std::getline(csv, header);

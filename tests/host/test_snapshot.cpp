@@ -140,6 +140,93 @@ TEST_F(SnapshotTest, FusedModeIsTheFusionsWeightedBlend) {
   EXPECT_EQ(at(renderSnapshot(context(), p, o, 0.05), 143, 100), at60 & 0xffffffu) << "w_hot 1: the colour map alone";
 }
 
+// A 6 m x 4 m x 3 m box (red, every 5 cm of its sides) on a 400 m x 400 m plane of far sparse
+// returns (green, one every 4 m): the structure is the box, whatever the plane's extent.
+std::vector<MapPoint> boxOnAFarPlane() {
+  std::vector<MapPoint> p;
+  const auto add = [&](float x, float y, float z, glm::u8vec3 rgb) {
+    MapPoint m;
+    m.position = {x, y, z};
+    m.rgb = rgb;
+    m.observations = 1;
+    m.temperature = 20;
+    p.push_back(m);
+  };
+  const glm::u8vec3 red{230, 20, 20}, green{20, 230, 20};
+  for (float a = 0; a <= 6.0f; a += 0.05f)
+    for (float z = 0; z <= 3.0f; z += 0.05f) add(a, 0, z, red), add(a, 4, z, red);
+  for (float b = 0; b <= 4.0f; b += 0.05f)
+    for (float z = 0; z <= 3.0f; z += 0.05f) add(0, b, z, red), add(6, b, z, red);
+  for (float a = 0; a <= 6.0f; a += 0.05f)
+    for (float b = 0; b <= 4.0f; b += 0.05f) add(a, b, 3, red);
+  for (float x = -200; x <= 200; x += 4)
+    for (float y = -200; y <= 200; y += 4) add(x, y, -0.1f, green);
+  return p;
+}
+
+// The share of the image's width and height that the pixels of a colour span.
+std::pair<double, double> spanOf(const Snapshot& s, std::uint32_t colour) {
+  int x0 = s.width, x1 = -1, y0 = s.height, y1 = -1;
+  for (int y = 0; y < s.height; ++y)
+    for (int x = 0; x < s.width; ++x)
+      if (at(s, x, y) == colour) x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
+  if (x1 < 0) return {0, 0};
+  return {double(x1 - x0 + 1) / s.width, double(y1 - y0 + 1) / s.height};
+}
+
+TEST_F(SnapshotTest, TheStructureFillsTheFrameWhateverTheFarSparseReturns) {
+  const std::vector<MapPoint> map = boxOnAFarPlane();
+  const StructureBox structure = structureBox(map);
+  EXPECT_NEAR(structure.lo.x(), 0.0, 0.1);
+  EXPECT_NEAR(structure.hi.x(), 6.0, 0.1);
+  EXPECT_NEAR(structure.hi.y(), 4.0, 0.1);
+  EXPECT_NEAR(structure.hi.z(), 3.0, 0.1);
+  SnapshotOptions o;
+  o.width = 480;
+  o.height = 320;
+  o.edl = 0;
+  o.frameStructure = true;
+  const Snapshot framed = renderSnapshot(context(), map, o, 0.05);
+  const auto [w, h] = spanOf(framed, 0x1414e6u);
+  EXPECT_GT(std::max(w, h), 0.85) << "the box spans " << w << " x " << h << " of the frame";
+  EXPECT_GT(std::min(w, h), 0.5);
+  // Far returns outside the structure (grown by a fifth) are drawn faded, not in their colour:
+  // the plane's own colour only near the box, though its points cover the whole frame.
+  EXPECT_LT(spanOf(framed, 0x14e614u).first, 0.6);
+  // Framed on every point (the bounding box of everything) the box is a speck.
+  o.frameStructure = false;
+  const auto [wAll, hAll] = spanOf(renderSnapshot(context(), map, o, 0.05), 0x1414e6u);
+  EXPECT_LT(std::max(wAll, hAll), 0.2);
+}
+
+TEST_F(SnapshotTest, MarkersOutlineTheirBoxWithTheirNumber) {
+  SnapshotOptions o;
+  o.view = "front";
+  o.width = 320;
+  o.height = 200;
+  o.edl = 0;
+  o.mode = RenderMode::Semantic;
+  o.markers = {{7, Eigen::Vector3d(0.2, -0.05, -0.5), Eigen::Vector3d(0.8, 0.05, 0.5), true},
+               {8, Eigen::Vector3d(-0.8, -0.05, -0.5), Eigen::Vector3d(-0.2, 0.05, 0.5), false}};
+  const Snapshot s = renderSnapshot(context(), wall(), o, 0.05);
+  ASSERT_EQ(s.markers.size(), 2u);
+  EXPECT_EQ(s.markers[0].id, 7);
+  EXPECT_GT(s.markers[0].x0, s.markers[1].x1) << "the hot box lies right of the cold one";
+  // The outline's pixels: the hot marker's red on its left edge, the cold one's blue.
+  const auto edgeColour = [&](const Snapshot::Drawn& d, std::uint32_t colour) {
+    int n = 0;
+    for (int y = d.y0 + 10; y <= d.y1 - 10; ++y)
+      for (int x = d.x0; x <= d.x0 + 4; ++x) n += at(s, x, y) == colour;
+    return n;
+  };
+  EXPECT_GT(edgeColour(s.markers[0], 0x3c3cffu), 20);
+  EXPECT_GT(edgeColour(s.markers[1], 0xff9646u), 20);
+  // A marker behind the camera is not drawn.
+  o.markers = {{9, Eigen::Vector3d(0, -60, 0), Eigen::Vector3d(1, -59, 1), true}};
+  o.view = "iso";
+  EXPECT_TRUE(renderSnapshot(context(), wall(), o, 0.05).markers.empty());
+}
+
 TEST_F(SnapshotTest, SectionsAndBadOptions) {
   SnapshotOptions o;
   o.view = "front";

@@ -19,8 +19,9 @@ struct CliResult {
   std::string output;  // stdout and stderr
 };
 
-inline CliResult runThermomap(const std::string& args, const std::string& environment = {}) {
-  const std::string command = environment + " " + std::string(THERMOMAP_EXE) + " " + args + " 2>&1";
+// Runs a shell command line, stdout and stderr captured together.
+inline CliResult runShell(const std::string& commandLine) {
+  const std::string command = commandLine + " 2>&1";
   FILE* pipe = popen(command.c_str(), "r");
   if (!pipe) return {-1, "popen failed"};
   std::string out;
@@ -28,6 +29,10 @@ inline CliResult runThermomap(const std::string& args, const std::string& enviro
   while (std::size_t n = fread(buf.data(), 1, buf.size(), pipe)) out.append(buf.data(), n);
   const int status = pclose(pipe);
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+inline CliResult runThermomap(const std::string& args, const std::string& environment = {}) {
+  return runShell(environment + " " + std::string(THERMOMAP_EXE) + " " + args);
 }
 
 // Starts `thermomap ARGS...` in the background, stdout to /dev/null and stderr to `stderrTo`;

@@ -43,6 +43,8 @@ int main(int argc, char** argv) {
       host::addConvertCommand(app, options),
       host::addCompareCommand(app, options),
       host::addExportCommand(app, options),
+      host::addReportCommand(app, options),
+      host::addViewCommand(app, options),
   };
 
   std::vector<std::string> args(argv + 1, argv + argc);

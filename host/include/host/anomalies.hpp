@@ -21,7 +21,9 @@
 // and touches no cold region (which already reports it).
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -32,6 +34,16 @@
 #include "host/surface.hpp"
 
 namespace thermomap::host {
+
+// The camera frame that saw an anomaly best (host/camera_evidence.hpp), as anomalies.json's best_view.
+struct AnomalyView {
+  std::uint64_t frame = 0;  // thermal frames before it
+  double timeS = 0;         // seconds since the map's epoch
+  Eigen::Vector3d eye = Eigen::Vector3d::Zero();  // the thermal camera's position...
+  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();  // ...and orientation (R_W_T)
+  double distanceM = 0, incidenceDeg = 0;
+  double spotC = 0;         // the hottest (cold: coldest) apparent degrees C inside its outline
+};
 
 struct Anomaly {
   int id = 0;
@@ -44,6 +56,10 @@ struct Anomaly {
   int voxels = 0;
   int views = 0;               // thermal samples of the cluster's most observed voxel
   double firstSeenS = 0, lastSeenS = 0;  // seconds since the map's epoch
+  // The surface's mean normal (unit; zero where its voxels have none), towards the viewpoints
+  // once orientNormals has run.
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+  std::optional<AnomalyView> bestView;
 };
 
 // anomalyOf (optional): per point, the id of the anomaly it belongs to, 0 for none.
@@ -57,7 +73,9 @@ void writeAnomaliesJson(const std::filesystem::path& path, const std::vector<Ano
                         const Georeference* georef = nullptr);
 void writeAnomaliesCsv(const std::filesystem::path& path, const std::vector<Anomaly>& anomalies);
 std::vector<Anomaly> readAnomaliesJson(const std::filesystem::path& path);
-// The anomalies in another frame: centroids moved, boxes around the moved corners.
+// The anomalies in another frame: centroids moved, boxes around the moved corners, normals turned.
 void transformAnomalies(const Eigen::Isometry3d& T, std::vector<Anomaly>& anomalies);
+// Each normal turned to face the nearest of the viewpoints (where the sensors saw it from).
+void orientNormals(std::vector<Anomaly>& anomalies, const std::vector<Eigen::Vector3d>& viewpoints);
 
 }  // namespace thermomap::host

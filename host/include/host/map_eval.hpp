@@ -38,6 +38,12 @@ struct Accuracy {
   std::size_t rgbVoxels = 0;
   double anomalyPrecision = 0, anomalyRecall = 0;
   std::size_t anomaliesPlanted = 0, anomaliesFound = 0, anomaliesDetected = 0, anomaliesMatched = 0;
+  // Per detected anomaly that matches a planted one: its id and the first match's label and kind.
+  struct Match {
+    int id = 0;
+    std::string label, plantedKind;
+  };
+  std::vector<Match> anomalyMatches;
 };
 
 // Per voxel of the map, in its order (CloudCompare-style scalar fields for an error map):

@@ -29,6 +29,8 @@ class Context;
 
 namespace thermomap::host {
 
+class EvidenceKeeper;
+
 struct StageTiming {
   double cpuMs = 0, gpuMs = 0;  // totals
   std::uint64_t calls = 0;
@@ -114,6 +116,8 @@ class MappingPipeline {
   const std::string& poseSourceName() const;
   Eigen::Matrix3d levelling() const;  // the pose source's R_G_W (PoseSource::levelling)
   int mapVoxelsEvery() const;  // colourise.map_voxels_every as this device runs it (0: no map passes)
+  // The camera views kept of anomaly candidates (host/camera_evidence.hpp); null with evidence.every 0.
+  const EvidenceKeeper* evidence() const;
 
  private:
   struct Impl;

@@ -6,6 +6,7 @@
 #include <optional>
 #include <string>
 
+#include "host/evidence_config.hpp"
 #include "host/isolated_voxels.hpp"
 #include "gpu/colouriser.hpp"
 #include "gpu/device_info.hpp"
@@ -110,6 +111,9 @@ struct PipelineConfig {
   double pairToleranceS = 0.02;         // RGB and thermal frames closer than this form a pair
   AnomalyConfig anomalies;
   RadiometryConfig radiometry;
+  // evidence.*: the camera views kept of anomaly candidates for the report (host/camera_evidence.hpp);
+  // max_candidates, every (thermal frames between looks; 0: none kept), hot_k, cold_k.
+  EvidenceConfig evidence;
 
   void validate() const;  // InputError naming the field
   int mapVoxelsEveryOn(gpu::DeviceType device) const;  // map_voxels_every with "auto" resolved

@@ -13,6 +13,12 @@
 // Views: front (looking +y), side (looking -x), top (looking down -z), iso, or eye/target.
 // front/side/top are orthographic unless perspective is asked for; iso and eye/target are
 // perspective unless orthographic is asked for.
+// Framing (frameStructure): the named views frame the structure, not every return. The points
+// (the camera-observed ones where there are at least 100) are counted in 0.5 m cells; a point
+// belongs to the structure when its cell holds at least a quarter of the count-weighted median
+// cell count (far sparse returns, one voxel here and there, do not), and the view fits the 1st..99th
+// percentile box of those points into the image. Points outside that box grown by a fifth of its
+// size are drawn faded towards the background.
 #include <Eigen/Core>
 #include <cstdint>
 #include <filesystem>
@@ -36,6 +42,13 @@ inline constexpr std::uint32_t kUncolouredGrey = 0xff6e6e6eu;
 enum class RenderMode { Rgb, Temperature, Fused, Semantic };
 RenderMode parseRenderMode(const std::string& name);  // UsageError for unknown names
 
+// A numbered box drawn over the image (an anomaly: its id, box and kind).
+struct SnapshotMarker {
+  int id = 0;
+  Eigen::Vector3d boxMin = Eigen::Vector3d::Zero(), boxMax = Eigen::Vector3d::Zero();
+  bool hot = true;
+};
+
 struct SnapshotOptions {
   RenderMode mode = RenderMode::Rgb;
   std::string view = "iso";
@@ -47,19 +60,33 @@ struct SnapshotOptions {
   double splatSize = 0;  // metres; 0: 1.5 x the median spacing (voxel size)
   float edl = 0.3f;
   std::optional<std::pair<float, float>> range;  // temperature colour range; default 2nd..98th percentile
-  bool frameObserved = false;  // frame the view on voxels seen by a camera (when there are >= 100)
+  bool frameStructure = false;  // frame the view on the structure (above), else on every point
   std::vector<std::int8_t> semantic;  // per point: +1 in a hot anomaly, -1 in a cold one, 0 neither
   // Fused mode: the fusion's weights and colour map (gpu::FusionConfig's w_hot, w_base; the
   // `thermomap fuse` / fusion.colormap default).
   float wHot = 0.7f, wBase = 0.3f;
   Colormap fusedColormap = Colormap::Ironbow;
+  std::vector<SnapshotMarker> markers;  // each an outline of its projected box with its number
 };
 
 struct Snapshot {
   int width = 0, height = 0;
   std::vector<std::uint32_t> rgba;  // RGBA8 rows, R in the low byte
   float rangeLo = 0, rangeHi = 0;   // temperature range used (temperature and fused modes)
+  // Where each marker was drawn (its id and outline's pixel box), in the options' order.
+  struct Drawn {
+    int id = 0;
+    int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+  };
+  std::vector<Drawn> markers;
 };
+
+// The structure's box as frameStructure frames it (see above), and which points belong to it.
+struct StructureBox {
+  Eigen::Vector3d lo = Eigen::Vector3d::Zero(), hi = Eigen::Vector3d::Zero();
+  std::vector<char> member;  // per point
+};
+StructureBox structureBox(const std::vector<MapPoint>& points);
 
 Snapshot renderSnapshot(gpu::Context& context, const std::vector<MapPoint>& points, const SnapshotOptions& options,
                         double voxelSize);

@@ -17,6 +17,7 @@ namespace {
 
 struct PlantedAnomaly {
   std::string kind;  // hot_spot, hot_pipe, cold_damp, crack
+  std::string label;
   Eigen::Vector3d centre;
   Eigen::Matrix3d axes;  // columns
   Eigen::Vector3d extent;
@@ -31,6 +32,7 @@ std::vector<PlantedAnomaly> readPlanted(const std::filesystem::path& path) {
     for (const nlohmann::json& j : doc.at("anomalies")) {
       PlantedAnomaly a;
       a.kind = j.at("kind").get<std::string>();
+      a.label = j.value("label", std::string());
       for (int i = 0; i < 3; ++i) {
         a.centre[i] = j.at("centre").at(std::size_t(i)).get<double>();
         a.extent[i] = j.at("extent").at(std::size_t(i)).get<double>();
@@ -154,14 +156,28 @@ Accuracy evaluate(const std::vector<MapPoint>& map, const std::vector<Anomaly>& 
     acc.anomaliesFound += std::any_of(anomalies.begin(), anomalies.end(), [&](const Anomaly& d) {
       return kindMatches(d.kind, p.kind) && overlaps(d, p, options.matchMargin);
     });
-  for (const Anomaly& d : anomalies)
-    acc.anomaliesMatched += std::any_of(planted.begin(), planted.end(), [&](const PlantedAnomaly& p) {
+  for (const Anomaly& d : anomalies) {
+    const auto match = std::find_if(planted.begin(), planted.end(), [&](const PlantedAnomaly& p) {
       return kindMatches(d.kind, p.kind) && overlaps(d, p, options.matchMargin);
     });
+    if (match == planted.end()) continue;
+    ++acc.anomaliesMatched;
+    acc.anomalyMatches.push_back({d.id, match->label, match->kind});
+  }
   acc.anomalyRecall = planted.empty() ? 1.0 : double(acc.anomaliesFound) / double(planted.size());
   acc.anomalyPrecision = anomalies.empty() ? (planted.empty() ? 1.0 : 0.0) : double(acc.anomaliesMatched) / double(anomalies.size());
   return acc;
 }
+
+namespace {
+
+nlohmann::json matchesJson(const std::vector<Accuracy::Match>& matches) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const Accuracy::Match& m : matches) list.push_back({{"id", m.id}, {"label", m.label}, {"planted_kind", m.plantedKind}});
+  return list;
+}
+
+}  // namespace
 
 nlohmann::json accuracyJson(const Accuracy& a) {
   return {{"ate_rmse_m", a.ateRmse ? nlohmann::json(*a.ateRmse) : nlohmann::json(nullptr)},
@@ -180,7 +196,8 @@ nlohmann::json accuracyJson(const Accuracy& a) {
           {"anomaly_recall", a.anomalyRecall},
           {"anomalies_planted", a.anomaliesPlanted},
           {"anomalies_found", a.anomaliesFound},
-          {"anomalies_detected", a.anomaliesDetected}};
+          {"anomalies_detected", a.anomaliesDetected},
+          {"anomaly_matches", matchesJson(a.anomalyMatches)}};
 }
 
 Accuracy evaluateRun(const std::filesystem::path& runDir, const std::filesystem::path& truthDir,

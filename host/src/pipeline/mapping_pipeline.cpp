@@ -13,6 +13,7 @@
 #include "gpu/thermal_fusion.hpp"
 #include "gpu/visible_format.hpp"
 #include "gpu/voxel_store.hpp"
+#include "host/camera_evidence.hpp"
 #include "drivers/sensor_sync.hpp"
 #include "frame_pairer.hpp"
 #include "frozen_frames.hpp"
@@ -118,6 +119,7 @@ struct MappingPipeline::Impl {
   FramePairer pairer;
   Nanoseconds lastRgb = -1, lastThermal = -1;
   FrozenFrameFilter frozen;  // thermal frames repeated during a flat-field correction
+  std::optional<EvidenceKeeper> evidence;  // the best views of anomaly candidates (evidence.*)
 
   PipelineCounters counters;
   std::map<std::string, StageTiming> stages;
@@ -175,6 +177,7 @@ struct MappingPipeline::Impl {
         activeRadius(config.activeRadius),
         queueAtStart(c.queueCounters()) {
     drivers::setRigTimeOffsets(sync, r);
+    if (config.evidence.every > 0 && config.evidence.maxCandidates > 0) evidence.emplace(r, config.evidence);
     ensureCapacity(std::size_t(std::max(1.0, r.lidar.pointsPerSecond / r.lidar.rateHz * 1.25)));
   }
 
@@ -264,6 +267,14 @@ struct MappingPipeline::Impl {
     if (!haveScan) {
       ++counters.framesWithoutScan;
       return;
+    }
+    if (evidence && frame.thermal) {
+      const auto start = Clock::now();
+      evidence->observe(frame.thermal->stamp, *frame.thermal, frame.rgb ? &*frame.rgb : nullptr, *T_W_I,
+                        std::span<const glm::vec4>(pointScratch.data(), scan.count));
+      StageTiming& t = stages["evidence"];
+      t.cpuMs += msSince(start);
+      ++t.calls;
     }
     submitJob(&frame, &*T_W_I);
   }
@@ -625,5 +636,6 @@ const PipelineConfig& MappingPipeline::config() const { return impl_->cfg; }
 const std::string& MappingPipeline::poseSourceName() const { return impl_->poseName; }
 Eigen::Matrix3d MappingPipeline::levelling() const { return impl_->poses->levelling(); }
 int MappingPipeline::mapVoxelsEvery() const { return impl_->mapPassEvery; }
+const EvidenceKeeper* MappingPipeline::evidence() const { return impl_->evidence ? &*impl_->evidence : nullptr; }
 
 }  // namespace thermomap::host

@@ -12,11 +12,13 @@
 #include "drivers/sim/recorder.hpp"
 #include "drivers/sim/scene_zones.hpp"
 #include "host/anomalies.hpp"
+#include "host/camera_evidence.hpp"
 #include "host/georef_json.hpp"
 #include "core/colormap.hpp"
 #include "host/map_eval.hpp"
 #include "host/map_export.hpp"
 #include "host/mapping_pipeline.hpp"
+#include "host/run_snapshots.hpp"
 #include "host/snapshot.hpp"
 #include "host/store_export.hpp"
 #include "host/surface.hpp"
@@ -33,40 +35,30 @@ using Feed = std::function<void(drivers::SensorMessage)>;
 
 double secondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
-void writeSnapshots(gpu::Context& context, const std::filesystem::path& dir, const std::vector<MapPoint>& points,
-                    const std::vector<std::int8_t>& semantic, double voxelSize, const MapRunOptions& o,
-                    nlohmann::json& files) {
-  std::filesystem::create_directories(dir);
-  struct Shot {
-    const char* name;
-    RenderMode mode;
-    const char* view;
-    bool section;
-  };
-  const Shot shots[] = {{"overview_rgb.png", RenderMode::Rgb, "iso", false},
-                        {"overview_temperature.png", RenderMode::Temperature, "iso", false},
-                        {"overview_fused.png", RenderMode::Fused, "iso", false},
-                        {"overview_semantic.png", RenderMode::Semantic, "iso", false},
-                        {"section_temperature.png", RenderMode::Temperature, "top", true}};
-  double zLo = 1e300;
-  for (const MapPoint& p : points) zLo = std::min(zLo, double(p.position.z));
-  for (const Shot& s : shots) {
-    SnapshotOptions so;
-    so.mode = s.mode;
-    so.view = s.view;
-    so.width = o.snapshotWidth;
-    so.height = o.snapshotHeight;
-    so.frameObserved = true;
-    // The fused overview blends as this run's fusion does.
-    so.wHot = o.config.fusion.wHot;
-    so.wBase = o.config.fusion.wBase;
-    so.fusedColormap = parseColormap(o.config.colormap);
-    if (s.mode == RenderMode::Semantic) so.semantic = semantic;
-    // The cross section: everything below 1.5 m above the floor, seen from above (a floor plan).
-    if (s.section) so.sections.push_back(Eigen::Vector4d(0, 0, -1, zLo + 1.5));
-    writePng(dir / s.name, renderSnapshot(context, points, so, voxelSize));
-    files.push_back((std::filesystem::path("snapshots") / s.name).string());
-  }
+// An RGB picture (CV_8UC3) as a PNG, atomically.
+void writeRgbPng(const std::filesystem::path& path, const cv::Mat& rgb) {
+  Snapshot s;
+  s.width = rgb.cols;
+  s.height = rgb.rows;
+  s.rgba.resize(std::size_t(s.width) * std::size_t(s.height));
+  for (int y = 0; y < rgb.rows; ++y)
+    for (int x = 0; x < rgb.cols; ++x) {
+      const cv::Vec3b c = rgb.at<cv::Vec3b>(y, x);
+      s.rgba[std::size_t(y) * std::size_t(s.width) + std::size_t(x)] =
+          0xff000000u | std::uint32_t(c[0]) | (std::uint32_t(c[1]) << 8) | (std::uint32_t(c[2]) << 16);
+    }
+  writePng(path, s);
+}
+
+RunSnapshotOptions runSnapshotOptions(const MapRunOptions& o) {
+  RunSnapshotOptions r;
+  r.width = o.snapshotWidth;
+  r.height = o.snapshotHeight;
+  r.voxelSize = o.config.map.voxelSize;
+  r.wHot = o.config.fusion.wHot;
+  r.wBase = o.config.fusion.wBase;
+  r.fusedColormap = parseColormap(o.config.colormap);
+  return r;
 }
 
 // A bag's recorded thermal scale (`record`'s <thermal topic>/radiometry) converts its mono16
@@ -224,6 +216,7 @@ struct MapProducts {
   std::vector<Anomaly> anomalies;
   std::vector<std::int8_t> semantic;  // per point: 1 in a hot anomaly, -1 in a cold one, else 0
   std::vector<int> anomalyOf;         // per point: its anomaly's id, 0 for none
+  std::vector<AnomalyEvidence> evidence;  // the cameras' pictures of the anomalies that have them
   Trajectory trajectory;              // T_G_I per mapped scan, levelled with the map
   SurfaceTemperatureReport radiometry;
   std::string siteName;               // the emissivity zones applied, if any
@@ -258,6 +251,17 @@ MapProducts buildMap(const MappingPipeline& pipeline, const MapRunOptions& o, co
   m.radiometry = toSurfaceTemperature(m.points, config.radiometry, site.zones ? &*site.zones : nullptr, 0.0, pipeline.levelling());
   m.siteName = site.zones ? site.name : std::string();
   m.anomalies = findAnomalies(m.points, surfaces, voxelSize, config.anomalies, &m.anomalyOf);
+  std::vector<Eigen::Vector3d> viewpoints;
+  for (const StampedPose& p : pipeline.trajectory().poses()) viewpoints.push_back(p.T.translation());
+  orientNormals(m.anomalies, viewpoints);
+  if (const EvidenceKeeper* keeper = pipeline.evidence()) {
+    m.evidence = anomalyEvidence(*keeper, m.anomalies, m.points, m.anomalyOf);
+    const Nanoseconds epoch = pipeline.mapEpoch();
+    for (const AnomalyEvidence& e : m.evidence)
+      m.anomalies[std::size_t(e.id - 1)].bestView =
+          AnomalyView{e.frame, double(e.stamp - epoch) * 1e-9, e.T_W_T.translation(), Eigen::Quaterniond(e.T_W_T.rotation()),
+                      e.distanceM, e.incidenceDeg, e.spotC};
+  }
   m.semantic.assign(m.points.size(), 0);
   for (std::size_t i = 0; i < m.points.size(); ++i)
     if (m.anomalyOf[i] > 0) m.semantic[i] = m.anomalies[std::size_t(m.anomalyOf[i] - 1)].kind == "hot" ? 1 : -1;
@@ -304,7 +308,17 @@ nlohmann::json writeOutputs(gpu::Context& context, const MapRunOptions& o,
     }
   }
   if (o.snapshots && !m.points.empty())
-    writeSnapshots(context, o.out / "snapshots", m.points, m.semantic, o.config.map.voxelSize, o, files);
+    for (const std::string& name : writeRunSnapshots(context, o.out / "snapshots", m.points, m.anomalyOf, m.anomalies,
+                                                     runSnapshotOptions(o)))
+      files.push_back(name);
+  if (o.snapshots)
+    for (const AnomalyEvidence& e : m.evidence)
+      for (const auto& [camera, picture] : {std::pair{"thermal", &e.thermalRgb}, std::pair{"rgb", &e.visibleRgb}}) {
+        if (picture->empty()) continue;
+        const std::string name = "snapshots/anomaly_" + std::to_string(e.id) + "_" + camera + ".png";
+        writeRgbPng(o.out / name, *picture);
+        files.push_back(name);
+      }
   return files;
 }
 
@@ -403,6 +417,35 @@ nlohmann::json mapMemoryJson(const MapMemory& mem, const MapStoreConfig& budgets
           {"process_peak_rss_bytes", processPeakRssBytes()}};
 }
 
+// summary.json's "evidence": the camera views kept of anomaly candidates, their memory, and the
+// anomalies they gave pictures of.
+nlohmann::json evidenceJson(const EvidenceKeeper& e, const MapProducts& m) {
+  std::size_t views = 0;
+  for (const EvidenceCandidate& c : e.candidates()) views += c.view.has_value();
+  return {{"frames_looked", e.framesLooked()}, {"candidates", e.candidates().size()}, {"views", views},
+          {"views_replaced", e.viewsReplaced()}, {"bytes", e.bytes()}, {"peak_bytes", e.peakBytes()},
+          {"anomalies_with_pictures", m.evidence.size()}};
+}
+
+// summary.json's "configuration": the command and the settings that shape the map and its
+// semantic layer (the rest are the pipeline YAML's defaults unless the command gave --config).
+nlohmann::json configurationJson(const MapRunOptions& o) {
+  const PipelineConfig& c = o.config;
+  const AnomalyConfig& a = c.anomalies;
+  return {{"command", o.commandLine},
+          {"voxel_size_m", c.map.voxelSize},
+          {"active_radius_m", c.activeRadius},
+          {"fusion", {{"w_hot", c.fusion.wHot}, {"w_base", c.fusion.wBase}, {"colormap", c.colormap}}},
+          {"radiometry",
+           {{"emissivity", c.radiometry.emissivity},
+            {"reflected_temperature_C", c.radiometry.reflectedC ? nlohmann::json(*c.radiometry.reflectedC) : nlohmann::json("auto")},
+            {"site", o.site ? nlohmann::json(o.siteName) : nlohmann::json(nullptr)}}},
+          {"anomalies",
+           {{"hot_probability", a.hotProbability}, {"hot_delta_k", a.hotDeltaK}, {"hot_strong_delta_k", a.hotStrongDeltaK},
+            {"cold_delta_k", a.coldDeltaK}, {"min_observations", a.minObservations}, {"min_voxels", a.minVoxels},
+            {"merge_gap_m", a.mergeGap}, {"line_min_length_m", a.lineMinLengthM}}}};
+}
+
 // What summary.json says of a run, its accuracy aside.
 struct RunRecord {
   const MapRunOptions& o;
@@ -441,6 +484,9 @@ nlohmann::json summaryJson(const RunRecord& r) {
   summary["map_memory"] = mapMemoryJson(pipeline.mapMemory(), r.o.config.store);
   if (r.store) summary["store"] = runStoreJson(*r.store);
   summary["outputs"] = r.files;
+  summary["map_epoch_ns"] = pipeline.mapEpoch();
+  if (const EvidenceKeeper* e = pipeline.evidence()) summary["evidence"] = evidenceJson(*e, r.map);
+  summary["configuration"] = configurationJson(r.o);
   return summary;
 }
 
@@ -499,6 +545,7 @@ nlohmann::json runMapping(gpu::Context& context, const MapRunOptions& o) {
   const std::filesystem::path truth = truthFolder(o, simulator);
   if (!truth.empty()) {
     summary["accuracy"] = accuracyJson(evaluate(map.points, map.anomalies, &map.trajectory, truth));
+    summary["truth"] = std::filesystem::absolute(truth).string();
   }
   writeFileAtomically((o.out / "summary.json").string(), [&](std::ostream& out) { out << summary.dump(2) << "\n"; });
   return summary;

@@ -122,6 +122,16 @@ void readAnomaliesSection(Section s, AnomalyConfig& a) {
   s.finish();
 }
 
+void readEvidenceSection(Section s, EvidenceConfig& e) {
+  int candidates = int(e.maxCandidates);
+  s.read("max_candidates", candidates);
+  e.maxCandidates = std::size_t(std::max(0, candidates));
+  s.read("every", e.every);
+  s.read("hot_k", e.hotK);
+  s.read("cold_k", e.coldK);
+  s.finish();
+}
+
 // radiometry.reflected_temperature: degrees C, or "auto".
 void readRadiometrySection(Section s, RadiometryConfig& r) {
   s.read("emissivity", r.emissivity);
@@ -176,6 +186,9 @@ void PipelineConfig::validate() const {
     fail("colourise.map_max_incidence_deg", "must be in (0, 90] degrees");
   if (mapVoxels != "unobserved" && mapVoxels != "all")
     fail("colourise.map_voxels", "must be unobserved or all, not '" + mapVoxels + "'");
+  if (evidence.every < 0) fail("evidence.every", "must not be negative (0: off)");
+  if (!(evidence.hotK > 0)) fail("evidence.hot_k", "must be positive");
+  if (!(evidence.coldK > 0)) fail("evidence.cold_k", "must be positive");
   if (!(anomalies.hotProbability > 0 && anomalies.hotProbability <= 1)) fail("anomalies.hot_probability", "must be in (0, 1]");
   if (!(anomalies.hotStrongDeltaK > 0)) fail("anomalies.hot_strong_delta_k", "must be positive");
   if (anomalies.minObservations < 1) fail("anomalies.min_observations", "must be at least 1");
@@ -224,6 +237,7 @@ PipelineConfig parsePipelineYaml(const std::string& text, const std::string& sou
   if (top.has("frames")) readFramesSection(top.child("frames"), c);
   if (top.has("anomalies")) readAnomaliesSection(top.child("anomalies"), c.anomalies);
   if (top.has("radiometry")) readRadiometrySection(top.child("radiometry"), c.radiometry);
+  if (top.has("evidence")) readEvidenceSection(top.child("evidence"), c.evidence);
   top.finish();
   try {
     c.validate();

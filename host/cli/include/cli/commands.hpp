@@ -44,5 +44,7 @@ Command addEvalTrajectoryCommand(CLI::App& app, const GlobalOptions& options);
 Command addConvertCommand(CLI::App& app, const GlobalOptions& options);
 Command addCompareCommand(CLI::App& app, const GlobalOptions& options);
 Command addExportCommand(CLI::App& app, const GlobalOptions& options);
+Command addReportCommand(CLI::App& app, const GlobalOptions& options);
+Command addViewCommand(CLI::App& app, const GlobalOptions& options);
 
 }  // namespace thermomap::host

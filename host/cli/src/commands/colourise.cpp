@@ -74,7 +74,7 @@ Command addColouriseCommand(CLI::App& app, const GlobalOptions& options) {
     if (!a.snapshot.empty()) {
       snap.mode = parseRenderMode(a.snapshotMode);
       snap.view = a.snapshotView;
-      snap.frameObserved = true;
+      snap.frameStructure = true;
       std::tie(snap.width, snap.height) = parseSize(a.snapshotSize, "--snapshot-size");
     }
     const ColouriseInputs in = loadColouriseInputs(a.files);
