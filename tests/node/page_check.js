@@ -15,11 +15,20 @@ const profile = fs.mkdtempSync(path.join(os.tmpdir(), "thermomap-page-"));
 const browser = spawn("chromium", ["--headless=new", "--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
   "--no-first-run", `--user-data-dir=${profile}`, "--window-size=1200,800", "--remote-debugging-port=0", url],
   { stdio: ["ignore", "ignore", "pipe"] });
+// Chromium is stopped and waited for before its profile goes: it writes there until it exits.
 const done = (code, result) => {
   if (result) console.log(JSON.stringify(result));
+  const finish = () => {
+    try {
+      fs.rmSync(profile, { recursive: true, force: true, maxRetries: 5 });
+    } catch (e) {
+      console.error(`page_check: left ${profile}: ${e.message}`);
+    }
+    process.exit(code);
+  };
+  if (browser.exitCode !== null || browser.signalCode !== null) return finish();
+  browser.on("exit", finish);
   browser.kill("SIGKILL");
-  fs.rmSync(profile, { recursive: true, force: true });
-  process.exit(code);
 };
 setTimeout(() => done(4, { error: "timeout" }), Number(timeoutS) * 1000);
 
