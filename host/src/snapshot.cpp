@@ -354,6 +354,14 @@ StructureBox structureBox(const std::vector<MapPoint>& points) {
   return box;
 }
 
+double thermalCoverage(const std::vector<MapPoint>& points) {
+  const StructureBox s = structureBox(points);
+  std::size_t members = 0, seen = 0;
+  for (std::size_t i = 0; i < s.member.size(); ++i)
+    if (s.member[i]) ++members, seen += std::isfinite(points[i].temperature);
+  return members ? double(seen) / double(members) : 0.0;
+}
+
 Snapshot renderSnapshot(gpu::Context& context, const std::vector<MapPoint>& points, const SnapshotOptions& o,
                         double voxelSize) {
   if (points.empty()) throw InputError("snapshot: the map has no points");

@@ -87,6 +87,8 @@ struct StructureBox {
   std::vector<char> member;  // per point
 };
 StructureBox structureBox(const std::vector<MapPoint>& points);
+// The share of the structure's voxels that have a temperature (the thermal camera's coverage), 0..1.
+double thermalCoverage(const std::vector<MapPoint>& points);
 
 Snapshot renderSnapshot(gpu::Context& context, const std::vector<MapPoint>& points, const SnapshotOptions& options,
                         double voxelSize);

@@ -75,15 +75,7 @@ Run readRun(const std::filesystem::path& dir) {
     }
   if (r.time.empty() && r.summary.contains("map_epoch_ns")) r.time = "started " + utcTime(r.summary["map_epoch_ns"].get<std::int64_t>());
   if (r.time.empty()) r.time = "not recorded";
-  // Coverage: of the structure's voxels (the framing's rule), those the thermal camera saw.
-  const StructureBox s = structureBox(r.points);
-  std::size_t members = 0, seen = 0;
-  for (std::size_t i = 0; i < r.points.size(); ++i)
-    if (s.member.size() == r.points.size() && s.member[i]) {
-      ++members;
-      seen += std::isfinite(r.points[i].temperature);
-    }
-  r.coverage = members ? double(seen) / double(members) : 0;
+  r.coverage = thermalCoverage(r.points);  // of the structure the overviews frame
   return r;
 }
 

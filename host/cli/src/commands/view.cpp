@@ -70,13 +70,9 @@ Command addViewCommand(CLI::App& app, const GlobalOptions&) {
     }
     std::size_t withTemperature = 0;
     for (const MapPoint& p : map.points) withTemperature += std::isfinite(p.temperature);
-    const StructureBox structure = structureBox(map.points);
-    std::size_t members = 0, observed = 0;
-    for (std::size_t i = 0; i < map.points.size(); ++i)
-      if (structure.member[i]) ++members, observed += std::isfinite(map.points[i].temperature);
     const nlohmann::json stats = {{"voxels", map.points.size()}, {"voxels_with_temperature", withTemperature},
                                   {"anomalies", map.anomalies.size()}, {"frames", nullptr}, {"frames_per_second", nullptr},
-                                  {"coverage", members ? double(observed) / double(members) : 0.0}, {"finished", true}};
+                                  {"coverage", thermalCoverage(map.points)}, {"finished", true}};
     server.publish(live::kStats, stamp, stats.dump(), true);
     std::fprintf(stderr, "view: %zu voxels, %zu anomalies at http://%s:%u/ (foxglove.websocket.v1 at ws://%s:%u/)\n", map.points.size(),
                 map.anomalies.size(), o.address.c_str(), unsigned(server.port()), o.address.c_str(), unsigned(server.port()));
